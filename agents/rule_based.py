@@ -1,0 +1,196 @@
+"""Rule-based controllers: the building's own thermostat schedule and Sinergym's RBC5Zone.
+
+Both read only the calendar fields of the observation (through the public
+:mod:`envs.layout`), are deterministic, keep no state, and answer a single observation
+``(obs_dim,)`` with one action ``(action_dim,)`` and a batch ``(n_envs, obs_dim)`` with a batch
+``(n_envs, action_dim)``, as SB3's ``PolicyPredictor`` does. ``action_dim`` is 10 (per-zone
+``[heating_1..5, cooling_1..5]``) or 2 (``shared_setpoints=True``).
+
+Observations with a non-finite calendar field (NaN or inf in month, day of month, hour, day of
+week or holiday) cannot be placed in the calendar; such rows get the controller's *occupied*
+setpoints (DefaultSchedule: 21.1 / 23.9 °C; SinergymRBC: the winter pair 20 / 23.5 °C), which
+keep the zones comfortable whatever the actual time is. The answer is always finite and inside
+the action range [15, 30] °C.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Self
+
+import numpy as np
+
+from envs.layout import (
+    DEFAULT_FORECAST_STEPS,
+    N_ZONES,
+    SETPOINT_HIGH,
+    SETPOINT_LOW,
+    ObservationLayout,
+    join_action,
+    observation_layout,
+)
+
+__all__ = ["DefaultSchedule", "SinergymRBC"]
+
+_CALENDAR_FIELDS = ("month", "day_of_month", "hour", "day_of_week", "holiday")
+# A calendar that is certainly an occupied working hour: Monday 12:00, not a holiday.
+_OCCUPIED_CALENDAR = {"month": 1.0, "day_of_month": 2.0, "hour": 12.0, "day_of_week": 0.0,
+                      "holiday": 0.0}
+
+
+class _CalendarController:
+    """Shared plumbing: shapes, calendar reading and action assembly (not public)."""
+
+    def __init__(
+        self, forecast_steps: int = DEFAULT_FORECAST_STEPS, shared_setpoints: bool = False
+    ) -> None:
+        self.layout: ObservationLayout = observation_layout(forecast_steps)
+        self.forecast_steps = int(forecast_steps)
+        self.shared_setpoints = bool(shared_setpoints)
+
+    @classmethod
+    def for_env(cls, env: Any) -> Self:
+        """A controller shaped for ``env`` (a ``FiveZoneEnv``, possibly wrapped).
+
+        Args:
+            env: the environment; its ``unwrapped.layout.forecast_steps`` and
+                ``unwrapped.shared_setpoints`` fix the observation and action shapes.
+        """
+        base = getattr(env, "unwrapped", env)
+        try:
+            forecast_steps = base.layout.forecast_steps
+            shared = base.shared_setpoints
+        except AttributeError:
+            raise TypeError(
+                f"{cls.__name__}.for_env needs a clue-gym FiveZoneEnv (with .layout and "
+                f".shared_setpoints), got {type(base).__name__}; build the controller "
+                f"directly with {cls.__name__}(forecast_steps=..., shared_setpoints=...)"
+            ) from None
+        return cls(forecast_steps=forecast_steps, shared_setpoints=shared)
+
+    @property
+    def action_dim(self) -> int:
+        """2 with shared setpoints, else 10."""
+        return 2 if self.shared_setpoints else 2 * N_ZONES
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        """The action for one observation or a batch (SB3 ``PolicyPredictor`` call).
+
+        Args:
+            observation: ``(obs_dim,)`` or ``(n_envs, obs_dim)``.
+            state: ignored (the controller is stateless); returned unchanged.
+            episode_start: ignored, ``(n_envs,)``.
+            deterministic: ignored; the controller is always deterministic.
+
+        Returns:
+            ``(action, state)``: action ``(action_dim,)`` or ``(n_envs, action_dim)`` float32
+            in [15, 30] °C, and ``state`` as given.
+        """
+        obs = np.asarray(observation, dtype=np.float64)
+        if obs.ndim not in (1, 2):
+            raise ValueError(
+                f"observation must be (obs_dim,) or (n_envs, obs_dim), got shape {obs.shape}"
+            )
+        batch = np.atleast_2d(obs)
+        calendar = self._calendar(batch)
+        heating, cooling = self._setpoints(**calendar)
+        heating = np.clip(heating, SETPOINT_LOW, SETPOINT_HIGH)
+        cooling = np.clip(cooling, SETPOINT_LOW, SETPOINT_HIGH)
+        shape = (batch.shape[0], N_ZONES)
+        action = join_action(
+            np.broadcast_to(heating[:, None], shape),
+            np.broadcast_to(cooling[:, None], shape),
+            self.shared_setpoints,
+        )
+        return (action[0] if obs.ndim == 1 else action), state
+
+    def _calendar(self, batch: np.ndarray) -> dict[str, np.ndarray]:
+        """Calendar fields ``(n,)`` each; rows with a non-finite field become occupied noon."""
+        fields = {name: self.layout.get(batch, name) for name in _CALENDAR_FIELDS}
+        bad = ~np.all(np.isfinite(np.stack(list(fields.values()), axis=-1)), axis=-1)
+        out = {}
+        for name, values in fields.items():
+            values = np.where(bad, _OCCUPIED_CALENDAR[name], values)
+            out[name] = values if name == "hour" else np.rint(values)
+        return out
+
+    def _setpoints(self, **calendar: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        raise NotImplementedError
+
+    def __repr__(self) -> str:
+        return (f"{type(self).__name__}(forecast_steps={self.forecast_steps}, "
+                f"shared_setpoints={self.shared_setpoints})")
+
+
+class DefaultSchedule(_CalendarController):
+    """The building's own thermostat schedule (5ZoneAutoDXVAV ``Htg-SetP-Sch``/``Clg-SetP-Sch``).
+
+    The schedule comes from :func:`envs.schedules.default_setpoints` and is, in °C
+    (heating / cooling), with the hour taken at the start of the 15-minute step:
+
+    ==============================  ============  ============  ============
+    day type                        before 7:00   7:00-18:00    after 18:00
+    ==============================  ============  ============  ============
+    Monday-Friday                   12.8 / 40     21.1 / 23.9   12.8 / 40
+    Sat, Sun and holidays           12.8 / 40     21.1 / 23.9   12.8 / 32.2
+                                                  (to 13:00)    (from 13:00)
+    ==============================  ============  ============  ============
+
+    The epJSON file groups weekends and holidays in one day type (``WeekEnds Holiday``), so a
+    holiday (observation field ``holiday`` = 1) on a weekday follows the weekend row.
+
+    **Range rule.** The setback values 12.8 °C (heating) and 40 / 32.2 °C (cooling) lie outside
+    the action range [15, 30] °C, so they are clipped to the nearest bound: 12.8 → 15, 40 → 30,
+    32.2 → 30; the occupied values 21.1 / 23.9 are inside the range and pass unchanged. The
+    clipped controller is therefore *not* the EnergyPlus model's own control: at night and on
+    weekend afternoons it heats to 15 °C instead of 12.8 °C and cools above 30 °C instead of
+    40 °C (32.2 °C), so it uses somewhat more setback energy than the unconstrained schedule
+    would, and the env never has to clip its actions (``clipped_actions`` stays 0).
+
+    This is the comparison baseline of the evaluation harness (``*_vs_default`` metrics).
+
+    Args:
+        forecast_steps: F of the env's observation (fixes ``obs_dim``).
+        shared_setpoints: emit 2 values ``[heating, cooling]`` instead of 10 per-zone values.
+    """
+
+    def _setpoints(self, **calendar: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        from envs.schedules import default_setpoints
+
+        heating, cooling = default_setpoints(
+            calendar["month"], calendar["day_of_month"], calendar["hour"],
+            calendar["day_of_week"], calendar["holiday"],
+        )
+        n = calendar["hour"].shape
+        return (np.broadcast_to(np.asarray(heating, dtype=np.float64), n),
+                np.broadcast_to(np.asarray(cooling, dtype=np.float64), n))
+
+
+class SinergymRBC(_CalendarController):
+    """Sinergym's ``RBC5Zone`` rule-based controller (ASHRAE 55 seasonal setpoints).
+
+    Heating / cooling setpoints of (23, 26) °C from June 1 to September 30 inclusive ("summer")
+    and (20, 23.5) °C on every other day, at all hours, for all zones; both pairs lie inside the
+    action range. Only the observation's month and day of month are read.
+
+    Args:
+        forecast_steps: F of the env's observation (fixes ``obs_dim``).
+        shared_setpoints: emit 2 values ``[heating, cooling]`` instead of 10 per-zone values.
+    """
+
+    SUMMER = (23.0, 26.0)
+    """(heating, cooling) °C from June 1 to September 30."""
+    WINTER = (20.0, 23.5)
+    """(heating, cooling) °C on the other days."""
+
+    def _setpoints(self, **calendar: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        month = calendar["month"]
+        summer = (month >= 6) & (month <= 9)  # Jun 1 .. Sep 30 inclusive, whole months
+        heating = np.where(summer, self.SUMMER[0], self.WINTER[0])
+        cooling = np.where(summer, self.SUMMER[1], self.WINTER[1])
+        return heating, cooling

@@ -1,0 +1,186 @@
+"""The table of agent names: name → factory(env, config), config class and description.
+
+Like Gymnasium's id registry, every agent the CLI and the leaderboard know is one
+:func:`register_agent` call at the bottom of this module. A factory builds a ready-to-run agent
+for a given env from a frozen config dataclass; heavy agents import their modules inside the
+factory and may name their config class as a ``"module:attribute"`` string, so listing the
+agents (``clue-gym agents``) imports neither torch nor gpytorch.
+
+Adding an agent::
+
+    @dataclass(frozen=True)
+    class MyConfig:
+        horizon: int = 12
+        \"\"\"Planning horizon in 15-minute steps.\"\"\"
+
+    def _make_mine(env: gym.Env, config: MyConfig) -> Agent:
+        from agents.mine import MyAgent
+        return MyAgent.for_env(env, config)
+
+    register_agent("mine", _make_mine, MyConfig, "One line for `clue-gym agents`.")
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+
+from clue_gym.agent import Agent
+
+__all__ = [
+    "AgentSpec",
+    "NoConfig",
+    "UnknownAgentError",
+    "agent_names",
+    "agent_spec",
+    "make_agent",
+    "register_agent",
+]
+
+
+class UnknownAgentError(KeyError):
+    """An agent name that is not in the registry; the message lists the valid names."""
+
+    def __str__(self) -> str:  # KeyError would print the message with quotes
+        return str(self.args[0])
+
+
+@dataclass(frozen=True)
+class NoConfig:
+    """The config of an agent that has no options."""
+
+
+AgentFactory = Callable[[gym.Env, Any], Agent]
+"""``factory(env, config) -> agent``: an agent shaped for ``env`` (observation/action dims)."""
+
+
+@dataclass(frozen=True)
+class AgentSpec:
+    """One registered agent.
+
+    Attributes:
+        name: the registry name, lower-case with dashes (``"default-schedule"``).
+        factory: ``factory(env, config) -> agent``.
+        config_cls: the agent's frozen config dataclass, or ``"module:attribute"`` naming it.
+        description: one line shown by ``clue-gym agents``.
+    """
+
+    name: str
+    factory: AgentFactory
+    config_cls: type | str
+    description: str
+
+    def resolve_config_cls(self) -> type:
+        """The config dataclass, importing it if it was registered by name."""
+        if isinstance(self.config_cls, type):
+            return self.config_cls
+        module, _, attr = self.config_cls.partition(":")
+        return getattr(importlib.import_module(module), attr)
+
+    def make(self, env: gym.Env, config: Any | None = None) -> Agent:
+        """Build the agent for ``env``; ``config`` defaults to the config class's defaults."""
+        cls = self.resolve_config_cls()
+        if config is None:
+            config = cls()
+        elif not isinstance(config, cls):
+            raise TypeError(
+                f"agent {self.name!r} takes a {cls.__name__} config, got "
+                f"{type(config).__name__}; build it with {cls.__module__}.{cls.__name__}(...)"
+            )
+        return self.factory(env, config)
+
+
+_REGISTRY: dict[str, AgentSpec] = {}
+
+
+def register_agent(
+    name: str,
+    factory: AgentFactory,
+    config_cls: type | str = NoConfig,
+    description: str = "",
+) -> AgentSpec:
+    """Add an agent to the registry.
+
+    Args:
+        name: lower-case letters, digits and dashes, unique.
+        factory: ``factory(env, config) -> agent``.
+        config_cls: a frozen dataclass (every field with a default), or ``"module:attribute"``.
+        description: one line for ``clue-gym agents``.
+
+    Returns:
+        The new spec.
+    """
+    if name in _REGISTRY:
+        raise ValueError(f"agent {name!r} is already registered; pick another name")
+    if not name or name != name.lower() or not name.replace("-", "").isalnum():
+        raise ValueError(f"agent names are lower-case letters, digits and dashes, got {name!r}")
+    if isinstance(config_cls, type) and not dataclasses.is_dataclass(config_cls):
+        raise TypeError(f"config_cls of {name!r} must be a dataclass, got {config_cls!r}")
+    spec = AgentSpec(name, factory, config_cls, description)
+    _REGISTRY[name] = spec
+    return spec
+
+
+def agent_names() -> tuple[str, ...]:
+    """The registered agent names, in registration order."""
+    return tuple(_REGISTRY)
+
+
+def agent_spec(name: str) -> AgentSpec:
+    """The spec of a registered agent.
+
+    Raises:
+        UnknownAgentError: ``name`` is not registered (the message lists the valid names).
+    """
+    try:
+        return _REGISTRY[name]
+    except KeyError:
+        raise UnknownAgentError(
+            f"unknown agent {name!r}; valid agents: {', '.join(agent_names())} "
+            f"(`clue-gym agents` describes them)"
+        ) from None
+
+
+def make_agent(name: str, env: gym.Env, config: Any | None = None) -> Agent:
+    """Build the registered agent ``name`` for ``env``.
+
+    Args:
+        name: a registered name (see :func:`agent_names`).
+        env: the env the agent will act in (fixes observation and action shapes).
+        config: an instance of the agent's config class; None uses its defaults.
+    """
+    return agent_spec(name).make(env, config)
+
+
+# --------------------------------------------------------------------------- the table
+
+
+def _make_default_schedule(env: gym.Env, config: NoConfig) -> Agent:
+    from agents.rule_based import DefaultSchedule
+
+    return DefaultSchedule.for_env(env)
+
+
+def _make_sinergym_rbc(env: gym.Env, config: NoConfig) -> Agent:
+    from agents.rule_based import SinergymRBC
+
+    return SinergymRBC.for_env(env)
+
+
+register_agent(
+    "default-schedule",
+    _make_default_schedule,
+    NoConfig,
+    "the building's own thermostat schedule (epJSON Htg/Clg-SetP-Sch), clipped to [15, 30] °C",
+)
+register_agent(
+    "sinergym-rbc",
+    _make_sinergym_rbc,
+    NoConfig,
+    "Sinergym's RBC5Zone: 23/26 °C from Jun 1 to Sep 30, 20/23.5 °C otherwise",
+)

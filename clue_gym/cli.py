@@ -1,0 +1,312 @@
+"""The ``clue-gym`` command line: ``envs``, ``agents``, ``evaluate``, ``quick``.
+
+Each subcommand is one :class:`Command` in a table (:func:`register_command`), and its options
+are generated from frozen config dataclasses: one ``--flag`` per field, the help text taken from
+the docstring under the field (or ``field(metadata={"help": ...})``). Later subcommands
+(``train``, ``leaderboard``, ``report``) plug in the same way.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from clue_gym.config_args import add_dataclass_arguments, dataclass_from_args, parse_options
+from clue_gym.harness import EnvOptions, evaluate, parse_period, period_label
+
+__all__ = ["Command", "EvaluateArgs", "QuickArgs", "main", "register_command"]
+
+PROG = "clue-gym"
+
+
+class UsageError(Exception):
+    """A mistake in the command line; printed as ``clue-gym <cmd>: error: ...``, exit code 2."""
+
+
+@dataclass(frozen=True)
+class Command:
+    """One subcommand.
+
+    Attributes:
+        name: the subcommand word.
+        help: one line for ``clue-gym --help``.
+        description: the subcommand's own ``--help`` text.
+        add_arguments: adds the subcommand's options to its parser.
+        run: executes it from the parsed namespace and returns the exit code.
+    """
+
+    name: str
+    help: str
+    description: str
+    add_arguments: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+
+
+_COMMANDS: dict[str, Command] = {}
+
+
+def register_command(command: Command) -> Command:
+    """Add a subcommand to ``clue-gym`` (names are unique)."""
+    if command.name in _COMMANDS:
+        raise ValueError(f"subcommand {command.name!r} is already registered")
+    _COMMANDS[command.name] = command
+    return command
+
+
+@dataclass(frozen=True)
+class EvaluateArgs:
+    """Options of ``clue-gym evaluate``."""
+
+    agent: str = "default-schedule"
+    """Registered agent name (`clue-gym agents` lists them)."""
+    env: str = "CLUE-5Zone-Pittsburgh-v0"
+    """Env id (`clue-gym envs` lists them)."""
+    period: str = "jan"
+    """Simulated period: jan, jul, year, or MM-DD:DAYS (e.g. 01-09:1 for one day)."""
+    seed: int = 0
+    """Seed of the first episode (episode k uses seed + k)."""
+    episodes: int = 1
+    """Number of episodes."""
+    tolerance: float = 0.0
+    """K; a zone-step violates comfort when it is more than this outside the band."""
+    baseline: bool = True
+    """Also run the building's default schedule for the *_vs_default comparison."""
+    out: str = "results"
+    """Folder for the log CSV, summary JSON and one-day PNG (made if missing)."""
+    plot_day: str | None = None
+    """Day of the PNG as YYYY-MM-DD (default: the first weekday with occupancy)."""
+    progress: bool | None = None
+    """Show a progress bar (default: only when stderr is a terminal)."""
+
+
+@dataclass(frozen=True)
+class QuickArgs:
+    """Options of ``clue-gym quick``."""
+
+    period: str = "jan"
+    """Simulated period: jan, jul, year, or MM-DD:DAYS (e.g. 01-09:1 for one day)."""
+    seed: int = 0
+    """Seed of every run."""
+    tolerance: float = 0.0
+    """K; a zone-step violates comfort when it is more than this outside the band."""
+    out: str = "results/quick"
+    """Folder for the per-run files and summary.csv (made if missing)."""
+    progress: bool | None = None
+    """Show a progress bar (default: only when stderr is a terminal)."""
+
+
+QUICK_AGENTS = ("default-schedule", "sinergym-rbc")
+
+# Columns of the printed summary table: (summary key, header, format).
+TABLE_COLUMNS: tuple[tuple[str, str, str], ...] = (
+    ("city", "city", "{}"),
+    ("agent", "agent", "{}"),
+    ("energy_kwh", "energy kWh", "{:.1f}"),
+    ("energy_kwh_per_m2", "kWh/m²", "{:.2f}"),
+    ("violation_rate_occupied", "viol. occ. %", "{:.1%}"),
+    ("discomfort_kh", "tdis K·h", "{:.1f}"),
+    ("cumulative_reward", "reward", "{:.1f}"),
+    ("energy_ratio_vs_default", "energy/default", "{:.3f}"),
+    ("decision_ms_median", "decide ms", "{:.3f}"),
+)
+
+
+def format_table(rows: Sequence[dict[str, Any]]) -> str:
+    """Fixed-width text table of result summaries (``EvalResult.summary()`` mappings)."""
+    cells = [[header for _, header, _ in TABLE_COLUMNS]]
+    for row in rows:
+        cells.append([_cell(row.get(key), fmt) for key, _, fmt in TABLE_COLUMNS])
+    widths = [max(len(r[i]) for r in cells) for i in range(len(TABLE_COLUMNS))]
+    lines = ["  ".join(c.rjust(w) if i > 1 else c.ljust(w)
+                       for i, (c, w) in enumerate(zip(r, widths, strict=True))) for r in cells]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
+def _cell(value: Any, fmt: str) -> str:
+    if value is None or (isinstance(value, float) and value != value):
+        return "-"
+    return fmt.format(value)
+
+
+# --------------------------------------------------------------------------- envs / agents
+
+
+def _add_nothing(parser: argparse.ArgumentParser) -> None:
+    del parser
+
+
+def _run_envs(args: argparse.Namespace) -> int:
+    from clue_gym.registration import CITY_OF_ID, ENV_IDS
+
+    width = max(len(i) for i in ENV_IDS)
+    print(f"{'id'.ljust(width)}  city")
+    for env_id in ENV_IDS:
+        print(f"{env_id.ljust(width)}  {CITY_OF_ID[env_id]}")
+    print("\nperiods (--period): jan (2,976 steps), jul, year, or MM-DD:DAYS (e.g. 01-09:1);"
+          " 15-minute steps")
+    return 0
+
+
+def _run_agents(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    from clue_gym.agents_registry import agent_names, agent_spec
+    from clue_gym.config_args import field_docs
+
+    for name in agent_names():
+        spec = agent_spec(name)
+        print(f"{name}\n    {spec.description}")
+        cls = spec.resolve_config_cls()
+        docs = field_docs(cls)
+        for f in dataclasses.fields(cls):
+            print(f"    -O {f.name}=...  {docs.get(f.name, '')} (default: {f.default!r})")
+    print("\nuse: clue-gym evaluate --agent NAME [-O KEY=VALUE ...]")
+    return 0
+
+
+# --------------------------------------------------------------------------- evaluate
+
+
+def _add_evaluate(parser: argparse.ArgumentParser) -> None:
+    add_dataclass_arguments(parser, EvaluateArgs)
+    parser.add_argument("-O", "--agent-option", action="append", default=[], metavar="KEY=VALUE",
+                        help="set a field of the agent's config (repeatable; `clue-gym agents` "
+                             "lists each agent's options)")
+    group = parser.add_argument_group("env options", "passed to gymnasium.make")
+    add_dataclass_arguments(group, EnvOptions)
+
+
+def _run_evaluate(ns: argparse.Namespace) -> int:
+    from clue_gym.agents_registry import UnknownAgentError, agent_spec
+    from clue_gym.registration import ENV_IDS
+
+    args = dataclass_from_args(EvaluateArgs, ns)
+    env_options = dataclass_from_args(EnvOptions, ns)
+    try:
+        spec = agent_spec(args.agent)
+        if args.env not in ENV_IDS:
+            raise UsageError(f"unknown env {args.env!r}; valid envs: {', '.join(ENV_IDS)} "
+                             f"(`clue-gym envs` lists them)")
+        period = parse_period(args.period)
+        config = parse_options(spec.resolve_config_cls(), ns.agent_option)
+    except (UnknownAgentError, ValueError) as error:
+        raise UsageError(str(error)) from None
+    result = evaluate(args.agent, args.env, period=period, seed=args.seed,
+                      episodes=args.episodes, env_options=env_options, agent_config=config,
+                      tolerance=args.tolerance, baseline=args.baseline, progress=args.progress)
+    files = _save(result, Path(args.out), args.plot_day)
+    print(format_table([result.summary()]))
+    print()
+    print(result.to_frame().T.to_string(header=False))
+    print("\nwrote " + ", ".join(str(p) for p in files.values()))
+    return 0
+
+
+def _save(result: Any, out: Path, day: str | None) -> dict[str, Path]:
+    files = result.save(out, plot=False)
+    png = out / f"{result.run_name}.png"
+    result.plot(png, day=day)
+    files["png"] = png
+    return files
+
+
+# --------------------------------------------------------------------------- quick
+
+
+def _add_quick(parser: argparse.ArgumentParser) -> None:
+    add_dataclass_arguments(parser, QuickArgs)
+
+
+def _run_quick(ns: argparse.Namespace) -> int:
+    import pandas as pd
+
+    from clue_gym.registration import ENV_IDS
+
+    args = dataclass_from_args(QuickArgs, ns)
+    try:
+        period = parse_period(args.period)
+    except ValueError as error:
+        raise UsageError(str(error)) from None
+    out = Path(args.out)
+    rows = []
+    for env_id in ENV_IDS:
+        default = evaluate("default-schedule", env_id, period=period, seed=args.seed,
+                           tolerance=args.tolerance, baseline=False, progress=args.progress)
+        results = [default.with_baseline(default.metrics)]
+        for name in QUICK_AGENTS[1:]:
+            result = evaluate(name, env_id, period=period, seed=args.seed,
+                              tolerance=args.tolerance, baseline=False, progress=args.progress)
+            results.append(result.with_baseline(default.metrics))
+        for result in results:
+            result.save(out)
+            rows.append(result.summary())
+    print(f"rule-based controllers, period {period_label(period)}, seed {args.seed}")
+    print(format_table(rows))
+    summary = out / "summary.csv"
+    pd.DataFrame(rows).to_csv(summary, index=False)
+    print(f"\nwrote {summary} and one CSV/JSON/PNG per run in {out}/")
+    return 0
+
+
+register_command(Command(
+    "envs", "list the registered environment ids, their cities and periods",
+    "List the registered environment ids with their cities and the accepted periods.",
+    _add_nothing, _run_envs))
+register_command(Command(
+    "agents", "list the registered agents and their options",
+    "List the registered agents with a description and their config options (-O KEY=VALUE).",
+    _add_nothing, _run_agents))
+register_command(Command(
+    "evaluate", "evaluate one agent on one env and write log, summary and plot",
+    "Run an agent for one or more episodes, print the summary metrics (with the building's "
+    "default schedule as the comparison baseline) and write <run>.csv (per-step log), "
+    "<run>.json (config + metrics) and <run>.png (one-day plot) into --out, where <run> is "
+    "{env_id}__{agent}__{period}__{seed}.",
+    _add_evaluate, _run_evaluate))
+register_command(Command(
+    "quick", "the rule-based controllers in the three cities, one table",
+    "Evaluate the two rule-based controllers (default-schedule, sinergym-rbc) in Pittsburgh, "
+    "Tucson and New York over January and print one table; per-run files and summary.csv go "
+    "into --out.",
+    _add_quick, _run_quick))
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``clue-gym`` parser with one subparser per registered command."""
+    parser = argparse.ArgumentParser(
+        prog=PROG,
+        description="clue-gym: a Gymnasium benchmark for safe model-based HVAC control in a "
+                    "five-zone office building (CLUE). Start with `clue-gym quick`.",
+        epilog="Run `clue-gym COMMAND --help` for a command's options.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for command in _COMMANDS.values():
+        child = sub.add_parser(command.name, help=command.help, description=command.description,
+                               formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        command.add_arguments(child)
+        child.set_defaults(_run=command.run, _parser=child)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``clue-gym`` console script; returns the exit code.
+
+    Args:
+        argv: the arguments after the program name; None reads ``sys.argv[1:]``.
+    """
+    parser = build_parser()
+    ns = parser.parse_args(argv)
+    try:
+        return int(ns._run(ns))
+    except UsageError as error:
+        ns._parser.error(str(error))  # prints usage and the message, exits with code 2
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

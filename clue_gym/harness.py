@@ -1,0 +1,352 @@
+"""The evaluation harness: run an agent on a five-zone env, log every step, summarise.
+
+::
+
+    import clue_gym
+    from clue_gym.harness import evaluate
+
+    result = evaluate("sinergym-rbc", "CLUE-5Zone-Pittsburgh-v0", period="jan", seed=0)
+    print(result.to_frame().T)
+    result.to_csv("log.csv"); result.to_json("run.json"); result.plot("day.png")
+
+``agent`` is a registry name or any object with SB3's ``predict`` (our agents, SB3 models).
+The harness reads the physics from ``step()``'s ``info`` (it never recomputes it), times each
+``predict`` call alone with :func:`time.perf_counter`, records ``last_decision`` where the agent
+has one (:class:`clue_gym.agent.SupportsLastDecision`), and, unless told not to, runs the
+building's :class:`agents.DefaultSchedule` on the same env, period and seeds so every result
+carries ``*_vs_default`` comparisons. Metric conventions are in :mod:`clue_gym.metrics`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import gymnasium as gym
+import numpy as np
+import pandas as pd
+
+from clue_gym.agent import Agent, SupportsLastDecision
+from clue_gym.agents_registry import agent_spec
+from clue_gym.metrics import compute_metrics
+from clue_gym.results import EvalResult, git_revision, package_version
+from envs.layout import action_names
+
+__all__ = ["EnvOptions", "EvalResult", "Period", "evaluate", "parse_period", "period_label"]
+
+Period = str | tuple[str, int]
+"""``"jan"``, ``"jul"``, ``"year"``, or ``(start "MM-DD", days)``."""
+
+NAMED_PERIODS = ("jan", "jul", "year")
+
+
+@dataclass(frozen=True)
+class EnvOptions:
+    """The env's construction options other than the period (``gymnasium.make`` keywords)."""
+
+    forecast_steps: int = 20
+    """Steps F of the disturbance forecast in the observation (0 removes it)."""
+    shared_setpoints: bool = False
+    """One (heating, cooling) pair for all zones instead of one per zone."""
+    reward: Literal["clue", "sinergym"] = "clue"
+    """Reward function: "clue" (the CLUE paper's) or "sinergym" (Sinergym's linear reward)."""
+    weather_noise: bool = False
+    """Perturb the weather (seeded by the episode seed)."""
+    forecast_noise: bool = False
+    """Perturb the forecast the agent sees (the true weather is unchanged)."""
+    warmup_days: int = 7
+    """Days simulated under the default schedule before the period, to settle the state."""
+    holidays: tuple[str, ...] = ()
+    """Extra holidays as "MM-DD"; they follow the weekend/holiday thermostat schedule."""
+
+    def to_kwargs(self) -> dict[str, Any]:
+        """The ``gymnasium.make`` keywords."""
+        return dataclasses.asdict(self)
+
+
+def parse_period(text: str | Period) -> Period:
+    """A period from its CLI form: ``jan``, ``jul``, ``year`` or ``MM-DD:DAYS`` (``01-09:1``).
+
+    Raises:
+        ValueError: not one of those forms (the message lists them).
+    """
+    if isinstance(text, tuple):
+        return text
+    value = text.strip().lower()
+    if value in NAMED_PERIODS:
+        return value
+    start, sep, days = value.replace("_", ":").removesuffix("d").partition(":")
+    try:
+        month, day = (int(x) for x in start.split("-"))
+        n_days = int(days)
+        valid = sep and 1 <= month <= 12 and 1 <= day <= 31 and n_days >= 1
+    except ValueError:
+        valid = False
+    if not valid:
+        raise ValueError(f"period {text!r} is not one of {', '.join(NAMED_PERIODS)} or "
+                         f"MM-DD:DAYS (e.g. 01-09:1 for one day from January 9)")
+    return (f"{month:02d}-{day:02d}", n_days)
+
+
+def period_label(period: Period) -> str:
+    """The file-name-safe form used in run names: ``jan`` or ``01-09_1d``."""
+    if isinstance(period, tuple):
+        return f"{period[0]}_{int(period[1])}d"
+    return period
+
+
+def evaluate(
+    agent: Agent | str,
+    env_or_id: gym.Env | str,
+    *,
+    period: Period | None = None,
+    seed: int = 0,
+    episodes: int = 1,
+    env_options: EnvOptions = EnvOptions(),
+    agent_config: Any | None = None,
+    tolerance: float = 0.0,
+    baseline: bool = True,
+    progress: bool | None = None,
+) -> EvalResult:
+    """Run ``agent`` for ``episodes`` episodes and summarise.
+
+    Args:
+        agent: a registered agent name (built for the env with ``agent_config``) or an object
+            with SB3's ``predict``.
+        env_or_id: a registered env id, or an env instance (possibly wrapped).
+        period: for an env id, the simulated period (None means ``"jan"``); must stay None for
+            an env instance, whose period was fixed when it was made.
+        seed: episode k is reset with seed ``seed + k``.
+        episodes: number of episodes.
+        env_options: ``gymnasium.make`` options for an env id; must stay default for an
+            instance.
+        agent_config: the registered agent's config (None: its defaults); only with a name.
+        tolerance: K; a zone-step violates comfort when its violation exceeds this.
+        baseline: also run ``DefaultSchedule`` on the same env and seeds and attach the
+            ``*_vs_default`` comparison (skipped when the agent is DefaultSchedule itself).
+        progress: show a tqdm bar; None shows it only when stderr is a terminal.
+
+    Returns:
+        The :class:`EvalResult` (log, metrics, baseline metrics, comparison, config).
+    """
+    if episodes < 1:
+        raise ValueError(f"episodes must be >= 1, got {episodes}")
+    env, owned = _resolve_env(env_or_id, period, env_options)
+    try:
+        agent_name, agent = _resolve_agent(agent, env, agent_config)
+        base = env.unwrapped
+        step_hours, floor_area = float(base.step_hours), float(base.floor_area_m2)
+        log = run_episodes(agent, env, seed=seed, episodes=episodes, progress=progress,
+                           desc=agent_name)
+        config = _run_config(env, agent_name, agent_config, period, seed, episodes, tolerance,
+                             baseline)
+        result = EvalResult(
+            run_name=run_name(config["env_id"], agent_name, config["period"], seed),
+            config=config,
+            log=log,
+            metrics=compute_metrics(log, step_hours=step_hours, floor_area_m2=floor_area,
+                                    tolerance=tolerance),
+            step_hours=step_hours,
+            floor_area_m2=floor_area,
+            version=package_version(),
+            git_revision=git_revision(),
+        )
+        if baseline and not _is_default_schedule(agent):
+            from agents.rule_based import DefaultSchedule
+
+            reference = run_episodes(DefaultSchedule.for_env(base), base, seed=seed,
+                                     episodes=episodes, progress=progress,
+                                     desc="default-schedule (baseline)")
+            result = result.with_baseline(compute_metrics(
+                reference, step_hours=step_hours, floor_area_m2=floor_area,
+                tolerance=tolerance))
+        return result
+    finally:
+        if owned:
+            env.close()
+
+
+def run_name(env_id: str, agent: str, period: str, seed: int) -> str:
+    """The deterministic run name ``{env_id}__{agent}__{period}__{seed}``."""
+    return f"{env_id}__{agent}__{period}__{seed}"
+
+
+def run_episodes(
+    agent: Agent,
+    env: gym.Env,
+    *,
+    seed: int,
+    episodes: int,
+    progress: bool | None = None,
+    desc: str = "",
+) -> pd.DataFrame:
+    """Roll ``agent`` out in ``env`` and return the per-step log.
+
+    Args:
+        agent: anything with SB3's ``predict``; called with one observation ``(obs_dim,)``.
+        env: the env; episode k starts from ``env.reset(seed=seed + k)``.
+        seed: the first episode's seed.
+        episodes: number of episodes.
+        progress: tqdm bar on/off; None: on when stderr is a terminal.
+        desc: the bar's label.
+
+    Returns:
+        One row per step: ``episode``, ``step``, ``timestamp``, the flattened ``info``
+        (per-zone arrays as ``<key>_<z>``), the requested ``action_<name>`` values,
+        ``decision_ms`` and ``decision_<key>`` from ``last_decision``.
+    """
+    from tqdm.auto import tqdm
+
+    base = env.unwrapped
+    names = action_names(bool(getattr(base, "shared_setpoints", False)))
+    total = getattr(base, "n_steps", None)
+    bar = tqdm(total=total * episodes if total else None, desc=desc or None, unit="step",
+               disable=_progress_disabled(progress), leave=False)
+    rows: list[dict[str, Any]] = []
+    with bar:
+        for episode in range(episodes):
+            obs, _ = env.reset(seed=seed + episode)
+            state, start = None, np.ones((1,), dtype=bool)
+            done = False
+            while not done:
+                t0 = time.perf_counter()
+                action, state = agent.predict(obs, state=state, episode_start=start,
+                                              deterministic=True)
+                elapsed_ms = (time.perf_counter() - t0) * 1000.0
+                start = np.zeros((1,), dtype=bool)
+                obs, reward, terminated, truncated, info = env.step(action)
+                row = {"episode": episode, **_flatten_info(info), "reward": float(reward)}
+                row.update(zip((f"action_{n}" for n in names),
+                               np.asarray(action, dtype=float).ravel().tolist(), strict=False))
+                row["decision_ms"] = elapsed_ms
+                row.update(_decision_columns(agent))
+                rows.append(row)
+                done = bool(terminated or truncated)
+                bar.update(1)
+    return _to_frame(rows)
+
+
+def _flatten_info(info: Mapping[str, Any]) -> dict[str, Any]:
+    """Scalars as they are, 1-D arrays as ``<key>_1..n``; other entries are left out."""
+    out: dict[str, Any] = {}
+    for key, value in info.items():
+        if key == "timestamp":
+            out[key] = np.datetime64(value, "ns")
+            continue
+        array = np.asarray(value)
+        if array.ndim == 0 and array.dtype.kind in "biuf":
+            out[key] = array.item()
+        elif array.ndim == 1 and array.dtype.kind in "biuf":
+            out.update({f"{key}_{z}": v for z, v in enumerate(array.tolist(), start=1)})
+    return out
+
+
+def _decision_columns(agent: Agent) -> dict[str, Any]:
+    if not isinstance(agent, SupportsLastDecision):
+        return {}
+    record = agent.last_decision
+    if not record:
+        return {}
+    return {f"decision_{k}": v for k, v in record.items()
+            if isinstance(v, bool | int | float | str | np.generic)}
+
+
+def _to_frame(rows: list[dict[str, Any]]) -> pd.DataFrame:
+    frame = pd.DataFrame.from_records(rows)
+    front = [c for c in ("episode", "step", "timestamp") if c in frame]
+    return frame[front + [c for c in frame.columns if c not in front]]
+
+
+def _progress_disabled(progress: bool | None) -> bool:
+    if progress is None:
+        import sys
+
+        return not sys.stderr.isatty()
+    return not progress
+
+
+def _resolve_env(env_or_id: gym.Env | str, period: Period | None,
+                 env_options: EnvOptions) -> tuple[gym.Env, bool]:
+    """The env to run and whether the harness made it (and so must close it)."""
+    if isinstance(env_or_id, str):
+        from clue_gym.registration import ENV_IDS
+
+        if env_or_id not in ENV_IDS:
+            raise ValueError(f"unknown env id {env_or_id!r}; valid ids: {', '.join(ENV_IDS)} "
+                             f"(`clue-gym envs` lists them)")
+        period = parse_period("jan" if period is None else period)
+        return gym.make(env_or_id, period=period, **env_options.to_kwargs()), True
+    if period is not None or env_options != EnvOptions():
+        raise ValueError("period and env_options apply only to an env id; an env instance "
+                         "already has them: pass the id instead, or make the env with them")
+    return env_or_id, False
+
+
+def _resolve_agent(agent: Agent | str, env: gym.Env, config: Any | None) -> tuple[str, Agent]:
+    if isinstance(agent, str):
+        return agent, agent_spec(agent).make(env, config)
+    if config is not None:
+        raise ValueError("agent_config applies only to a registered agent name; configure "
+                         "an agent object when you build it")
+    if not isinstance(agent, Agent):
+        raise TypeError(f"{type(agent).__name__} has no predict(observation, state, "
+                        f"episode_start, deterministic); pass an agent or a registry name")
+    return _kebab(type(agent).__name__), agent
+
+
+def _is_default_schedule(agent: Agent) -> bool:
+    from agents.rule_based import DefaultSchedule
+
+    return isinstance(agent, DefaultSchedule)
+
+
+def _kebab(name: str) -> str:
+    out = [name[0].lower()]
+    for prev, char in zip(name, name[1:], strict=False):
+        out.append(f"-{char.lower()}" if char.isupper() and prev.islower() else char.lower())
+    return "".join(out)
+
+
+def _run_config(env: gym.Env, agent_name: str, agent_config: Any | None, period: Period | None,
+                seed: int, episodes: int, tolerance: float, baseline: bool) -> dict[str, Any]:
+    """Everything needed to rerun the evaluation, JSON-ready."""
+    base = env.unwrapped
+    spec = env.spec
+    env_kwargs = {k: v for k, v in (spec.kwargs if spec else {}).items()}
+    if period is None:
+        period = env_kwargs.get("period", (f"{base.period_start:%m-%d}",
+                                           int(round(base.n_steps * base.step_hours / 24))))
+    period = parse_period(period) if isinstance(period, str) else tuple(period)
+    return {
+        "env_id": spec.id if spec else type(base).__name__,
+        "agent": agent_name,
+        "agent_config": (dataclasses.asdict(agent_config)
+                         if dataclasses.is_dataclass(agent_config) else {}),
+        "period": period_label(period),
+        "seed": int(seed),
+        "episodes": int(episodes),
+        "tolerance": float(tolerance),
+        "baseline": bool(baseline),
+        "env_kwargs": _jsonable(env_kwargs),
+        "city": getattr(base, "city", ""),
+        "period_start": str(getattr(base, "period_start", "")),
+        "n_steps": int(getattr(base, "n_steps", 0)),
+        "step_hours": float(base.step_hours),
+        "floor_area_m2": float(base.floor_area_m2),
+    }
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    if value is None or isinstance(value, bool | int | float | str):
+        return value
+    return str(value)
+

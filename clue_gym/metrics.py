@@ -1,0 +1,214 @@
+"""Summary metrics of an evaluation, as pure functions of the per-step log.
+
+The log is the :class:`pandas.DataFrame` that :func:`clue_gym.harness.evaluate` records, one row
+per step. The columns read here are:
+
+===========================  ================================================================
+column                       meaning
+===========================  ================================================================
+``episode``                  episode index (0, 1, ...)
+``reward``                   the env's reward of the step
+``energy_kwh``               HVAC electric energy of the step, kWh
+``comfort_violation_<z>``    K outside the comfort band in zone z at the step's end (≥ 0)
+``occupied_<z>``             zone z occupied during the step (bool)
+``decision_ms``              (optional) wall time of the agent's ``predict`` call, ms
+``decision_fallback``        (optional) the agent fell back to its safe controller (bool)
+``clipped_actions``          (optional) action elements the env clipped into range
+``setpoint_conflicts``       (optional) zones where the env resolved heating ≥ cooling
+===========================  ================================================================
+
+Conventions (stated once, used everywhere):
+
+* A zone-step *violates* comfort when ``comfort_violation > tolerance`` (K); the default
+  tolerance is 0.0 K, i.e. any excursion outside the band counts. The tolerance changes only the
+  violation *rates*, never the K·h integrals.
+* Thermal discomfort is BOPTEST's ``tdis``: ∫ |deviation from the band| dt summed over zones,
+  in K·h, by the rectangle rule (each step's end-of-step violation times the step length).
+* Extensive quantities (reward, energy, K·h, clipped actions, conflicts) are per-episode means;
+  rates pool all zone-steps of all episodes.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["Comparison", "Metrics", "compare", "compute_metrics", "metrics_from_dict"]
+
+_REQUIRED = ("episode", "reward", "energy_kwh")
+
+
+@dataclass(frozen=True)
+class Metrics:
+    """Summary metrics of one evaluation (see the module docstring for the conventions)."""
+
+    n_episodes: int
+    """Number of episodes in the log."""
+    n_steps: int
+    """Number of steps in the log, all episodes together."""
+    cumulative_reward: float
+    """Sum of rewards per episode (mean over episodes)."""
+    energy_kwh: float
+    """HVAC electric energy per episode, kWh."""
+    energy_kwh_per_m2: float
+    """``energy_kwh`` divided by the conditioned floor area, kWh/m²."""
+    violation_rate_occupied: float
+    """Fraction of occupied zone-steps with violation > tolerance (NaN if never occupied)."""
+    violation_rate: float
+    """Fraction of all zone-steps with violation > tolerance."""
+    discomfort_kh: float
+    """Thermal discomfort over all time, summed over zones, K·h per episode (BOPTEST tdis)."""
+    discomfort_occupied_kh: float
+    """Thermal discomfort over occupied zone-steps only, K·h per episode."""
+    discomfort_kh_per_zone: tuple[float, ...]
+    """Thermal discomfort over all time per zone, ``(n_zones,)`` K·h per episode."""
+    decision_ms_mean: float
+    """Mean wall time of ``predict`` per step, ms (NaN if not logged)."""
+    decision_ms_median: float
+    """Median wall time of ``predict`` per step, ms."""
+    decision_ms_p95: float
+    """95th percentile of the wall time of ``predict``, ms."""
+    fallback_rate: float
+    """Fraction of steps on which the agent reported ``fallback`` (NaN if it reports none)."""
+    clipped_actions: float
+    """Action elements the env clipped into [15, 30] °C, per episode."""
+    setpoint_conflicts: float
+    """Zone-steps where the env resolved heating ≥ cooling setpoints, per episode."""
+    tolerance: float
+    """The violation tolerance (K) the rates were computed with."""
+
+    def to_dict(self) -> dict[str, float | int]:
+        """Flat mapping; the per-zone tuple becomes ``discomfort_kh_zone<z>`` keys."""
+        out = asdict(self)
+        per_zone = out.pop("discomfort_kh_per_zone")
+        for z, value in enumerate(per_zone, start=1):
+            out[f"discomfort_kh_zone{z}"] = value
+        return out
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """An evaluation relative to a baseline (the building's ``DefaultSchedule``)."""
+
+    energy_ratio_vs_default: float
+    """``energy_kwh / baseline.energy_kwh`` (0.8 = 20 % less energy; NaN if baseline is 0)."""
+    discomfort_ratio_vs_default: float
+    """``discomfort_kh / baseline.discomfort_kh`` (NaN if the baseline has no discomfort)."""
+    violation_rate_delta_vs_default: float
+    """``violation_rate_occupied - baseline.violation_rate_occupied`` (fraction, signed)."""
+    reward_delta_vs_default: float
+    """``cumulative_reward - baseline.cumulative_reward`` (positive = better)."""
+
+    def to_dict(self) -> dict[str, float]:
+        """Flat mapping of the fields."""
+        return asdict(self)
+
+
+def zone_columns(log: pd.DataFrame, prefix: str) -> list[str]:
+    """The per-zone columns ``<prefix>_1, <prefix>_2, ...`` of ``log``, in zone order."""
+    pattern = re.compile(rf"^{re.escape(prefix)}_(\d+)$")
+    found = sorted((int(m.group(1)), c) for c in log.columns if (m := pattern.match(str(c))))
+    return [c for _, c in found]
+
+
+def compute_metrics(
+    log: pd.DataFrame, *, step_hours: float, floor_area_m2: float, tolerance: float = 0.0
+) -> Metrics:
+    """Summary metrics of a per-step log.
+
+    Args:
+        log: one row per step, the columns of the module docstring; ``comfort_violation_<z>``
+            and ``occupied_<z>`` for each zone z = 1..n_zones.
+        step_hours: the step length Δt in hours (0.25 for the five-zone env).
+        floor_area_m2: conditioned floor area for ``energy_kwh_per_m2``.
+        tolerance: K; a zone-step violates when its violation exceeds this (≥ 0).
+
+    Returns:
+        The :class:`Metrics` of the log.
+    """
+    missing = [c for c in _REQUIRED if c not in log.columns]
+    violation_cols = zone_columns(log, "comfort_violation")
+    occupied_cols = zone_columns(log, "occupied")
+    if missing or not violation_cols or len(occupied_cols) != len(violation_cols):
+        raise ValueError(
+            f"the log lacks columns {missing or ''} or per-zone comfort_violation_<z>/"
+            f"occupied_<z> columns (found {violation_cols}, {occupied_cols}); build it with "
+            f"clue_gym.harness.evaluate or give one column per zone for both"
+        )
+    if tolerance < 0 or step_hours <= 0 or floor_area_m2 <= 0:
+        raise ValueError("tolerance must be >= 0, step_hours and floor_area_m2 > 0")
+    n_episodes = int(log["episode"].nunique())
+    violation = log[violation_cols].to_numpy(dtype=float)  # (n_steps, n_zones)
+    occupied = log[occupied_cols].to_numpy(dtype=bool)
+    violating = violation > tolerance
+    n_occupied = int(occupied.sum())
+    kh_per_zone = violation.sum(axis=0) * step_hours / max(n_episodes, 1)
+    energy = float(log["energy_kwh"].sum()) / max(n_episodes, 1)
+    times = log["decision_ms"].to_numpy(float) if "decision_ms" in log else np.array([np.nan])
+    return Metrics(
+        n_episodes=n_episodes,
+        n_steps=len(log),
+        cumulative_reward=float(log["reward"].sum()) / max(n_episodes, 1),
+        energy_kwh=energy,
+        energy_kwh_per_m2=energy / floor_area_m2,
+        violation_rate_occupied=(float((violating & occupied).sum()) / n_occupied
+                                 if n_occupied else math.nan),
+        violation_rate=float(violating.mean()) if violating.size else math.nan,
+        discomfort_kh=float(kh_per_zone.sum()),
+        discomfort_occupied_kh=float((violation * occupied).sum()) * step_hours
+        / max(n_episodes, 1),
+        discomfort_kh_per_zone=tuple(float(v) for v in kh_per_zone),
+        decision_ms_mean=_stat(times, np.mean),
+        decision_ms_median=_stat(times, np.median),
+        decision_ms_p95=_stat(times, lambda t: np.percentile(t, 95)),
+        fallback_rate=_mean_of(log, "decision_fallback"),
+        clipped_actions=_per_episode(log, "clipped_actions", n_episodes),
+        setpoint_conflicts=_per_episode(log, "setpoint_conflicts", n_episodes),
+        tolerance=float(tolerance),
+    )
+
+
+def compare(metrics: Metrics, baseline: Metrics) -> Comparison:
+    """``metrics`` relative to ``baseline`` (ratios for energy and K·h, deltas otherwise)."""
+    return Comparison(
+        energy_ratio_vs_default=_ratio(metrics.energy_kwh, baseline.energy_kwh),
+        discomfort_ratio_vs_default=_ratio(metrics.discomfort_kh, baseline.discomfort_kh),
+        violation_rate_delta_vs_default=(metrics.violation_rate_occupied
+                                         - baseline.violation_rate_occupied),
+        reward_delta_vs_default=metrics.cumulative_reward - baseline.cumulative_reward,
+    )
+
+
+def metrics_from_dict(values: Mapping[str, float | int]) -> Metrics:
+    """Inverse of :meth:`Metrics.to_dict` (e.g. to read a result JSON back)."""
+    values = {k: (math.nan if v is None else v) for k, v in values.items()}
+    zones = sorted(k for k in values if k.startswith("discomfort_kh_zone"))
+    per_zone = tuple(float(values.pop(k)) for k in sorted(zones, key=lambda k: int(k[18:])))
+    return Metrics(discomfort_kh_per_zone=per_zone, **values)  # type: ignore[arg-type]
+
+
+def _stat(values: np.ndarray, fn) -> float:
+    finite = values[np.isfinite(values)]
+    return float(fn(finite)) if finite.size else math.nan
+
+
+def _mean_of(log: pd.DataFrame, column: str) -> float:
+    if column not in log:
+        return math.nan
+    values = pd.to_numeric(log[column], errors="coerce").astype(float)
+    return float(values.mean()) if values.notna().any() else math.nan
+
+
+def _per_episode(log: pd.DataFrame, column: str, n_episodes: int) -> float:
+    if column not in log:
+        return math.nan
+    return float(log[column].sum()) / max(n_episodes, 1)
+
+
+def _ratio(value: float, reference: float) -> float:
+    return value / reference if reference and math.isfinite(reference) else math.nan

@@ -1,0 +1,352 @@
+"""The five-zone office building as a Gymnasium environment."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from envs import kernel
+from envs.building import Building
+from envs.layout import (
+    DEFAULT_FORECAST_STEPS,
+    FORECAST_VARIABLES,
+    N_ZONES,
+    SETPOINT_HIGH,
+    SETPOINT_LOW,
+    observation_layout,
+)
+from envs.simulator import (
+    STEPS_PER_HOUR,
+    YEAR_STEPS,
+    BuildingSimulator,
+    YearInputs,
+    building_and_plant,
+    episode_arrays,
+    initial_state,
+    year_inputs,
+)
+from envs.weather import TARGET_CITIES, load_city, ornstein_uhlenbeck, read_epw, to_steps
+
+_MONTHS = ("jan", "feb", "mar", "apr", "may", "jun", "jul", "aug", "sep", "oct", "nov", "dec")
+_MONTH_DAYS = (31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31)
+REWARD_WEIGHTS = {"clue": (0.1, 1.0), "sinergym": (0.5, 0.5)}
+# Sinergym's 5Zone weather_variability: (sigma, mu, tau hours); RH sigma drawn in [2, 5].
+WEATHER_NOISE = {"dry_bulb": (1.0, 0.0, 24.0), "rel_humidity": ((2.0, 5.0), 0.0, 24.0)}
+# Forecast error standard deviation per sqrt(hour of lead time), for forecast_noise=True.
+FORECAST_NOISE_STD = (0.5, 3.0, 0.5, 30.0)
+
+
+def parse_period(period: str | tuple) -> tuple[int, int, str]:
+    """``(start step of the year, number of steps, label)`` for a ``period`` argument.
+
+    Accepts ``"year"``, a month (``"jan"`` … ``"dec"``), or ``(start, days)`` where start is
+    ``"MM-DD"`` or a 1-based day of the year.
+    """
+    if isinstance(period, str):
+        key = period.lower()
+        if key == "year":
+            return 0, YEAR_STEPS, "year"
+        if key in _MONTHS:
+            m = _MONTHS.index(key)
+            start_day = sum(_MONTH_DAYS[:m])
+            return start_day * 96, _MONTH_DAYS[m] * 96, key
+        raise ValueError(f"unknown period {period!r}: use 'year', a month ({', '.join(_MONTHS)}) "
+                         "or (start, days) with start 'MM-DD' or a day of the year")
+    if isinstance(period, tuple | list) and len(period) == 2:
+        start, days = period
+        if isinstance(start, str):
+            try:
+                month, day = (int(v) for v in start.split("-"))
+                if not (1 <= month <= 12 and 1 <= day <= _MONTH_DAYS[month - 1]):
+                    raise ValueError
+            except ValueError:
+                raise ValueError(f"period start {start!r} is not a valid 'MM-DD' date of a "
+                                 "non-leap year") from None
+            doy = sum(_MONTH_DAYS[:month - 1]) + day
+        else:
+            doy = int(start)
+        if not 1 <= doy <= 365:
+            raise ValueError(f"period start day {doy} outside 1..365")
+        if not isinstance(days, int | np.integer) or not 1 <= days <= 3650:
+            raise ValueError(f"period days must be an integer in 1..3650, got {days!r}")
+        return (doy - 1) * 96, int(days) * 96, f"{doy:03d}+{int(days)}d"
+    raise ValueError(f"period must be a string or a (start, days) pair, got {period!r}")
+
+
+@lru_cache(maxsize=8)
+def _year(building_path: str | None, weather_key: str, holidays: tuple[str, ...]
+          ) -> tuple[Building, object, YearInputs]:
+    building, plant = building_and_plant(building_path)
+    hourly = read_epw(weather_key) if weather_key.endswith(".epw") else load_city(weather_key)
+    return building, plant, year_inputs(building, to_steps(hourly, STEPS_PER_HOUR), holidays)
+
+
+class FiveZoneEnv(gym.Env):
+    """The DOE five-zone office (5ZoneAutoDXVAV, 463.6 m²) as an RC network on TMY weather.
+
+    ## Description
+    Four perimeter zones (SPACE1-1 south-west facing 210°, SPACE2-1 120°, SPACE3-1 30°,
+    SPACE4-1 300°; the building is rotated 30°) around a core zone SPACE5-1, with a return
+    plenum above. Each zone has an air node and a thermal-mass node; the plenum and the roof
+    have one node each (``envs.thermal``). Weather is a real TMY3/IWEC year at 15-minute steps,
+    solar gains come from pvlib, internal gains and infiltration follow the epJSON's schedules,
+    and an ideal dual-setpoint thermostat per zone heats (electric reheat, efficiency 0.98) or
+    cools (DX, rated COP 3 corrected for outdoor temperature) within capacities sized from the
+    building's design days (``envs.thermal.design_capacities``). The fan runs all year.
+
+    ## Action Space
+    ``Box(15, 30, (10,), float32)``: heating setpoints of zones 1–5 then cooling setpoints of
+    zones 1–5, °C. With ``shared_setpoints=True``: ``Box(15, 30, (2,))`` = (heating, cooling)
+    for every zone (Sinergym's 5Zone action). Values outside [15, 30] are clipped and counted in
+    ``info["clipped_actions"]``; a heating setpoint above the cooling one sets both to their
+    midpoint (``info["setpoint_conflicts"]``). NaN, ±inf, a wrong shape or a non-numeric dtype
+    raise ``ValueError`` and leave the state unchanged.
+
+    ## Observation Space
+    ``Box(float32, (19 + 9·F,))`` with F = ``forecast_steps``; see ``envs.layout`` (or
+    ``env.layout.table()``): calendar (month, day, hour, weekday, holiday), outdoor dry bulb,
+    humidity, wind, global horizontal radiation, occupants per zone, the five zone air
+    temperatures, then the forecast of the 9 disturbances for steps t+1..t+F.
+
+    ## Rewards
+    Sinergym's LinearReward form (CLUE paper Eq. 2) over the five zones:
+    ``r = -w·λ_E·P - (1-w)·λ_T·mean_z(violation_z)`` with P the HVAC electric power (W),
+    violation the distance (°C) of the zone air temperature at the step's end outside the
+    comfort band (winter [20, 23.5], Jun 1–Sep 30 [23, 26]), λ_E = 1e-4 /W, λ_T = 1 /°C.
+    ``reward="clue"``: w = 0.1 while the building is occupied, 1.0 otherwise (the paper);
+    ``reward="sinergym"``: w = 0.5. The terms are in ``info`` (``energy_term``,
+    ``comfort_term``, ``power_w``, ``energy_kwh``, ``comfort_violation``, ``occupied``, ...).
+
+    ## Starting State
+    ``warmup_days`` (default 7) days before the period are simulated under the building's own
+    thermostat schedule from 20 °C, as EnergyPlus warms up. ``reset(seed=...)`` is
+    deterministic; noise (``weather_noise``, ``forecast_noise``) is drawn from ``np_random``.
+
+    ## Episode End
+    Truncated at the end of ``period``; never terminated.
+
+    ## Arguments
+    ``city`` (Pittsburgh, Tucson, NewYork or a reference city key) or ``weather`` (any EPW
+    path); ``period`` ("year", "jan".."dec", or ``(start "MM-DD" | day of year, days)``);
+    ``forecast_steps`` (20); ``forecast_noise`` (False); ``weather_noise`` (False);
+    ``shared_setpoints`` (False); ``reward`` ("clue" | "sinergym"); ``warmup_days`` (7);
+    ``holidays`` (extra "MM-DD" holidays; the building defines none); ``building`` (a data
+    file path; default the shipped five-zone building); ``render_mode`` (None | "rgb_array").
+
+    ## Version History
+    * v0: initial release.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
+
+    def __init__(self, city: str = "Pittsburgh", *, weather: str | Path | None = None,
+                 period: str | tuple = "year", forecast_steps: int = DEFAULT_FORECAST_STEPS,
+                 forecast_noise: bool = False, weather_noise: bool = False,
+                 shared_setpoints: bool = False, reward: str = "clue", warmup_days: int = 7,
+                 holidays: tuple[str, ...] = (), building: str | Path | None = None,
+                 render_mode: str | None = None) -> None:
+        if reward not in REWARD_WEIGHTS:
+            raise ValueError(f"reward must be one of {sorted(REWARD_WEIGHTS)}, got {reward!r}")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        if not isinstance(warmup_days, int | np.integer) or not 0 <= warmup_days <= 60:
+            raise ValueError(f"warmup_days must be an integer in 0..60, got {warmup_days!r}")
+        if weather is not None:
+            path = Path(weather)
+            if path.suffix.lower() != ".epw":
+                raise ValueError(f"weather must be an .epw file path, got {weather!r}")
+            key = str(path.resolve())
+            if not Path(key).is_file():
+                raise FileNotFoundError(f"weather file {weather} not found")
+        else:
+            key = city
+        self.layout = observation_layout(forecast_steps)
+        self.forecast_steps = self.layout.forecast_steps
+        self.start, self.n_steps, self.period_label = parse_period(period)
+        self.building, self.plant, self._year = _year(
+            None if building is None else str(building), key, tuple(sorted(holidays)))
+        loc = self._year.weather.location
+        self.city = loc.key
+        self.location = loc
+        self.target_city = self.city in TARGET_CITIES
+        self.shared_setpoints = bool(shared_setpoints)
+        self.reward_mode = reward
+        self.weather_noise = bool(weather_noise)
+        self.forecast_noise = bool(forecast_noise)
+        self.warmup_steps = int(warmup_days) * 96
+        self.render_mode = render_mode
+        self.step_hours = 1.0 / STEPS_PER_HOUR
+        self.floor_area_m2 = self.building.floor_area
+        self.zone_names = self.building.zone_names
+        n_act = 2 if self.shared_setpoints else 2 * N_ZONES
+        self.action_space = spaces.Box(SETPOINT_LOW, SETPOINT_HIGH, (n_act,), np.float32)
+        self.observation_space = spaces.Box(self.layout.low, self.layout.high, dtype=np.float32)
+        first = self._year.weather.times[self.start]
+        self.period_start = first
+        # Year indices of warm-up + episode + forecast margin (the TMY year wraps around).
+        span = self.warmup_steps + self.n_steps + self.forecast_steps + 1
+        self._index = (self.start - self.warmup_steps + np.arange(span)) % YEAR_STEPS
+        self._clean_arrays = None
+        self._sim: BuildingSimulator | None = None
+
+    # -- episode construction -----------------------------------------------------------
+    def _disturbances(self) -> tuple[np.ndarray, np.ndarray]:
+        """Dry bulb and RH over the episode index, with Sinergym-style OU noise if enabled."""
+        w = self._year.weather
+        dry, rh = w.dry_bulb[self._index], w.rel_humidity[self._index]
+        if self.weather_noise:
+            rng = self.np_random
+            s_t, mu_t, tau_t = WEATHER_NOISE["dry_bulb"]
+            (lo, hi), mu_h, tau_h = WEATHER_NOISE["rel_humidity"]
+            n = len(self._index)
+            dry = dry + ornstein_uhlenbeck(rng, n, s_t, mu_t, tau_t, self.step_hours)
+            rh = np.clip(rh + ornstein_uhlenbeck(rng, n, rng.uniform(lo, hi), mu_h, tau_h,
+                                                 self.step_hours), 0.0, 100.0)
+        return dry, rh
+
+    def _build_episode(self) -> None:
+        dry, rh = self._disturbances()
+        if self.weather_noise or self._clean_arrays is None:
+            arrays = episode_arrays(self.building, self.plant, self._year, self._index, dry,
+                                    REWARD_WEIGHTS[self.reward_mode])
+            if not self.weather_noise:
+                self._clean_arrays = arrays
+        else:
+            arrays = self._clean_arrays
+        y, idx, w = self._year, self._index, self._year.weather
+        self._arrays = arrays
+        dist = np.column_stack([dry, rh, w.wind_speed[idx], w.ghi[idx], y.occupants[idx]])
+        self._head = np.ascontiguousarray(
+            np.column_stack([y.calendar[idx], dist]), dtype=np.float32)
+        self._forecast = np.ascontiguousarray(dist.T, dtype=np.float32)  # (9, span)
+        self._timestamps = w.times[idx].to_numpy()
+        self._occupied = y.occupants[idx] > 0
+
+    # -- Gymnasium API --------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None
+              ) -> tuple[np.ndarray, dict]:
+        super().reset(seed=seed)
+        self._build_episode()
+        sim = BuildingSimulator(self.plant, self._arrays, initial_state())
+        sim.warm_up(self._year.calendar[self._index], self.warmup_steps)
+        self._sim = sim
+        self._t = 0
+        self._records = np.zeros((self.n_steps, kernel.N_REC))
+        self._clipped_total = 0
+        self._act = np.empty(2 * N_ZONES)
+        return self._observation(), {"timestamp": self._timestamps[self.warmup_steps],
+                                     "step": 0, "zone_temperature": sim.x[:N_ZONES].copy()}
+
+    def _observation(self) -> np.ndarray:
+        i = self.warmup_steps + self._t
+        f = self.forecast_steps
+        obs = np.empty(self.layout.dim, dtype=np.float32)
+        obs[:14] = self._head[i, :14]
+        obs[14:19] = self._sim.x[:N_ZONES]
+        if f:
+            obs[19:].reshape(len(FORECAST_VARIABLES), f)[:] = self._forecast[:, i + 1:i + 1 + f]
+            if self.forecast_noise:
+                obs[19:] = self._noisy_forecast(obs[19:])
+        return obs
+
+    def _noisy_forecast(self, fc: np.ndarray) -> np.ndarray:
+        f = self.forecast_steps
+        lead = np.sqrt(np.arange(1, f + 1) * self.step_hours)
+        out = fc.reshape(len(FORECAST_VARIABLES), f).copy()
+        std = np.array(FORECAST_NOISE_STD)[:, None] * lead
+        out[:4] += (self.np_random.standard_normal((4, f)) * std).astype(np.float32)
+        out[1] = np.clip(out[1], 0.0, 100.0)
+        out[2:4] = np.maximum(out[2:4], 0.0)
+        return out.ravel()
+
+    def _validated(self, action: object) -> tuple[np.ndarray, int]:
+        """The 10-value float64 action within bounds and the number of clipped values."""
+        a = np.asarray(action)
+        if a.dtype.kind not in "fiu":
+            raise ValueError(f"action dtype {a.dtype} is not numeric; pass a float32 array of "
+                             f"shape {self.action_space.shape} (°C setpoints)")
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"action has shape {a.shape}, expected {self.action_space.shape} "
+                             "(use shared_setpoints=True for a 2-value action)" if a.size == 2
+                             else f"action has shape {a.shape}, expected "
+                             f"{self.action_space.shape}")
+        a = a.astype(np.float64)
+        clipped = 0
+        if not (a.min() >= SETPOINT_LOW and a.max() <= SETPOINT_HIGH):
+            if not np.isfinite(a).all():
+                raise ValueError(f"action contains NaN or infinity: {a.tolist()}; setpoints "
+                                 f"must be finite °C in [{SETPOINT_LOW}, {SETPOINT_HIGH}]")
+            clipped = int(((a < SETPOINT_LOW) | (a > SETPOINT_HIGH)).sum())
+            a = np.clip(a, SETPOINT_LOW, SETPOINT_HIGH)
+        if self.shared_setpoints:
+            a = np.repeat(a, N_ZONES)
+        return a, clipped
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+        if self._sim is None:
+            raise RuntimeError("call reset() before step()")
+        if self._t >= self.n_steps:
+            raise RuntimeError("the episode is over (truncated); call reset()")
+        a, clipped = self._validated(action)
+        rec = self._records[self._t]
+        self._sim.step(a, rec)
+        self._clipped_total += clipped
+        t = self._t
+        self._t += 1
+        info = self._info(rec, t, clipped)
+        return self._observation(), float(rec[kernel.REC_REWARD]), False, self._t >= self.n_steps, info
+
+    def _info(self, rec: np.ndarray, t: int, clipped: int) -> dict:
+        i = self.warmup_steps + t
+        a = self._arrays
+        z = N_ZONES
+        power = rec[kernel.REC_POWER]
+        return {
+            "timestamp": self._timestamps[i], "step": t,
+            "zone_temperature": rec[kernel.REC_TEMP:kernel.REC_TEMP + z],
+            "outdoor_temperature": float(a.t_out[i]),
+            "heating_setpoint": rec[kernel.REC_HSP:kernel.REC_HSP + z],
+            "cooling_setpoint": rec[kernel.REC_CSP:kernel.REC_CSP + z],
+            "power_w": float(power), "energy_kwh": float(power * self.step_hours / 1000.0),
+            "zone_power_w": rec[kernel.REC_ZONE_POWER:kernel.REC_ZONE_POWER + z],
+            "zone_energy_kwh": rec[kernel.REC_ZONE_POWER:kernel.REC_ZONE_POWER + z]
+            * (self.step_hours / 1000.0),
+            "heating_power_w": float(rec[kernel.REC_HEAT]),
+            "cooling_power_w": float(rec[kernel.REC_COOL]),
+            "ventilation_power_w": float(rec[kernel.REC_VENT]),
+            "fan_power_w": float(rec[kernel.REC_FAN]),
+            "zone_hvac_heat_w": rec[kernel.REC_Q_HVAC:kernel.REC_Q_HVAC + z],
+            "comfort_violation": rec[kernel.REC_VIOLATION:kernel.REC_VIOLATION + z],
+            "occupied": self._occupied[i],
+            "comfort_low": float(a.comfort[i, 0]), "comfort_high": float(a.comfort[i, 1]),
+            "energy_weight": float(a.weight[i, 0]),
+            "energy_term": float(rec[kernel.REC_ENERGY_TERM]),
+            "comfort_term": float(rec[kernel.REC_COMFORT_TERM]),
+            "clipped_actions": clipped, "clipped_actions_total": self._clipped_total,
+            "setpoint_conflicts": int(rec[kernel.REC_CONFLICTS]),
+        }
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode != "rgb_array":
+            return None
+        from envs.render import render_trajectory
+
+        return render_trajectory(self)
+
+    # -- the model of this building (for the oracle MPC only) ----------------------------
+    def building_model(self) -> BuildingSimulator:
+        """A copy of the simulator at the current state: ``copy()`` and ``step(action10)``
+        without side effects on the env. Only the oracle MPC may use it (see envs docs)."""
+        if self._sim is None:
+            raise RuntimeError("call reset() before building_model()")
+        return self._sim.copy()
+
+    @property
+    def current_index(self) -> int:
+        """Index of the current step into the episode arrays (warm-up included)."""
+        return self.warmup_steps + self._t
+

@@ -1,0 +1,280 @@
+"""The building simulator: a year of exogenous inputs, episodes over a period, the state.
+
+:class:`YearInputs` folds one weather year into per-step arrays (calendar, schedules, solar,
+sol-air temperatures, COP, comfort band, reward weight) once per weather file.
+:class:`BuildingSimulator` holds the RC state and advances it with :func:`envs.kernel.
+step_kernel`; it is also the public *model of this building* (``copy()``, ``step()``) that the
+oracle MPC may use — no other agent may.
+
+Episode indexing wraps around the TMY year, so a period may start anywhere and its forecast
+and warm-up may reach across New Year.
+"""
+
+from __future__ import annotations
+
+import copy as _copy
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from envs import kernel
+from envs.building import Building, load_building
+from envs.schedules import day_type_of, default_setpoints
+from envs.solar import solar_gains
+from envs.thermal import (
+    AIR,
+    N_NODES,
+    N_ZONES,
+    RHO_CP_AIR,
+    U_GROUND,
+    U_OUT,
+    U_Q_AIR,
+    U_Q_MASS,
+    U_Q_PLENUM,
+    U_SOLAIR_PLENUM,
+    U_SOLAIR_ROOF,
+    U_SOLAIR_WALL,
+    build_network,
+    design_capacities,
+    discretize,
+    people_sensible_coefficients,
+)
+from envs.weather import StepWeather
+
+STEPS_PER_HOUR = 4
+DT = 3600.0 / STEPS_PER_HOUR
+YEAR_STEPS = 8760 * STEPS_PER_HOUR
+WINTER_BAND = (20.0, 23.5)
+SUMMER_BAND = (23.0, 26.0)
+LAMBDA_E = 1e-4
+LAMBDA_T = 1.0
+
+
+@dataclass(frozen=True)
+class Plant:
+    """Discretised network and HVAC constants shared by every episode of one building."""
+
+    ad: np.ndarray  # (12, 12)
+    bd: np.ndarray  # (12, 20)
+    bq_air: np.ndarray  # (12, 5)
+    bq_mass: np.ndarray  # (12, 5)
+    gq: np.ndarray  # (5, 5)
+    capacity: np.ndarray  # (12,) J/K
+    cap_heating: np.ndarray  # (5,) W
+    cap_cooling: np.ndarray  # (5,) W
+    people_c: np.ndarray  # (3,)
+    people_rad: np.ndarray  # (5,)
+    fan: np.ndarray  # (8,)
+    area_frac: np.ndarray  # (5,)
+
+
+def make_plant(building: Building) -> Plant:
+    """Discretise the building's network at the 15-minute step and size its HVAC."""
+    net = build_network(building)
+    a, b = net.continuous()
+    ad, bd = discretize(a, b, DT)
+    cap_h, cap_c = design_capacities(building, net)
+    h = building.hvac
+    v_design = cap_c.sum() / (RHO_CP_AIR * h["supply_air_delta_t"])
+    fan_w = v_design * h["fan_pressure_rise"] / h["fan_total_efficiency"]
+    area = np.array([z.floor_area for z in building.zones])
+    return Plant(
+        ad=ad, bd=bd, bq_air=np.ascontiguousarray(bd[:, U_Q_AIR:U_Q_AIR + N_ZONES]),
+        bq_mass=np.ascontiguousarray(bd[:, U_Q_MASS:U_Q_MASS + N_ZONES]),
+        gq=np.ascontiguousarray(bd[AIR, U_Q_AIR:U_Q_AIR + N_ZONES]), capacity=net.capacity,
+        cap_heating=cap_h, cap_cooling=cap_c,
+        people_c=np.array(people_sensible_coefficients(building.activity_w_per_person)),
+        people_rad=np.array([z.people_radiant_fraction for z in building.zones]),
+        fan=np.array([fan_w, *h["fan_power_coefficients"], h["fan_minimum_flow_fraction"],
+                      1.0 / (RHO_CP_AIR * v_design), h["heating_efficiency"]]),
+        area_frac=area / area.sum(),
+    )
+
+
+@dataclass
+class YearInputs:
+    """Per-step exogenous arrays for one weather year, ``(35040, ...)`` each."""
+
+    weather: StepWeather
+    calendar: np.ndarray  # (n, 5) month, day, hour, day_of_week, holiday
+    occupants: np.ndarray  # (n, 5)
+    infiltration_sched: np.ndarray  # (n,)
+    heat_air: np.ndarray  # (n, 5) solar + convective internal gains, W
+    heat_mass: np.ndarray  # (n, 5) radiant internal gains + solar on the mass, W
+    heat_plenum: np.ndarray  # (n,) lights' return-air share, W
+    solair_add_wall: np.ndarray  # (n, 5) sol-air minus outdoor temperature, K
+    solair_add_plenum: np.ndarray  # (n,)
+    solair_add_roof: np.ndarray  # (n,)
+    ground: np.ndarray  # (n,)
+    comfort: np.ndarray  # (n, 2)
+    min_oa: np.ndarray  # (n,) Min OA Sched
+
+
+def _calendar(weather: StepWeather, holidays: tuple[str, ...]) -> np.ndarray:
+    t = weather.times
+    mmdd = np.array([f"{m:02d}-{d:02d}" for m, d in zip(t.month, t.day, strict=True)])
+    hol = np.isin(mmdd, np.array(holidays, dtype=str)) if holidays else np.zeros(len(t), bool)
+    return np.column_stack([t.month, t.day, t.hour + t.minute / 60.0, t.dayofweek,
+                            hol.astype(float)]).astype(float)
+
+
+def year_inputs(building: Building, weather: StepWeather, holidays: tuple[str, ...]) -> YearInputs:
+    """Fold a weather year and the building's schedules into per-step arrays."""
+    cal = _calendar(weather, holidays)
+    doy = weather.times.dayofyear.to_numpy()
+    mid_hour = cal[:, 2] + 0.5 / STEPS_PER_HOUR
+    kind = day_type_of(cal[:, 3], cal[:, 4])
+    sch = {k: s.evaluate(doy, mid_hour, kind) for k, s in building.schedules.items()}
+    loc = weather.location
+    sol = solar_gains(building, weather.midpoints, loc.latitude, loc.longitude, loc.tz_hours,
+                      loc.elevation, weather.dni, weather.dhi, weather.ghi)
+    f_air = building.model["solar_to_air_fraction"]
+    zones = building.zones
+    occ = np.column_stack([z.people * sch["occupy_1"] for z in zones])
+    lights = np.column_stack([z.lights_w * sch["lights_1"] for z in zones])
+    equip = np.column_stack([z.equipment_w * sch["equip_1"] for z in zones])
+    ret = np.array([z.lights_return_air_fraction for z in zones])
+    rad_l = np.array([z.lights_radiant_fraction + z.lights_visible_fraction for z in zones])
+    rad_e = np.array([z.equipment_radiant_fraction for z in zones])
+    c = building.constructions
+    summer = (cal[:, 0] >= 6) & (cal[:, 0] <= 9)
+    comfort = np.where(summer[:, None], SUMMER_BAND, WINTER_BAND)
+    month = cal[:, 0].astype(int) - 1
+    return YearInputs(
+        weather=weather, calendar=cal, occupants=occ, infiltration_sched=sch["infil_sch"],
+        heat_air=f_air * sol.window_gain + lights * (1 - ret - rad_l) + equip * (1 - rad_e),
+        heat_mass=(1 - f_air) * sol.window_gain + lights * rad_l + equip * rad_e,
+        heat_plenum=(lights * ret).sum(axis=1),
+        solair_add_wall=c["wall_solar_absorptance"] * c["r_se"] * sol.wall_irradiance,
+        solair_add_plenum=c["wall_solar_absorptance"] * c["r_se"] * sol.plenum_wall_irradiance,
+        solair_add_roof=(c["roof_solar_absorptance"] * c["r_se"] * sol.roof_irradiance
+                         - building.model["sky_temperature_correction"]),
+        ground=np.asarray(building.ground_monthly)[month], comfort=comfort,
+        min_oa=sch["min_oa_sched"],
+    )
+
+
+@dataclass
+class EpisodeArrays:
+    """What the kernel reads, for one episode (warm-up + period + forecast margin)."""
+
+    t_out: np.ndarray
+    w_exo: np.ndarray
+    g_inf: np.ndarray
+    occ: np.ndarray
+    cop: np.ndarray
+    vent: np.ndarray
+    comfort: np.ndarray
+    weight: np.ndarray
+
+
+def episode_arrays(building: Building, plant: Plant, year: YearInputs, index: np.ndarray,
+                   dry_bulb: np.ndarray, reward_weights: tuple[float, float]) -> EpisodeArrays:
+    """Kernel inputs for the steps ``index`` (year indices) with outdoor temperature ``dry_bulb``.
+
+    Args:
+        index: ``(n,)`` indices into the year arrays.
+        dry_bulb: ``(n,)`` outdoor temperature for those steps (possibly with noise).
+        reward_weights: energy weight ``w`` when occupied and when not.
+    """
+    w = year.weather
+    n = len(index)
+    u = np.zeros((n, 20))
+    u[:, U_OUT] = dry_bulb
+    u[:, U_SOLAIR_WALL:U_SOLAIR_WALL + N_ZONES] = dry_bulb[:, None] + year.solair_add_wall[index]
+    u[:, U_SOLAIR_PLENUM] = dry_bulb + year.solair_add_plenum[index]
+    u[:, U_SOLAIR_ROOF] = dry_bulb + year.solair_add_roof[index]
+    u[:, U_GROUND] = year.ground[index]
+    u[:, U_Q_AIR:U_Q_AIR + N_ZONES] = year.heat_air[index]
+    u[:, U_Q_MASS:U_Q_MASS + N_ZONES] = year.heat_mass[index]
+    u[:, U_Q_PLENUM] = year.heat_plenum[index]
+    wind = w.wind_speed[index]
+    g = np.column_stack([RHO_CP_AIR * z.infiltration_m3s * z.infiltration_wind_coefficient
+                         * wind * year.infiltration_sched[index] for z in building.zones])
+    g = g * building.calibration.get("infiltration_scale", 1.0)
+    air_c = plant.capacity[:N_ZONES]
+    ratio = g * DT / air_c
+    phi = np.where(ratio > 1e-12, -np.expm1(-ratio) / np.maximum(ratio, 1e-12), 1.0)
+    h = building.hvac
+    eir = h["cooling_eir_ft"]
+    lo_y, hi_y = h["cooling_eir_ft_y_range"]
+    x_wb, y = h["entering_wet_bulb"], np.clip(dry_bulb, lo_y, hi_y)
+    eir_ft = (eir[0] + eir[1] * x_wb + eir[2] * x_wb**2 + eir[3] * y + eir[4] * y**2
+              + eir[5] * x_wb * y)
+    occupied = year.occupants[index].sum(axis=1) > 0
+    wgt = np.where(occupied, reward_weights[0], reward_weights[1])
+    return EpisodeArrays(
+        t_out=np.ascontiguousarray(dry_bulb, dtype=float),
+        w_exo=np.ascontiguousarray(u @ plant.bd.T),
+        g_inf=np.ascontiguousarray(g * phi),
+        occ=np.ascontiguousarray(year.occupants[index]),
+        cop=np.ascontiguousarray(h["cooling_cop"] / eir_ft),
+        vent=np.ascontiguousarray(np.column_stack([
+            RHO_CP_AIR * h["outdoor_air_m3s"] * year.min_oa[index],
+            (dry_bulb < h["economizer_min_dry_bulb"]).astype(float)])),
+        comfort=np.ascontiguousarray(year.comfort[index]),
+        weight=np.ascontiguousarray(np.column_stack([wgt, np.full(n, LAMBDA_E),
+                                                     np.full(n, LAMBDA_T)])),
+    )
+
+
+class BuildingSimulator:
+    """The RC building over one episode's arrays: the documented model of this building.
+
+    Attributes:
+        x: ``(12,)`` node temperatures, °C (0–4 zone air, 5–9 zone mass, 10 plenum, 11 roof).
+        k: the current step index into the episode arrays.
+        record: ``(N_REC,)`` the last step's record (see :mod:`envs.kernel` columns).
+    """
+
+    def __init__(self, plant: Plant, arrays: EpisodeArrays, x0: np.ndarray, k0: int = 0) -> None:
+        self.plant = plant
+        self.arrays = arrays
+        self.x = np.array(x0, dtype=float)
+        self.k = int(k0)
+        self.record = np.zeros(kernel.N_REC)
+
+    def copy(self) -> BuildingSimulator:
+        """An independent copy (state and step index); arrays are shared read-only."""
+        other = _copy.copy(self)
+        other.x = self.x.copy()
+        other.record = self.record.copy()
+        return other
+
+    def step(self, action: np.ndarray, record: np.ndarray | None = None) -> np.ndarray:
+        """Advance one step; returns the record row ``(N_REC,)`` (see :mod:`envs.kernel`).
+
+        Args:
+            action: ``(10,)`` float64 setpoints [heating 1..5, cooling 1..5], already within
+                [15, 30] (the env validates and clips; the model applies them as given).
+            record: an optional row to write into instead of ``self.record``.
+        """
+        rec = self.record if record is None else record
+        p, a = self.plant, self.arrays
+        kernel.step_kernel(self.x, self.k, action, p.ad, a.w_exo, p.bq_air, p.bq_mass,
+                           p.gq, a.t_out, a.g_inf, a.occ, p.people_c, p.people_rad,
+                           p.cap_heating, p.cap_cooling, a.cop, a.vent, p.fan, p.area_frac,
+                           a.comfort, a.weight, rec)
+        self.k += 1
+        return rec
+
+    def warm_up(self, calendar: np.ndarray, steps: int) -> None:
+        """Run ``steps`` steps under the building's own thermostat schedule (as EnergyPlus's
+        warm-up does) so that the thermal mass is settled; ``calendar``: ``(steps, 5)``."""
+        heat, cool = default_setpoints(*calendar[:steps].T)
+        actions = np.ascontiguousarray(np.repeat(np.column_stack([heat, cool]), N_ZONES, axis=1))
+        for i in range(steps):
+            self.step(actions[i])
+
+
+def initial_state() -> np.ndarray:
+    """Start of the warm-up: every node at 20 °C (the warm-up removes the memory of it)."""
+    return np.full(N_NODES, 20.0)
+
+
+@lru_cache(maxsize=4)
+def building_and_plant(path: str | None = None) -> tuple[Building, Plant]:
+    """The (cached per path) building and its discretised plant."""
+    b = load_building(path)
+    return b, make_plant(b)
