@@ -16,7 +16,8 @@ from pathlib import Path
 from typing import Any
 
 from clue_gym.config_args import add_dataclass_arguments, dataclass_from_args, parse_options
-from clue_gym.harness import EnvOptions, evaluate, parse_period, period_label
+from clue_gym.harness import EnvOptions, evaluate, parse_period
+from clue_gym.metrics import DEFAULT_TOLERANCE_K
 
 __all__ = ["Command", "EvaluateArgs", "QuickArgs", "main", "register_command"]
 
@@ -71,7 +72,7 @@ class EvaluateArgs:
     """Seed of the first episode (episode k uses seed + k)."""
     episodes: int = 1
     """Number of episodes."""
-    tolerance: float = 0.0
+    tolerance: float = DEFAULT_TOLERANCE_K
     """K; a zone-step violates comfort when it is more than this outside the band."""
     baseline: bool = True
     """Also run the building's default schedule for the *_vs_default comparison."""
@@ -91,7 +92,7 @@ class QuickArgs:
     """Simulated period: jan, jul, year, or MM-DD:DAYS (e.g. 01-09:1 for one day)."""
     seed: int = 0
     """Seed of every run."""
-    tolerance: float = 0.0
+    tolerance: float = DEFAULT_TOLERANCE_K
     """K; a zone-step violates comfort when it is more than this outside the band."""
     out: str = "results/quick"
     """Folder for the per-run files and summary.csv (made if missing)."""
@@ -245,7 +246,7 @@ def _run_quick(ns: argparse.Namespace) -> int:
         for result in results:
             result.save(out)
             rows.append(result.summary())
-    print(f"rule-based controllers, period {period_label(period)}, seed {args.seed}")
+    print(f"rule-based controllers, period {rows[0]['period']}, seed {args.seed}")
     print(format_table(rows))
     summary = out / "summary.csv"
     pd.DataFrame(rows).to_csv(summary, index=False)

@@ -31,16 +31,14 @@ import pandas as pd
 
 from clue_gym.agent import Agent, SupportsLastDecision
 from clue_gym.agents_registry import agent_spec
-from clue_gym.metrics import compute_metrics
+from clue_gym.metrics import DEFAULT_TOLERANCE_K, compute_metrics
 from clue_gym.results import EvalResult, git_revision, package_version
 from envs.layout import action_names
 
-__all__ = ["EnvOptions", "EvalResult", "Period", "evaluate", "parse_period", "period_label"]
+__all__ = ["EnvOptions", "EvalResult", "Period", "evaluate", "parse_period", "run_episodes"]
 
 Period = str | tuple[str, int]
-"""``"jan"``, ``"jul"``, ``"year"``, or ``(start "MM-DD", days)``."""
-
-NAMED_PERIODS = ("jan", "jul", "year")
+"""``"jan"``..``"dec"``, ``"year"``, or ``(start "MM-DD", days)``."""
 
 
 @dataclass(frozen=True)
@@ -68,33 +66,31 @@ class EnvOptions:
 
 
 def parse_period(text: str | Period) -> Period:
-    """A period from its CLI form: ``jan``, ``jul``, ``year`` or ``MM-DD:DAYS`` (``01-09:1``).
+    """A period from its CLI form: ``jan``..``dec``, ``year`` or ``MM-DD:DAYS`` (``01-09:1``).
+
+    Tuples ``(start "MM-DD", days)`` pass through; every period is checked against the env's
+    own parser (:func:`envs.parse_period`).
 
     Raises:
         ValueError: not one of those forms (the message lists them).
     """
-    if isinstance(text, tuple):
-        return text
-    value = text.strip().lower()
-    if value in NAMED_PERIODS:
-        return value
-    start, sep, days = value.replace("_", ":").removesuffix("d").partition(":")
+    from envs import parse_period as env_parse_period
+
+    period: Period
+    if isinstance(text, tuple | list):
+        period = (str(text[0]), int(text[1]))
+    elif ":" in text:
+        start, _, days = text.strip().partition(":")
+        period = (start.strip(), int(days)) if days.strip().isdigit() else ("", 0)
+    else:
+        period = text.strip().lower()
     try:
-        month, day = (int(x) for x in start.split("-"))
-        n_days = int(days)
-        valid = sep and 1 <= month <= 12 and 1 <= day <= 31 and n_days >= 1
+        env_parse_period(period)
     except ValueError:
-        valid = False
-    if not valid:
-        raise ValueError(f"period {text!r} is not one of {', '.join(NAMED_PERIODS)} or "
-                         f"MM-DD:DAYS (e.g. 01-09:1 for one day from January 9)")
-    return (f"{month:02d}-{day:02d}", n_days)
-
-
-def period_label(period: Period) -> str:
-    """The file-name-safe form used in run names: ``jan`` or ``01-09_1d``."""
-    if isinstance(period, tuple):
-        return f"{period[0]}_{int(period[1])}d"
+        raise ValueError(
+            f"period {text!r} is not a month (jan, jul, ...), year, or MM-DD:DAYS "
+            f"(e.g. 01-09:1 for one day from January 9)"
+        ) from None
     return period
 
 
@@ -107,7 +103,7 @@ def evaluate(
     episodes: int = 1,
     env_options: EnvOptions = EnvOptions(),
     agent_config: Any | None = None,
-    tolerance: float = 0.0,
+    tolerance: float = DEFAULT_TOLERANCE_K,
     baseline: bool = True,
     progress: bool | None = None,
 ) -> EvalResult:
@@ -124,7 +120,8 @@ def evaluate(
         env_options: ``gymnasium.make`` options for an env id; must stay default for an
             instance.
         agent_config: the registered agent's config (None: its defaults); only with a name.
-        tolerance: K; a zone-step violates comfort when its violation exceeds this.
+        tolerance: K; a zone-step violates comfort when its violation exceeds this
+            (default 0.01 K, see :mod:`clue_gym.metrics`).
         baseline: also run ``DefaultSchedule`` on the same env and seeds and attach the
             ``*_vs_default`` comparison (skipped when the agent is DefaultSchedule itself).
         progress: show a tqdm bar; None shows it only when stderr is a terminal.
@@ -136,13 +133,12 @@ def evaluate(
         raise ValueError(f"episodes must be >= 1, got {episodes}")
     env, owned = _resolve_env(env_or_id, period, env_options)
     try:
-        agent_name, agent = _resolve_agent(agent, env, agent_config)
+        agent_name, agent, config_dict = _resolve_agent(agent, env, agent_config)
         base = env.unwrapped
         step_hours, floor_area = float(base.step_hours), float(base.floor_area_m2)
         log = run_episodes(agent, env, seed=seed, episodes=episodes, progress=progress,
                            desc=agent_name)
-        config = _run_config(env, agent_name, agent_config, period, seed, episodes, tolerance,
-                             baseline)
+        config = _run_config(env, agent_name, config_dict, seed, episodes, tolerance, baseline)
         result = EvalResult(
             run_name=run_name(config["env_id"], agent_name, config["period"], seed),
             config=config,
@@ -285,16 +281,20 @@ def _resolve_env(env_or_id: gym.Env | str, period: Period | None,
     return env_or_id, False
 
 
-def _resolve_agent(agent: Agent | str, env: gym.Env, config: Any | None) -> tuple[str, Agent]:
+def _resolve_agent(agent: Agent | str, env: gym.Env,
+                   config: Any | None) -> tuple[str, Agent, dict[str, Any]]:
+    """``(name, agent, config as a dict)``; names are built from the registry."""
     if isinstance(agent, str):
-        return agent, agent_spec(agent).make(env, config)
+        spec = agent_spec(agent)
+        config = spec.resolve_config_cls()() if config is None else config
+        return agent, spec.make(env, config), dataclasses.asdict(config)
     if config is not None:
         raise ValueError("agent_config applies only to a registered agent name; configure "
                          "an agent object when you build it")
     if not isinstance(agent, Agent):
         raise TypeError(f"{type(agent).__name__} has no predict(observation, state, "
                         f"episode_start, deterministic); pass an agent or a registry name")
-    return _kebab(type(agent).__name__), agent
+    return _kebab(type(agent).__name__), agent, {}
 
 
 def _is_default_schedule(agent: Agent) -> bool:
@@ -310,30 +310,26 @@ def _kebab(name: str) -> str:
     return "".join(out)
 
 
-def _run_config(env: gym.Env, agent_name: str, agent_config: Any | None, period: Period | None,
-                seed: int, episodes: int, tolerance: float, baseline: bool) -> dict[str, Any]:
-    """Everything needed to rerun the evaluation, JSON-ready."""
+def _run_config(env: gym.Env, agent_name: str, agent_config: dict[str, Any], seed: int,
+                episodes: int, tolerance: float, baseline: bool) -> dict[str, Any]:
+    """Everything needed to rerun the evaluation, JSON-ready (env kwargs from ``env.spec``)."""
     base = env.unwrapped
     spec = env.spec
-    env_kwargs = {k: v for k, v in (spec.kwargs if spec else {}).items()}
-    if period is None:
-        period = env_kwargs.get("period", (f"{base.period_start:%m-%d}",
-                                           int(round(base.n_steps * base.step_hours / 24))))
-    period = parse_period(period) if isinstance(period, str) else tuple(period)
+    days = int(round(base.n_steps * base.step_hours / 24))
+    label = getattr(base, "period_label", f"{base.period_start:%m-%d}+{days}d")
     return {
         "env_id": spec.id if spec else type(base).__name__,
         "agent": agent_name,
-        "agent_config": (dataclasses.asdict(agent_config)
-                         if dataclasses.is_dataclass(agent_config) else {}),
-        "period": period_label(period),
+        "agent_config": _jsonable(agent_config),
+        "period": str(label),
         "seed": int(seed),
         "episodes": int(episodes),
         "tolerance": float(tolerance),
         "baseline": bool(baseline),
-        "env_kwargs": _jsonable(env_kwargs),
-        "city": getattr(base, "city", ""),
+        "env_kwargs": _jsonable(dict(spec.kwargs) if spec else {}),
+        "city": str(getattr(base, "city", "")),
         "period_start": str(getattr(base, "period_start", "")),
-        "n_steps": int(getattr(base, "n_steps", 0)),
+        "n_steps": int(base.n_steps),
         "step_hours": float(base.step_hours),
         "floor_area_m2": float(base.floor_area_m2),
     }

@@ -19,9 +19,12 @@ column                       meaning
 
 Conventions (stated once, used everywhere):
 
-* A zone-step *violates* comfort when ``comfort_violation > tolerance`` (K); the default
-  tolerance is 0.0 K, i.e. any excursion outside the band counts. The tolerance changes only the
-  violation *rates*, never the K·h integrals.
+* A zone-step *violates* comfort when ``comfort_violation > tolerance`` (K). The default,
+  :data:`DEFAULT_TOLERANCE_K` = 0.01 K, counts every physically meaningful excursion (room
+  thermostats resolve 0.1 K) but not the floating-point residue (~1e-14 K) of an ideal
+  thermostat that holds a zone exactly on a band edge: with 0.0 K, a controller whose heating
+  setpoint equals the band's lower bound (Sinergym's RBC in winter) would show ~16 % spurious
+  violations. The tolerance changes only the violation *rates*, never the K·h integrals.
 * Thermal discomfort is BOPTEST's ``tdis``: ∫ |deviation from the band| dt summed over zones,
   in K·h, by the rectangle rule (each step's end-of-step violation times the step length).
 * Extensive quantities (reward, energy, K·h, clipped actions, conflicts) are per-episode means;
@@ -38,9 +41,12 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import pandas as pd
 
-__all__ = ["Comparison", "Metrics", "compare", "compute_metrics", "metrics_from_dict"]
+__all__ = ["DEFAULT_TOLERANCE_K", "Comparison", "Metrics", "compare", "compute_metrics", "metrics_from_dict"]
 
 _REQUIRED = ("episode", "reward", "energy_kwh")
+
+DEFAULT_TOLERANCE_K = 0.01
+"""Default violation tolerance, K (see the module docstring for why not 0.0)."""
 
 
 @dataclass(frozen=True)
@@ -117,7 +123,11 @@ def zone_columns(log: pd.DataFrame, prefix: str) -> list[str]:
 
 
 def compute_metrics(
-    log: pd.DataFrame, *, step_hours: float, floor_area_m2: float, tolerance: float = 0.0
+    log: pd.DataFrame,
+    *,
+    step_hours: float,
+    floor_area_m2: float,
+    tolerance: float = DEFAULT_TOLERANCE_K,
 ) -> Metrics:
     """Summary metrics of a per-step log.
 

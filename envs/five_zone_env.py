@@ -237,7 +237,6 @@ class FiveZoneEnv(gym.Env):
         self._t = 0
         self._records = np.zeros((self.n_steps, kernel.N_REC))
         self._clipped_total = 0
-        self._act = np.empty(2 * N_ZONES)
         return self._observation(), {"timestamp": self._timestamps[self.warmup_steps],
                                      "step": 0, "zone_temperature": sim.x[:N_ZONES].copy()}
 
@@ -263,71 +262,69 @@ class FiveZoneEnv(gym.Env):
         out[2:4] = np.maximum(out[2:4], 0.0)
         return out.ravel()
 
-    def _validated(self, action: object) -> tuple[np.ndarray, int]:
-        """The 10-value float64 action within bounds and the number of clipped values."""
-        a = np.asarray(action)
-        if a.dtype.kind not in "fiu":
-            raise ValueError(f"action dtype {a.dtype} is not numeric; pass a float32 array of "
-                             f"shape {self.action_space.shape} (°C setpoints)")
-        if a.shape != self.action_space.shape:
-            raise ValueError(f"action has shape {a.shape}, expected {self.action_space.shape} "
-                             "(use shared_setpoints=True for a 2-value action)" if a.size == 2
-                             else f"action has shape {a.shape}, expected "
-                             f"{self.action_space.shape}")
-        a = a.astype(np.float64)
-        clipped = 0
-        if not (a.min() >= SETPOINT_LOW and a.max() <= SETPOINT_HIGH):
-            if not np.isfinite(a).all():
-                raise ValueError(f"action contains NaN or infinity: {a.tolist()}; setpoints "
-                                 f"must be finite °C in [{SETPOINT_LOW}, {SETPOINT_HIGH}]")
-            clipped = int(((a < SETPOINT_LOW) | (a > SETPOINT_HIGH)).sum())
-            a = np.clip(a, SETPOINT_LOW, SETPOINT_HIGH)
-        if self.shared_setpoints:
-            a = np.repeat(a, N_ZONES)
-        return a, clipped
-
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
         if self._sim is None:
             raise RuntimeError("call reset() before step()")
         if self._t >= self.n_steps:
             raise RuntimeError("the episode is over (truncated); call reset()")
-        a, clipped = self._validated(action)
-        rec = self._records[self._t]
-        self._sim.step(a, rec)
+        a = action if type(action) is np.ndarray else np.asarray(action)
+        if a.shape != self.action_space.shape or a.dtype.kind not in "fiu":
+            raise ValueError(self._bad_action(a))
+        sim, t = self._sim, self._t
+        rec = self._records[t]
+        obs = np.empty(self.layout.dim, dtype=np.float32)
+        clipped = kernel.step_kernel(sim.x, sim.k, a, self.plant.mats, self._arrays.table,
+                                     self.plant.consts, self._head, self._forecast, obs, rec)
+        if clipped < 0:
+            raise ValueError(f"action contains NaN or infinity: {a.tolist()}; setpoints must "
+                             f"be finite °C in [{SETPOINT_LOW}, {SETPOINT_HIGH}] (state unchanged)")
+        sim.k += 1
+        self._t = t + 1
         self._clipped_total += clipped
-        t = self._t
-        self._t += 1
+        if self.forecast_noise and self.forecast_steps:
+            obs[19:] = self._noisy_forecast(obs[19:])
         info = self._info(rec, t, clipped)
-        return self._observation(), float(rec[kernel.REC_REWARD]), False, self._t >= self.n_steps, info
+        return obs, rec[kernel.REC_REWARD], False, self._t >= self.n_steps, info
+
+    def _bad_action(self, a: np.ndarray) -> str:
+        want = self.action_space.shape
+        if a.dtype.kind not in "fiu":
+            return (f"action dtype {a.dtype} is not numeric; pass a float32 array of shape "
+                    f"{want} (°C setpoints)")
+        hint = ""
+        if a.shape == (2,) and want == (10,):
+            hint = ("; for one (heating, cooling) pair for all zones make the env with "
+                    "shared_setpoints=True")
+        elif a.shape == (10,) and want == (2,):
+            hint = "; this env has shared_setpoints=True (2 values); drop it for per-zone actions"
+        return f"action has shape {a.shape}, expected {want}{hint}"
 
     def _info(self, rec: np.ndarray, t: int, clipped: int) -> dict:
+        # Values are views of this step's record row (never overwritten within an episode)
+        # and numpy scalars: building the dict is on the hot path of every step.
         i = self.warmup_steps + t
-        a = self._arrays
+        ep = self._arrays.table[i]
+        k = kernel
         z = N_ZONES
-        power = rec[kernel.REC_POWER]
         return {
             "timestamp": self._timestamps[i], "step": t,
-            "zone_temperature": rec[kernel.REC_TEMP:kernel.REC_TEMP + z],
-            "outdoor_temperature": float(a.t_out[i]),
-            "heating_setpoint": rec[kernel.REC_HSP:kernel.REC_HSP + z],
-            "cooling_setpoint": rec[kernel.REC_CSP:kernel.REC_CSP + z],
-            "power_w": float(power), "energy_kwh": float(power * self.step_hours / 1000.0),
-            "zone_power_w": rec[kernel.REC_ZONE_POWER:kernel.REC_ZONE_POWER + z],
-            "zone_energy_kwh": rec[kernel.REC_ZONE_POWER:kernel.REC_ZONE_POWER + z]
-            * (self.step_hours / 1000.0),
-            "heating_power_w": float(rec[kernel.REC_HEAT]),
-            "cooling_power_w": float(rec[kernel.REC_COOL]),
-            "ventilation_power_w": float(rec[kernel.REC_VENT]),
-            "fan_power_w": float(rec[kernel.REC_FAN]),
-            "zone_hvac_heat_w": rec[kernel.REC_Q_HVAC:kernel.REC_Q_HVAC + z],
-            "comfort_violation": rec[kernel.REC_VIOLATION:kernel.REC_VIOLATION + z],
+            "zone_temperature": rec[k.REC_TEMP:k.REC_TEMP + z],
+            "outdoor_temperature": ep[k.EP_TOUT],
+            "heating_setpoint": rec[k.REC_HSP:k.REC_HSP + z],
+            "cooling_setpoint": rec[k.REC_CSP:k.REC_CSP + z],
+            "power_w": rec[k.REC_POWER], "energy_kwh": rec[k.REC_ENERGY],
+            "zone_power_w": rec[k.REC_ZONE_POWER:k.REC_ZONE_POWER + z],
+            "zone_energy_kwh": rec[k.REC_ZONE_ENERGY:k.REC_ZONE_ENERGY + z],
+            "heating_power_w": rec[k.REC_HEAT], "cooling_power_w": rec[k.REC_COOL],
+            "ventilation_power_w": rec[k.REC_VENT], "fan_power_w": rec[k.REC_FAN],
+            "zone_hvac_heat_w": rec[k.REC_Q_HVAC:k.REC_Q_HVAC + z],
+            "comfort_violation": rec[k.REC_VIOLATION:k.REC_VIOLATION + z],
             "occupied": self._occupied[i],
-            "comfort_low": float(a.comfort[i, 0]), "comfort_high": float(a.comfort[i, 1]),
-            "energy_weight": float(a.weight[i, 0]),
-            "energy_term": float(rec[kernel.REC_ENERGY_TERM]),
-            "comfort_term": float(rec[kernel.REC_COMFORT_TERM]),
+            "comfort_low": ep[k.EP_COMFORT], "comfort_high": ep[k.EP_COMFORT + 1],
+            "energy_weight": ep[k.EP_WEIGHT],
+            "energy_term": rec[k.REC_ENERGY_TERM], "comfort_term": rec[k.REC_COMFORT_TERM],
             "clipped_actions": clipped, "clipped_actions_total": self._clipped_total,
-            "setpoint_conflicts": int(rec[kernel.REC_CONFLICTS]),
+            "setpoint_conflicts": int(rec[k.REC_CONFLICTS]),
         }
 
     def render(self) -> np.ndarray | None:

@@ -38,7 +38,10 @@ REC_Q_INFIL = 28  # 5 columns, infiltration heat (W)
 REC_HSP, REC_CSP = 33, 38  # 5 columns each, the applied setpoints
 REC_TEMP = 43  # 5 columns, zone air temperature at the step's end
 REC_CONFLICTS = 48  # zones whose heating setpoint exceeded the cooling one
-N_REC = 49
+REC_ENERGY = 49  # kWh this step
+REC_ZONE_ENERGY = 50  # 5 columns, kWh
+N_REC = 55
+STEP_KWH_PER_W = 0.25 / 1000.0  # a 15-minute step
 
 
 @njit(cache=True)
@@ -145,66 +148,137 @@ def resolve_setpoints(action, hsp, csp):
     return conflicts
 
 
+# Columns of the per-step episode table ``ep`` (n_steps, EP_COLS).
+EP_W = 0  # 12 columns: Bd u_exo[k], the exogenous response
+EP_TOUT = 12
+EP_GINF = 13  # 5 columns: effective infiltration conductance, W/K
+EP_OCC = 18  # 5 columns: occupants
+EP_COP = 23  # DX COP at the step's outdoor temperature
+EP_VENT = 24  # 2 columns: outdoor-air conductance ρcV (W/K), economizer low-limit flag
+EP_COMFORT = 26  # 2 columns: comfort band
+EP_WEIGHT = 28  # 3 columns: w, λ_E, λ_T
+EP_COLS = 31
+# Entries of the constant vector ``consts`` (CONST_COLS,).
+C_PEOPLE = 0  # 3: sensible polynomial c0, c1, c2
+C_RAD = 3  # 5: occupants' radiant fraction
+C_CAPH = 8  # 5: heating capacity, W
+C_CAPC = 13  # 5: cooling capacity, W
+C_FAN = 18  # 8: design W, c1..c4, min flow fraction, 1/(ρc V_design), heating efficiency
+C_AREA = 26  # 5: floor-area fractions
+CONST_COLS = 31
+LOW, HIGH = 15.0, 30.0
+
+
 @njit(cache=True)
-def step_kernel(x, k, action, ad, w_exo, bq_air, bq_mass, gq, t_out, g_inf, occ, people_c,
-                people_rad, cap_h, cap_c, cop, vent, fan, area_frac, comfort, weight, rec):
-    """Advance one building one step in place; write the step's record.
+def _checked_action(action, act):
+    """Expand a 2- or 10-value action into ``act`` (10,), clipped to [15, 30].
+
+    Returns the number of clipped values, or -1 if any value is NaN or infinite (then nothing
+    else is touched, so the caller can raise with the state unchanged)."""
+    n = action.shape[0]
+    for i in range(n):
+        if not np.isfinite(action[i]):
+            return -1
+    clipped = 0
+    for i in range(2 * N_Z):
+        v = float(action[i]) if n == 2 * N_Z else float(action[i // N_Z])
+        if v < LOW:
+            v = LOW
+            clipped += 1
+        elif v > HIGH:
+            v = HIGH
+            clipped += 1
+        act[i] = v
+    if n == 2:
+        clipped = (clipped + N_Z - 1) // N_Z
+    return clipped
+
+
+@njit(cache=True)
+def step_kernel(x, k, action, mats, ep, consts, head, forecast, obs, rec):
+    """Advance one building one step in place, write the step's record and next observation.
 
     Args:
         x: ``(12,)`` state (°C), updated in place.
-        k: step index into the per-step arrays.
-        action: ``(10,)`` in-range setpoints [heating 1..5, cooling 1..5] (°C).
-        ad: ``(12, 12)``; w_exo: ``(n_steps, 12)`` exogenous response ``Bd u_exo[k]``.
-        bq_air, bq_mass: ``(12, 5)`` response to heat into zone air / mass.
-        gq: ``(5, 5)`` air rows of ``bq_air``.
-        t_out: ``(n_steps,)``; g_inf: ``(n_steps, 5)`` effective infiltration conductance;
-        occ: ``(n_steps, 5)`` occupants. people_c: ``(3,)`` sensible polynomial;
-        people_rad: ``(5,)`` radiant fraction.
-        cap_h, cap_c: ``(5,)``; cop: ``(n_steps,)`` DX COP at the step's outdoor temperature.
-        vent: ``(n_steps, 2)`` [outdoor-air conductance ρcV (W/K), economizer lockout flag];
-        fan: ``(8,)`` [design W, c1..c4, min flow fraction, 1/(ρc V_design), heating efficiency];
-        area_frac: ``(5,)``; comfort: ``(n_steps, 2)`` band; weight: ``(n_steps, 3)``
-        [w, λ_E, λ_T]. rec: ``(N_REC,)`` output row.
+        k: step index into the episode table.
+        action: ``(10,)`` [heating 1..5, cooling 1..5] or ``(2,)`` shared setpoints, °C.
+        mats: ``(12, 22)`` = [Ad | Bq_air | Bq_mass] (response to heat into zone air / mass).
+        ep: ``(n_steps, EP_COLS)`` per-step exogenous table; consts: ``(CONST_COLS,)``.
+        head: ``(n_steps, 14)`` float32 calendar, weather and occupancy observation fields.
+        forecast: ``(9, n_steps)`` float32 disturbances for the forecast part.
+        obs: ``(obs_dim,)`` float32 output for the observation at step k + 1 (``(0,)``: none).
+        rec: ``(N_REC,)`` output row.
+
+    Returns:
+        The number of clipped action values, or -1 (non-finite action; nothing changed).
     """
+    act = np.empty(2 * N_Z)
+    clipped = _checked_action(action, act)
+    if clipped < 0:
+        return -1
     hsp = np.empty(N_Z)
     csp = np.empty(N_Z)
-    rec[REC_CONFLICTS] = resolve_setpoints(action, hsp, csp)
+    rec[REC_CONFLICTS] = resolve_setpoints(act, hsp, csp)
     q_air = np.empty(N_Z)
     q_mass = np.empty(N_Z)
+    t_out = ep[k, EP_TOUT]
     for z in range(N_Z):
         rec[REC_HSP + z] = hsp[z]
         rec[REC_CSP + z] = csp[z]
         ta = x[z]
-        sens = occ[k, z] * (people_c[0] + people_c[1] * ta + people_c[2] * ta * ta)
-        inf = g_inf[k, z] * (t_out[k] - ta)
+        sens = ep[k, EP_OCC + z] * (consts[C_PEOPLE] + consts[C_PEOPLE + 1] * ta
+                                    + consts[C_PEOPLE + 2] * ta * ta)
+        inf = ep[k, EP_GINF + z] * (t_out - ta)
         rec[REC_Q_PEOPLE + z] = sens
         rec[REC_Q_INFIL + z] = inf
-        q_air[z] = (1.0 - people_rad[z]) * sens + inf
-        q_mass[z] = people_rad[z] * sens
+        rad = consts[C_RAD + z]
+        q_air[z] = (1.0 - rad) * sens + inf
+        q_mass[z] = rad * sens
     n = x.shape[0]
     xf = np.empty(n)
     for i in range(n):
-        s = w_exo[k, i]
+        s = ep[k, EP_W + i]
         for j in range(n):
-            s += ad[i, j] * x[j]
+            s += mats[i, j] * x[j]
         for z in range(N_Z):
-            s += bq_air[i, z] * q_air[z] + bq_mass[i, z] * q_mass[z]
+            s += mats[i, n + z] * q_air[z] + mats[i, n + N_Z + z] * q_mass[z]
         xf[i] = s
     q = np.zeros(N_Z)
-    ideal_hvac(xf[:N_Z], gq, hsp, csp, cap_h, cap_c, q)
+    gq = mats[:N_Z, n:n + N_Z]
+    ideal_hvac(xf[:N_Z], gq, hsp, csp, consts[C_CAPH:C_CAPH + N_Z], consts[C_CAPC:C_CAPC + N_Z],
+               q)
     for i in range(n):
         s = xf[i]
         for z in range(N_Z):
-            s += bq_air[i, z] * q[z]
+            s += mats[i, n + z] * q[z]
         x[i] = s
     for z in range(N_Z):
         rec[REC_TEMP + z] = x[z]
-    _power_and_reward(x, k, q, t_out, cap_c, cop, vent, fan, area_frac, comfort, weight, rec)
+    _power_and_reward(x, k, q, ep, consts, rec)
+    if obs.shape[0] > 0:
+        _observation(x, k + 1, head, forecast, obs)
+    return clipped
 
 
 @njit(cache=True)
-def _power_and_reward(x, k, q, t_out, cap_c, cop, vent, fan, area_frac, comfort, weight, rec):
-    heat_eff = fan[7]
+def _observation(x, i, head, forecast, obs):
+    for j in range(14):
+        obs[j] = head[i, j]
+    for z in range(N_Z):
+        obs[14 + z] = x[z]
+    f = (obs.shape[0] - 19) // forecast.shape[0]
+    pos = 19
+    for v in range(forecast.shape[0]):
+        for j in range(f):
+            obs[pos] = forecast[v, i + 1 + j]
+            pos += 1
+
+
+@njit(cache=True)
+def _power_and_reward(x, k, q, ep, consts, rec):
+    heat_eff = consts[C_FAN + 7]
+    cop = ep[k, EP_COP]
+    t_out = ep[k, EP_TOUT]
     heat = 0.0
     cool = 0.0
     cool_load = 0.0
@@ -212,37 +286,42 @@ def _power_and_reward(x, k, q, t_out, cap_c, cop, vent, fan, area_frac, comfort,
     t_ret = 0.0
     for z in range(N_Z):
         h = max(q[z], 0.0) / heat_eff
-        c = max(-q[z], 0.0) / cop[k]
+        c = max(-q[z], 0.0) / cop
         heat += h
         cool += c
         cool_load += max(-q[z], 0.0)
-        cap_total += cap_c[z]
+        cap_total += consts[C_CAPC + z]
         rec[REC_ZONE_POWER + z] = h + c
         rec[REC_Q_HVAC + z] = q[z]
-        t_ret += area_frac[z] * x[z]
+        t_ret += consts[C_AREA + z] * x[z]
     # Outdoor air (the AHU's minimum OA): heated when colder than return air and below the
     # economizer's low limit, cooled when warmer than return air; free in between.
-    load = vent[k, 0] * (t_ret - t_out[k])
+    g_vent = ep[k, EP_VENT]
+    load = g_vent * (t_ret - t_out)
     vent_el = 0.0
-    if load > 0.0 and vent[k, 1] > 0.5:
+    if load > 0.0 and ep[k, EP_VENT + 1] > 0.5:
         vent_el = load / heat_eff
     elif load < 0.0:
-        vent_el = -load / cop[k]
-    f = max(cool_load / cap_total, fan[6] * vent[k, 0])
-    f = min(max(f, fan[5]), 1.0)
-    fan_el = fan[0] * (fan[1] + fan[2] * f + fan[3] * f * f + fan[4] * f * f * f)
+        vent_el = -load / cop
+    f = max(cool_load / cap_total, consts[C_FAN + 6] * g_vent)
+    f = min(max(f, consts[C_FAN + 5]), 1.0)
+    fan_el = consts[C_FAN] * (consts[C_FAN + 1] + consts[C_FAN + 2] * f
+                              + consts[C_FAN + 3] * f * f + consts[C_FAN + 4] * f * f * f)
     total = heat + cool + vent_el + fan_el
-    lo, hi = comfort[k, 0], comfort[k, 1]
+    lo, hi = ep[k, EP_COMFORT], ep[k, EP_COMFORT + 1]
     viol = 0.0
     for z in range(N_Z):
-        rec[REC_ZONE_POWER + z] += area_frac[z] * (vent_el + fan_el)
+        zp = rec[REC_ZONE_POWER + z] + consts[C_AREA + z] * (vent_el + fan_el)
+        rec[REC_ZONE_POWER + z] = zp
+        rec[REC_ZONE_ENERGY + z] = zp * STEP_KWH_PER_W
         v = max(lo - x[z], 0.0) + max(x[z] - hi, 0.0)
         rec[REC_VIOLATION + z] = v
         viol += v
-    w, lam_e, lam_t = weight[k, 0], weight[k, 1], weight[k, 2]
+    w, lam_e, lam_t = ep[k, EP_WEIGHT], ep[k, EP_WEIGHT + 1], ep[k, EP_WEIGHT + 2]
     e_term = -w * lam_e * total
     c_term = -(1.0 - w) * lam_t * viol / N_Z
     rec[REC_POWER] = total
+    rec[REC_ENERGY] = total * STEP_KWH_PER_W
     rec[REC_HEAT] = heat
     rec[REC_COOL] = cool
     rec[REC_FAN] = fan_el

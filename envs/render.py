@@ -45,7 +45,8 @@ def render_trajectory(env: FiveZoneEnv, window: int = WINDOW_STEPS) -> np.ndarra
     ax.set_xlabel("hours since episode start")
     ax.set_ylabel("°C")
     ax.set_title(f"{env.city} {env.period_label}: step {t}/{env.n_steps}")
-    ax.legend(loc="upper left", fontsize=6, ncol=3)
+    if t > 0:
+        ax.legend(loc="upper left", fontsize=6, ncol=3)
     fig.tight_layout()
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 

@@ -67,6 +67,8 @@ class Plant:
     people_rad: np.ndarray  # (5,)
     fan: np.ndarray  # (8,)
     area_frac: np.ndarray  # (5,)
+    mats: np.ndarray  # (12, 22) [Ad | Bq_air | Bq_mass] for the kernel
+    consts: np.ndarray  # (kernel.CONST_COLS,) for the kernel
 
 
 def make_plant(building: Building) -> Plant:
@@ -79,16 +81,20 @@ def make_plant(building: Building) -> Plant:
     v_design = cap_c.sum() / (RHO_CP_AIR * h["supply_air_delta_t"])
     fan_w = v_design * h["fan_pressure_rise"] / h["fan_total_efficiency"]
     area = np.array([z.floor_area for z in building.zones])
+    bq_air = np.ascontiguousarray(bd[:, U_Q_AIR:U_Q_AIR + N_ZONES])
+    bq_mass = np.ascontiguousarray(bd[:, U_Q_MASS:U_Q_MASS + N_ZONES])
+    people_c = np.array(people_sensible_coefficients(building.activity_w_per_person))
+    people_rad = np.array([z.people_radiant_fraction for z in building.zones])
+    fan = np.array([fan_w, *h["fan_power_coefficients"], h["fan_minimum_flow_fraction"],
+                    1.0 / (RHO_CP_AIR * v_design), h["heating_efficiency"]])
+    consts = np.concatenate([people_c, people_rad, cap_h, cap_c, fan, area / area.sum()])
+    assert consts.shape == (kernel.CONST_COLS,)
     return Plant(
-        ad=ad, bd=bd, bq_air=np.ascontiguousarray(bd[:, U_Q_AIR:U_Q_AIR + N_ZONES]),
-        bq_mass=np.ascontiguousarray(bd[:, U_Q_MASS:U_Q_MASS + N_ZONES]),
+        ad=ad, bd=bd, bq_air=bq_air, bq_mass=bq_mass,
         gq=np.ascontiguousarray(bd[AIR, U_Q_AIR:U_Q_AIR + N_ZONES]), capacity=net.capacity,
-        cap_heating=cap_h, cap_cooling=cap_c,
-        people_c=np.array(people_sensible_coefficients(building.activity_w_per_person)),
-        people_rad=np.array([z.people_radiant_fraction for z in building.zones]),
-        fan=np.array([fan_w, *h["fan_power_coefficients"], h["fan_minimum_flow_fraction"],
-                      1.0 / (RHO_CP_AIR * v_design), h["heating_efficiency"]]),
-        area_frac=area / area.sum(),
+        cap_heating=cap_h, cap_cooling=cap_c, people_c=people_c, people_rad=people_rad,
+        fan=fan, area_frac=area / area.sum(),
+        mats=np.ascontiguousarray(np.hstack([ad, bq_air, bq_mass])), consts=consts,
     )
 
 
@@ -157,16 +163,31 @@ def year_inputs(building: Building, weather: StepWeather, holidays: tuple[str, .
 
 @dataclass
 class EpisodeArrays:
-    """What the kernel reads, for one episode (warm-up + period + forecast margin)."""
+    """What the kernel reads, for one episode (warm-up + period + forecast margin).
 
-    t_out: np.ndarray
-    w_exo: np.ndarray
-    g_inf: np.ndarray
-    occ: np.ndarray
-    cop: np.ndarray
-    vent: np.ndarray
-    comfort: np.ndarray
-    weight: np.ndarray
+    Attributes:
+        table: ``(n, kernel.EP_COLS)``; columns named by ``kernel.EP_*``.
+        u: ``(n, 20)`` the exogenous inputs (for energy-balance checks).
+    """
+
+    table: np.ndarray
+    u: np.ndarray
+
+    @property
+    def t_out(self) -> np.ndarray:
+        return self.table[:, kernel.EP_TOUT]
+
+    @property
+    def comfort(self) -> np.ndarray:
+        return self.table[:, kernel.EP_COMFORT:kernel.EP_COMFORT + 2]
+
+    @property
+    def weight(self) -> np.ndarray:
+        return self.table[:, kernel.EP_WEIGHT:kernel.EP_WEIGHT + 3]
+
+    @property
+    def occ(self) -> np.ndarray:
+        return self.table[:, kernel.EP_OCC:kernel.EP_OCC + N_ZONES]
 
 
 def episode_arrays(building: Building, plant: Plant, year: YearInputs, index: np.ndarray,
@@ -204,19 +225,13 @@ def episode_arrays(building: Building, plant: Plant, year: YearInputs, index: np
               + eir[5] * x_wb * y)
     occupied = year.occupants[index].sum(axis=1) > 0
     wgt = np.where(occupied, reward_weights[0], reward_weights[1])
-    return EpisodeArrays(
-        t_out=np.ascontiguousarray(dry_bulb, dtype=float),
-        w_exo=np.ascontiguousarray(u @ plant.bd.T),
-        g_inf=np.ascontiguousarray(g * phi),
-        occ=np.ascontiguousarray(year.occupants[index]),
-        cop=np.ascontiguousarray(h["cooling_cop"] / eir_ft),
-        vent=np.ascontiguousarray(np.column_stack([
-            RHO_CP_AIR * h["outdoor_air_m3s"] * year.min_oa[index],
-            (dry_bulb < h["economizer_min_dry_bulb"]).astype(float)])),
-        comfort=np.ascontiguousarray(year.comfort[index]),
-        weight=np.ascontiguousarray(np.column_stack([wgt, np.full(n, LAMBDA_E),
-                                                     np.full(n, LAMBDA_T)])),
-    )
+    table = np.column_stack([
+        u @ plant.bd.T, dry_bulb, g * phi, year.occupants[index], h["cooling_cop"] / eir_ft,
+        RHO_CP_AIR * h["outdoor_air_m3s"] * year.min_oa[index],
+        (dry_bulb < h["economizer_min_dry_bulb"]).astype(float), year.comfort[index],
+        wgt, np.full(n, LAMBDA_E), np.full(n, LAMBDA_T)])
+    assert table.shape[1] == kernel.EP_COLS
+    return EpisodeArrays(table=np.ascontiguousarray(table, dtype=float), u=u)
 
 
 class BuildingSimulator:
@@ -234,6 +249,7 @@ class BuildingSimulator:
         self.x = np.array(x0, dtype=float)
         self.k = int(k0)
         self.record = np.zeros(kernel.N_REC)
+        self.n_steps = arrays.table.shape[0]
 
     def copy(self) -> BuildingSimulator:
         """An independent copy (state and step index); arrays are shared read-only."""
@@ -246,16 +262,19 @@ class BuildingSimulator:
         """Advance one step; returns the record row ``(N_REC,)`` (see :mod:`envs.kernel`).
 
         Args:
-            action: ``(10,)`` float64 setpoints [heating 1..5, cooling 1..5], already within
-                [15, 30] (the env validates and clips; the model applies them as given).
+            action: ``(10,)`` or ``(2,)`` float setpoints (°C); clipped to [15, 30].
             record: an optional row to write into instead of ``self.record``.
+
+        Raises:
+            ValueError: the action holds NaN or infinity (the state is unchanged).
         """
         rec = self.record if record is None else record
-        p, a = self.plant, self.arrays
-        kernel.step_kernel(self.x, self.k, action, p.ad, a.w_exo, p.bq_air, p.bq_mass,
-                           p.gq, a.t_out, a.g_inf, a.occ, p.people_c, p.people_rad,
-                           p.cap_heating, p.cap_cooling, a.cop, a.vent, p.fan, p.area_frac,
-                           a.comfort, a.weight, rec)
+        if self.k + 1 >= self.n_steps:  # the compiled kernel does no bounds checks
+            raise IndexError(f"step {self.k} is past the {self.n_steps} steps of these arrays")
+        status = kernel.step_kernel(self.x, self.k, action, self.plant.mats, self.arrays.table,
+                                    self.plant.consts, _NO_HEAD, _NO_FORECAST, _NO_OBS, rec)
+        if status < 0:
+            raise ValueError(f"action contains NaN or infinity: {np.asarray(action).tolist()}")
         self.k += 1
         return rec
 
@@ -266,6 +285,11 @@ class BuildingSimulator:
         actions = np.ascontiguousarray(np.repeat(np.column_stack([heat, cool]), N_ZONES, axis=1))
         for i in range(steps):
             self.step(actions[i])
+
+
+_NO_OBS = np.zeros(0, dtype=np.float32)
+_NO_HEAD = np.zeros((1, 14), dtype=np.float32)
+_NO_FORECAST = np.zeros((9, 1), dtype=np.float32)
 
 
 def initial_state() -> np.ndarray:

@@ -50,7 +50,7 @@ def test_hand_computed_episode() -> None:
     assert m.decision_ms_p95 == pytest.approx(3.85)  # linear interpolation: 1 + 0.95 * 3
     assert m.fallback_rate == pytest.approx(0.25)
     assert m.clipped_actions == 3 and m.setpoint_conflicts == 1
-    assert m.tolerance == 0.0
+    assert m.tolerance == 0.01  # DEFAULT_TOLERANCE_K
 
 
 def test_tolerance_changes_rates_not_integrals() -> None:
