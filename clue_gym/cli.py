@@ -67,13 +67,13 @@ class EvaluateArgs:
     env: str = "CLUE-5Zone-Pittsburgh-v0"
     """Env id (`clue-gym envs` lists them)."""
     period: str = "jan"
-    """Simulated period: jan, jul, year, or MM-DD:DAYS (e.g. 01-09:1 for one day)."""
+    """Simulated period: a month (jan .. dec), year, or MM-DD:DAYS (01-09:1 is one day)."""
     seed: int = 0
     """Seed of the first episode (episode k uses seed + k)."""
     episodes: int = 1
     """Number of episodes."""
     tolerance: float = DEFAULT_TOLERANCE_K
-    """K; a zone-step violates comfort when it is more than this outside the band."""
+    """Comfort tolerance, K: a zone-step is a violation when more than this outside the band."""
     baseline: bool = True
     """Also run the building's default schedule for the *_vs_default comparison."""
     out: str = "results"
@@ -89,11 +89,11 @@ class QuickArgs:
     """Options of ``clue-gym quick``."""
 
     period: str = "jan"
-    """Simulated period: jan, jul, year, or MM-DD:DAYS (e.g. 01-09:1 for one day)."""
+    """Simulated period: a month (jan .. dec), year, or MM-DD:DAYS (01-09:1 is one day)."""
     seed: int = 0
     """Seed of every run."""
     tolerance: float = DEFAULT_TOLERANCE_K
-    """K; a zone-step violates comfort when it is more than this outside the band."""
+    """Comfort tolerance, K: a zone-step is a violation when more than this outside the band."""
     out: str = "results/quick"
     """Folder for the per-run files and summary.csv (made if missing)."""
     progress: bool | None = None
@@ -109,7 +109,8 @@ TABLE_COLUMNS: tuple[tuple[str, str, str], ...] = (
     ("energy_kwh", "energy kWh", "{:.1f}"),
     ("energy_kwh_per_m2", "kWh/m²", "{:.2f}"),
     ("violation_rate_occupied", "viol. occ. %", "{:.1%}"),
-    ("discomfort_kh", "tdis K·h", "{:.1f}"),
+    ("discomfort_occupied_kh", "tdis occ. K·h", "{:.1f}"),
+    ("discomfort_kh", "tdis all K·h", "{:.1f}"),
     ("cumulative_reward", "reward", "{:.1f}"),
     ("energy_ratio_vs_default", "energy/default", "{:.3f}"),
     ("decision_ms_median", "decide ms", "{:.3f}"),
@@ -148,8 +149,8 @@ def _run_envs(args: argparse.Namespace) -> int:
     print(f"{'id'.ljust(width)}  city")
     for env_id in ENV_IDS:
         print(f"{env_id.ljust(width)}  {CITY_OF_ID[env_id]}")
-    print("\nperiods (--period): jan (2,976 steps), jul, year, or MM-DD:DAYS (e.g. 01-09:1);"
-          " 15-minute steps")
+    print("\nperiods (--period): a month (jan .. dec; jan is 2,976 steps), year, or MM-DD:DAYS"
+          " (01-09:1 is one day from January 9); steps are 15 minutes")
     return 0
 
 
@@ -176,8 +177,8 @@ def _run_agents(args: argparse.Namespace) -> int:
 def _add_evaluate(parser: argparse.ArgumentParser) -> None:
     add_dataclass_arguments(parser, EvaluateArgs)
     parser.add_argument("-O", "--agent-option", action="append", default=[], metavar="KEY=VALUE",
-                        help="set a field of the agent's config (repeatable; `clue-gym agents` "
-                             "lists each agent's options)")
+                        help="Set a field of the agent's config (repeatable; `clue-gym agents` "
+                             "lists each agent's options).")
     group = parser.add_argument_group("env options", "passed to gymnasium.make")
     add_dataclass_arguments(group, EnvOptions)
 
@@ -203,7 +204,7 @@ def _run_evaluate(ns: argparse.Namespace) -> int:
     files = _save(result, Path(args.out), args.plot_day)
     print(format_table([result.summary()]))
     print()
-    print(result.to_frame().T.to_string(header=False))
+    print(result.to_frame().T.to_string(header=False, float_format=lambda v: f"{v:.4g}"))
     print("\nwrote " + ", ".join(str(p) for p in files.values()))
     return 0
 
@@ -277,18 +278,28 @@ register_command(Command(
     _add_quick, _run_quick))
 
 
+EXAMPLES = """examples:
+  clue-gym quick                     rule-based controllers, three cities, January
+  clue-gym envs                      the env ids and their cities
+  clue-gym agents                    the agent names and their options
+  clue-gym evaluate --agent sinergym-rbc --env CLUE-5Zone-Tucson-v0 --period jul
+  clue-gym evaluate --agent default-schedule --period 01-09:1 --out results/
+
+Run `clue-gym COMMAND --help` for a command's options."""
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``clue-gym`` parser with one subparser per registered command."""
     parser = argparse.ArgumentParser(
         prog=PROG,
         description="clue-gym: a Gymnasium benchmark for safe model-based HVAC control in a "
                     "five-zone office building (CLUE). Start with `clue-gym quick`.",
-        epilog="Run `clue-gym COMMAND --help` for a command's options.",
+        epilog=EXAMPLES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for command in _COMMANDS.values():
-        child = sub.add_parser(command.name, help=command.help, description=command.description,
-                               formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        child = sub.add_parser(command.name, help=command.help, description=command.description)
         command.add_arguments(child)
         child.set_defaults(_run=command.run, _parser=child)
     return parser

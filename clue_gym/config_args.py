@@ -82,6 +82,8 @@ def add_dataclass_arguments(parser: argparse.ArgumentParser | argparse._Argument
         kind, optional, repeated = _base_type(hints[f.name])
         default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
         doc = docs.get(f.name, "")
+        if default not in (None, (), "") and "(default" not in doc:
+            doc = f"{doc} (default: {_show(default)})".strip()
         if kind is bool:
             parser.add_argument(flag, dest=f.name, action=argparse.BooleanOptionalAction,
                                 default=default, help=doc)
@@ -90,6 +92,14 @@ def add_dataclass_arguments(parser: argparse.ArgumentParser | argparse._Argument
         parser.add_argument(flag, dest=f.name, type=convert, choices=choices, default=default,
                             nargs="*" if repeated else None,
                             metavar=None if choices else f.name.upper(), help=doc)
+
+
+def _show(value: Any) -> str:
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, tuple):
+        return " ".join(str(v) for v in value)
+    return str(value)
 
 
 def dataclass_from_args(cls: type[T], namespace: argparse.Namespace) -> T:

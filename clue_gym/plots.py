@@ -30,7 +30,7 @@ def default_day(log: pd.DataFrame) -> dt.date:
     first = log[log["episode"] == log["episode"].min()]
     stamps = pd.to_datetime(first["timestamp"])
     occupied = first[zone_columns(first, "occupied")].to_numpy(bool).any(axis=1)
-    candidates = stamps[(stamps.dt.dayofweek < 5).to_numpy() & occupied]
+    candidates = stamps[(stamps.dt.day_of_week < 5).to_numpy() & occupied]
     chosen = candidates.iloc[0] if len(candidates) else stamps.iloc[0]
     return chosen.date()
 
@@ -84,7 +84,7 @@ def plot_day(
     power.set_ylabel("HVAC kW")
     power.set_xlabel(f"{day:%a %Y-%m-%d}")
     handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside upper right", ncols=min(len(labels), 6),
+    fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 6),
                fontsize="small")
     if title:
         fig.suptitle(title)

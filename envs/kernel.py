@@ -303,7 +303,7 @@ def _power_and_reward(x, k, q, ep, consts, rec):
         vent_el = load / heat_eff
     elif load < 0.0:
         vent_el = -load / cop
-    f = max(cool_load / cap_total, consts[C_FAN + 6] * g_vent)
+    f = max(cool_load / cap_total if cap_total > 0.0 else 0.0, consts[C_FAN + 6] * g_vent)
     f = min(max(f, consts[C_FAN + 5]), 1.0)
     fan_el = consts[C_FAN] * (consts[C_FAN + 1] + consts[C_FAN + 2] * f
                               + consts[C_FAN + 3] * f * f + consts[C_FAN + 4] * f * f * f)

@@ -121,14 +121,14 @@ def _calendar(weather: StepWeather, holidays: tuple[str, ...]) -> np.ndarray:
     t = weather.times
     mmdd = np.array([f"{m:02d}-{d:02d}" for m, d in zip(t.month, t.day, strict=True)])
     hol = np.isin(mmdd, np.array(holidays, dtype=str)) if holidays else np.zeros(len(t), bool)
-    return np.column_stack([t.month, t.day, t.hour + t.minute / 60.0, t.dayofweek,
+    return np.column_stack([t.month, t.day, t.hour + t.minute / 60.0, t.day_of_week,
                             hol.astype(float)]).astype(float)
 
 
 def year_inputs(building: Building, weather: StepWeather, holidays: tuple[str, ...]) -> YearInputs:
     """Fold a weather year and the building's schedules into per-step arrays."""
     cal = _calendar(weather, holidays)
-    doy = weather.times.dayofyear.to_numpy()
+    doy = weather.times.day_of_year.to_numpy()
     mid_hour = cal[:, 2] + 0.5 / STEPS_PER_HOUR
     kind = day_type_of(cal[:, 3], cal[:, 4])
     sch = {k: s.evaluate(doy, mid_hour, kind) for k, s in building.schedules.items()}

@@ -1,0 +1,119 @@
+"""One conformance suite over every agent in the registry (``clue_gym.agents_registry``).
+
+Each agent is built by its registered factory for the env, then checked for: the Agent
+protocol, in-bounds float32 actions, batched vs unbatched predict shapes and values, NaN and
+infinite observations (still a finite in-bounds action), determinism, and the save/load round
+trip where the agent declares ``SupportsSave``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import clue_gym  # noqa: F401  (registers the env ids)
+from clue_gym.agent import Agent, SupportsLastDecision, SupportsSave
+from clue_gym.agents_registry import agent_names, make_agent
+from envs.layout import SETPOINT_HIGH, SETPOINT_LOW
+
+DAY = ("01-12", 1)  # a Saturday: occupied morning, setback afternoon
+
+
+@pytest.fixture(scope="module", params=[False, True], ids=["per-zone", "shared"])
+def env_and_observations(request):
+    """A one-day env and its observations ``(96 + 32, obs_dim)`` (real, then sampled)."""
+    env = gym.make("CLUE-5Zone-Pittsburgh-v0", period=DAY, shared_setpoints=request.param)
+    obs, _ = env.reset(seed=0)
+    rows = [obs]
+    for _ in range(95):
+        obs, *_ = env.step(env.action_space.sample())
+        rows.append(obs)
+    env.observation_space.seed(0)
+    rows += [env.observation_space.sample() for _ in range(32)]
+    yield env, np.stack(rows).astype(np.float32)
+    env.close()
+
+
+def action_dim(env: gym.Env) -> int:
+    return int(env.action_space.shape[0])
+
+
+def in_bounds(actions: np.ndarray) -> bool:
+    return bool(np.isfinite(actions).all() and (actions >= SETPOINT_LOW).all()
+                and (actions <= SETPOINT_HIGH).all())
+
+
+@dataclass
+class Case:
+    name: str
+    agent: Agent
+    env: gym.Env
+    observations: np.ndarray
+
+
+@pytest.fixture(params=agent_names())
+def case(request, env_and_observations) -> Case:
+    env, observations = env_and_observations
+    return Case(request.param, make_agent(request.param, env), env, observations)
+
+
+def test_is_an_agent(case: Case) -> None:
+    agent = case.agent
+    assert isinstance(agent, Agent)
+
+
+def test_in_bounds_and_shapes(case: Case) -> None:
+    agent, env, observations = case.agent, case.env, case.observations
+    batch, state = agent.predict(observations, deterministic=True)
+    assert batch.shape == (len(observations), action_dim(env)) and batch.dtype == np.float32
+    assert in_bounds(batch)
+    for i in (0, 30, 60, 100, 127):
+        single, _ = agent.predict(observations[i], deterministic=True)
+        assert single.shape == (action_dim(env),)
+        np.testing.assert_allclose(single, batch[i], rtol=1e-6)
+        assert env.action_space.contains(single)
+
+
+def test_episode_start_and_state_accepted(case: Case) -> None:
+    agent, env, observations = case.agent, case.env, case.observations
+    action, state = agent.predict(observations[:2], state=None,
+                                  episode_start=np.array([True, False]), deterministic=True)
+    assert action.shape == (2, action_dim(env))
+    agent.predict(observations[:2], state=state, episode_start=np.array([False, False]))
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_observation_gives_in_bounds_action(case: Case, bad: float) -> None:
+    agent, observations = case.agent, case.observations
+    every = np.full_like(observations[:1], bad)
+    some = observations[40:44].copy()
+    some[:, ::3] = bad
+    for obs in (every, some, every[0]):
+        action, _ = agent.predict(obs, deterministic=True)
+        assert in_bounds(action), (bad, action)
+
+
+def test_deterministic(case: Case) -> None:
+    agent, env, observations = case.agent, case.env, case.observations
+    first, _ = agent.predict(observations, deterministic=True)
+    second, _ = agent.predict(observations, deterministic=True)
+    np.testing.assert_array_equal(first, second)
+    fresh, _ = make_agent(case.name, env).predict(observations, deterministic=True)
+    np.testing.assert_array_equal(first, fresh)
+    if isinstance(agent, SupportsLastDecision):
+        record = agent.last_decision
+        assert record is None or all(np.isscalar(v) for v in record.values())
+
+
+def test_save_load_round_trip(case: Case, tmp_path) -> None:
+    agent, observations = case.agent, case.observations
+    if not isinstance(agent, SupportsSave):
+        pytest.skip(f"{type(agent).__name__} does not declare SupportsSave")
+    path = tmp_path / "agent"
+    agent.save(path)
+    loaded = type(agent).load(path)
+    np.testing.assert_array_equal(agent.predict(observations, deterministic=True)[0],
+                                  loaded.predict(observations, deterministic=True)[0])

@@ -1,0 +1,82 @@
+"""CLI smoke tests: the real commands as subprocesses, at one-day budgets."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+DAY = "01-09:1"
+
+
+def clue_gym(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
+    """Run ``python -m clue_gym.cli ARGS`` from the repository root."""
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    return subprocess.run([sys.executable, "-m", "clue_gym.cli", *args], cwd=ROOT, env=env,
+                          capture_output=True, text=True, timeout=timeout, check=False)
+
+
+def test_help_lists_commands() -> None:
+    run = clue_gym("--help")
+    assert run.returncode == 0, run.stderr
+    for word in ("envs", "agents", "evaluate", "quick", "examples:"):
+        assert word in run.stdout
+    run = clue_gym("evaluate", "--help")
+    assert run.returncode == 0 and "--forecast-steps" in run.stdout and "(default: jan)" in run.stdout
+
+
+def test_envs_and_agents() -> None:
+    run = clue_gym("envs")
+    assert run.returncode == 0, run.stderr
+    for env_id in ("CLUE-5Zone-Pittsburgh-v0", "CLUE-5Zone-Tucson-v0", "CLUE-5Zone-NewYork-v0"):
+        assert env_id in run.stdout
+    assert "MM-DD:DAYS" in run.stdout
+    run = clue_gym("agents")
+    assert run.returncode == 0 and "default-schedule" in run.stdout and "sinergym-rbc" in run.stdout
+
+
+def test_evaluate_writes_outputs(tmp_path: Path) -> None:
+    run = clue_gym("evaluate", "--agent", "sinergym-rbc", "--env", "CLUE-5Zone-Tucson-v0",
+                   "--period", DAY, "--seed", "3", "--out", str(tmp_path))
+    assert run.returncode == 0, run.stderr
+    assert "sinergym-rbc" in run.stdout and "energy_ratio_vs_default" in run.stdout
+    names = sorted(p.name for p in tmp_path.iterdir())
+    stem = "CLUE-5Zone-Tucson-v0__sinergym-rbc__009+1d__3"
+    assert names == [f"{stem}.csv", f"{stem}.json", f"{stem}.png"]
+    payload = json.loads((tmp_path / f"{stem}.json").read_text())
+    assert payload["config"]["seed"] == 3 and payload["git_revision"]
+    assert payload["comparison"]["energy_ratio_vs_default"] > 0
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["--agent", "nope"], "valid agents: default-schedule, sinergym-rbc"),
+    (["--env", "CLUE-5Zone-Paris-v0"], "valid envs: CLUE-5Zone-Pittsburgh-v0"),
+    (["--period", "feb30"], "MM-DD:DAYS"),
+    (["-O", "horizon=3"], "no options"),
+    (["--reward", "comfy"], "invalid choice"),
+])
+def test_usage_errors_name_the_fix(args: list[str], message: str, tmp_path: Path) -> None:
+    run = clue_gym("evaluate", "--period", DAY, "--out", str(tmp_path), *args)
+    assert run.returncode == 2
+    assert message in run.stderr and "usage: clue-gym evaluate" in run.stderr
+    assert not any(tmp_path.iterdir())
+
+
+def test_quick_one_day(tmp_path: Path) -> None:
+    run = clue_gym("quick", "--period", DAY, "--out", str(tmp_path))
+    assert run.returncode == 0, run.stderr
+    summary = pd.read_csv(tmp_path / "summary.csv")
+    assert len(summary) == 6
+    assert set(summary["agent"]) == {"default-schedule", "sinergym-rbc"}
+    assert set(summary["city"]) == {"Pittsburgh", "Tucson", "NewYork"}
+    default = summary[summary["agent"] == "default-schedule"]
+    assert (default["energy_ratio_vs_default"] == 1.0).all()
+    assert len(list(tmp_path.glob("*.png"))) == 6
+    for city in ("Pittsburgh", "Tucson", "NewYork"):
+        assert city in run.stdout

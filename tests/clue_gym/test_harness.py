@@ -1,0 +1,189 @@
+"""The evaluation harness on a registered env (one-day periods keep it fast)."""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import clue_gym
+from agents import DefaultSchedule, SinergymRBC
+from clue_gym.agent import Agent, SupportsLastDecision
+from clue_gym.agents_registry import UnknownAgentError
+from clue_gym.harness import EnvOptions, evaluate, parse_period
+from clue_gym.metrics import compute_metrics
+from clue_gym.results import read_log
+
+ENV_ID = "CLUE-5Zone-Pittsburgh-v0"
+DAY = ("01-09", 1)  # Wednesday, January 9: one day, 96 steps
+
+
+@pytest.fixture(scope="module")
+def env() -> gym.Env:
+    env = gym.make(ENV_ID, period=DAY)
+    yield env
+    env.close()
+
+
+@pytest.fixture(scope="module")
+def rbc_result():
+    return evaluate("sinergym-rbc", ENV_ID, period=DAY, seed=0)
+
+
+class FlaggingAgent:
+    """DefaultSchedule that reports a fallback on every other step (a SupportsLastDecision)."""
+
+    def __init__(self, env: gym.Env) -> None:
+        self.inner = DefaultSchedule.for_env(env)
+        self.calls = 0
+        self._last: dict[str, bool | float] | None = None
+
+    @property
+    def last_decision(self) -> Mapping[str, bool | float] | None:
+        return self._last
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        self._last = {"fallback": self.calls % 2 == 0, "sigma": 0.1 * self.calls}
+        self.calls += 1
+        return self.inner.predict(observation, state, episode_start, deterministic)
+
+
+def test_log_columns_and_metrics_consistent(rbc_result) -> None:
+    log = rbc_result.log
+    assert len(log) == 96 and set(log["episode"]) == {0}
+    for column in ["timestamp", "step", "outdoor_temperature", "power_w", "energy_kwh",
+                   "reward", "energy_term", "comfort_term", "comfort_low", "comfort_high",
+                   "decision_ms", "clipped_actions", "zone_temperature_5", "heating_setpoint_1",
+                   "cooling_setpoint_5", "comfort_violation_3", "occupied_2",
+                   "action_heating_setpoint_1", "action_cooling_setpoint_5"]:
+        assert column in log, column
+    assert str(log["timestamp"].iloc[0]).endswith("01-09 00:00:00")
+    assert (log["decision_ms"] > 0).all()
+    np.testing.assert_allclose(log["reward"], log["energy_term"] + log["comfort_term"],
+                               rtol=1e-9, atol=1e-9)
+    m = rbc_result.metrics
+    assert m.n_steps == 96 and m.energy_kwh == pytest.approx(log["energy_kwh"].sum())
+    assert m.energy_kwh_per_m2 == pytest.approx(m.energy_kwh / 463.6, rel=1e-3)
+    assert m.clipped_actions == 0 and math.isnan(m.fallback_rate)
+    assert rbc_result.run_name == f"{ENV_ID}__sinergym-rbc__{rbc_result.config['period']}__0"
+
+
+def test_baseline_comparison(rbc_result) -> None:
+    assert rbc_result.baseline is not None and rbc_result.comparison is not None
+    default = evaluate("default-schedule", ENV_ID, period=DAY, seed=0)
+    assert default.baseline is None and default.comparison is None  # it is the baseline
+    for name in ("energy_kwh", "discomfort_kh", "violation_rate_occupied", "cumulative_reward"):
+        assert getattr(rbc_result.baseline, name) == getattr(default.metrics, name), name
+    ratio = rbc_result.metrics.energy_kwh / default.metrics.energy_kwh
+    assert rbc_result.comparison.energy_ratio_vs_default == pytest.approx(ratio)
+    assert default.with_baseline(default.metrics).comparison.energy_ratio_vs_default == 1.0
+    no_baseline = evaluate("sinergym-rbc", ENV_ID, period=DAY, baseline=False)
+    assert no_baseline.comparison is None
+    assert "energy_ratio_vs_default" in rbc_result.to_frame().columns
+
+
+def test_same_seed_same_log(rbc_result) -> None:
+    again = evaluate("sinergym-rbc", ENV_ID, period=DAY, seed=0, baseline=False)
+    cols = [c for c in again.log.columns if c != "decision_ms"]
+    assert again.log[cols].equals(rbc_result.log[cols])
+
+
+@pytest.mark.parametrize("cls", [DefaultSchedule, SinergymRBC])
+def test_sb3_evaluate_policy_runs_our_agents(env: gym.Env, cls) -> None:
+    from stable_baselines3.common.evaluation import evaluate_policy
+
+    agent = cls.for_env(env)
+    mean, std = evaluate_policy(agent, env, n_eval_episodes=1, warn=False)
+    ours = evaluate(agent, env, baseline=False).metrics.cumulative_reward
+    assert math.isfinite(mean) and std == 0.0
+    assert mean == pytest.approx(ours, rel=1e-6)
+
+
+def test_sb3_model_runs_in_harness(env: gym.Env) -> None:
+    torch = pytest.importorskip("torch")
+    from stable_baselines3 import PPO
+
+    torch.set_num_threads(1)
+    model = PPO("MlpPolicy", env, n_steps=64, batch_size=32, seed=0, device="cpu")
+    assert isinstance(model, Agent) and not isinstance(model, SupportsLastDecision)
+    result = evaluate(model, env, baseline=False)
+    assert result.config["agent"] == "ppo"
+    assert result.metrics.n_steps == 96 and result.metrics.clipped_actions == 0
+
+
+def test_last_decision_logged(env: gym.Env) -> None:
+    result = evaluate(FlaggingAgent(env), env, baseline=False)
+    assert result.log["decision_fallback"].tolist()[:4] == [True, False, True, False]
+    assert "decision_sigma" in result.log
+    assert result.metrics.fallback_rate == pytest.approx(0.5)
+    assert result.config["agent"] == "flagging-agent"
+
+
+def test_env_instance_gets_baseline_and_rejects_period(env: gym.Env) -> None:
+    result = evaluate(SinergymRBC.for_env(env), env)
+    assert result.comparison is not None
+    assert result.config["env_kwargs"]["period"] == list(DAY)
+    with pytest.raises(ValueError, match="pass the id instead"):
+        evaluate(SinergymRBC.for_env(env), env, period="jan")
+    with pytest.raises(ValueError, match="pass the id instead"):
+        evaluate(SinergymRBC.for_env(env), env, env_options=EnvOptions(forecast_steps=4))
+
+
+def test_env_options_reach_the_env() -> None:
+    result = evaluate("sinergym-rbc", ENV_ID, period=DAY,
+                      env_options=EnvOptions(forecast_steps=4, shared_setpoints=True))
+    assert result.config["env_kwargs"]["forecast_steps"] == 4
+    assert "action_heating_setpoint" in result.log and "action_heating_setpoint_1" not in result.log
+
+
+def test_unknown_names_list_valid_ones() -> None:
+    with pytest.raises(UnknownAgentError, match="default-schedule, sinergym-rbc"):
+        evaluate("nope", ENV_ID, period=DAY)
+    with pytest.raises(ValueError, match="CLUE-5Zone-Tucson-v0"):
+        evaluate("sinergym-rbc", "CLUE-5Zone-Paris-v0", period=DAY)
+    with pytest.raises(TypeError, match="predict"):
+        evaluate(object(), ENV_ID, period=DAY)
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("jan", "jan"), ("JUL", "jul"), ("year", "year"), ("01-09:1", ("01-09", 1)),
+    (("06-01", 3), ("06-01", 3)),
+])
+def test_parse_period(text, expected) -> None:
+    assert parse_period(text) == expected
+
+
+@pytest.mark.parametrize("text", ["janu", "02-30:1", "01-09", "01-09:x", "13-01:2"])
+def test_parse_period_errors_name_the_forms(text) -> None:
+    with pytest.raises(ValueError, match="MM-DD:DAYS"):
+        parse_period(text)
+
+
+def test_files_carry_config_version_and_revision(rbc_result, tmp_path) -> None:
+    files = rbc_result.save(tmp_path)
+    assert sorted(p.suffix for p in files.values()) == [".csv", ".json", ".png"]
+    assert all(p.name.startswith(rbc_result.run_name) for p in files.values())
+    payload = json.loads(files["json"].read_text())
+    assert payload["clue_gym_version"] == clue_gym.__version__
+    assert payload["git_revision"]
+    assert payload["config"]["seed"] == 0 and payload["config"]["env_id"] == ENV_ID
+    assert payload["metrics"]["energy_kwh"] == pytest.approx(rbc_result.metrics.energy_kwh)
+    assert payload["metrics"]["fallback_rate"] is None  # NaN is written as null
+    log, meta = read_log(files["csv"])
+    assert meta == json.loads(json.dumps(rbc_result.metadata()))
+    assert len(log) == 96
+    again = compute_metrics(log, step_hours=0.25, floor_area_m2=463.6)
+    assert again.energy_kwh == pytest.approx(rbc_result.metrics.energy_kwh)
+    assert again.discomfort_kh == pytest.approx(rbc_result.metrics.discomfort_kh)
+
+
+def test_plot_day_selection(rbc_result, tmp_path) -> None:
+    fig = rbc_result.plot(tmp_path / "day.png")
+    assert (tmp_path / "day.png").stat().st_size > 10_000
+    assert len(fig.axes) == 5 + 1 + 5  # zones, power, and a twin axis per zone
+    with pytest.raises(ValueError, match="1991-01-09"):
+        rbc_result.plot(day="1991-02-01")
