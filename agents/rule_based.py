@@ -33,8 +33,13 @@ __all__ = ["DefaultSchedule", "SinergymRBC"]
 
 _CALENDAR_FIELDS = ("month", "day_of_month", "hour", "day_of_week", "holiday")
 # A calendar that is certainly an occupied working hour: Monday 12:00, not a holiday.
-_OCCUPIED_CALENDAR = {"month": 1.0, "day_of_month": 2.0, "hour": 12.0, "day_of_week": 0.0,
-                      "holiday": 0.0}
+_OCCUPIED_CALENDAR = {
+    "month": 1.0,
+    "day_of_month": 2.0,
+    "hour": 12.0,
+    "day_of_week": 0.0,
+    "holiday": 0.0,
+}
 
 
 class _CalendarController:
@@ -123,8 +128,10 @@ class _CalendarController:
         raise NotImplementedError
 
     def __repr__(self) -> str:
-        return (f"{type(self).__name__}(forecast_steps={self.forecast_steps}, "
-                f"shared_setpoints={self.shared_setpoints})")
+        return (
+            f"{type(self).__name__}(forecast_steps={self.forecast_steps}, "
+            f"shared_setpoints={self.shared_setpoints})"
+        )
 
 
 class DefaultSchedule(_CalendarController):
@@ -163,12 +170,17 @@ class DefaultSchedule(_CalendarController):
         from envs.schedules import default_setpoints
 
         heating, cooling = default_setpoints(
-            calendar["month"], calendar["day_of_month"], calendar["hour"],
-            calendar["day_of_week"], calendar["holiday"],
+            calendar["month"],
+            calendar["day_of_month"],
+            calendar["hour"],
+            calendar["day_of_week"],
+            calendar["holiday"],
         )
         n = calendar["hour"].shape
-        return (np.broadcast_to(np.asarray(heating, dtype=np.float64), n),
-                np.broadcast_to(np.asarray(cooling, dtype=np.float64), n))
+        return (
+            np.broadcast_to(np.asarray(heating, dtype=np.float64), n),
+            np.broadcast_to(np.asarray(cooling, dtype=np.float64), n),
+        )
 
 
 class SinergymRBC(_CalendarController):

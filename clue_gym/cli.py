@@ -123,8 +123,13 @@ def format_table(rows: Sequence[dict[str, Any]]) -> str:
     for row in rows:
         cells.append([_cell(row.get(key), fmt) for key, _, fmt in TABLE_COLUMNS])
     widths = [max(len(r[i]) for r in cells) for i in range(len(TABLE_COLUMNS))]
-    lines = ["  ".join(c.rjust(w) if i > 1 else c.ljust(w)
-                       for i, (c, w) in enumerate(zip(r, widths, strict=True))) for r in cells]
+    lines = [
+        "  ".join(
+            c.rjust(w) if i > 1 else c.ljust(w)
+            for i, (c, w) in enumerate(zip(r, widths, strict=True))
+        )
+        for r in cells
+    ]
     lines.insert(1, "  ".join("-" * w for w in widths))
     return "\n".join(lines)
 
@@ -149,8 +154,10 @@ def _run_envs(args: argparse.Namespace) -> int:
     print(f"{'id'.ljust(width)}  city")
     for env_id in ENV_IDS:
         print(f"{env_id.ljust(width)}  {CITY_OF_ID[env_id]}")
-    print("\nperiods (--period): a month (jan .. dec; jan is 2,976 steps), year, or MM-DD:DAYS"
-          " (01-09:1 is one day from January 9); steps are 15 minutes")
+    print(
+        "\nperiods (--period): a month (jan .. dec; jan is 2,976 steps), year, or MM-DD:DAYS"
+        " (01-09:1 is one day from January 9); steps are 15 minutes"
+    )
     return 0
 
 
@@ -176,9 +183,15 @@ def _run_agents(args: argparse.Namespace) -> int:
 
 def _add_evaluate(parser: argparse.ArgumentParser) -> None:
     add_dataclass_arguments(parser, EvaluateArgs)
-    parser.add_argument("-O", "--agent-option", action="append", default=[], metavar="KEY=VALUE",
-                        help="Set a field of the agent's config (repeatable; `clue-gym agents` "
-                             "lists each agent's options).")
+    parser.add_argument(
+        "-O",
+        "--agent-option",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="Set a field of the agent's config (repeatable; `clue-gym agents` "
+        "lists each agent's options).",
+    )
     group = parser.add_argument_group("env options", "passed to gymnasium.make")
     add_dataclass_arguments(group, EnvOptions)
 
@@ -192,15 +205,26 @@ def _run_evaluate(ns: argparse.Namespace) -> int:
     try:
         spec = agent_spec(args.agent)
         if args.env not in ENV_IDS:
-            raise UsageError(f"unknown env {args.env!r}; valid envs: {', '.join(ENV_IDS)} "
-                             f"(`clue-gym envs` lists them)")
+            raise UsageError(
+                f"unknown env {args.env!r}; valid envs: {', '.join(ENV_IDS)} "
+                f"(`clue-gym envs` lists them)"
+            )
         period = parse_period(args.period)
         config = parse_options(spec.resolve_config_cls(), ns.agent_option)
     except (UnknownAgentError, ValueError) as error:
         raise UsageError(str(error)) from None
-    result = evaluate(args.agent, args.env, period=period, seed=args.seed,
-                      episodes=args.episodes, env_options=env_options, agent_config=config,
-                      tolerance=args.tolerance, baseline=args.baseline, progress=args.progress)
+    result = evaluate(
+        args.agent,
+        args.env,
+        period=period,
+        seed=args.seed,
+        episodes=args.episodes,
+        env_options=env_options,
+        agent_config=config,
+        tolerance=args.tolerance,
+        baseline=args.baseline,
+        progress=args.progress,
+    )
     files = _save(result, Path(args.out), args.plot_day)
     print(format_table([result.summary()]))
     print()
@@ -237,12 +261,26 @@ def _run_quick(ns: argparse.Namespace) -> int:
     out = Path(args.out)
     rows = []
     for env_id in ENV_IDS:
-        default = evaluate("default-schedule", env_id, period=period, seed=args.seed,
-                           tolerance=args.tolerance, baseline=False, progress=args.progress)
+        default = evaluate(
+            "default-schedule",
+            env_id,
+            period=period,
+            seed=args.seed,
+            tolerance=args.tolerance,
+            baseline=False,
+            progress=args.progress,
+        )
         results = [default.with_baseline(default.metrics)]
         for name in QUICK_AGENTS[1:]:
-            result = evaluate(name, env_id, period=period, seed=args.seed,
-                              tolerance=args.tolerance, baseline=False, progress=args.progress)
+            result = evaluate(
+                name,
+                env_id,
+                period=period,
+                seed=args.seed,
+                tolerance=args.tolerance,
+                baseline=False,
+                progress=args.progress,
+            )
             results.append(result.with_baseline(default.metrics))
         for result in results:
             result.save(out)
@@ -255,27 +293,47 @@ def _run_quick(ns: argparse.Namespace) -> int:
     return 0
 
 
-register_command(Command(
-    "envs", "list the registered environment ids, their cities and periods",
-    "List the registered environment ids with their cities and the accepted periods.",
-    _add_nothing, _run_envs))
-register_command(Command(
-    "agents", "list the registered agents and their options",
-    "List the registered agents with a description and their config options (-O KEY=VALUE).",
-    _add_nothing, _run_agents))
-register_command(Command(
-    "evaluate", "evaluate one agent on one env and write log, summary and plot",
-    "Run an agent for one or more episodes, print the summary metrics (with the building's "
-    "default schedule as the comparison baseline) and write <run>.csv (per-step log), "
-    "<run>.json (config + metrics) and <run>.png (one-day plot) into --out, where <run> is "
-    "{env_id}__{agent}__{period}__{seed}.",
-    _add_evaluate, _run_evaluate))
-register_command(Command(
-    "quick", "the rule-based controllers in the three cities, one table",
-    "Evaluate the two rule-based controllers (default-schedule, sinergym-rbc) in Pittsburgh, "
-    "Tucson and New York over January and print one table; per-run files and summary.csv go "
-    "into --out.",
-    _add_quick, _run_quick))
+register_command(
+    Command(
+        "envs",
+        "list the registered environment ids, their cities and periods",
+        "List the registered environment ids with their cities and the accepted periods.",
+        _add_nothing,
+        _run_envs,
+    )
+)
+register_command(
+    Command(
+        "agents",
+        "list the registered agents and their options",
+        "List the registered agents with a description and their config options (-O KEY=VALUE).",
+        _add_nothing,
+        _run_agents,
+    )
+)
+register_command(
+    Command(
+        "evaluate",
+        "evaluate one agent on one env and write log, summary and plot",
+        "Run an agent for one or more episodes, print the summary metrics (with the building's "
+        "default schedule as the comparison baseline) and write <run>.csv (per-step log), "
+        "<run>.json (config + metrics) and <run>.png (one-day plot) into --out, where <run> is "
+        "{env_id}__{agent}__{period}__{seed}.",
+        _add_evaluate,
+        _run_evaluate,
+    )
+)
+register_command(
+    Command(
+        "quick",
+        "the rule-based controllers in the three cities, one table",
+        "Evaluate the two rule-based controllers (default-schedule, sinergym-rbc) in Pittsburgh, "
+        "Tucson and New York over January and print one table; per-run files and summary.csv go "
+        "into --out.",
+        _add_quick,
+        _run_quick,
+    )
+)
 
 
 EXAMPLES = """examples:
@@ -293,7 +351,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog=PROG,
         description="clue-gym: a Gymnasium benchmark for safe model-based HVAC control in a "
-                    "five-zone office building (CLUE). Start with `clue-gym quick`.",
+        "five-zone office building (CLUE). Start with `clue-gym quick`.",
         epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

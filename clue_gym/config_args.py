@@ -36,10 +36,13 @@ def field_docs(cls: type) -> dict[str, str]:
         tree = None
     body = tree.body[0].body if tree and isinstance(tree.body[0], ast.ClassDef) else []
     for node, following in zip(body, body[1:], strict=False):
-        if (isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name)
-                and isinstance(following, ast.Expr)
-                and isinstance(following.value, ast.Constant)
-                and isinstance(following.value.value, str)):
+        if (
+            isinstance(node, ast.AnnAssign)
+            and isinstance(node.target, ast.Name)
+            and isinstance(following, ast.Expr)
+            and isinstance(following.value, ast.Constant)
+            and isinstance(following.value.value, str)
+        ):
             docs[node.target.id] = " ".join(following.value.value.split())
     for f in dataclasses.fields(cls):
         if "help" in f.metadata:
@@ -68,12 +71,15 @@ def _converter(kind: Any) -> tuple[Any, list[Any] | None]:
         return type(choices[0]), choices
     if kind in (int, float, str):
         return kind, None
-    raise TypeError(f"config fields of type {kind!r} are not supported on the command line; "
-                    f"use bool, int, float, str, Literal, X | None or tuple[X, ...]")
+    raise TypeError(
+        f"config fields of type {kind!r} are not supported on the command line; "
+        f"use bool, int, float, str, Literal, X | None or tuple[X, ...]"
+    )
 
 
-def add_dataclass_arguments(parser: argparse.ArgumentParser | argparse._ArgumentGroup,
-                            cls: type) -> None:
+def add_dataclass_arguments(
+    parser: argparse.ArgumentParser | argparse._ArgumentGroup, cls: type
+) -> None:
     """Add one ``--field-name`` option per field of dataclass ``cls``."""
     hints = typing.get_type_hints(cls)
     docs = field_docs(cls)
@@ -85,13 +91,21 @@ def add_dataclass_arguments(parser: argparse.ArgumentParser | argparse._Argument
         if default not in (None, (), "") and "(default" not in doc:
             doc = f"{doc} (default: {_show(default)})".strip()
         if kind is bool:
-            parser.add_argument(flag, dest=f.name, action=argparse.BooleanOptionalAction,
-                                default=default, help=doc)
+            parser.add_argument(
+                flag, dest=f.name, action=argparse.BooleanOptionalAction, default=default, help=doc
+            )
             continue
         convert, choices = _converter(kind)
-        parser.add_argument(flag, dest=f.name, type=convert, choices=choices, default=default,
-                            nargs="*" if repeated else None,
-                            metavar=None if choices else f.name.upper(), help=doc)
+        parser.add_argument(
+            flag,
+            dest=f.name,
+            type=convert,
+            choices=choices,
+            default=default,
+            nargs="*" if repeated else None,
+            metavar=None if choices else f.name.upper(),
+            help=doc,
+        )
 
 
 def _show(value: Any) -> str:

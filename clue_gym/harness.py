@@ -136,15 +136,17 @@ def evaluate(
         agent_name, agent, config_dict = _resolve_agent(agent, env, agent_config)
         base = env.unwrapped
         step_hours, floor_area = float(base.step_hours), float(base.floor_area_m2)
-        log = run_episodes(agent, env, seed=seed, episodes=episodes, progress=progress,
-                           desc=agent_name)
+        log = run_episodes(
+            agent, env, seed=seed, episodes=episodes, progress=progress, desc=agent_name
+        )
         config = _run_config(env, agent_name, config_dict, seed, episodes, tolerance, baseline)
         result = EvalResult(
             run_name=run_name(config["env_id"], agent_name, config["period"], seed),
             config=config,
             log=log,
-            metrics=compute_metrics(log, step_hours=step_hours, floor_area_m2=floor_area,
-                                    tolerance=tolerance),
+            metrics=compute_metrics(
+                log, step_hours=step_hours, floor_area_m2=floor_area, tolerance=tolerance
+            ),
             step_hours=step_hours,
             floor_area_m2=floor_area,
             version=package_version(),
@@ -153,12 +155,19 @@ def evaluate(
         if baseline and not _is_default_schedule(agent):
             from agents.rule_based import DefaultSchedule
 
-            reference = run_episodes(DefaultSchedule.for_env(base), base, seed=seed,
-                                     episodes=episodes, progress=progress,
-                                     desc="default-schedule (baseline)")
-            result = result.with_baseline(compute_metrics(
-                reference, step_hours=step_hours, floor_area_m2=floor_area,
-                tolerance=tolerance))
+            reference = run_episodes(
+                DefaultSchedule.for_env(base),
+                base,
+                seed=seed,
+                episodes=episodes,
+                progress=progress,
+                desc="default-schedule (baseline)",
+            )
+            result = result.with_baseline(
+                compute_metrics(
+                    reference, step_hours=step_hours, floor_area_m2=floor_area, tolerance=tolerance
+                )
+            )
         return result
     finally:
         if owned:
@@ -199,8 +208,13 @@ def run_episodes(
     base = env.unwrapped
     names = action_names(bool(getattr(base, "shared_setpoints", False)))
     total = getattr(base, "n_steps", None)
-    bar = tqdm(total=total * episodes if total else None, desc=desc or None, unit="step",
-               disable=_progress_disabled(progress), leave=False)
+    bar = tqdm(
+        total=total * episodes if total else None,
+        desc=desc or None,
+        unit="step",
+        disable=_progress_disabled(progress),
+        leave=False,
+    )
     rows: list[dict[str, Any]] = []
     with bar:
         for episode in range(episodes):
@@ -209,14 +223,20 @@ def run_episodes(
             done = False
             while not done:
                 t0 = time.perf_counter()
-                action, state = agent.predict(obs, state=state, episode_start=start,
-                                              deterministic=True)
+                action, state = agent.predict(
+                    obs, state=state, episode_start=start, deterministic=True
+                )
                 elapsed_ms = (time.perf_counter() - t0) * 1000.0
                 start = np.zeros((1,), dtype=bool)
                 obs, reward, terminated, truncated, info = env.step(action)
                 row = {"episode": episode, **_flatten_info(info), "reward": float(reward)}
-                row.update(zip((f"action_{n}" for n in names),
-                               np.asarray(action, dtype=float).ravel().tolist(), strict=False))
+                row.update(
+                    zip(
+                        (f"action_{n}" for n in names),
+                        np.asarray(action, dtype=float).ravel().tolist(),
+                        strict=False,
+                    )
+                )
                 row["decision_ms"] = elapsed_ms
                 row.update(_decision_columns(agent))
                 rows.append(row)
@@ -246,8 +266,11 @@ def _decision_columns(agent: Agent) -> dict[str, Any]:
     record = agent.last_decision
     if not record:
         return {}
-    return {f"decision_{k}": v for k, v in record.items()
-            if isinstance(v, bool | int | float | str | np.generic)}
+    return {
+        f"decision_{k}": v
+        for k, v in record.items()
+        if isinstance(v, bool | int | float | str | np.generic)
+    }
 
 
 def _to_frame(rows: list[dict[str, Any]]) -> pd.DataFrame:
@@ -264,36 +287,46 @@ def _progress_disabled(progress: bool | None) -> bool:
     return not progress
 
 
-def _resolve_env(env_or_id: gym.Env | str, period: Period | None,
-                 env_options: EnvOptions) -> tuple[gym.Env, bool]:
+def _resolve_env(
+    env_or_id: gym.Env | str, period: Period | None, env_options: EnvOptions
+) -> tuple[gym.Env, bool]:
     """The env to run and whether the harness made it (and so must close it)."""
     if isinstance(env_or_id, str):
         from clue_gym.registration import ENV_IDS
 
         if env_or_id not in ENV_IDS:
-            raise ValueError(f"unknown env id {env_or_id!r}; valid ids: {', '.join(ENV_IDS)} "
-                             f"(`clue-gym envs` lists them)")
+            raise ValueError(
+                f"unknown env id {env_or_id!r}; valid ids: {', '.join(ENV_IDS)} "
+                f"(`clue-gym envs` lists them)"
+            )
         period = parse_period("jan" if period is None else period)
         return gym.make(env_or_id, period=period, **env_options.to_kwargs()), True
     if period is not None or env_options != EnvOptions():
-        raise ValueError("period and env_options apply only to an env id; an env instance "
-                         "already has them: pass the id instead, or make the env with them")
+        raise ValueError(
+            "period and env_options apply only to an env id; an env instance "
+            "already has them: pass the id instead, or make the env with them"
+        )
     return env_or_id, False
 
 
-def _resolve_agent(agent: Agent | str, env: gym.Env,
-                   config: Any | None) -> tuple[str, Agent, dict[str, Any]]:
+def _resolve_agent(
+    agent: Agent | str, env: gym.Env, config: Any | None
+) -> tuple[str, Agent, dict[str, Any]]:
     """``(name, agent, config as a dict)``; names are built from the registry."""
     if isinstance(agent, str):
         spec = agent_spec(agent)
         config = spec.resolve_config_cls()() if config is None else config
         return agent, spec.make(env, config), dataclasses.asdict(config)
     if config is not None:
-        raise ValueError("agent_config applies only to a registered agent name; configure "
-                         "an agent object when you build it")
+        raise ValueError(
+            "agent_config applies only to a registered agent name; configure "
+            "an agent object when you build it"
+        )
     if not isinstance(agent, Agent):
-        raise TypeError(f"{type(agent).__name__} has no predict(observation, state, "
-                        f"episode_start, deterministic); pass an agent or a registry name")
+        raise TypeError(
+            f"{type(agent).__name__} has no predict(observation, state, "
+            f"episode_start, deterministic); pass an agent or a registry name"
+        )
     return _kebab(type(agent).__name__), agent, {}
 
 
@@ -310,8 +343,15 @@ def _kebab(name: str) -> str:
     return "".join(out)
 
 
-def _run_config(env: gym.Env, agent_name: str, agent_config: dict[str, Any], seed: int,
-                episodes: int, tolerance: float, baseline: bool) -> dict[str, Any]:
+def _run_config(
+    env: gym.Env,
+    agent_name: str,
+    agent_config: dict[str, Any],
+    seed: int,
+    episodes: int,
+    tolerance: float,
+    baseline: bool,
+) -> dict[str, Any]:
     """Everything needed to rerun the evaluation, JSON-ready (env kwargs from ``env.spec``)."""
     base = env.unwrapped
     spec = env.spec
@@ -345,4 +385,3 @@ def _jsonable(value: Any) -> Any:
     if value is None or isinstance(value, bool | int | float | str):
         return value
     return str(value)
-

@@ -41,7 +41,14 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import pandas as pd
 
-__all__ = ["DEFAULT_TOLERANCE_K", "Comparison", "Metrics", "compare", "compute_metrics", "metrics_from_dict"]
+__all__ = [
+    "DEFAULT_TOLERANCE_K",
+    "Comparison",
+    "Metrics",
+    "compare",
+    "compute_metrics",
+    "metrics_from_dict",
+]
 
 _REQUIRED = ("episode", "reward", "energy_kwh")
 
@@ -166,11 +173,13 @@ def compute_metrics(
         cumulative_reward=float(log["reward"].sum()) / max(n_episodes, 1),
         energy_kwh=energy,
         energy_kwh_per_m2=energy / floor_area_m2,
-        violation_rate_occupied=(float((violating & occupied).sum()) / n_occupied
-                                 if n_occupied else math.nan),
+        violation_rate_occupied=(
+            float((violating & occupied).sum()) / n_occupied if n_occupied else math.nan
+        ),
         violation_rate=float(violating.mean()) if violating.size else math.nan,
         discomfort_kh=float(kh_per_zone.sum()),
-        discomfort_occupied_kh=float((violation * occupied).sum()) * step_hours
+        discomfort_occupied_kh=float((violation * occupied).sum())
+        * step_hours
         / max(n_episodes, 1),
         discomfort_kh_per_zone=tuple(float(v) for v in kh_per_zone),
         decision_ms_mean=_stat(times, np.mean),
@@ -188,8 +197,9 @@ def compare(metrics: Metrics, baseline: Metrics) -> Comparison:
     return Comparison(
         energy_ratio_vs_default=_ratio(metrics.energy_kwh, baseline.energy_kwh),
         discomfort_ratio_vs_default=_ratio(metrics.discomfort_kh, baseline.discomfort_kh),
-        violation_rate_delta_vs_default=(metrics.violation_rate_occupied
-                                         - baseline.violation_rate_occupied),
+        violation_rate_delta_vs_default=(
+            metrics.violation_rate_occupied - baseline.violation_rate_occupied
+        ),
         reward_delta_vs_default=metrics.cumulative_reward - baseline.cumulative_reward,
     )
 

@@ -68,8 +68,9 @@ def plot_day(
     rows = frame[(stamps.dt.date == day).to_numpy()]
     if rows.empty:
         first, last = stamps.iloc[0].date(), stamps.iloc[-1].date()
-        raise ValueError(f"day {day} is not in episode {episode} of the log; pick a day from "
-                         f"{first} to {last}")
+        raise ValueError(
+            f"day {day} is not in episode {episode} of the log; pick a day from {first} to {last}"
+        )
     start = pd.to_datetime(rows["timestamp"]).to_numpy()
     end = start + np.timedelta64(int(round(step_hours * 3600)), "s")
     zones = zone_columns(rows, "zone_temperature")
@@ -84,8 +85,9 @@ def plot_day(
     power.set_ylabel("HVAC kW")
     power.set_xlabel(f"{day:%a %Y-%m-%d}")
     handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 6),
-               fontsize="small")
+    fig.legend(
+        handles, labels, loc="outside lower center", ncols=min(len(labels), 6), fontsize="small"
+    )
     if title:
         fig.suptitle(title)
     if path is not None:
@@ -93,25 +95,52 @@ def plot_day(
     return fig
 
 
-def _zone_panel(ax, rows: pd.DataFrame, z: int, start: np.ndarray, end: np.ndarray,
-                fallback: np.ndarray | None) -> None:
+def _zone_panel(
+    ax, rows: pd.DataFrame, z: int, start: np.ndarray, end: np.ndarray, fallback: np.ndarray | None
+) -> None:
     """One zone's temperature, band, setpoints, fallback shading and outdoor temperature."""
-    ax.fill_between(end, rows["comfort_low"].to_numpy(float), rows["comfort_high"].to_numpy(float),
-                    step="pre", color="tab:green", alpha=0.15, label="comfort band")
-    ax.step(start, rows[f"heating_setpoint_{z}"].to_numpy(float), where="post",
-            color="tab:red", ls="--", lw=1, label="heating setpoint")
-    ax.step(start, rows[f"cooling_setpoint_{z}"].to_numpy(float), where="post",
-            color="tab:blue", ls="--", lw=1, label="cooling setpoint")
-    ax.plot(end, rows[f"zone_temperature_{z}"].to_numpy(float), color="k", lw=1.5,
-            label="zone temperature")
+    ax.fill_between(
+        end,
+        rows["comfort_low"].to_numpy(float),
+        rows["comfort_high"].to_numpy(float),
+        step="pre",
+        color="tab:green",
+        alpha=0.15,
+        label="comfort band",
+    )
+    ax.step(
+        start,
+        rows[f"heating_setpoint_{z}"].to_numpy(float),
+        where="post",
+        color="tab:red",
+        ls="--",
+        lw=1,
+        label="heating setpoint",
+    )
+    ax.step(
+        start,
+        rows[f"cooling_setpoint_{z}"].to_numpy(float),
+        where="post",
+        color="tab:blue",
+        ls="--",
+        lw=1,
+        label="cooling setpoint",
+    )
+    ax.plot(
+        end,
+        rows[f"zone_temperature_{z}"].to_numpy(float),
+        color="k",
+        lw=1.5,
+        label="zone temperature",
+    )
     if fallback is not None and fallback.any():
         spans = zip(start[fallback], end[fallback], strict=True)
         for i, (s, e) in enumerate(spans):
-            ax.axvspan(s, e, color="tab:orange", alpha=0.25, lw=0,
-                       label="fallback" if i == 0 else None)
+            ax.axvspan(
+                s, e, color="tab:orange", alpha=0.25, lw=0, label="fallback" if i == 0 else None
+            )
     ax.set_ylabel(f"zone {z} °C")
     twin = ax.twinx()
-    twin.plot(end, rows["outdoor_temperature"].to_numpy(float), color="tab:gray", lw=1,
-              alpha=0.7)
+    twin.plot(end, rows["outdoor_temperature"].to_numpy(float), color="tab:gray", lw=1, alpha=0.7)
     twin.set_ylabel("outdoor °C", color="tab:gray")
     twin.tick_params(axis="y", colors="tab:gray")

@@ -59,8 +59,9 @@ class EvalResult:
 
     def with_baseline(self, baseline: Metrics) -> EvalResult:
         """A copy with ``baseline`` and the comparison against it attached."""
-        return dataclasses.replace(self, baseline=baseline,
-                                   comparison=compare(self.metrics, baseline))
+        return dataclasses.replace(
+            self, baseline=baseline, comparison=compare(self.metrics, baseline)
+        )
 
     def summary(self) -> dict[str, Any]:
         """Run identity, metrics and comparison as one flat mapping."""
@@ -85,16 +86,23 @@ class EvalResult:
         """The metrics of each episode, one row per episode."""
         rows = []
         for episode, frame in self.log.groupby("episode", sort=True):
-            metrics = compute_metrics(frame, step_hours=self.step_hours,
-                                      floor_area_m2=self.floor_area_m2,
-                                      tolerance=self.metrics.tolerance)
+            metrics = compute_metrics(
+                frame,
+                step_hours=self.step_hours,
+                floor_area_m2=self.floor_area_m2,
+                tolerance=self.metrics.tolerance,
+            )
             rows.append({"episode": episode, **metrics.to_dict()})
         return pd.DataFrame(rows).set_index("episode")
 
     def metadata(self) -> dict[str, Any]:
         """What every result file carries: run name, config, version and git revision."""
-        return {"run_name": self.run_name, "config": dict(self.config),
-                "clue_gym_version": self.version, "git_revision": self.git_revision}
+        return {
+            "run_name": self.run_name,
+            "config": dict(self.config),
+            "clue_gym_version": self.version,
+            "git_revision": self.git_revision,
+        }
 
     def to_json(self, path: str | PathLike[str]) -> Path:
         """Write metadata, metrics, baseline, comparison and per-episode metrics as JSON."""
@@ -117,8 +125,13 @@ class EvalResult:
             self.log.to_csv(handle, index=False)
         return path
 
-    def plot(self, path: str | PathLike[str] | None = None, *,
-             day: str | dt.date | None = None, episode: int = 0) -> Figure:
+    def plot(
+        self,
+        path: str | PathLike[str] | None = None,
+        *,
+        day: str | dt.date | None = None,
+        episode: int = 0,
+    ) -> Figure:
         """The one-day analysis figure (see :func:`clue_gym.plots.plot_day`).
 
         Args:
@@ -128,15 +141,23 @@ class EvalResult:
         """
         from clue_gym.plots import plot_day
 
-        return plot_day(self.log, step_hours=self.step_hours, day=day, episode=episode,
-                        title=self.run_name, path=path)
+        return plot_day(
+            self.log,
+            step_hours=self.step_hours,
+            day=day,
+            episode=episode,
+            title=self.run_name,
+            path=path,
+        )
 
     def save(self, out_dir: str | PathLike[str], *, plot: bool = True) -> dict[str, Path]:
         """Write ``<run_name>.csv``, ``.json`` and (with ``plot``) ``.png`` into ``out_dir``."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        files = {"csv": self.to_csv(out / f"{self.run_name}.csv"),
-                 "json": self.to_json(out / f"{self.run_name}.json")}
+        files = {
+            "csv": self.to_csv(out / f"{self.run_name}.csv"),
+            "json": self.to_json(out / f"{self.run_name}.json"),
+        }
         if plot:
             self.plot(out / f"{self.run_name}.png")
             files["png"] = out / f"{self.run_name}.png"
@@ -149,9 +170,10 @@ def read_log(path: str | PathLike[str]) -> tuple[pd.DataFrame, dict[str, Any]]:
     with path.open() as handle:
         first = handle.readline()
         if not first.startswith(_CSV_MARK):
-            raise ValueError(f"{path} does not start with {_CSV_MARK!r}; it was not written "
-                             f"by EvalResult.to_csv")
-        metadata = json.loads(first[len(_CSV_MARK):])
+            raise ValueError(
+                f"{path} does not start with {_CSV_MARK!r}; it was not written by EvalResult.to_csv"
+            )
+        metadata = json.loads(first[len(_CSV_MARK) :])
         log = pd.read_csv(handle, parse_dates=["timestamp"])
     return log, metadata
 
@@ -167,11 +189,22 @@ def git_revision() -> str:
     """``git rev-parse HEAD`` of the checkout holding this package, ``+dirty`` if modified."""
     root = Path(__file__).resolve().parent.parent
     try:
-        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True,
-                              text=True, timeout=10, check=True).stdout.strip()
-        status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                                cwd=root, capture_output=True, text=True, timeout=10,
-                                check=True).stdout.strip()
+        head = subprocess.run(
+            ["git", "rev-parse", "HEAD"],
+            cwd=root,
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=True,
+        ).stdout.strip()
+        status = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=root,
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=True,
+        ).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         return "unknown"
     return f"{head}+dirty" if status else head

@@ -65,7 +65,7 @@ _ZONE_TEMPERATURE = tuple(
 FORECAST_VARIABLES: tuple[str, ...] = tuple(f[0] for f in _WEATHER + _OCCUPANCY)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ObservationLayout:
     """Names, units, bounds and index ranges of the observation vector.
 

@@ -129,8 +129,8 @@ def build_network(b: Building) -> RCNetwork:
         bnd[z, 1] = opaque / wall_r * cal.get("wall_ua_scale", 1.0)
         ua[z] = bnd[z, 0] + bnd[z, 1]
         int_area = sum(zone.interior_walls.values())
-        cap[5 + z] = (slab_c * zone.floor_area + gyp_c * int_area + wall_inner_c * opaque) * cal.get(
-            "mass_capacity_scale", 1.0)
+        mass = slab_c * zone.floor_area + gyp_c * int_area + wall_inner_c * opaque
+        cap[5 + z] = mass * cal.get("mass_capacity_scale", 1.0)
         bnd[5 + z, 4] = zone.floor_area / (0.5 * r_conc) * cal.get("ground_scale", 1.0)
         g_mass = (zone.floor_area / (0.5 * r_conc + r_carpet + r_si_floor)
                   + int_area / c["r_si_wall"]) * cal.get("mass_coupling_scale", 1.0)

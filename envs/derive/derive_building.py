@@ -182,7 +182,8 @@ def build_toml(ep: dict, source_name: str, source_sha: str) -> str:
     w = lines.append
     w(f"# Five-zone RC building parameters, derived from {source_name}")
     w(f"# (sha256 {source_sha}) by `python -m envs.derive.derive_building`.")
-    w("# Each number's source is given beside it. Calibrated values (issue #4) live in [calibration].")
+    w("# Each number's source is given beside it; calibrated values (issue #4) go in"
+      " [calibration].")
     w("")
     w("[meta]")
     w(f'source = "{source_name}"')
@@ -196,9 +197,11 @@ def build_toml(ep: dict, source_name: str, source_sha: str) -> str:
     w("[constructions]  # R in m²K/W (layers only, films added by the model), C in J/(m²K)")
     for c, ls in layers.items():
         key = c.lower().replace("-", "_")
-        w(f"{key}_layers = {json.dumps([l['name'] for l in ls])}  # Construction {c}")
-        w(f"{key}_r = {json.dumps([round(l['R'], 5) for l in ls])}  # thickness/conductivity")
-        w(f"{key}_c = {json.dumps([round(l['C'], 1) for l in ls])}  # density*specific_heat*thickness")
+        w(f"{key}_layers = {json.dumps([layer['name'] for layer in ls])}  # Construction {c}")
+        r_values = [round(layer["R"], 5) for layer in ls]
+        c_values = [round(layer["C"], 1) for layer in ls]
+        w(f"{key}_r = {json.dumps(r_values)}  # thickness/conductivity")
+        w(f"{key}_c = {json.dumps(c_values)}  # density*specific_heat*thickness")
     w(f"r_si_wall = {R_SI_WALL}  # ISO 6946 inside film, horizontal heat flow")
     w(f"r_si_up = {R_SI_UP}  # ISO 6946 inside film, upward heat flow")
     w(f"r_si_down = {R_SI_DOWN}  # ISO 6946 inside film, downward heat flow")
@@ -220,7 +223,7 @@ def build_toml(ep: dict, source_name: str, source_sha: str) -> str:
              for p in ep["ElectricEquipment"].values()}
     infil = {p["zone_or_zonelist_or_space_or_spacelist_name"]: p
              for p in ep["ZoneInfiltration:DesignFlowRate"].values()}
-    for i, z in enumerate(ZONES):
+    for z in ZONES:
         g = geo["zones"][z]
         w(f"[[zones]]  # Zone {z}")
         w(f'name = "{z}"')

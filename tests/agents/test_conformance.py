@@ -42,8 +42,11 @@ def action_dim(env: gym.Env) -> int:
 
 
 def in_bounds(actions: np.ndarray) -> bool:
-    return bool(np.isfinite(actions).all() and (actions >= SETPOINT_LOW).all()
-                and (actions <= SETPOINT_HIGH).all())
+    return bool(
+        np.isfinite(actions).all()
+        and (actions >= SETPOINT_LOW).all()
+        and (actions <= SETPOINT_HIGH).all()
+    )
 
 
 @dataclass
@@ -79,8 +82,9 @@ def test_in_bounds_and_shapes(case: Case) -> None:
 
 def test_episode_start_and_state_accepted(case: Case) -> None:
     agent, env, observations = case.agent, case.env, case.observations
-    action, state = agent.predict(observations[:2], state=None,
-                                  episode_start=np.array([True, False]), deterministic=True)
+    action, state = agent.predict(
+        observations[:2], state=None, episode_start=np.array([True, False]), deterministic=True
+    )
     assert action.shape == (2, action_dim(env))
     agent.predict(observations[:2], state=state, episode_start=np.array([False, False]))
 
@@ -115,5 +119,7 @@ def test_save_load_round_trip(case: Case, tmp_path) -> None:
     path = tmp_path / "agent"
     agent.save(path)
     loaded = type(agent).load(path)
-    np.testing.assert_array_equal(agent.predict(observations, deterministic=True)[0],
-                                  loaded.predict(observations, deterministic=True)[0])
+    np.testing.assert_array_equal(
+        agent.predict(observations, deterministic=True)[0],
+        loaded.predict(observations, deterministic=True)[0],
+    )

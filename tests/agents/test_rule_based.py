@@ -30,8 +30,9 @@ def expected_day(profile: tuple[tuple[float, float, float], ...]) -> tuple[np.nd
     return heating, cooling
 
 
-def observations(month: int, day: int, day_of_week: int, holiday: int,
-                 forecast_steps: int = 20) -> np.ndarray:
+def observations(
+    month: int, day: int, day_of_week: int, holiday: int, forecast_steps: int = 20
+) -> np.ndarray:
     """A day of observations ``(96, obs_dim)`` with the calendar set and everything else 0."""
     layout = observation_layout(forecast_steps)
     obs = np.zeros((96, layout.dim), dtype=np.float32)
@@ -64,8 +65,11 @@ def test_transcription_matches_epjson_file() -> None:
             start += 2
         return rows
 
-    for day_type, table in (("WeekDays", WEEKDAY), ("AllOtherDays", WEEKDAY),
-                            ("WeekEnds Holiday", WEEKEND_HOLIDAY)):
+    for day_type, table in (
+        ("WeekDays", WEEKDAY),
+        ("AllOtherDays", WEEKDAY),
+        ("WeekEnds Holiday", WEEKEND_HOLIDAY),
+    ):
         assert profile("Htg-SetP-Sch", day_type) == [(u, h) for u, h, _ in table]
         assert profile("Clg-SetP-Sch", day_type) == [(u, c) for u, _, c in table]
 
@@ -80,16 +84,19 @@ def test_transcription_matches_epjson_file() -> None:
         ("weekday in July (Wed Jul 10)", 7, 10, 2, 0, WEEKDAY),
     ],
 )
-def test_default_schedule_reproduces_epjson(label, month, day, day_of_week, holiday,
-                                            profile) -> None:
+def test_default_schedule_reproduces_epjson(
+    label, month, day, day_of_week, holiday, profile
+) -> None:
     heating, cooling = expected_day(profile)
     action, state = DefaultSchedule().predict(observations(month, day, day_of_week, holiday))
     assert state is None
     assert action.shape == (96, 10) and action.dtype == np.float32
-    np.testing.assert_array_equal(action[:, :5], np.repeat(clipped(heating)[:, None], 5, 1),
-                                  err_msg=label)
-    np.testing.assert_array_equal(action[:, 5:], np.repeat(clipped(cooling)[:, None], 5, 1),
-                                  err_msg=label)
+    np.testing.assert_array_equal(
+        action[:, :5], np.repeat(clipped(heating)[:, None], 5, 1), err_msg=label
+    )
+    np.testing.assert_array_equal(
+        action[:, 5:], np.repeat(clipped(cooling)[:, None], 5, 1), err_msg=label
+    )
 
 
 def test_default_schedule_range_rule() -> None:
@@ -104,8 +111,14 @@ def test_default_schedule_range_rule() -> None:
 
 @pytest.mark.parametrize(
     ("month", "day", "expected"),
-    [(5, 31, (20.0, 23.5)), (6, 1, (23.0, 26.0)), (9, 30, (23.0, 26.0)), (10, 1, (20.0, 23.5)),
-     (1, 1, (20.0, 23.5)), (12, 31, (20.0, 23.5))],
+    [
+        (5, 31, (20.0, 23.5)),
+        (6, 1, (23.0, 26.0)),
+        (9, 30, (23.0, 26.0)),
+        (10, 1, (20.0, 23.5)),
+        (1, 1, (20.0, 23.5)),
+        (12, 31, (20.0, 23.5)),
+    ],
 )
 def test_sinergym_rbc_season_switch(month: int, day: int, expected) -> None:
     action, _ = SinergymRBC().predict(observations(month, day, 3, 0))
@@ -118,8 +131,9 @@ def test_sinergym_rbc_season_switch(month: int, day: int, expected) -> None:
 @pytest.mark.parametrize("shared", [False, True])
 def test_batched_matches_single(cls, forecast_steps: int, shared: bool) -> None:
     agent = cls(forecast_steps=forecast_steps, shared_setpoints=shared)
-    batch = np.concatenate([observations(1, 12, 5, 0, forecast_steps),
-                            observations(7, 10, 2, 0, forecast_steps)])
+    batch = np.concatenate(
+        [observations(1, 12, 5, 0, forecast_steps), observations(7, 10, 2, 0, forecast_steps)]
+    )
     actions, _ = agent.predict(batch)
     assert actions.shape == (192, 2 if shared else 10)
     for i in range(0, 192, 7):

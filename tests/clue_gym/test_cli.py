@@ -18,8 +18,15 @@ DAY = "01-09:1"
 def clue_gym(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
     """Run ``python -m clue_gym.cli ARGS`` from the repository root."""
     env = {**os.environ, "MPLBACKEND": "Agg"}
-    return subprocess.run([sys.executable, "-m", "clue_gym.cli", *args], cwd=ROOT, env=env,
-                          capture_output=True, text=True, timeout=timeout, check=False)
+    return subprocess.run(
+        [sys.executable, "-m", "clue_gym.cli", *args],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        check=False,
+    )
 
 
 def test_help_lists_commands() -> None:
@@ -28,7 +35,9 @@ def test_help_lists_commands() -> None:
     for word in ("envs", "agents", "evaluate", "quick", "examples:"):
         assert word in run.stdout
     run = clue_gym("evaluate", "--help")
-    assert run.returncode == 0 and "--forecast-steps" in run.stdout and "(default: jan)" in run.stdout
+    assert (
+        run.returncode == 0 and "--forecast-steps" in run.stdout and "(default: jan)" in run.stdout
+    )
 
 
 def test_envs_and_agents() -> None:
@@ -42,8 +51,19 @@ def test_envs_and_agents() -> None:
 
 
 def test_evaluate_writes_outputs(tmp_path: Path) -> None:
-    run = clue_gym("evaluate", "--agent", "sinergym-rbc", "--env", "CLUE-5Zone-Tucson-v0",
-                   "--period", DAY, "--seed", "3", "--out", str(tmp_path))
+    run = clue_gym(
+        "evaluate",
+        "--agent",
+        "sinergym-rbc",
+        "--env",
+        "CLUE-5Zone-Tucson-v0",
+        "--period",
+        DAY,
+        "--seed",
+        "3",
+        "--out",
+        str(tmp_path),
+    )
     assert run.returncode == 0, run.stderr
     assert "sinergym-rbc" in run.stdout and "energy_ratio_vs_default" in run.stdout
     names = sorted(p.name for p in tmp_path.iterdir())
@@ -54,13 +74,16 @@ def test_evaluate_writes_outputs(tmp_path: Path) -> None:
     assert payload["comparison"]["energy_ratio_vs_default"] > 0
 
 
-@pytest.mark.parametrize(("args", "message"), [
-    (["--agent", "nope"], "valid agents: default-schedule, sinergym-rbc"),
-    (["--env", "CLUE-5Zone-Paris-v0"], "valid envs: CLUE-5Zone-Pittsburgh-v0"),
-    (["--period", "feb30"], "MM-DD:DAYS"),
-    (["-O", "horizon=3"], "no options"),
-    (["--reward", "comfy"], "invalid choice"),
-])
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--agent", "nope"], "valid agents: default-schedule, sinergym-rbc"),
+        (["--env", "CLUE-5Zone-Paris-v0"], "valid envs: CLUE-5Zone-Pittsburgh-v0"),
+        (["--period", "feb30"], "MM-DD:DAYS"),
+        (["-O", "horizon=3"], "no options"),
+        (["--reward", "comfy"], "invalid choice"),
+    ],
+)
 def test_usage_errors_name_the_fix(args: list[str], message: str, tmp_path: Path) -> None:
     run = clue_gym("evaluate", "--period", DAY, "--out", str(tmp_path), *args)
     assert run.returncode == 2

@@ -55,16 +55,33 @@ class FlaggingAgent:
 def test_log_columns_and_metrics_consistent(rbc_result) -> None:
     log = rbc_result.log
     assert len(log) == 96 and set(log["episode"]) == {0}
-    for column in ["timestamp", "step", "outdoor_temperature", "power_w", "energy_kwh",
-                   "reward", "energy_term", "comfort_term", "comfort_low", "comfort_high",
-                   "decision_ms", "clipped_actions", "zone_temperature_5", "heating_setpoint_1",
-                   "cooling_setpoint_5", "comfort_violation_3", "occupied_2",
-                   "action_heating_setpoint_1", "action_cooling_setpoint_5"]:
+    for column in [
+        "timestamp",
+        "step",
+        "outdoor_temperature",
+        "power_w",
+        "energy_kwh",
+        "reward",
+        "energy_term",
+        "comfort_term",
+        "comfort_low",
+        "comfort_high",
+        "decision_ms",
+        "clipped_actions",
+        "zone_temperature_5",
+        "heating_setpoint_1",
+        "cooling_setpoint_5",
+        "comfort_violation_3",
+        "occupied_2",
+        "action_heating_setpoint_1",
+        "action_cooling_setpoint_5",
+    ]:
         assert column in log, column
     assert str(log["timestamp"].iloc[0]).endswith("01-09 00:00:00")
     assert (log["decision_ms"] > 0).all()
-    np.testing.assert_allclose(log["reward"], log["energy_term"] + log["comfort_term"],
-                               rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(
+        log["reward"], log["energy_term"] + log["comfort_term"], rtol=1e-9, atol=1e-9
+    )
     m = rbc_result.metrics
     assert m.n_steps == 96 and m.energy_kwh == pytest.approx(log["energy_kwh"].sum())
     assert m.energy_kwh_per_m2 == pytest.approx(m.energy_kwh / 463.6, rel=1e-3)
@@ -134,8 +151,12 @@ def test_env_instance_gets_baseline_and_rejects_period(env: gym.Env) -> None:
 
 
 def test_env_options_reach_the_env() -> None:
-    result = evaluate("sinergym-rbc", ENV_ID, period=DAY,
-                      env_options=EnvOptions(forecast_steps=4, shared_setpoints=True))
+    result = evaluate(
+        "sinergym-rbc",
+        ENV_ID,
+        period=DAY,
+        env_options=EnvOptions(forecast_steps=4, shared_setpoints=True),
+    )
     assert result.config["env_kwargs"]["forecast_steps"] == 4
     assert "action_heating_setpoint" in result.log and "action_heating_setpoint_1" not in result.log
 
@@ -149,10 +170,16 @@ def test_unknown_names_list_valid_ones() -> None:
         evaluate(object(), ENV_ID, period=DAY)
 
 
-@pytest.mark.parametrize(("text", "expected"), [
-    ("jan", "jan"), ("JUL", "jul"), ("year", "year"), ("01-09:1", ("01-09", 1)),
-    (("06-01", 3), ("06-01", 3)),
-])
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("jan", "jan"),
+        ("JUL", "jul"),
+        ("year", "year"),
+        ("01-09:1", ("01-09", 1)),
+        (("06-01", 3), ("06-01", 3)),
+    ],
+)
 def test_parse_period(text, expected) -> None:
     assert parse_period(text) == expected
 

@@ -15,20 +15,22 @@ AREA = 10.0
 
 def tiny_log(episode: int = 0) -> pd.DataFrame:
     """Four steps, two zones, known violations, occupancy, energy and decision times."""
-    return pd.DataFrame({
-        "episode": [episode] * 4,
-        "step": [0, 1, 2, 3],
-        "reward": [-1.0, -2.0, 0.0, -1.0],
-        "energy_kwh": [1.0, 2.0, 0.0, 1.0],
-        "comfort_violation_1": [0.0, 0.4, 0.0, 1.0],
-        "comfort_violation_2": [0.2, 0.0, 0.0, 0.0],
-        "occupied_1": [False, True, True, False],
-        "occupied_2": [True, True, False, False],
-        "decision_ms": [1.0, 2.0, 3.0, 4.0],
-        "decision_fallback": [False, True, False, False],
-        "clipped_actions": [0, 2, 0, 1],
-        "setpoint_conflicts": [0, 0, 1, 0],
-    })
+    return pd.DataFrame(
+        {
+            "episode": [episode] * 4,
+            "step": [0, 1, 2, 3],
+            "reward": [-1.0, -2.0, 0.0, -1.0],
+            "energy_kwh": [1.0, 2.0, 0.0, 1.0],
+            "comfort_violation_1": [0.0, 0.4, 0.0, 1.0],
+            "comfort_violation_2": [0.2, 0.0, 0.0, 0.0],
+            "occupied_1": [False, True, True, False],
+            "occupied_2": [True, True, False, False],
+            "decision_ms": [1.0, 2.0, 3.0, 4.0],
+            "decision_fallback": [False, True, False, False],
+            "clipped_actions": [0, 2, 0, 1],
+            "setpoint_conflicts": [0, 0, 1, 0],
+        }
+    )
 
 
 def test_hand_computed_episode() -> None:
@@ -88,11 +90,13 @@ def test_never_occupied_rate_is_nan() -> None:
 
 def test_missing_columns_name_the_fix() -> None:
     with pytest.raises(ValueError, match="comfort_violation_<z>"):
-        compute_metrics(tiny_log().drop(columns=["occupied_2"]), step_hours=0.25,
-                        floor_area_m2=AREA)
+        compute_metrics(
+            tiny_log().drop(columns=["occupied_2"]), step_hours=0.25, floor_area_m2=AREA
+        )
     with pytest.raises(ValueError, match="energy_kwh"):
-        compute_metrics(tiny_log().drop(columns=["energy_kwh"]), step_hours=0.25,
-                        floor_area_m2=AREA)
+        compute_metrics(
+            tiny_log().drop(columns=["energy_kwh"]), step_hours=0.25, floor_area_m2=AREA
+        )
 
 
 def test_compare_and_round_trip() -> None:

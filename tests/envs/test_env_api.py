@@ -74,7 +74,7 @@ def test_make_with_module_prefix_and_vector_modes():
 def test_observation_layout_matches_the_env(short_env):
     obs, _ = short_env.reset(seed=0)
     layout = short_env.layout
-    assert layout == observation_layout(20) and obs.shape == (layout.dim,)
+    assert layout.names == observation_layout(20).names and obs.shape == (layout.dim,)
     assert layout.get(obs, "month") == 1 and layout.get(obs, "day_of_month") == 9
     assert layout.get(obs, "day_of_week") == 2  # 1991-01-09 was a Wednesday
     first = None
