@@ -13,6 +13,7 @@ from os import PathLike
 
 import numpy as np
 import pandas as pd
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
@@ -78,13 +79,14 @@ def plot_day(
     FigureCanvasAgg(fig)
     axes = fig.subplots(len(zones) + 1, 1, sharex=True)
     fallback = rows["decision_fallback"].to_numpy(bool) if "decision_fallback" in rows else None
-    for z, ax in enumerate(axes[:-1], start=1):
-        _zone_panel(ax, rows, z, start, end, fallback)
+    twins = [_zone_panel(ax, rows, z, start, end, fallback) for z, ax in enumerate(axes[:-1], 1)]
     power = axes[-1]
     power.step(start, rows["power_w"].to_numpy(float) / 1000.0, where="post", color="k", lw=1)
     power.set_ylabel("HVAC kW")
     power.set_xlabel(f"{day:%a %Y-%m-%d}")
     handles, labels = axes[0].get_legend_handles_labels()
+    more = twins[0].get_legend_handles_labels()
+    handles, labels = handles + more[0], labels + more[1]
     fig.legend(
         handles, labels, loc="outside lower center", ncols=min(len(labels), 6), fontsize="small"
     )
@@ -96,9 +98,17 @@ def plot_day(
 
 
 def _zone_panel(
-    ax, rows: pd.DataFrame, z: int, start: np.ndarray, end: np.ndarray, fallback: np.ndarray | None
-) -> None:
-    """One zone's temperature, band, setpoints, fallback shading and outdoor temperature."""
+    ax: Axes,
+    rows: pd.DataFrame,
+    z: int,
+    start: np.ndarray,
+    end: np.ndarray,
+    fallback: np.ndarray | None,
+) -> Axes:
+    """One zone's temperature, band, setpoints and fallback shading; returns the outdoor twin axis.
+
+    ``start``/``end``: ``(n_steps,)`` datetime64 step starts and ends; ``fallback``: ``(n_steps,)``.
+    """
     ax.fill_between(
         end,
         rows["comfort_low"].to_numpy(float),
@@ -141,6 +151,14 @@ def _zone_panel(
             )
     ax.set_ylabel(f"zone {z} °C")
     twin = ax.twinx()
-    twin.plot(end, rows["outdoor_temperature"].to_numpy(float), color="tab:gray", lw=1, alpha=0.7)
+    twin.plot(
+        end,
+        rows["outdoor_temperature"].to_numpy(float),
+        color="tab:gray",
+        lw=1,
+        alpha=0.7,
+        label="outdoor (right axis)",
+    )
     twin.set_ylabel("outdoor °C", color="tab:gray")
     twin.tick_params(axis="y", colors="tab:gray")
+    return twin
