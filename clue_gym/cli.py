@@ -261,28 +261,19 @@ def _run_quick(ns: argparse.Namespace) -> int:
     out = Path(args.out)
     rows = []
     for env_id in ENV_IDS:
-        default = evaluate(
-            "default-schedule",
-            env_id,
-            period=period,
-            seed=args.seed,
-            tolerance=args.tolerance,
-            baseline=False,
-            progress=args.progress,
-        )
-        results = [default.with_baseline(default.metrics)]
-        for name in QUICK_AGENTS[1:]:
+        default = None
+        for name in QUICK_AGENTS:  # default-schedule first: the others reuse it as baseline
             result = evaluate(
                 name,
                 env_id,
                 period=period,
                 seed=args.seed,
                 tolerance=args.tolerance,
-                baseline=False,
+                baseline=default is None,
                 progress=args.progress,
             )
-            results.append(result.with_baseline(default.metrics))
-        for result in results:
+            default = default or result
+            result = result if result.comparison else result.with_baseline(default.metrics)
             result.save(out)
             rows.append(result.summary())
     print(f"rule-based controllers, period {rows[0]['period']}, seed {args.seed}")

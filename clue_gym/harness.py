@@ -31,7 +31,7 @@ import pandas as pd
 
 from clue_gym.agent import Agent, SupportsLastDecision
 from clue_gym.agents_registry import agent_spec
-from clue_gym.metrics import DEFAULT_TOLERANCE_K, compute_metrics
+from clue_gym.metrics import DEFAULT_TOLERANCE_K, Metrics, compute_metrics
 from clue_gym.results import EvalResult, git_revision, package_version
 from envs.layout import action_names
 
@@ -123,7 +123,8 @@ def evaluate(
         tolerance: K; a zone-step violates comfort when its violation exceeds this
             (default 0.01 K, see :mod:`clue_gym.metrics`).
         baseline: also run ``DefaultSchedule`` on the same env and seeds and attach the
-            ``*_vs_default`` comparison (skipped when the agent is DefaultSchedule itself).
+            ``*_vs_default`` comparison; a DefaultSchedule agent is its own baseline (ratios 1,
+            deltas 0) and is not run twice.
         progress: show a tqdm bar; None shows it only when stderr is a terminal.
 
     Returns:
@@ -152,26 +153,39 @@ def evaluate(
             version=package_version(),
             git_revision=git_revision(),
         )
-        if baseline and not _is_default_schedule(agent):
-            from agents.rule_based import DefaultSchedule
-
-            reference = run_episodes(
-                DefaultSchedule.for_env(base),
-                base,
-                seed=seed,
-                episodes=episodes,
-                progress=progress,
-                desc="default-schedule (baseline)",
-            )
+        if baseline:
             result = result.with_baseline(
-                compute_metrics(
-                    reference, step_hours=step_hours, floor_area_m2=floor_area, tolerance=tolerance
-                )
+                result.metrics
+                if _is_default_schedule(agent)
+                else _default_schedule_metrics(env, seed, episodes, tolerance, progress)
             )
         return result
     finally:
         if owned:
             env.close()
+
+
+def _default_schedule_metrics(
+    env: gym.Env, seed: int, episodes: int, tolerance: float, progress: bool | None
+) -> Metrics:
+    """The DefaultSchedule's metrics on the same (unwrapped) env and seeds: the baseline."""
+    from agents.rule_based import DefaultSchedule
+
+    base = env.unwrapped
+    log = run_episodes(
+        DefaultSchedule.for_env(base),
+        base,
+        seed=seed,
+        episodes=episodes,
+        progress=progress,
+        desc="default-schedule (baseline)",
+    )
+    return compute_metrics(
+        log,
+        step_hours=float(base.step_hours),
+        floor_area_m2=float(base.floor_area_m2),
+        tolerance=tolerance,
+    )
 
 
 def run_name(env_id: str, agent: str, period: str, seed: int) -> str:

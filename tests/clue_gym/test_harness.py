@@ -92,12 +92,12 @@ def test_log_columns_and_metrics_consistent(rbc_result) -> None:
 def test_baseline_comparison(rbc_result) -> None:
     assert rbc_result.baseline is not None and rbc_result.comparison is not None
     default = evaluate("default-schedule", ENV_ID, period=DAY, seed=0)
-    assert default.baseline is None and default.comparison is None  # it is the baseline
+    assert default.baseline == default.metrics  # its own baseline, not run twice
+    assert default.comparison.energy_ratio_vs_default == 1.0
     for name in ("energy_kwh", "discomfort_kh", "violation_rate_occupied", "cumulative_reward"):
         assert getattr(rbc_result.baseline, name) == getattr(default.metrics, name), name
     ratio = rbc_result.metrics.energy_kwh / default.metrics.energy_kwh
     assert rbc_result.comparison.energy_ratio_vs_default == pytest.approx(ratio)
-    assert default.with_baseline(default.metrics).comparison.energy_ratio_vs_default == 1.0
     no_baseline = evaluate("sinergym-rbc", ENV_ID, period=DAY, baseline=False)
     assert no_baseline.comparison is None
     assert "energy_ratio_vs_default" in rbc_result.to_frame().columns
@@ -132,8 +132,9 @@ def test_sb3_model_runs_in_harness(env: gym.Env) -> None:
     assert result.metrics.n_steps == 96 and result.metrics.clipped_actions == 0
 
 
-def test_last_decision_logged(env: gym.Env) -> None:
+def test_last_decision_logged(env: gym.Env, tmp_path) -> None:
     result = evaluate(FlaggingAgent(env), env, baseline=False)
+    result.plot(tmp_path / "fallback.png")  # the fallback shading path
     assert result.log["decision_fallback"].tolist()[:4] == [True, False, True, False]
     assert "decision_sigma" in result.log
     assert result.metrics.fallback_rate == pytest.approx(0.5)
