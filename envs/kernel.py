@@ -315,6 +315,8 @@ def _power_and_reward(x, k, q, ep, consts, rec):
         rec[REC_ZONE_POWER + z] = zp
         rec[REC_ZONE_ENERGY + z] = zp * STEP_KWH_PER_W
         v = max(lo - x[z], 0.0) + max(x[z] - hi, 0.0)
+        if v < 1e-9:  # a zone held exactly on a band edge by its thermostat: round-off only
+            v = 0.0
         rec[REC_VIOLATION + z] = v
         viol += v
     w, lam_e, lam_t = ep[k, EP_WEIGHT], ep[k, EP_WEIGHT + 1], ep[k, EP_WEIGHT + 2]
