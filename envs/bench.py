@@ -15,9 +15,9 @@ import time
 import gymnasium as gym
 import numpy as np
 
-import clue_gym  # noqa: F401  (registers the ids)
-
-ENV_ID = "CLUE-5Zone-Pittsburgh-v0"
+# "module:id" makes gymnasium import clue_gym (which registers the ids); envs itself never
+# imports clue_gym.
+ENV_ID = "clue_gym:CLUE-5Zone-Pittsburgh-v0"
 YEAR = 35040
 
 

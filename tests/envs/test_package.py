@@ -1,0 +1,37 @@
+"""The package's one-way arrows and the README tables stay true to the code."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+from envs import observation_layout
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_envs_imports_neither_agents_nor_clue_gym():
+    for path in (ROOT / "envs").rglob("*.py"):
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            names = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.module:
+                names = [node.module]
+            for name in names:
+                assert name.split(".")[0] not in ("agents", "clue_gym"), f"{path}: {name}"
+
+
+def test_readme_observation_table_matches_the_layout():
+    readme = (ROOT / "README.md").read_text()
+    layout = observation_layout(20)
+    for index, name, unit, low, high in layout.table():
+        if name.startswith("forecast_occupancy"):
+            continue  # folded into one README row
+        base = name.split("_1..")[0] if "forecast" in name else name.rsplit("_", 1)[0] \
+            if name[-1].isdigit() else name
+        assert base in readme, f"README lacks observation field {name}"
+        if not name[-1].isdigit() and "forecast" not in name:
+            assert f"| {index} | {name}" in readme, f"README row for {name} at index {index}"
+    assert "| 99-198 | forecast_occupancy_z_1..20" in readme
