@@ -9,6 +9,7 @@ from __future__ import annotations
 import gymnasium as gym
 
 ENTRY_POINT = "envs.five_zone_env:FiveZoneEnv"
+VECTOR_ENTRY_POINT = "envs.vector:FiveZoneVectorEnv"
 #: Registered id → weather city key.
 CITY_OF_ID: dict[str, str] = {
     "CLUE-5Zone-Pittsburgh-v0": "Pittsburgh",
@@ -25,4 +26,4 @@ def register_envs() -> None:
     for env_id, city in CITY_OF_ID.items():
         if env_id not in gym.registry:
             gym.register(id=env_id, entry_point=ENTRY_POINT, kwargs={"city": city},
-                         disable_env_checker=False)
+                         vector_entry_point=VECTOR_ENTRY_POINT, disable_env_checker=False)

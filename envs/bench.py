@@ -2,7 +2,8 @@
 
 Prints steps/s and seconds per simulated year (35,040 steps) through ``gymnasium.make`` with
 its default wrappers (order enforcing, passive env checker) under a constant action, and
-through ``gymnasium.make_vec`` with 16 envs (sync, and async across processes). One core:
+through ``gymnasium.make_vec`` with 16 envs: the native vector env (one process, infos as
+arrays), Gymnasium's sync wrapper, and async across processes. One core:
 the vector runs are timed per env-year so they compare with the single env.
 """
 
@@ -62,7 +63,7 @@ def main(argv: list[str] | None = None) -> None:
     rate, year = bench_single(args.years)
     print(f"gymnasium.make (default wrappers): {rate:,.0f} steps/s, {year:.3f} s per simulated "
           "year")
-    for mode in ("sync", "async"):
+    for mode in ("vector_entry_point", "sync", "async"):
         rate, year = bench_vector(args.num_envs, mode, args.vector_days)
         print(f"make_vec {args.num_envs} envs ({mode}): {rate:,.0f} env-steps/s, {year:.3f} s "
               "per simulated env-year")

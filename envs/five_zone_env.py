@@ -270,6 +270,12 @@ class FiveZoneEnv(gym.Env):
         a = action if type(action) is np.ndarray else np.asarray(action)
         if a.shape != self.action_space.shape or a.dtype.kind not in "fiu":
             raise ValueError(self._bad_action(a))
+        obs, rec, clipped = self._advance(a)
+        info = self._info(rec, self._t - 1, clipped)
+        return obs, rec[kernel.REC_REWARD], False, self._t >= self.n_steps, info
+
+    def _advance(self, a: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+        """One step of a validated-shape action: (observation, record row, clipped count)."""
         sim, t = self._sim, self._t
         rec = self._records[t]
         obs = np.empty(self.layout.dim, dtype=np.float32)
@@ -283,8 +289,7 @@ class FiveZoneEnv(gym.Env):
         self._clipped_total += clipped
         if self.forecast_noise and self.forecast_steps:
             obs[19:] = self._noisy_forecast(obs[19:])
-        info = self._info(rec, t, clipped)
-        return obs, rec[kernel.REC_REWARD], False, self._t >= self.n_steps, info
+        return obs, rec, clipped
 
     def _bad_action(self, a: np.ndarray) -> str:
         want = self.action_space.shape

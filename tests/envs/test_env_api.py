@@ -209,3 +209,27 @@ def test_random_actions_give_finite_results_within_bounds(values):
 
 _HYP_ENV = FiveZoneEnv("Tucson", period=("07-15", 1))
 _HYP_ENV.reset(seed=0)
+
+
+def test_native_vector_env_equals_gymnasium_sync_vector_env():
+    kw = {"num_envs": 3, "period": ("01-09", 1)}
+    native = gym.make_vec("CLUE-5Zone-Pittsburgh-v0", **kw)
+    sync = gym.make_vec("CLUE-5Zone-Pittsburgh-v0", vectorization_mode="sync", **kw)
+    assert type(native.unwrapped).__name__ == "FiveZoneVectorEnv"
+    o1, _ = native.reset(seed=0)
+    o2, _ = sync.reset(seed=0)
+    np.testing.assert_array_equal(o1, o2)
+    rng = np.random.default_rng(0)
+    for _ in range(200):  # crosses the autoreset at step 96
+        a = rng.uniform(14, 31, (3, 10)).astype(np.float32)
+        o1, r1, _, t1, i1 = native.step(a)
+        o2, r2, _, t2, i2 = sync.step(a)
+        np.testing.assert_array_equal(o1, o2)
+        np.testing.assert_allclose(r1, r2)
+        np.testing.assert_array_equal(t1, t2)
+        if "power_w" in i2:
+            m = i2["_power_w"]
+            np.testing.assert_allclose(i1["power_w"][m], i2["power_w"][m])
+            np.testing.assert_allclose(i1["comfort_violation"][m], i2["comfort_violation"][m])
+    with pytest.raises(ValueError, match="shape"):
+        native.step(np.zeros((2, 10), np.float32))

@@ -1,0 +1,97 @@
+"""A native vector env: many five-zone buildings stepped in one process, infos as arrays.
+
+``gymnasium.make_vec(id, num_envs=N)`` uses it by default (the ids declare it as their
+``vector_entry_point``); ``vectorization_mode="sync"|"async"`` still gives Gymnasium's wrappers.
+Each sub-env is a :class:`~envs.five_zone_env.FiveZoneEnv` with the same arguments; sub-env i
+is reset with ``seed + i``. What makes it cheap is the info: instead of merging N dicts per step
+(what ``SyncVectorEnv`` does), the per-step records of all buildings are stacked once and the
+info arrays are slices of that stack. Autoreset follows Gymnasium's default ``NEXT_STEP`` mode.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from envs import kernel
+from envs.five_zone_env import FiveZoneEnv
+
+# info key → (first record column, width); width 0 means a scalar.
+_REC_INFO = {
+    "zone_temperature": (kernel.REC_TEMP, 5), "heating_setpoint": (kernel.REC_HSP, 5),
+    "cooling_setpoint": (kernel.REC_CSP, 5), "power_w": (kernel.REC_POWER, 0),
+    "energy_kwh": (kernel.REC_ENERGY, 0), "zone_power_w": (kernel.REC_ZONE_POWER, 5),
+    "zone_energy_kwh": (kernel.REC_ZONE_ENERGY, 5), "heating_power_w": (kernel.REC_HEAT, 0),
+    "cooling_power_w": (kernel.REC_COOL, 0), "ventilation_power_w": (kernel.REC_VENT, 0),
+    "fan_power_w": (kernel.REC_FAN, 0), "zone_hvac_heat_w": (kernel.REC_Q_HVAC, 5),
+    "comfort_violation": (kernel.REC_VIOLATION, 5), "energy_term": (kernel.REC_ENERGY_TERM, 0),
+    "comfort_term": (kernel.REC_COMFORT_TERM, 0),
+}
+
+
+class FiveZoneVectorEnv(VectorEnv):
+    """``num_envs`` five-zone buildings with the same arguments (see ``FiveZoneEnv``)."""
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int = 1, **env_kwargs) -> None:
+        if not isinstance(num_envs, int) or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        if env_kwargs.get("render_mode") is not None:
+            raise ValueError("the native vector env does not render; use "
+                             "vectorization_mode='sync' to render sub-envs")
+        self.envs = [FiveZoneEnv(**env_kwargs) for _ in range(num_envs)]
+        self.num_envs = num_envs
+        first = self.envs[0]
+        self.single_observation_space = first.observation_space
+        self.single_action_space = first.action_space
+        self.observation_space = batch_space(first.observation_space, num_envs)
+        self.action_space = batch_space(first.action_space, num_envs)
+        self._autoreset = np.zeros(num_envs, dtype=bool)
+        self._obs = np.zeros((num_envs, first.layout.dim), dtype=np.float32)
+
+    def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None
+              ) -> tuple[np.ndarray, dict]:
+        seeds = (seed if isinstance(seed, list) else
+                 [None if seed is None else seed + i for i in range(self.num_envs)])
+        for i, (env, s) in enumerate(zip(self.envs, seeds, strict=True)):
+            self._obs[i], _ = env.reset(seed=s, options=options)
+        self._autoreset[:] = False
+        return self._obs.copy(), {}
+
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                 np.ndarray, dict]:
+        actions = np.asarray(actions)
+        n = self.num_envs
+        if actions.shape != (n, *self.single_action_space.shape):
+            raise ValueError(f"actions have shape {actions.shape}, expected "
+                             f"{(n, *self.single_action_space.shape)}")
+        rewards = np.zeros(n)
+        truncated = np.zeros(n, dtype=bool)
+        recs = np.zeros((n, kernel.N_REC))
+        stepped = ~self._autoreset
+        clipped = np.zeros(n, dtype=np.int64)
+        for i, env in enumerate(self.envs):
+            if self._autoreset[i]:
+                self._obs[i], _ = env.reset()
+                continue
+            a = actions[i]
+            if a.dtype.kind not in "fiu":
+                raise ValueError(env._bad_action(a))
+            self._obs[i], rec, clipped[i] = env._advance(a)
+            recs[i] = rec
+            rewards[i] = rec[kernel.REC_REWARD]
+            truncated[i] = env._t >= env.n_steps
+        self._autoreset = truncated.copy()
+        info: dict = {key: recs[:, c] if w == 0 else recs[:, c:c + w]
+                      for key, (c, w) in _REC_INFO.items()}
+        info["clipped_actions"] = clipped
+        info["setpoint_conflicts"] = recs[:, kernel.REC_CONFLICTS].astype(np.int64)
+        for key in list(info):
+            info["_" + key] = stepped
+        return self._obs.copy(), rewards, np.zeros(n, dtype=bool), truncated, info
+
+    def close_extras(self, **kwargs) -> None:
+        for env in self.envs:
+            env.close()
