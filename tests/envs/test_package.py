@@ -26,7 +26,7 @@ def test_envs_imports_neither_agents_nor_clue_gym():
 def test_readme_observation_table_matches_the_layout():
     readme = (ROOT / "README.md").read_text()
     layout = observation_layout(20)
-    for index, name, unit, low, high in layout.table():
+    for index, name, _unit, _low, _high in layout.table():
         if name.startswith("forecast_occupancy"):
             continue  # folded into one README row
         base = name.split("_1..")[0] if "forecast" in name else name.rsplit("_", 1)[0] \
