@@ -282,7 +282,9 @@ class BuildingSimulator:
         """Run ``steps`` steps under the building's own thermostat schedule (as EnergyPlus's
         warm-up does) so that the thermal mass is settled; ``calendar``: ``(steps, 5)``."""
         heat, cool = default_setpoints(*calendar[:steps].T)
-        actions = np.ascontiguousarray(np.repeat(np.column_stack([heat, cool]), N_ZONES, axis=1))
+        # float32, as agents send: the warm-up then also loads the kernel's float32 version.
+        actions = np.ascontiguousarray(np.repeat(np.column_stack([heat, cool]), N_ZONES, axis=1),
+                                       dtype=np.float32)
         for i in range(steps):
             self.step(actions[i])
 
