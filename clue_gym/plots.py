@@ -118,24 +118,9 @@ def _zone_panel(
         alpha=0.15,
         label="comfort band",
     )
-    ax.step(
-        start,
-        rows[f"heating_setpoint_{z}"].to_numpy(float),
-        where="post",
-        color="tab:red",
-        ls="--",
-        lw=1,
-        label="heating setpoint",
-    )
-    ax.step(
-        start,
-        rows[f"cooling_setpoint_{z}"].to_numpy(float),
-        where="post",
-        color="tab:blue",
-        ls="--",
-        lw=1,
-        label="cooling setpoint",
-    )
+    for kind, color in (("heating", "tab:red"), ("cooling", "tab:blue")):
+        ax.step(start, rows[f"{kind}_setpoint_{z}"].to_numpy(float), where="post", color=color,
+                ls="--", lw=1, label=f"{kind} setpoint")
     ax.plot(
         end,
         rows[f"zone_temperature_{z}"].to_numpy(float),
