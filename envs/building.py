@@ -57,6 +57,7 @@ class Zone:
     equipment_radiant_fraction: float
     infiltration_m3s: float
     infiltration_wind_coefficient: float
+    infiltration_wind_factor: float
     interior_walls: dict[int, float]
     ceiling_area: float
     walls: tuple[Wall, ...]
@@ -78,6 +79,7 @@ class Building:
     ground_monthly: tuple[float, ...]
     hvac: dict
     model: dict
+    sizing: dict
     calibration: dict
 
     @property
@@ -120,7 +122,7 @@ def load_building(path: str | Path | None = None) -> Building:
         )
     raw = tomllib.loads(p.read_text())
     for section in ("meta", "zones", "constructions", "plenum", "schedules", "ground", "hvac",
-                    "model"):
+                    "model", "sizing"):
         if section not in raw:
             raise ValueError(f"building file {p} lacks the [{section}] section; regenerate it "
                              "with `python -m envs.derive.derive_building`")
@@ -139,5 +141,6 @@ def load_building(path: str | Path | None = None) -> Building:
         ground_monthly=tuple(float(x) for x in raw["ground"]["monthly_temperature"]),
         hvac=raw["hvac"],
         model=raw["model"],
+        sizing=raw["sizing"],
         calibration=raw.get("calibration", {}),
     )

@@ -321,7 +321,7 @@ class FiveZoneEnv(gym.Env):
             "zone_power_w": rec[k.REC_ZONE_POWER:k.REC_ZONE_POWER + z],
             "zone_energy_kwh": rec[k.REC_ZONE_ENERGY:k.REC_ZONE_ENERGY + z],
             "heating_power_w": rec[k.REC_HEAT], "cooling_power_w": rec[k.REC_COOL],
-            "ventilation_power_w": rec[k.REC_VENT], "fan_power_w": rec[k.REC_FAN],
+            "ahu_heating_power_w": rec[k.REC_AHU_HEAT], "fan_power_w": rec[k.REC_FAN],
             "zone_hvac_heat_w": rec[k.REC_Q_HVAC:k.REC_Q_HVAC + z],
             "comfort_violation": rec[k.REC_VIOLATION:k.REC_VIOLATION + z],
             "occupied": self._occupied[i],

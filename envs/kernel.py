@@ -17,8 +17,7 @@ action:
    ``Gq[A, A] q_A = target_A − x_f[A]`` (zones couple through walls within a step). Rates are
    clipped to capacity; a clipped zone leaves the active set with its rate fixed, and zones
    pushed out of their band by the others' HVAC join it (an active-set loop, ≤ 10 passes).
-4. Electric power: heating / efficiency, cooling / COP(T_out), fan on its part-load curve,
-   outdoor-air (ventilation) load, and the reward terms.
+4. Electric power of the VAV-reheat plant (see :func:`_power_and_reward`) and the reward.
 """
 
 from __future__ import annotations
@@ -28,7 +27,7 @@ from numba import njit
 
 N_Z = 5
 # Columns of the per-step record written by the kernel.
-REC_POWER, REC_HEAT, REC_COOL, REC_FAN, REC_VENT = 0, 1, 2, 3, 4
+REC_POWER, REC_HEAT, REC_COOL, REC_FAN, REC_AHU_HEAT = 0, 1, 2, 3, 4
 REC_ZONE_POWER = 5  # 5 columns
 REC_VIOLATION = 10  # 5 columns
 REC_Q_HVAC = 15  # 5 columns (W of heat into each zone's air, + heating / − cooling)
@@ -40,7 +39,8 @@ REC_TEMP = 43  # 5 columns, zone air temperature at the step's end
 REC_CONFLICTS = 48  # zones whose heating setpoint exceeded the cooling one
 REC_ENERGY = 49  # kWh this step
 REC_ZONE_ENERGY = 50  # 5 columns, kWh
-N_REC = 55
+REC_FLOW = 55  # supply air flow, m³/s
+N_REC = 56
 STEP_KWH_PER_W = 0.25 / 1000.0  # a 15-minute step
 
 
@@ -154,18 +154,22 @@ EP_TOUT = 12
 EP_GINF = 13  # 5 columns: effective infiltration conductance, W/K
 EP_OCC = 18  # 5 columns: occupants
 EP_COP = 23  # DX COP at the step's outdoor temperature
-EP_VENT = 24  # 2 columns: outdoor-air conductance ρcV (W/K), economizer low-limit flag
-EP_COMFORT = 26  # 2 columns: comfort band
-EP_WEIGHT = 28  # 3 columns: w, λ_E, λ_T
-EP_COLS = 31
+EP_OA = 24  # minimum outdoor-air flow (m³/s): design × Min OA Sched
+EP_COMFORT = 25  # 2 columns: comfort band
+EP_WEIGHT = 27  # 3 columns: w, λ_E, λ_T
+EP_COLS = 30
 # Entries of the constant vector ``consts`` (CONST_COLS,).
 C_PEOPLE = 0  # 3: sensible polynomial c0, c1, c2
 C_RAD = 3  # 5: occupants' radiant fraction
 C_CAPH = 8  # 5: heating capacity, W
 C_CAPC = 13  # 5: cooling capacity, W
-C_FAN = 18  # 8: design W, c1..c4, min flow fraction, 1/(ρc V_design), heating efficiency
-C_AREA = 26  # 5: floor-area fractions
-CONST_COLS = 31
+C_VMIN = 18  # 5: VAV minimum flow per zone, m³/s
+C_AREA = 23  # 5: floor-area fractions
+C_TS, C_RHOCP, C_ECON_LO, C_ECON_HI = 28, 29, 30, 31  # supply air °C, ρc, economizer limits
+C_FAN_W, C_VDESIGN, C_FAN_C = 32, 33, 34  # fan design W, design flow m³/s, curve c1..c4
+C_FAN_MIN, C_REHEAT_EFF, C_MAIN_EFF = 38, 39, 40  # fan min flow fraction, coil efficiencies
+C_BASIN_W, C_BASIN_SP, C_COOL_SCALE = 41, 42, 43  # basin heater W and °C, DX load factor
+CONST_COLS = 44
 LOW, HIGH = 15.0, 30.0
 
 
@@ -276,42 +280,51 @@ def _observation(x, i, head, forecast, obs):
 
 @njit(cache=True)
 def _power_and_reward(x, k, q, ep, consts, rec):
-    heat_eff = consts[C_FAN + 7]
-    cop = ep[k, EP_COP]
+    """The VAV-reheat plant's electricity for this step's heat rates, and the reward.
+
+    Terminals: a zone that heats runs at minimum flow and reheats (``q / η``); a zone that cools
+    opens to ``V_min + (−q) / (ρc (T_z − T_s))``. Air handler: return air from the plenum mixes
+    with outdoor air (the proportional minimum fraction, or more when the economizer's dry-bulb limits allow and it
+    helps reach the supply temperature T_s); the DX coil cools the mix down to T_s
+    (electricity ÷ COP(T_out), plus the basin heater below its setpoint), the main electric
+    coil heats it up to T_s; the fan follows its part-load curve on the total flow.
+    """
+    rc = consts[C_RHOCP]
+    ts = consts[C_TS]
     t_out = ep[k, EP_TOUT]
-    heat = 0.0
-    cool = 0.0
-    cool_load = 0.0
-    cap_total = 0.0
-    t_ret = 0.0
+    reheat = 0.0
+    v_tot = 0.0
     for z in range(N_Z):
-        h = max(q[z], 0.0) / heat_eff
-        c = max(-q[z], 0.0) / cop
-        heat += h
-        cool += c
-        cool_load += max(-q[z], 0.0)
-        cap_total += consts[C_CAPC + z]
-        rec[REC_ZONE_POWER + z] = h + c
+        v = consts[C_VMIN + z]
+        h = 0.0
+        if q[z] >= 0.0:
+            h = q[z] / consts[C_REHEAT_EFF]
+        else:
+            v += -q[z] / (rc * max(x[z] - ts, 1.0))
+        reheat += h
+        v_tot += v
+        rec[REC_ZONE_POWER + z] = h
         rec[REC_Q_HVAC + z] = q[z]
-        t_ret += consts[C_AREA + z] * x[z]
-    # Outdoor air (the AHU's minimum OA): heated when colder than return air and below the
-    # economizer's low limit, cooled when warmer than return air; free in between.
-    g_vent = ep[k, EP_VENT]
-    load = g_vent * (t_ret - t_out)
-    vent_el = 0.0
-    if load > 0.0 and ep[k, EP_VENT + 1] > 0.5:
-        vent_el = load / heat_eff
-    elif load < 0.0:
-        vent_el = -load / cop
-    f = max(cool_load / cap_total if cap_total > 0.0 else 0.0, consts[C_FAN + 6] * g_vent)
-    f = min(max(f, consts[C_FAN + 5]), 1.0)
-    fan_el = consts[C_FAN] * (consts[C_FAN + 1] + consts[C_FAN + 2] * f
-                              + consts[C_FAN + 3] * f * f + consts[C_FAN + 4] * f * f * f)
-    total = heat + cool + vent_el + fan_el
+    t_ret = x[10]  # return air comes back through the plenum
+    # Controller:OutdoorAir "ProportionalMinimum": the minimum outdoor-air fraction is the design
+    # minimum over the design supply flow, whatever the current flow.
+    f = min(ep[k, EP_OA] / consts[C_VDESIGN], 1.0)
+    if consts[C_ECON_LO] <= t_out <= consts[C_ECON_HI] and t_out < t_ret - 1e-9:
+        f = min(max((t_ret - ts) / (t_ret - t_out), f), 1.0)
+    t_mix = f * t_out + (1.0 - f) * t_ret
+    cool = consts[C_COOL_SCALE] * rc * v_tot * max(t_mix - ts, 0.0) / ep[k, EP_COP]
+    if t_out < consts[C_BASIN_SP]:
+        cool += consts[C_BASIN_W]
+    ahu_heat = rc * v_tot * max(ts - t_mix, 0.0) / consts[C_MAIN_EFF]
+    ff = min(max(v_tot / consts[C_VDESIGN], consts[C_FAN_MIN]), 1.0)
+    fan_el = consts[C_FAN_W] * (consts[C_FAN_C] + consts[C_FAN_C + 1] * ff
+                                + consts[C_FAN_C + 2] * ff * ff + consts[C_FAN_C + 3] * ff * ff * ff)
+    total = reheat + ahu_heat + cool + fan_el
     lo, hi = ep[k, EP_COMFORT], ep[k, EP_COMFORT + 1]
     viol = 0.0
+    shared = ahu_heat + cool + fan_el
     for z in range(N_Z):
-        zp = rec[REC_ZONE_POWER + z] + consts[C_AREA + z] * (vent_el + fan_el)
+        zp = rec[REC_ZONE_POWER + z] + consts[C_AREA + z] * shared
         rec[REC_ZONE_POWER + z] = zp
         rec[REC_ZONE_ENERGY + z] = zp * STEP_KWH_PER_W
         v = max(lo - x[z], 0.0) + max(x[z] - hi, 0.0)
@@ -324,10 +337,11 @@ def _power_and_reward(x, k, q, ep, consts, rec):
     c_term = -(1.0 - w) * lam_t * viol / N_Z
     rec[REC_POWER] = total
     rec[REC_ENERGY] = total * STEP_KWH_PER_W
-    rec[REC_HEAT] = heat
+    rec[REC_HEAT] = reheat + ahu_heat
+    rec[REC_AHU_HEAT] = ahu_heat
     rec[REC_COOL] = cool
     rec[REC_FAN] = fan_el
-    rec[REC_VENT] = vent_el
+    rec[REC_FLOW] = v_tot
     rec[REC_REWARD] = e_term + c_term
     rec[REC_ENERGY_TERM] = e_term
     rec[REC_COMFORT_TERM] = c_term

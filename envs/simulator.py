@@ -24,6 +24,7 @@ from envs.schedules import day_type_of, default_setpoints
 from envs.solar import solar_gains
 from envs.thermal import (
     AIR,
+    N_INPUTS,
     N_NODES,
     N_ZONES,
     RHO_CP_AIR,
@@ -35,10 +36,12 @@ from envs.thermal import (
     U_SOLAIR_PLENUM,
     U_SOLAIR_ROOF,
     U_SOLAIR_WALL,
+    U_SUPPLY,
     build_network,
     design_capacities,
     discretize,
     people_sensible_coefficients,
+    radiant_to_mass_fraction,
 )
 from envs.weather import StepWeather
 
@@ -65,7 +68,6 @@ class Plant:
     cap_cooling: np.ndarray  # (5,) W
     people_c: np.ndarray  # (3,)
     people_rad: np.ndarray  # (5,)
-    fan: np.ndarray  # (8,)
     area_frac: np.ndarray  # (5,)
     mats: np.ndarray  # (12, 22) [Ad | Bq_air | Bq_mass] for the kernel
     consts: np.ndarray  # (kernel.CONST_COLS,) for the kernel
@@ -77,23 +79,29 @@ def make_plant(building: Building) -> Plant:
     a, b = net.continuous()
     ad, bd = discretize(a, b, DT)
     cap_h, cap_c = design_capacities(building, net)
-    h = building.hvac
-    v_design = cap_c.sum() / (RHO_CP_AIR * h["supply_air_delta_t"])
-    fan_w = v_design * h["fan_pressure_rise"] / h["fan_total_efficiency"]
+    h, sz, cal = building.hvac, building.sizing, building.calibration
+    v_min = np.asarray(sz["zone_max_flow_m3s"]) * sz["zone_min_flow_fraction"]
     area = np.array([z.floor_area for z in building.zones])
     bq_air = np.ascontiguousarray(bd[:, U_Q_AIR:U_Q_AIR + N_ZONES])
     bq_mass = np.ascontiguousarray(bd[:, U_Q_MASS:U_Q_MASS + N_ZONES])
     people_c = np.array(people_sensible_coefficients(building.activity_w_per_person))
-    people_rad = np.array([z.people_radiant_fraction for z in building.zones])
-    fan = np.array([fan_w, *h["fan_power_coefficients"], h["fan_minimum_flow_fraction"],
-                    1.0 / (RHO_CP_AIR * v_design), h["heating_efficiency"]])
-    consts = np.concatenate([people_c, people_rad, cap_h, cap_c, fan, area / area.sum()])
+    to_mass = radiant_to_mass_fraction(building)
+    people_rad = np.array([z.people_radiant_fraction for z in building.zones]) * to_mass
+    plant_scalars = [
+        sz["supply_air_temperature"] + cal.get("supply_air_offset", 0.0), RHO_CP_AIR,
+        h["economizer_min_dry_bulb"], h["economizer_max_dry_bulb"],
+        sz["fan_design_w"] * cal.get("fan_scale", 1.0), sz["design_flow_m3s"],
+        *h["fan_power_coefficients"], h["fan_minimum_flow_fraction"], h["heating_efficiency"],
+        sz["main_heating_efficiency"], sz["basin_heater_w"], sz["basin_heater_setpoint"],
+        cal.get("cooling_load_scale", 1.0)]
+    consts = np.concatenate([people_c, people_rad, cap_h, cap_c, v_min, area / area.sum(),
+                             plant_scalars])
     assert consts.shape == (kernel.CONST_COLS,)
     return Plant(
         ad=ad, bd=bd, bq_air=bq_air, bq_mass=bq_mass,
         gq=np.ascontiguousarray(bd[AIR, U_Q_AIR:U_Q_AIR + N_ZONES]), capacity=net.capacity,
         cap_heating=cap_h, cap_cooling=cap_c, people_c=people_c, people_rad=people_rad,
-        fan=fan, area_frac=area / area.sum(),
+        area_frac=area / area.sum(),
         mats=np.ascontiguousarray(np.hstack([ad, bq_air, bq_mass])), consts=consts,
     )
 
@@ -135,7 +143,7 @@ def year_inputs(building: Building, weather: StepWeather, holidays: tuple[str, .
     loc = weather.location
     sol = solar_gains(building, weather.midpoints, loc.latitude, loc.longitude, loc.tz_hours,
                       loc.elevation, weather.dni, weather.dhi, weather.ghi)
-    f_air = building.model["solar_to_air_fraction"]
+    to_mass = radiant_to_mass_fraction(building)
     zones = building.zones
     occ = np.column_stack([z.people * sch["occupy_1"] for z in zones])
     lights = np.column_stack([z.lights_w * sch["lights_1"] for z in zones])
@@ -149,8 +157,9 @@ def year_inputs(building: Building, weather: StepWeather, holidays: tuple[str, .
     month = cal[:, 0].astype(int) - 1
     return YearInputs(
         weather=weather, calendar=cal, occupants=occ, infiltration_sched=sch["infil_sch"],
-        heat_air=f_air * sol.window_gain + lights * (1 - ret - rad_l) + equip * (1 - rad_e),
-        heat_mass=(1 - f_air) * sol.window_gain + lights * rad_l + equip * rad_e,
+        heat_air=((1 - to_mass) * (sol.window_gain + lights * rad_l + equip * rad_e)
+                  + lights * (1 - ret - rad_l) + equip * (1 - rad_e)),
+        heat_mass=to_mass * (sol.window_gain + lights * rad_l + equip * rad_e),
         heat_plenum=(lights * ret).sum(axis=1),
         solair_add_wall=c["wall_solar_absorptance"] * c["r_se"] * sol.wall_irradiance,
         solair_add_plenum=c["wall_solar_absorptance"] * c["r_se"] * sol.plenum_wall_irradiance,
@@ -201,7 +210,7 @@ def episode_arrays(building: Building, plant: Plant, year: YearInputs, index: np
     """
     w = year.weather
     n = len(index)
-    u = np.zeros((n, 20))
+    u = np.zeros((n, N_INPUTS))
     u[:, U_OUT] = dry_bulb
     u[:, U_SOLAIR_WALL:U_SOLAIR_WALL + N_ZONES] = dry_bulb[:, None] + year.solair_add_wall[index]
     u[:, U_SOLAIR_PLENUM] = dry_bulb + year.solair_add_plenum[index]
@@ -210,9 +219,12 @@ def episode_arrays(building: Building, plant: Plant, year: YearInputs, index: np
     u[:, U_Q_AIR:U_Q_AIR + N_ZONES] = year.heat_air[index]
     u[:, U_Q_MASS:U_Q_MASS + N_ZONES] = year.heat_mass[index]
     u[:, U_Q_PLENUM] = year.heat_plenum[index]
+    u[:, U_SUPPLY] = building.sizing["supply_air_temperature"] + building.calibration.get(
+        "supply_air_offset", 0.0)
     wind = w.wind_speed[index]
     g = np.column_stack([RHO_CP_AIR * z.infiltration_m3s * z.infiltration_wind_coefficient
-                         * wind * year.infiltration_sched[index] for z in building.zones])
+                         * z.infiltration_wind_factor * wind * year.infiltration_sched[index]
+                         for z in building.zones])
     g = g * building.calibration.get("infiltration_scale", 1.0)
     air_c = plant.capacity[:N_ZONES]
     ratio = g * DT / air_c
@@ -227,8 +239,7 @@ def episode_arrays(building: Building, plant: Plant, year: YearInputs, index: np
     wgt = np.where(occupied, reward_weights[0], reward_weights[1])
     table = np.column_stack([
         u @ plant.bd.T, dry_bulb, g * phi, year.occupants[index], h["cooling_cop"] / eir_ft,
-        RHO_CP_AIR * h["outdoor_air_m3s"] * year.min_oa[index],
-        (dry_bulb < h["economizer_min_dry_bulb"]).astype(float), year.comfort[index],
+        h["outdoor_air_m3s"] * year.min_oa[index], year.comfort[index],
         wgt, np.full(n, LAMBDA_E), np.full(n, LAMBDA_T)])
     assert table.shape[1] == kernel.EP_COLS
     return EpisodeArrays(table=np.ascontiguousarray(table, dtype=float), u=u)

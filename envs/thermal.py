@@ -17,7 +17,11 @@ Conductances (W/K), films per ISO 6946 as in the data file:
 Inputs ``u`` (m = 20), held constant over a step (zero-order hold): 0 outdoor dry bulb,
 1–5 sol-air temperature of each zone's exterior walls, 6 sol-air of the plenum walls, 7 roof
 sol-air, 8 ground, 9–13 heat to zone air (W), 14–18 heat to zone mass (W), 19 heat to the
-plenum (W). Continuous model ``C dx/dt = -K x + G u_T + q``; discretised exactly with the
+plenum (W), 20 the VAV supply-air temperature. The VAV terminals' constant minimum flow
+(10 % of each zone's EnergyPlus-autosized maximum, the fan runs all year) is a conductance
+ρc·V_min from each zone's air to the supply-air temperature; the thermostat's heat rate comes
+on top (reheat, or extra cold air). That air returns through the plenum, warming it:
+``ρc·V_min (T_zone − T_plenum)`` flows into the plenum node (one-way advection). Continuous model ``C dx/dt = -K x + G u_T + q``; discretised exactly with the
 matrix exponential (Van Loan): ``x[k+1] = Ad x[k] + Bd u[k]``. Time-varying parts (infiltration,
 the occupants' temperature-dependent sensible heat) enter as heat inputs computed from the
 start-of-step state (see :mod:`envs.kernel` for why that stays stable).
@@ -35,13 +39,14 @@ from envs.building import Building
 RHO_CP_AIR = 1.204 * 1006.0  # J/(m³K)
 N_ZONES = 5
 N_NODES = 12
-N_INPUTS = 20
+N_INPUTS = 21
 AIR = slice(0, 5)
 MASS = slice(5, 10)
 PLENUM = 10
 ROOF = 11
 U_OUT, U_SOLAIR_WALL, U_SOLAIR_PLENUM, U_SOLAIR_ROOF, U_GROUND = 0, 1, 6, 7, 8
 U_Q_AIR, U_Q_MASS, U_Q_PLENUM = 9, 14, 19
+U_SUPPLY = 20
 
 
 @dataclass(frozen=True)
@@ -51,16 +56,19 @@ class RCNetwork:
     Attributes:
         capacity: ``(n,)`` node heat capacities, J/K.
         conductance: ``(n, n)`` symmetric node-to-node conductances, W/K (zero diagonal).
-        boundary: ``(n, 5)`` conductances from each node to the 5 temperature inputs
-            (outdoor, own-wall sol-air, plenum-wall sol-air, roof sol-air, ground), W/K;
+        boundary: ``(n, 6)`` conductances from each node to the 6 temperature inputs
+            (outdoor, own-wall sol-air, plenum-wall sol-air, roof sol-air, ground, supply air);
             column 1 means "this zone's wall sol-air" (input 1 + zone index).
         ua_outdoor: ``(5,)`` each zone's conductance to outdoors (windows + walls), W/K.
+        return_air: ``(5,)`` ρc·V_min of each zone's return air, which flows through the
+            plenum: the plenum gains ``Σ_z return_air_z (T_z − T_plenum)`` (advection, one-way).
     """
 
     capacity: np.ndarray
     conductance: np.ndarray
     boundary: np.ndarray
     ua_outdoor: np.ndarray
+    return_air: np.ndarray
 
     def continuous(self) -> tuple[np.ndarray, np.ndarray]:
         """``(A, B)`` with ``dx/dt = A x + B u``: ``(n, n)`` and ``(n, m)``."""
@@ -73,10 +81,13 @@ class RCNetwork:
         b[:, U_SOLAIR_PLENUM] = self.boundary[:, 2]
         b[:, U_SOLAIR_ROOF] = self.boundary[:, 3]
         b[:, U_GROUND] = self.boundary[:, 4]
+        b[:, U_SUPPLY] = self.boundary[:, 5]
         for z in range(N_ZONES):
             b[z, U_Q_AIR + z] = 1.0
             b[5 + z, U_Q_MASS + z] = 1.0
         b[PLENUM, U_Q_PLENUM] = 1.0
+        k[PLENUM, :N_ZONES] -= self.return_air
+        k[PLENUM, PLENUM] += self.return_air.sum()
         inv_c = 1.0 / self.capacity
         return -k * inv_c[:, None], b * inv_c[:, None]
 
@@ -110,7 +121,8 @@ def build_network(b: Building) -> RCNetwork:
     cal = b.calibration
     cap = np.zeros(N_NODES)
     g = np.zeros((N_NODES, N_NODES))
-    bnd = np.zeros((N_NODES, 5))
+    bnd = np.zeros((N_NODES, 6))
+    sz = b.sizing
     wall_r = sum(c["wall_1_r"]) + c["r_se"] + c["r_si_wall"]
     r_int = sum(c["int_wall_1_r"]) + 2 * c["r_si_wall"]
     r_ceiling = sum(c["clng_1_r"]) + c["r_si_up"] + c["r_si_down"]
@@ -128,6 +140,7 @@ def build_network(b: Building) -> RCNetwork:
         bnd[z, 0] = win_ua * cal.get("window_ua_scale", 1.0)
         bnd[z, 1] = opaque / wall_r * cal.get("wall_ua_scale", 1.0)
         ua[z] = bnd[z, 0] + bnd[z, 1]
+        bnd[z, 5] = RHO_CP_AIR * sz["zone_max_flow_m3s"][z] * sz["zone_min_flow_fraction"]
         int_area = sum(zone.interior_walls.values())
         mass = slab_c * zone.floor_area + gyp_c * int_area + wall_inner_c * opaque
         cap[5 + z] = mass * cal.get("mass_capacity_scale", 1.0)
@@ -150,7 +163,23 @@ def build_network(b: Building) -> RCNetwork:
     if not np.allclose(g, g.T):
         raise ValueError("interior wall areas are not symmetric between zones; check the "
                          "building file's interior_walls tables")
-    return RCNetwork(capacity=cap, conductance=g, boundary=bnd, ua_outdoor=ua)
+    return RCNetwork(capacity=cap, conductance=g, boundary=bnd, ua_outdoor=ua,
+                     return_air=bnd[:N_ZONES, 5].copy())
+
+
+def radiant_to_mass_fraction(b: Building) -> float:
+    """Share of a radiant or solar gain that reaches the slab rather than the zone air.
+
+    Such gains land on the floor's surface, a massless node between the inside air film
+    (to the air) and the carpet plus half the concrete (to the slab node). Eliminating that
+    node splits each gain in proportion to the two conductances; injecting it straight into
+    the slab instead would hand most of it to the 20 °C ground behind the slab.
+    """
+    c = b.constructions
+    r_conc, r_carpet = c["floor_slab_1_r"]
+    g_air = 2.0 / (c["r_si_up"] + c["r_si_down"])
+    g_slab = 1.0 / (0.5 * r_conc + r_carpet)
+    return g_slab / (g_air + g_slab) * b.calibration.get("radiant_mass_scale", 1.0)
 
 
 def people_sensible_w(activity_w: float, zone_temp: np.ndarray) -> np.ndarray:
@@ -175,31 +204,16 @@ def people_sensible_coefficients(activity_w: float) -> tuple[float, float, float
 
 
 def design_capacities(b: Building, net: RCNetwork) -> tuple[np.ndarray, np.ndarray]:
-    """Per-zone heating and cooling capacities (W of heat), sized as EnergyPlus would.
+    """Per-zone heating and cooling capacities (W of heat beyond the minimum-flow supply air).
 
-    EnergyPlus autosizes from the epJSON's design days times ``Sizing:Parameters`` (1.3). We
-    use steady-state loads at the same design days: heating = conduction to outdoors (direct
-    and via the plenum, area share of the roof) plus design-wind infiltration at the heating
-    design dry bulb with the zone at 21.1 °C; cooling = conduction at the cooling design
-    maximum with the zone at 23.9 °C, plus every window's SHGC × the design peak irradiance,
-    plus full people (sensible), lights (less the return-air share) and equipment.
+    Heating: the reheat coils' EnergyPlus-autosized nominal capacity. Cooling: the terminal's
+    extra flow (maximum minus minimum) at the coldest supply air the Warmest manager allows,
+    against the zone at its 23.9 °C design cooling setpoint.
     """
-    h = b.hvac
-    area = np.array([z.floor_area for z in b.zones])
-    roof_share = (1.0 / (1.0 / net.boundary[ROOF, 3] + 1.0 / net.conductance[PLENUM, ROOF])
-                  + net.boundary[PLENUM, 2]) * area / area.sum()
-    ceiling = net.conductance[:N_ZONES, PLENUM]
-    via_plenum = 1.0 / (1.0 / ceiling + 1.0 / roof_share)
-    infil = np.array([RHO_CP_AIR * z.infiltration_m3s * z.infiltration_wind_coefficient
-                      * h["heating_design_wind"] for z in b.zones])
-    ua = net.ua_outdoor + via_plenum
-    heating = h["sizing_factor_heating"] * (ua + infil) * (21.1 - h["heating_design_dry_bulb"])
-    solar = np.array([sum(w.shgc * w.area for wall in z.walls for w in wall.windows)
-                      for z in b.zones]) * h["design_peak_irradiance"]
-    sens = float(people_sensible_w(b.activity_w_per_person, np.array(23.9)))
-    internal = np.array([z.people * sens + z.lights_w * (1 - z.lights_return_air_fraction)
-                         + z.equipment_w for z in b.zones])
-    cooling = h["sizing_factor_cooling"] * (ua * (h["cooling_design_dry_bulb"] - 23.9) + solar
-                                            + internal)
+    sz = b.sizing
+    v_max = np.asarray(sz["zone_max_flow_m3s"])
+    heating = np.asarray(sz["reheat_capacity_w"], dtype=float)
+    cooling = RHO_CP_AIR * v_max * (1 - sz["zone_min_flow_fraction"]) * (
+        23.9 - sz["supply_air_temperature_min"])
     return heating * b.calibration.get("heating_capacity_scale", 1.0), cooling * b.calibration.get(
         "cooling_capacity_scale", 1.0)

@@ -23,7 +23,7 @@ _REC_INFO = {
     "cooling_setpoint": (kernel.REC_CSP, 5), "power_w": (kernel.REC_POWER, 0),
     "energy_kwh": (kernel.REC_ENERGY, 0), "zone_power_w": (kernel.REC_ZONE_POWER, 5),
     "zone_energy_kwh": (kernel.REC_ZONE_ENERGY, 5), "heating_power_w": (kernel.REC_HEAT, 0),
-    "cooling_power_w": (kernel.REC_COOL, 0), "ventilation_power_w": (kernel.REC_VENT, 0),
+    "cooling_power_w": (kernel.REC_COOL, 0), "ahu_heating_power_w": (kernel.REC_AHU_HEAT, 0),
     "fan_power_w": (kernel.REC_FAN, 0), "zone_hvac_heat_w": (kernel.REC_Q_HVAC, 5),
     "comfort_violation": (kernel.REC_VIOLATION, 5), "energy_term": (kernel.REC_ENERGY_TERM, 0),
     "comfort_term": (kernel.REC_COMFORT_TERM, 0),

@@ -152,6 +152,19 @@ def derive(ep: dict) -> dict:
     return {"north": north, "zones": zones, "plenum": plenum}
 
 
+# EnergyPlus's wind-speed profile: exponent and boundary-layer thickness per terrain, and the
+# weather station's defaults (10 m, "Country" terrain: 0.14, 270 m).
+_TERRAIN = {"Country": (0.14, 270.0), "Suburbs": (0.22, 370.0), "City": (0.33, 460.0),
+            "Ocean": (0.10, 210.0), "Urban": (0.22, 370.0)}
+
+
+def _local_wind_factor(ep: dict, height: float) -> float:
+    """``V_local / V_met`` at ``height`` m: ``(δ_met/z_met)^a_met (z/δ)^a`` (EnergyPlus)."""
+    a, delta = _TERRAIN[ep["Building"]["Building"]["terrain"]]
+    a_met, delta_met = _TERRAIN["Country"]
+    return round((delta_met / 10.0) ** a_met * (height / delta) ** a, 5)
+
+
 def _shading(ep: dict, window: dict, wall: str) -> dict:
     """Overhang depth and height above a window's top, from ``Shading:Zone:Detailed``."""
     best = {"depth": 0.0, "gap": 0.0}
@@ -241,6 +254,9 @@ def build_toml(ep: dict, source_name: str, source_sha: str) -> str:
         w(f"infiltration_m3s = {infil[z]['design_flow_rate']}  # design_flow_rate (INFIL-SCH)")
         w(f"infiltration_wind_coefficient = {infil[z]['velocity_term_coefficient']}"
           "  # velocity_term_coefficient (constant, temperature, velocity² terms are 0)")
+        w(f"infiltration_wind_factor = {_local_wind_factor(ep, zone_ep[z]['ceiling_height'] / 2)}"
+          "  # EnergyPlus local wind at the zone's centroid height over met-station wind "
+          "(Building.terrain, weather-station defaults)")
         ints = {ZONES.index(o) + 1: round(a, 3) for o, a in g["interior"].items()}
         w(f"interior_walls = {_toml({str(k): v for k, v in ints.items()})}"
           "  # INT-WALL-1 area to zone n, m²")
@@ -323,9 +339,59 @@ def build_toml(ep: dict, source_name: str, source_sha: str) -> str:
     w("")
     w("[model]  # RC structure choices (not in the epJSON); calibrated in issue #4")
     w("air_capacity_multiplier = 1.0  # ZoneCapacitanceMultiplier:ResearchSpecial default")
-    w("solar_to_air_fraction = 0.1  # share of transmitted solar on furniture (fast) vs mass")
     w("sky_temperature_correction = 3.9  # K below outdoor for horizontal surfaces (ASHRAE)")
     w("fan_always_on = true  # FanAvailSched is 1 all year")
+    return "\n".join(lines) + "\n"
+
+
+def read_eio_sizing(eio: str) -> dict:
+    """EnergyPlus's autosized values (``Component Sizing Information`` lines of eplusout.eio)."""
+    found: dict[tuple[str, str], float] = {}
+    for line in eio.splitlines():
+        if not line.startswith(" Component Sizing Information,"):
+            continue
+        parts = [x.strip() for x in line.split(",")]
+        found[(parts[2].upper(), parts[3])] = float(parts[4])
+    try:
+        return {
+            "zone_max_flow_m3s": [found[(f"{z} VAV REHEAT", "Design Size Maximum Air Flow Rate "
+                                         "[m3/s]")] for z in ZONES],
+            "reheat_capacity_w": [found[(f"{z} ZONE COIL", "Design Size nominal_capacity [W]")]
+                                  for z in ZONES],
+            "design_flow_m3s": found[("SUPPLY FAN 1", "Design Size maximum_flow_rate [m3/s]")],
+            "fan_design_w": found[("SUPPLY FAN 1", "Design Electric Power Consumption [W]")],
+            "main_heating_capacity_w": found[("MAIN HEATING COIL 1",
+                                              "Design Size nominal_capacity [W]")],
+        }
+    except KeyError as missing:
+        raise ValueError(f"eplusout.eio lacks the sizing line {missing}; pass the .eio of a run "
+                         "of this building") from None
+
+
+def sizing_toml(ep: dict, sizing: dict, eio_name: str) -> str:
+    """The ``[sizing]`` section: EnergyPlus autosized flows and capacities, and the VAV plant."""
+    term = ep["AirTerminal:SingleDuct:VAV:Reheat"]["SPACE1-1 VAV Reheat"]
+    warmest = ep["SetpointManager:Warmest"]["Supply Air Temp Manager 1"]
+    dx = ep["Coil:Cooling:DX:TwoSpeed"]["Main Cooling Coil 1"]
+    main = ep["Coil:Heating:Electric"]["Main heating Coil 1"]
+    r = lambda v: [round(x, 5) for x in v] if isinstance(v, list) else round(v, 5)  # noqa: E731
+    lines = [
+        f"[sizing]  # EnergyPlus autosizing ({eio_name}: Component Sizing Information)",
+        f"zone_max_flow_m3s = {r(sizing['zone_max_flow_m3s'])}  # VAV Reheat maximum air flow",
+        f"zone_min_flow_fraction = {term['constant_minimum_air_flow_fraction']}"
+        "  # AirTerminal constant_minimum_air_flow_fraction",
+        f"reheat_capacity_w = {r(sizing['reheat_capacity_w'])}  # zone coils nominal capacity",
+        f"design_flow_m3s = {r(sizing['design_flow_m3s'])}  # Supply Fan 1 maximum flow",
+        f"fan_design_w = {r(sizing['fan_design_w'])}  # Supply Fan 1 design electric power",
+        f"main_heating_capacity_w = {r(sizing['main_heating_capacity_w'])}",
+        f"main_heating_efficiency = {main['efficiency']}  # Coil:Heating:Electric Main heating",
+        f"supply_air_temperature = {float(warmest['maximum_setpoint_temperature'])}"
+        "  # SetpointManager:Warmest maximum (E+ sits there > 95 % of steps)",
+        f"supply_air_temperature_min = {float(warmest['minimum_setpoint_temperature'])}"
+        "  # SetpointManager:Warmest minimum: bounds the cooling capacity",
+        f"basin_heater_w = {dx['basin_heater_capacity']}  # DX coil basin heater capacity",
+        f"basin_heater_setpoint = {dx['basin_heater_setpoint_temperature']}  # °C",
+    ]
     return "\n".join(lines) + "\n"
 
 
@@ -333,10 +399,14 @@ def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("epjson", type=Path)
     p.add_argument("--out", type=Path, default=Path("envs/buildings/five_zone.toml"))
+    p.add_argument("--eio", type=Path, required=True,
+                   help="eplusout.eio of an EnergyPlus run of the epJSON (its autosized flows "
+                        "and capacities; python -m envs.energyplus.sizing writes one)")
     args = p.parse_args(argv)
     raw = args.epjson.read_bytes()
     ep = json.loads(raw)
     text = build_toml(ep, args.epjson.name, hashlib.sha256(raw).hexdigest())
+    text += "\n" + sizing_toml(ep, read_eio_sizing(args.eio.read_text()), args.eio.name)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(text)
     print(f"wrote {args.out}")

@@ -57,14 +57,16 @@ def test_energy_balance_closes_every_step():
         stored = float(net.capacity @ (x1 - x0))
         integral = sx @ x0 + su @ u
         boundary = 0.0
-        temps_in = {0: u[0], 2: u[6], 3: u[7], 4: u[8]}
+        temps_in = {0: u[0], 2: u[6], 3: u[7], 4: u[8], 5: u[20]}
         for i in range(len(x0)):
             for col, g in enumerate(net.boundary[i]):
                 if g == 0.0:
                     continue
                 t_b = u[1 + i] if col == 1 else temps_in[col]
                 boundary += g * (t_b * DT - integral[i])
-        sources = DT * float(u[9:N_INPUTS].sum())
+        sources = DT * float(u[9:20].sum())
+        # Return air carries the zones' heat into the plenum (advection, not a conductance).
+        boundary += float(net.return_air @ (integral[:5] - integral[10]))
         worst = max(worst, abs(stored - boundary - sources) / max(abs(stored), 1e5))
     assert worst < 1e-8
 
@@ -74,6 +76,7 @@ def _constant_input_simulator(boundary: float, x0: float, n: int) -> BuildingSim
     b, plant = building_and_plant()
     u = np.zeros((n, N_INPUTS))
     u[:, :9] = boundary
+    u[:, 20] = boundary  # supply air
     table = np.zeros((n, kernel.EP_COLS))
     table[:, kernel.EP_W:kernel.EP_W + 12] = u @ plant.bd.T
     table[:, kernel.EP_TOUT] = boundary
