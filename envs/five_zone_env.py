@@ -94,9 +94,12 @@ class FiveZoneEnv(gym.Env):
     plenum above. Each zone has an air node and a thermal-mass node; the plenum and the roof
     have one node each (``envs.thermal``). Weather is a real TMY3/IWEC year at 15-minute steps,
     solar gains come from pvlib, internal gains and infiltration follow the epJSON's schedules,
-    and an ideal dual-setpoint thermostat per zone heats (electric reheat, efficiency 0.98) or
-    cools (DX, rated COP 3 corrected for outdoor temperature) within capacities sized from the
-    building's design days (``envs.thermal.design_capacities``). The fan runs all year.
+    and the building's VAV-reheat system (EnergyPlus-autosized) serves the zones: 18 °C supply
+    air at the terminals' minimum flow all year, plus per zone an ideal dual-setpoint
+    thermostat that adds reheat (electric, 0.98) or cold air within the terminal's limits
+    (``envs.thermal.design_capacities``); the air handler mixes return and outdoor air
+    (economizer), a DX coil (rated COP 3, outdoor-temperature curve) and an electric coil bring
+    it to the supply temperature (``envs.kernel``). Calibrated against EnergyPlus 25.2.
 
     ## Action Space
     ``Box(15, 30, (10,), float32)``: heating setpoints of zones 1–5 then cooling setpoints of
@@ -138,7 +141,7 @@ class FiveZoneEnv(gym.Env):
     file path; default the shipped five-zone building); ``render_mode`` (None | "rgb_array").
 
     ## Version History
-    * v0: initial release.
+    * v0: initial release (VAV-reheat plant, calibrated against EnergyPlus 25.2).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}

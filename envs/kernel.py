@@ -168,7 +168,7 @@ C_AREA = 23  # 5: floor-area fractions
 C_TS, C_RHOCP, C_ECON_LO, C_ECON_HI = 28, 29, 30, 31  # supply air °C, ρc, economizer limits
 C_FAN_W, C_VDESIGN, C_FAN_C = 32, 33, 34  # fan design W, design flow m³/s, curve c1..c4
 C_FAN_MIN, C_REHEAT_EFF, C_MAIN_EFF = 38, 39, 40  # fan min flow fraction, coil efficiencies
-C_BASIN_W, C_BASIN_SP, C_COOL_SCALE = 41, 42, 43  # basin heater W and °C, DX load factor
+C_BASIN_W, C_BASIN_SP, C_COOL_SCALE = 41, 42, 43  # basin heater W/K and °C, DX load factor
 CONST_COLS = 44
 LOW, HIGH = 15.0, 30.0
 
@@ -284,10 +284,11 @@ def _power_and_reward(x, k, q, ep, consts, rec):
 
     Terminals: a zone that heats runs at minimum flow and reheats (``q / η``); a zone that cools
     opens to ``V_min + (−q) / (ρc (T_z − T_s))``. Air handler: return air from the plenum mixes
-    with outdoor air (the proportional minimum fraction, or more when the economizer's dry-bulb limits allow and it
-    helps reach the supply temperature T_s); the DX coil cools the mix down to T_s
-    (electricity ÷ COP(T_out), plus the basin heater below its setpoint), the main electric
-    coil heats it up to T_s; the fan follows its part-load curve on the total flow.
+    with outdoor air (the proportional minimum fraction, or more when the economizer's
+    dry-bulb limits allow and it helps reach the supply temperature T_s); the DX coil cools
+    the mix down to T_s (electricity ÷ COP(T_out), plus the basin heater below its setpoint,
+    W/K), the main electric coil heats it up to T_s; the fan follows its part-load curve on
+    the total flow.
     """
     rc = consts[C_RHOCP]
     ts = consts[C_TS]
@@ -313,12 +314,12 @@ def _power_and_reward(x, k, q, ep, consts, rec):
         f = min(max((t_ret - ts) / (t_ret - t_out), f), 1.0)
     t_mix = f * t_out + (1.0 - f) * t_ret
     cool = consts[C_COOL_SCALE] * rc * v_tot * max(t_mix - ts, 0.0) / ep[k, EP_COP]
-    if t_out < consts[C_BASIN_SP]:
-        cool += consts[C_BASIN_W]
+    # The evaporative condenser's basin heater: capacity in W/K below its setpoint (EnergyPlus).
+    cool += consts[C_BASIN_W] * max(consts[C_BASIN_SP] - t_out, 0.0)
     ahu_heat = rc * v_tot * max(ts - t_mix, 0.0) / consts[C_MAIN_EFF]
     ff = min(max(v_tot / consts[C_VDESIGN], consts[C_FAN_MIN]), 1.0)
-    fan_el = consts[C_FAN_W] * (consts[C_FAN_C] + consts[C_FAN_C + 1] * ff
-                                + consts[C_FAN_C + 2] * ff * ff + consts[C_FAN_C + 3] * ff * ff * ff)
+    c1, c2, c3, c4 = consts[C_FAN_C], consts[C_FAN_C + 1], consts[C_FAN_C + 2], consts[C_FAN_C + 3]
+    fan_el = consts[C_FAN_W] * (c1 + c2 * ff + c3 * ff * ff + c4 * ff * ff * ff)
     total = reheat + ahu_heat + cool + fan_el
     lo, hi = ep[k, EP_COMFORT], ep[k, EP_COMFORT + 1]
     viol = 0.0

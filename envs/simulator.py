@@ -21,7 +21,7 @@ import numpy as np
 from envs import kernel
 from envs.building import Building, load_building
 from envs.schedules import day_type_of, default_setpoints
-from envs.solar import solar_gains
+from envs.solar import SolarGains, solar_gains
 from envs.thermal import (
     AIR,
     N_INPUTS,
@@ -133,16 +133,21 @@ def _calendar(weather: StepWeather, holidays: tuple[str, ...]) -> np.ndarray:
                             hol.astype(float)]).astype(float)
 
 
-def year_inputs(building: Building, weather: StepWeather, holidays: tuple[str, ...]) -> YearInputs:
-    """Fold a weather year and the building's schedules into per-step arrays."""
+def year_inputs(building: Building, weather: StepWeather, holidays: tuple[str, ...],
+                solar: SolarGains | None = None) -> YearInputs:
+    """Fold a weather year and the building's schedules into per-step arrays.
+
+    Args:
+        solar: precomputed :func:`envs.solar.solar_gains` for this weather (they do not depend
+            on the calibration), to skip pvlib when the same year is folded many times.
+    """
     cal = _calendar(weather, holidays)
     doy = weather.times.day_of_year.to_numpy()
     mid_hour = cal[:, 2] + 0.5 / STEPS_PER_HOUR
     kind = day_type_of(cal[:, 3], cal[:, 4])
     sch = {k: s.evaluate(doy, mid_hour, kind) for k, s in building.schedules.items()}
-    loc = weather.location
-    sol = solar_gains(building, weather.midpoints, loc.latitude, loc.longitude, loc.tz_hours,
-                      loc.elevation, weather.dni, weather.dhi, weather.ghi)
+    sol = solar if solar is not None else weather_solar(building, weather)
+    window_gain = sol.window_gain * building.calibration.get("solar_scale", 1.0)
     to_mass = radiant_to_mass_fraction(building)
     zones = building.zones
     occ = np.column_stack([z.people * sch["occupy_1"] for z in zones])
@@ -157,9 +162,9 @@ def year_inputs(building: Building, weather: StepWeather, holidays: tuple[str, .
     month = cal[:, 0].astype(int) - 1
     return YearInputs(
         weather=weather, calendar=cal, occupants=occ, infiltration_sched=sch["infil_sch"],
-        heat_air=((1 - to_mass) * (sol.window_gain + lights * rad_l + equip * rad_e)
+        heat_air=((1 - to_mass) * (window_gain + lights * rad_l + equip * rad_e)
                   + lights * (1 - ret - rad_l) + equip * (1 - rad_e)),
-        heat_mass=to_mass * (sol.window_gain + lights * rad_l + equip * rad_e),
+        heat_mass=to_mass * (window_gain + lights * rad_l + equip * rad_e),
         heat_plenum=(lights * ret).sum(axis=1),
         solair_add_wall=c["wall_solar_absorptance"] * c["r_se"] * sol.wall_irradiance,
         solair_add_plenum=c["wall_solar_absorptance"] * c["r_se"] * sol.plenum_wall_irradiance,
@@ -168,6 +173,13 @@ def year_inputs(building: Building, weather: StepWeather, holidays: tuple[str, .
         ground=np.asarray(building.ground_monthly)[month], comfort=comfort,
         min_oa=sch["min_oa_sched"],
     )
+
+
+def weather_solar(building: Building, weather: StepWeather) -> SolarGains:
+    """Solar gains of the building's windows and facades for a weather year (pvlib)."""
+    loc = weather.location
+    return solar_gains(building, weather.midpoints, loc.latitude, loc.longitude, loc.tz_hours,
+                       loc.elevation, weather.dni, weather.dhi, weather.ghi)
 
 
 @dataclass

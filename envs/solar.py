@@ -118,9 +118,8 @@ def solar_gains(
                 window_gain[:, z] += win.shgc * win.area * (beam + diffuse)
         if opaque > 0:
             wall_irr[:, z] /= opaque
-    scale = building.calibration.get("solar_scale", 1.0)
     return SolarGains(
-        window_gain=np.clip(window_gain, 0.0, None) * scale,
+        window_gain=np.clip(window_gain, 0.0, None),
         wall_irradiance=np.clip(wall_irr, 0.0, None),
         plenum_wall_irradiance=np.clip(plenum_weighted / max(plenum_area, 1e-9), 0.0, None),
         roof_irradiance=np.clip(np.asarray(ghi, dtype=float), 0.0, None),

@@ -389,7 +389,8 @@ def sizing_toml(ep: dict, sizing: dict, eio_name: str) -> str:
         "  # SetpointManager:Warmest maximum (E+ sits there > 95 % of steps)",
         f"supply_air_temperature_min = {float(warmest['minimum_setpoint_temperature'])}"
         "  # SetpointManager:Warmest minimum: bounds the cooling capacity",
-        f"basin_heater_w = {dx['basin_heater_capacity']}  # DX coil basin heater capacity",
+        f"basin_heater_w = {dx['basin_heater_capacity']}  # DX coil basin heater capacity, W/K"
+        " below its setpoint",
         f"basin_heater_setpoint = {dx['basin_heater_setpoint_temperature']}  # °C",
     ]
     return "\n".join(lines) + "\n"

@@ -63,7 +63,7 @@ def test_readme_has_the_two_ci_commands() -> None:
     assert run.returncode == 0, run.stderr
     install, test = run.stdout.splitlines()
     assert "pip install" in install and "clue-gym" in install
-    assert "pip install -e '.[test]'" in test and "pytest" in test
+    assert "pip install -e '.[test,energyplus]'" in test and "pytest" in test
 
 
 def test_print_extracts_both_commands(tmp_path: Path) -> None:

@@ -1,0 +1,222 @@
+"""Calibrate the RC building against EnergyPlus: ``python -m envs.calibrate``.
+
+Needs the ``energyplus`` extra (``pip install -e '.[energyplus]'``) and the source EPW files
+(``../shared/data/weather`` beside the checkout, see ``envs.energyplus.find_epw``), unless the
+EnergyPlus reference runs are already in ``envs/buildings/energyplus_reference/`` (shipped:
+hourly zone temperatures, HVAC electricity and occupancy of each run, with provenance).
+
+What is fitted (bounded multiplicative scales on the epJSON-derived values, log-parameterised,
+with a weak prior towards 1, i.e. the epJSON): zone air capacity (furniture), slab/interior
+mass, window and wall conductance, slab–ground and slab–air coupling, ceiling and roof
+conductance, infiltration, solar aperture, the share of radiant gains reaching the slab, the
+DX coil's load factor and a supply-air temperature offset. Residuals (scipy least squares):
+hourly zone air temperature errors (σ = 0.5 °C) and monthly HVAC electricity errors (σ = 3 %)
+over every (city, schedule) case in :data:`CALIBRATION_CASES`; the three target cities under
+the building default, constant and randomised hourly setpoints.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import hashlib
+import json
+import re
+import time
+from pathlib import Path
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from envs.building import DEFAULT_BUILDING, Building, load_building
+from envs.replay import CALIBRATION_SCHEDULES, HOLDOUT_SCHEDULES, replay
+from envs.simulator import weather_solar
+from envs.weather import TARGET_CITIES, load_city, to_steps
+
+REFERENCE_DIR = DEFAULT_BUILDING.parent / "energyplus_reference"
+CALIBRATION_CASES = tuple((c, s) for c in TARGET_CITIES for s in CALIBRATION_SCHEDULES)
+#: name → (low, high) bounds of the multiplicative scale (or offset for *_offset).
+PARAMETERS = {
+    "air_capacity_scale": (1.0, 12.0),
+    "mass_capacity_scale": (0.3, 3.0),
+    "window_ua_scale": (0.6, 1.5),
+    "wall_ua_scale": (0.5, 2.0),
+    "ground_scale": (0.1, 3.0),
+    "mass_coupling_scale": (0.4, 2.5),
+    "ceiling_scale": (0.3, 3.0),
+    "roof_scale": (0.3, 3.0),
+    "infiltration_scale": (0.3, 3.0),
+    "solar_scale": (0.5, 1.5),
+    "radiant_mass_scale": (0.2, 3.0),
+    "cooling_load_scale": (0.5, 4.0),
+    "supply_air_offset": (-4.0, 1.0),
+}
+SIGMA_T = 0.5
+SIGMA_E = 0.03
+SIGMA_PRIOR = 1.0
+
+
+# -- EnergyPlus references -------------------------------------------------------------------
+def schedule_of(name: str):
+    """A reference setpoint schedule by name (calibration or hold-out)."""
+    table = {**CALIBRATION_SCHEDULES, **HOLDOUT_SCHEDULES}
+    if name not in table:
+        raise KeyError(f"unknown schedule {name!r}; known: {sorted(table)}")
+    return table[name]()
+
+
+def _hourly(x: np.ndarray) -> np.ndarray:
+    return x.reshape(8760, 4, *x.shape[1:]).mean(axis=1)
+
+
+def reference(city: str, schedule: str, directory: Path = REFERENCE_DIR) -> dict[str, np.ndarray]:
+    """The EnergyPlus run of ``city`` under ``schedule`` (cached as a compact npz).
+
+    Returns hourly ``zone_temperature`` (8760, 5), ``hvac_kwh`` (8760,), ``occupied`` (8760,).
+    """
+    path = directory / f"{city}__{schedule}.npz"
+    if path.is_file():
+        with np.load(path, allow_pickle=False) as f:
+            return {k: f[k] for k in f.files}
+    from envs.energyplus import energyplus_version, find_epw, run_energyplus
+
+    epw = find_epw(city)
+    df = run_energyplus(epw, schedule_of(schedule))
+    temps = df[[f"zone_temperature_{z + 1}" for z in range(5)]].to_numpy()
+    occ = df[[f"occupancy_{z + 1}" for z in range(5)]].to_numpy().sum(axis=1)
+    out = {
+        "zone_temperature": _hourly(temps).astype(np.float32),
+        "hvac_kwh": _hourly(df["hvac_energy_kwh"].to_numpy() * 4).astype(np.float32),
+        "occupied": _hourly(occ) > 0,
+        "provenance": np.array(json.dumps({
+            "energyplus": energyplus_version(), "epw": epw.name,
+            "epw_sha256": hashlib.sha256(epw.read_bytes()).hexdigest(),
+            "schedule": schedule, "command": "python -m envs.calibrate --refresh"})),
+    }
+    directory.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(path, **out)
+    return out
+
+
+# -- the fit --------------------------------------------------------------------------------
+def with_calibration(building: Building, values: dict[str, float]) -> Building:
+    """The building with a ``[calibration]`` table replaced."""
+    return dataclasses.replace(building, calibration=dict(values))
+
+
+class Case:
+    """One (city, schedule) case: its weather, cached solar gains and EnergyPlus reference."""
+
+    def __init__(self, building: Building, city: str, schedule: str) -> None:
+        self.city, self.schedule = city, schedule
+        self.weather = to_steps(load_city(city))
+        self.solar = weather_solar(building, self.weather)
+        self.setpoints = schedule_of(schedule)
+        self.ref = reference(city, schedule)
+        month = self.weather.times.month.to_numpy()[::4]
+        self.month = month
+
+    def simulate(self, building: Building) -> dict[str, np.ndarray]:
+        r = replay(building, self.weather, self.setpoints.heating, self.setpoints.cooling,
+                   solar=self.solar)
+        return {"zone_temperature": _hourly(r.zone_temperature),
+                "hvac_kwh": _hourly(r.power_w) / 1000.0}
+
+    def monthly(self, hourly_kwh: np.ndarray) -> np.ndarray:
+        return np.bincount(self.month - 1, weights=hourly_kwh, minlength=12)
+
+    def residuals(self, building: Building) -> np.ndarray:
+        sim = self.simulate(building)
+        t = (sim["zone_temperature"] - self.ref["zone_temperature"])[::2].ravel() / SIGMA_T
+        e_ref = self.monthly(self.ref["hvac_kwh"])
+        e = (self.monthly(sim["hvac_kwh"]) - e_ref) / (SIGMA_E * e_ref)
+        # Monthly energy weighs like a few days of hourly temperatures.
+        return np.concatenate([t / np.sqrt(len(t) / 500.0), e])
+
+
+def _unpack(theta: np.ndarray) -> dict[str, float]:
+    out = {}
+    for (name, (lo, hi)), v in zip(PARAMETERS.items(), theta, strict=True):
+        out[name] = float(np.clip(v, lo, hi) if name.endswith("_offset") else np.clip(
+            np.exp(v), lo, hi))
+    return out
+
+
+def fit(base: Building, cases: list[Case], max_nfev: int = 60) -> tuple[dict[str, float], dict]:
+    """Least-squares fit of :data:`PARAMETERS`; returns (values, report)."""
+    from scipy.optimize import least_squares
+
+    names = list(PARAMETERS)
+    x0 = np.array([0.0] * len(names))
+    lo = np.array([b[0] if n.endswith("_offset") else np.log(b[0])
+                   for n, b in PARAMETERS.items()])
+    hi = np.array([b[1] if n.endswith("_offset") else np.log(b[1])
+                   for n, b in PARAMETERS.items()])
+    bar = tqdm(desc="calibration evaluations", unit="eval")
+
+    def residuals(theta: np.ndarray) -> np.ndarray:
+        bar.update(1)
+        b = with_calibration(base, _unpack(theta))
+        prior = theta / SIGMA_PRIOR
+        return np.concatenate([c.residuals(b) for c in cases] + [prior])
+
+    start = residuals(x0)
+    res = least_squares(residuals, x0, bounds=(lo, hi), x_scale=1.0, diff_step=0.02,
+                        max_nfev=max_nfev, method="trf")
+    bar.close()
+    return _unpack(res.x), {"cost_start": float(0.5 * start @ start), "cost_end": float(res.cost),
+                            "nfev": int(res.nfev), "status": res.message}
+
+
+def case_errors(building: Building, case: Case) -> dict[str, float]:
+    """MAE of zone temperature (all / occupied hours) and worst monthly electricity error."""
+    sim = case.simulate(building)
+    err = np.abs(sim["zone_temperature"] - case.ref["zone_temperature"])
+    e_ref = case.monthly(case.ref["hvac_kwh"])
+    rel = (case.monthly(sim["hvac_kwh"]) - e_ref) / e_ref
+    return {"mae": float(err.mean()), "mae_occupied": float(err[case.ref["occupied"]].mean()),
+            "max_month_energy_error": float(np.abs(rel).max()),
+            "year_energy_error": float(sim["hvac_kwh"].sum() / case.ref["hvac_kwh"].sum() - 1)}
+
+
+def write_calibration(values: dict[str, float], report: dict, path: Path, seconds: float) -> None:
+    """Replace the ``[calibration]`` table of the building file."""
+    text = path.read_text()
+    text = re.sub(r"\n\[calibration\].*\Z", "\n", text, flags=re.S).rstrip("\n") + "\n"
+    lines = ["", "[calibration]  # fitted to EnergyPlus 25.2 by `python -m envs.calibrate` "
+             f"({seconds:.0f} s; cost {report['cost_start']:.0f} -> {report['cost_end']:.0f}; "
+             "cases: " + ", ".join(f"{c}/{s}" for c, s in CALIBRATION_CASES) + ")"]
+    lines += [f"{k} = {v:.5g}" for k, v in values.items()]
+    path.write_text(text + "\n".join(lines) + "\n")
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(description="Calibrate the RC building against EnergyPlus.")
+    p.add_argument("--building", type=Path, default=DEFAULT_BUILDING,
+                   help="building data file to calibrate (its [calibration] table is replaced)")
+    p.add_argument("--max-evals", type=int, default=8,
+                   help="least-squares steps (each also costs one evaluation per parameter "
+                        "for the finite-difference Jacobian)")
+    p.add_argument("--dry-run", action="store_true", help="fit and print, write nothing")
+    args = p.parse_args(argv)
+    t0 = time.perf_counter()
+    base = with_calibration(load_building(args.building), {})
+    cases = [Case(base, c, s) for c, s in tqdm(CALIBRATION_CASES, desc="EnergyPlus references")]
+    before = {f"{c.city}/{c.schedule}": case_errors(base, c) for c in cases}
+    values, report = fit(base, cases, args.max_evals)
+    calibrated = with_calibration(base, values)
+    seconds = time.perf_counter() - t0
+    print(json.dumps({"values": values, "report": report, "seconds": round(seconds)}, indent=1))
+    for c in cases:
+        key = f"{c.city}/{c.schedule}"
+        a, b = before[key], case_errors(calibrated, c)
+        print(f"{key:28s} MAE {a['mae']:.2f} -> {b['mae']:.2f} °C, occupied "
+              f"{a['mae_occupied']:.2f} -> {b['mae_occupied']:.2f} °C, worst month energy "
+              f"{a['max_month_energy_error']:+.1%} -> {b['max_month_energy_error']:+.1%}")
+    if not args.dry_run:
+        write_calibration(values, report, args.building, seconds)
+        print(f"wrote [calibration] to {args.building}")
+
+
+if __name__ == "__main__":
+    main()
