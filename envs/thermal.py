@@ -21,7 +21,8 @@ plenum (W), 20 the VAV supply-air temperature. The VAV terminals' constant minim
 (10 % of each zone's EnergyPlus-autosized maximum, the fan runs all year) is a conductance
 ρc·V_min from each zone's air to the supply-air temperature; the thermostat's heat rate comes
 on top (reheat, or extra cold air). That air returns through the plenum, warming it:
-``ρc·V_min (T_zone − T_plenum)`` flows into the plenum node (one-way advection). Continuous model ``C dx/dt = -K x + G u_T + q``; discretised exactly with the
+``ρc·V_min (T_zone − T_plenum)`` flows into the plenum node (one-way advection).
+Continuous model ``C dx/dt = -K x + G u_T + q``; discretised exactly with the
 matrix exponential (Van Loan): ``x[k+1] = Ad x[k] + Bd u[k]``. Time-varying parts (infiltration,
 the occupants' temperature-dependent sensible heat) enter as heat inputs computed from the
 start-of-step state (see :mod:`envs.kernel` for why that stays stable).
