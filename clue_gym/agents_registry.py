@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -68,12 +68,20 @@ class AgentSpec:
         factory: ``factory(env, config) -> agent``.
         config_cls: the agent's frozen config dataclass, or ``"module:attribute"`` naming it.
         description: one line shown by ``clue-gym agents``.
+        smoke: config field overrides for a cheap but complete build (tiny data, few samples),
+            used by the conformance suite and CLI smoke tests; empty for agents that are
+            already cheap.
     """
 
     name: str
     factory: AgentFactory
     config_cls: type | str
     description: str
+    smoke: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+
+    def smoke_config(self) -> Any:
+        """The config with :attr:`smoke` applied to the defaults."""
+        return self.resolve_config_cls()(**self.smoke)
 
     def resolve_config_cls(self) -> type:
         """The config dataclass, importing it if it was registered by name."""
@@ -103,6 +111,7 @@ def register_agent(
     factory: AgentFactory,
     config_cls: type | str = NoConfig,
     description: str = "",
+    smoke: Mapping[str, Any] | None = None,
 ) -> AgentSpec:
     """Add an agent to the registry.
 
@@ -111,6 +120,7 @@ def register_agent(
         factory: ``factory(env, config) -> agent``.
         config_cls: a frozen dataclass (every field with a default), or ``"module:attribute"``.
         description: one line for ``clue-gym agents``.
+        smoke: config overrides for a cheap build (see :attr:`AgentSpec.smoke`).
 
     Returns:
         The new spec.
@@ -121,7 +131,7 @@ def register_agent(
         raise ValueError(f"agent names are lower-case letters, digits and dashes, got {name!r}")
     if isinstance(config_cls, type) and not dataclasses.is_dataclass(config_cls):
         raise TypeError(f"config_cls of {name!r} must be a dataclass, got {config_cls!r}")
-    spec = AgentSpec(name, factory, config_cls, description)
+    spec = AgentSpec(name, factory, config_cls, description, dict(smoke or {}))
     _REGISTRY[name] = spec
     return spec
 
@@ -183,4 +193,36 @@ register_agent(
     _make_sinergym_rbc,
     NoConfig,
     "Sinergym's RBC5Zone: 23/26 °C from Jun 1 to Sep 30, 20/23.5 °C otherwise",
+)
+
+
+def _make_clue(env: gym.Env, config: Any) -> Agent:
+    from agents.clue.agent import CLUEAgent
+
+    return CLUEAgent.for_env(env, config)
+
+
+def _make_clue_no_cb(env: gym.Env, config: Any) -> Agent:
+    from agents.clue.agent import CLUEAgent
+
+    if config.confidence:
+        config = dataclasses.replace(config, confidence=False)
+    return CLUEAgent.for_env(env, config)
+
+
+_CLUE_SMOKE = {"days": 2, "finetune_iterations": 5, "samples": 32, "horizon": 4,
+               "inducing": 16}
+register_agent(
+    "clue",
+    _make_clue,
+    "agents.clue.agent:CLUEConfig",
+    "CLUE: meta-learned GP dynamics, confidence-filtered MPPI, schedule fallback (7 days data)",
+    smoke=_CLUE_SMOKE,
+)
+register_agent(
+    "clue-no-cb",
+    _make_clue_no_cb,
+    "agents.clue.agent:CLUEConfig",
+    "CLUE w/o CB: the same GP and MPPI without the confidence filter and fallback",
+    smoke=_CLUE_SMOKE,
 )

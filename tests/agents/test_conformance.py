@@ -16,7 +16,7 @@ import pytest
 
 import clue_gym  # noqa: F401  (registers the env ids)
 from clue_gym.agent import Agent, SupportsLastDecision, SupportsSave
-from clue_gym.agents_registry import agent_names, make_agent
+from clue_gym.agents_registry import agent_names, agent_spec
 from envs.layout import SETPOINT_HIGH, SETPOINT_LOW
 
 DAY = ("01-12", 1)  # a Saturday: occupied morning, setback afternoon
@@ -60,7 +60,8 @@ class Case:
 @pytest.fixture(params=agent_names())
 def case(request, env_and_observations) -> Case:
     env, observations = env_and_observations
-    return Case(request.param, make_agent(request.param, env), env, observations)
+    spec = agent_spec(request.param)
+    return Case(request.param, spec.make(env, spec.smoke_config()), env, observations)
 
 
 def test_is_an_agent(case: Case) -> None:
@@ -105,7 +106,8 @@ def test_deterministic(case: Case) -> None:
     first, _ = agent.predict(observations, deterministic=True)
     second, _ = agent.predict(observations, deterministic=True)
     np.testing.assert_array_equal(first, second)
-    fresh, _ = make_agent(case.name, env).predict(observations, deterministic=True)
+    spec = agent_spec(case.name)
+    fresh, _ = spec.make(env, spec.smoke_config()).predict(observations, deterministic=True)
     np.testing.assert_array_equal(first, fresh)
     if isinstance(agent, SupportsLastDecision):
         record = agent.last_decision

@@ -1,0 +1,386 @@
+"""The CLUE agent: GP dynamics + threshold translation + confidence-aware MPPI + fallback.
+
+Building an agent (:meth:`CLUEAgent.for_env`, or :meth:`CLUEAgent.from_dataset` with data in
+hand):
+
+1. history: ``config.days`` days just before the evaluated period (:func:`agents.data.collect`,
+   the building's schedule with operator overrides);
+2. the GP (:mod:`agents.clue.gp`) starts from the shipped meta-learned prior
+   (:mod:`agents.clue.meta_kernel`) and is fine-tuned on the history (200 Adam steps, lr 1e-2,
+   the paper's settings); ``prior="scratch"`` is the paper's "GP" baseline (800 steps from the
+   default initialisation, standardised on the history itself);
+3. ε from e* (Eq. 11, :mod:`agents.clue.threshold`) on *held-out* predictions of the history:
+   each day predicted by the GP conditioned on the other days. On its own training points an
+   exact GP nearly interpolates, so in-sample errors would say nothing about model error.
+   One ε per zone: each zone has its own GP and prior σ, so a pooled ε could lie above a
+   zone's largest possible σ and never filter it, even far off the data;
+4. the power model of the planning reward (:class:`agents.planning.reward.EffortPowerModel`).
+
+Deciding (:meth:`CLUEAgent.predict`): the shared planner (:mod:`agents.planning.mppi`) with one
+group per zone, the planning posterior (exact first step, sparse after it), the filter
+``σ₁ > ε`` per zone (skipped with ``confidence=False``: "CLUE w/o CB"), and the building's
+schedule (:class:`agents.rule_based.DefaultSchedule`) for every zone left without a sequence,
+and for the whole action if the observation is not finite or planning fails.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+import zlib
+from dataclasses import dataclass
+from os import PathLike
+from pathlib import Path
+from typing import Any, Self
+
+import numpy as np
+import torch
+
+from agents.clue.features import disturbance_horizon, transitions
+from agents.clue.gp import GPDynamics, KernelHyperparameters
+from agents.clue.posterior import DEFAULT_INDUCING, PlanningPosterior
+from agents.clue.threshold import translate_threshold
+from agents.planning.mppi import MPPIConfig, MPPIPlanner
+from agents.planning.reward import EffortPowerModel, PlanningReward
+from agents.rule_based import DefaultSchedule
+from envs import N_ZONES, SETPOINT_HIGH, SETPOINT_LOW, observation_layout
+
+FORMAT = "clue-gym/clue-agent/1"
+
+
+@dataclass(frozen=True)
+class CLUEConfig:
+    """Everything that defines a CLUE agent (the paper's settings by default)."""
+
+    days: int = 7
+    """Days of the target building's history (just before the evaluated period)."""
+    confidence: bool = True
+    """Use the first-step filter and the fallback (False: the paper's "CLUE w/o CB")."""
+    e_star: float = 0.5
+    """e*, the acceptable one-step model error (°C) translated into ε (Eq. 11)."""
+    prior: str = "meta"
+    """"meta" (the shipped meta-learned prior), "scratch" (default initialisation), or a path."""
+    finetune_iterations: int = 200
+    """Adam steps of fine-tuning from the meta prior."""
+    scratch_iterations: int = 800
+    """Adam steps of kernel learning from scratch."""
+    learning_rate: float = 1e-2
+    """Adam learning rate of kernel learning."""
+    loss: str = "mll"
+    """Fine-tuning loss: "mll" (marginal likelihood) or "mse" (Eq. 9, held-out blocks). The
+    meta prior is learned with Eq. 9; for the 7-day fine-tune the marginal likelihood measured
+    better (``python -m agents.clue.bench --accuracy``)."""
+    kernel: str = "full"
+    """"full" Θ (Eq. 3) or "ard" (diagonal); must match a meta prior's."""
+    samples: int = 1000
+    """K, MPPI samples."""
+    horizon: int = 20
+    """H, planning horizon (steps)."""
+    temperature: float = 0.05
+    """η of Eq. 13."""
+    gamma: float = 0.99
+    """γ of Eq. 12."""
+    noise_std: float = 1.5
+    """MPPI perturbation std (°C)."""
+    uncertainty_weight: float = 1e-2
+    """λ of Eq. 12."""
+    inducing: int = DEFAULT_INDUCING
+    """Inducing inputs of the sparse posterior after the first step."""
+    perturb: bool = True
+    """Collect the history with operator overrides (see :mod:`agents.data`)."""
+    seed: int = 0
+    """Seeds data collection, kernel learning and planning."""
+    device: str = "cpu"
+    """Torch device of planning ("cuda" where available)."""
+
+    def __post_init__(self) -> None:
+        if self.kernel not in ("full", "ard"):
+            raise ValueError(f"kernel must be 'full' or 'ard', got {self.kernel!r}")
+        if self.loss not in ("mse", "mll"):
+            raise ValueError(f"loss must be 'mse' or 'mll', got {self.loss!r}")
+        if self.e_star <= 0:
+            raise ValueError(f"e_star must be > 0 °C, got {self.e_star}")
+        if self.days < 2:
+            raise ValueError(f"days must be >= 2 (threshold translation holds out days), "
+                             f"got {self.days}")
+
+    @property
+    def mppi(self) -> MPPIConfig:
+        return MPPIConfig(samples=self.samples, horizon=self.horizon,
+                          temperature=self.temperature, gamma=self.gamma,
+                          noise_std=self.noise_std, uncertainty_weight=self.uncertainty_weight)
+
+
+def heldout_day_predictions(gp: GPDynamics, steps_per_day: int = 96
+                            ) -> tuple[torch.Tensor, torch.Tensor]:
+    """Each day of the history predicted by the GP conditioned on the other days.
+
+    Returns:
+        ``abs_error (5, n)`` °C and ``sigma (5, n)`` latent std °C.
+    """
+    n = gp.n
+    errors, sigmas = torch.empty(N_ZONES, n, dtype=torch.float64), torch.empty(
+        N_ZONES, n, dtype=torch.float64)
+    for start in range(0, n, steps_per_day):
+        test = torch.zeros(n, dtype=torch.bool)
+        test[start:start + steps_per_day] = True
+        fold = GPDynamics(gp.x_raw[:, ~test], gp.y_raw[:, ~test], gp.hyper, gp.standardizer,
+                          gp.target)
+        mean, var = fold.predict_exact(gp.x_raw[:, test])
+        errors[:, test] = (mean - gp.y_raw[:, test]).abs()
+        sigmas[:, test] = var.sqrt()
+    return errors, sigmas
+
+
+class _SharedSetpoints:
+    """The planning model seen through a shared (heating, cooling) action ``(K, 2)``."""
+
+    def __init__(self, model: PlanningPosterior) -> None:
+        self.inner = model
+
+    def predict(self, state: torch.Tensor, action: torch.Tensor, disturbance: torch.Tensor,
+                step: int) -> tuple[torch.Tensor, torch.Tensor]:
+        full = action.repeat_interleave(N_ZONES, dim=-1)  # (K, 10): heating ×5, cooling ×5
+        return self.inner.predict(state, full, disturbance, step)
+
+
+def _summed(reward: Any) -> Any:
+    """A per-zone planning reward ``(K, 5)`` summed into one group ``(K, 1)`` with the shared
+    action expanded like :class:`_SharedSetpoints`."""
+
+    def total(step: int, state: torch.Tensor, next_state: torch.Tensor,
+              action: torch.Tensor) -> torch.Tensor:
+        full = action.repeat_interleave(N_ZONES, dim=-1)
+        return reward(step, state, next_state, full).sum(-1, keepdim=True)
+
+    return total
+
+
+def _initial_hyper(config: CLUEConfig) -> tuple[KernelHyperparameters, Any, int]:
+    """(hyperparameters, standardizer or None, iterations) for the configured prior."""
+    if config.prior == "scratch":
+        return KernelHyperparameters(full=config.kernel == "full"), None, \
+            config.scratch_iterations
+    from agents.clue.meta_kernel import load_prior
+
+    hyper, standardizer = load_prior(None if config.prior == "meta" else Path(config.prior))
+    if hyper.full != (config.kernel == "full"):
+        raise ValueError(f"the prior {config.prior!r} has a {'full' if hyper.full else 'ard'} "
+                         f"kernel but the config asks for {config.kernel!r}; set kernel= to "
+                         "match or regenerate the prior")
+    return hyper, standardizer, config.finetune_iterations
+
+
+class CLUEAgent:
+    """CLUE (or CLUE w/o CB) for the five-zone env; see the module docstring.
+
+    Args:
+        gp: the fitted GP dynamics model.
+        power: the planning reward's power model.
+        epsilon: the first-step σ threshold per zone ``(5,)`` (°C), or one for all.
+        config: the agent's config.
+        forecast_steps: F of the env's observations.
+        reward_mode: the env's reward mode.
+    """
+
+    def __init__(self, gp: GPDynamics, power: EffortPowerModel, epsilon: float | np.ndarray,
+                 config: CLUEConfig, forecast_steps: int = 20, reward_mode: str = "clue",
+                 shared_setpoints: bool = False) -> None:
+        if forecast_steps < config.horizon - 1:
+            raise ValueError(f"horizon {config.horizon} needs forecast_steps >= "
+                             f"{config.horizon - 1}, got {forecast_steps}")
+        self.gp, self.power, self.config = gp, power, config
+        self.epsilon = np.broadcast_to(np.asarray(epsilon, dtype=np.float64), (N_ZONES,)).copy()
+        self.forecast_steps, self.reward_mode = int(forecast_steps), reward_mode
+        self.layout = observation_layout(forecast_steps)
+        self.shared_setpoints = bool(shared_setpoints)
+        self.fallback = DefaultSchedule(forecast_steps=forecast_steps,
+                                        shared_setpoints=shared_setpoints)
+        self.posterior = PlanningPosterior(gp, inducing=config.inducing, device=config.device)
+        self.reward = PlanningReward(power, reward_mode)
+        self.planner, self.model = self._make_planner()
+        self._last: dict[str, Any] | None = None
+
+    def _make_planner(self) -> tuple[MPPIPlanner, Any]:
+        """Per zone: five groups (zone z owns heating z and cooling z). Shared setpoints: one
+        group over the two values, expanded to every zone for the model."""
+        c, zones = self.config, np.arange(N_ZONES)
+        if self.shared_setpoints:
+            planner = MPPIPlanner(c.mppi, np.full(2, SETPOINT_LOW), np.full(2, SETPOINT_HIGH),
+                                  state_groups=np.zeros(N_ZONES, int),
+                                  conflict_pairs=np.array([[0, 1]]), device=c.device)
+            return planner, _SharedSetpoints(self.posterior)
+        planner = MPPIPlanner(
+            c.mppi, np.full(2 * N_ZONES, SETPOINT_LOW), np.full(2 * N_ZONES, SETPOINT_HIGH),
+            groups=np.concatenate([zones, zones]), state_groups=zones,
+            conflict_pairs=np.stack([zones, zones + N_ZONES], 1), device=c.device)
+        return planner, self.posterior
+
+    # -- construction -------------------------------------------------------------------
+    @classmethod
+    def from_dataset(cls, data: Any, config: CLUEConfig = CLUEConfig(),
+                     reward_mode: str = "clue", shared_setpoints: bool = False,
+                     progress: bool = False) -> Self:
+        """Fit a CLUE agent on a :class:`agents.data.Dataset` (the target building's history)."""
+        x, y = transitions(data.observations, data.actions, data.next_zone_temperature,
+                           data.forecast_steps)
+        hyper, standardizer, iterations = _initial_hyper(config)
+        gp = GPDynamics(x, y, hyper, standardizer)
+        gp.learn_kernel(iterations, lr=config.learning_rate, loss=config.loss, seed=config.seed,
+                        progress=progress)
+        errors, sigmas = heldout_day_predictions(gp)
+        epsilon = np.array([translate_threshold(sigmas[z].numpy(), errors[z].numpy(),
+                                                config.e_star).epsilon for z in range(N_ZONES)])
+        temps = observation_layout(data.forecast_steps).get(data.observations,
+                                                           "zone_temperature")
+        outdoor = observation_layout(data.forecast_steps).get(data.observations,
+                                                             "outdoor_temperature")
+        power = EffortPowerModel.fit(temps, data.actions, outdoor, data.power_w)
+        return cls(gp, power, epsilon, config, data.forecast_steps, reward_mode,
+                   shared_setpoints)
+
+    @classmethod
+    def for_env(cls, env: Any, config: CLUEConfig = CLUEConfig(), progress: bool = False
+                ) -> Self:
+        """Collect ``config.days`` of history before ``env``'s period and fit the agent."""
+        from agents.data import collect, env_period
+
+        base = env.unwrapped
+        data = collect(env, days=config.days, before=env_period(env), seed=config.seed,
+                       perturb=config.perturb, progress=progress)
+        return cls.from_dataset(data, config, getattr(base, "reward_mode", "clue"),
+                                bool(getattr(base, "shared_setpoints", False)), progress)
+
+    # -- the contract -------------------------------------------------------------------
+    @property
+    def last_decision(self) -> dict[str, Any] | None:
+        """``fallback`` (any zone), ``fallback_zones``, ``n_trajectories`` (fewest kept over
+        zones), ``sigma`` (smallest first-step σ sampled, °C), ``threshold`` (ε; inf without
+        confidence), ``decision_ms`` (per observation)."""
+        return self._last
+
+    def predict(self, observation: np.ndarray, state: tuple[np.ndarray, ...] | None = None,
+                episode_start: np.ndarray | None = None, deterministic: bool = True
+                ) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
+        """Setpoints for one observation ``(obs_dim,)`` or a batch ``(n_envs, obs_dim)``.
+
+        The MPPI warm start travels as SB3 recurrent state: ``state = (plans,)`` with ``plans
+        (n_envs, H, A)``; None or ``episode_start`` starts a row from the fallback action. The
+        sampling noise is seeded by ``config.seed`` and the observation, so a decision is a
+        pure function of (observation, state).
+        """
+        obs = np.asarray(observation, dtype=np.float64)
+        if obs.ndim not in (1, 2) or obs.shape[-1] != self.layout.dim:
+            raise ValueError(f"observation must be (obs_dim,) or (n_envs, obs_dim) with obs_dim "
+                             f"{self.layout.dim}, got shape {obs.shape}")
+        batch = np.atleast_2d(obs)
+        n = len(batch)
+        starts = np.ones(n, bool) if state is None or episode_start is None else np.broadcast_to(
+            np.asarray(episode_start, bool).reshape(-1), (n,))
+        plans = None if state is None else np.asarray(state[0], dtype=np.float32)
+        if plans is not None and plans.shape != (n, self.config.horizon, self.action_dim):
+            plans, starts = None, np.ones(n, bool)
+        t0 = time.perf_counter()
+        actions, records, next_plans = [], [], []
+        for row, o in enumerate(batch):
+            nominal = None if plans is None or starts[row] else plans[row]
+            a, rec, nxt = self._decide(o, nominal)
+            actions.append(a)
+            records.append(rec)
+            next_plans.append(nxt)
+        out = np.stack(actions).astype(np.float32)
+        self._last = {
+            "fallback": any(r["fallback"] for r in records),
+            "fallback_zones": int(sum(r["fallback_zones"] for r in records)),
+            "n_trajectories": int(min(r["n_trajectories"] for r in records)),
+            "sigma": float(min(r["sigma"] for r in records)),
+            "threshold": float(self.epsilon.min()) if self.config.confidence else float("inf"),
+            "decision_ms": 1e3 * (time.perf_counter() - t0) / n,
+        }
+        return (out[0] if obs.ndim == 1 else out), (np.stack(next_plans),)
+
+    @property
+    def action_dim(self) -> int:
+        return 2 if self.shared_setpoints else 2 * N_ZONES
+
+    def _generator(self, obs: np.ndarray) -> torch.Generator:
+        key = zlib.crc32(np.ascontiguousarray(obs, dtype=np.float32).tobytes())
+        return torch.Generator(device=self.planner.device).manual_seed(
+            (self.config.seed * 1_000_003 + key) % 2**63)
+
+    def _decide(self, obs: np.ndarray, nominal: np.ndarray | None
+                ) -> tuple[np.ndarray, dict[str, Any], np.ndarray]:
+        safe, _ = self.fallback.predict(obs)
+        fallback = {"fallback": True, "fallback_zones": N_ZONES, "n_trajectories": 0,
+                    "sigma": float("nan")}
+        start = self.planner.initial_nominal(safe)
+        if not np.all(np.isfinite(obs)):
+            return safe, fallback, start
+        try:
+            dist = disturbance_horizon(obs, self.forecast_steps, self.config.horizon)
+            month = int(round(float(self.layout.get(obs, "month"))))
+            reward = self.reward.for_decision(month, dist[:, 4:], self.planner.device)
+            if self.shared_setpoints:
+                reward = _summed(reward)
+            plan = self.planner.plan(
+                self.model, self.layout.get(obs, "zone_temperature"), dist, reward,
+                self.epsilon if self.config.confidence else None,
+                start if nominal is None else nominal, self._generator(obs))
+        except Exception:  # noqa: BLE001 - the control loop must never raise: act safely
+            return safe, fallback, start
+        action = plan.action.astype(np.float64)
+        groups = np.flatnonzero(plan.fallback)
+        if self.shared_setpoints and len(groups):
+            action = safe.astype(np.float64)
+        elif len(groups):
+            action[groups], action[groups + N_ZONES] = safe[groups], safe[groups + N_ZONES]
+        if not np.all(np.isfinite(action)):
+            return safe, fallback, start
+        zones = N_ZONES if self.shared_setpoints and len(groups) else len(groups)
+        return np.clip(action, SETPOINT_LOW, SETPOINT_HIGH), {
+            "fallback": bool(len(groups)), "fallback_zones": int(zones),
+            "n_trajectories": int(plan.kept.min()),
+            "sigma": float(plan.first_sigma.min())}, plan.next_nominal
+
+    # -- persistence --------------------------------------------------------------------
+    def save(self, path: str | PathLike[str]) -> None:
+        """Write the fitted agent (tensors and JSON config; loads with ``weights_only``)."""
+        torch.save({
+            "format": FORMAT,
+            "config": json.dumps(dataclasses.asdict(self.config)),
+            "reward_mode": self.reward_mode, "forecast_steps": self.forecast_steps,
+            "shared_setpoints": self.shared_setpoints,
+            "epsilon": torch.as_tensor(self.epsilon),
+            "hyper": self.gp.hyper.state_dict(), "standardizer": self.gp.standardizer.state_dict(),
+            "x": self.gp.x_raw, "y": self.gp.y_raw, "power": self.power.state_dict(),
+        }, Path(path))
+
+    @classmethod
+    def load(cls, path: str | PathLike[str]) -> Self:
+        """Read an agent written by :meth:`save`."""
+        from agents.clue.features import Standardizer
+
+        p = Path(path)
+        if not p.is_file():
+            raise FileNotFoundError(f"no CLUE agent file at {p}; write one with "
+                                    "CLUEAgent.save(path)")
+        try:
+            blob = torch.load(p, weights_only=True)
+        except Exception as exc:  # noqa: BLE001 - any unreadable file gets the same advice
+            raise ValueError(f"{p} is not a CLUE agent file ({exc}); write one with "
+                             "CLUEAgent.save(path)") from exc
+        if not isinstance(blob, dict) or blob.get("format") != FORMAT:
+            raise ValueError(f"{p} is not a CLUE agent file (format {FORMAT!r} expected)")
+        config = CLUEConfig(**json.loads(blob["config"]))
+        hyper = KernelHyperparameters(full=config.kernel == "full").double()
+        hyper.load_state_dict(blob["hyper"])
+        gp = GPDynamics(blob["x"], blob["y"], hyper,
+                        Standardizer.from_state_dict(blob["standardizer"]))
+        return cls(gp, EffortPowerModel.from_state_dict(blob["power"]), blob["epsilon"].numpy(),
+                   config,
+                   blob["forecast_steps"], blob["reward_mode"], blob["shared_setpoints"])
+
+    def __repr__(self) -> str:
+        return (f"CLUEAgent(confidence={self.config.confidence}, epsilon={self.epsilon.round(3)}, "
+                f"n={self.gp.n}, prior={self.config.prior!r})")

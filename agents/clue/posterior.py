@@ -1,0 +1,186 @@
+"""The GP posterior precomputed for planning: exact at the first step, sparse after it.
+
+A decision scores K = 1000 action sequences over H = 20 steps for five zones. Evaluating the
+exact posterior (Eqs. 4–5) at every step costs ``5·K·n`` kernel values plus a ``K·n²`` product
+per zone for the variance; about 1.5 s per decision through GPyTorch's ``model(x)`` and still
+~0.1 s in plain batched tensor code (``python -m agents.clue.bench``). So:
+
+* **Step 1 (exact).** The mean and latent variance of every sequence's first step are exact:
+  cross-covariances against all n training points, ``α = (K + σ_n²I)⁻¹(y − m)`` and
+  ``σ² = θ_scale − ‖L⁻¹k‖²`` with ``L⁻¹`` precomputed once per fit. This is the quantity the
+  safety filter compares with ε, so it carries no approximation.
+* **Steps 2..H (sparse).** The deterministic training conditional (DTC, Quiñonero-Candela &
+  Rasmussen 2005) on m inducing inputs chosen from the training inputs by pivoted Cholesky
+  (greedy largest residual variance): mean ``k_*u Σ K_uf (y − m)/σ_n²``, variance
+  ``θ_scale − k_*u (K_uu⁻¹ − Σ) k_u*`` with ``Σ = (K_uu + K_uf K_fu/σ_n²)⁻¹``. DTC keeps the
+  prior variance far from the inducing inputs (unlike subset-of-regressors, which would report
+  certainty off the data). Its error against the exact posterior along real rollouts is printed
+  by the benchmark.
+
+Inputs are standardised and mapped by the kernel factor L in one affine map per zone, so a
+kernel row is one batched matrix product and one ``exp``. Planning runs in float32 (the
+precomputation in float64).
+"""
+
+from __future__ import annotations
+
+import torch
+
+from agents.clue.features import zone_inputs
+from agents.clue.gp import GPDynamics
+
+DEFAULT_INDUCING = 128
+DEFAULT_VARIANCE_INDUCING = 32
+
+
+def pivoted_cholesky_indices(k: torch.Tensor, rank: int, tol: float = 1e-6) -> torch.Tensor:
+    """Greedy pivots of a PSD matrix ``k (n, n)``: at most ``rank`` indices, stopping when the
+    largest residual diagonal falls below ``tol`` times the largest diagonal."""
+    n = k.shape[0]
+    rank = min(rank, n)
+    diag = k.diagonal().clone()
+    rows = torch.zeros(rank, n, dtype=k.dtype)
+    picked = []
+    limit = tol * float(diag.max())
+    for i in range(rank):
+        j = int(torch.argmax(diag))
+        if float(diag[j]) <= limit:
+            break
+        picked.append(j)
+        row = (k[j] - rows[:i, j] @ rows[:i]) / diag[j].sqrt()
+        rows[i] = row
+        diag = (diag - row**2).clamp_min(0.0)
+        diag[j] = 0.0
+    return torch.tensor(picked, dtype=torch.long)
+
+
+class PlanningPosterior:
+    """The planner's view of a fitted :class:`GPDynamics` (the ``DynamicsModel`` protocol).
+
+    Args:
+        gp: the fitted model.
+        inducing: m for the sparse steps.
+        variance_inducing: m_v ≤ m, the first pivots, for the sparse steps' variance.
+        exact_steps: steps computed exactly (1 = only the first; H or more = all).
+        device, dtype: where and in what precision planning runs.
+    """
+
+    def __init__(self, gp: GPDynamics, inducing: int = DEFAULT_INDUCING,
+                 variance_inducing: int = DEFAULT_VARIANCE_INDUCING, exact_steps: int = 1,
+                 device: torch.device | str = "cpu", dtype: torch.dtype = torch.float32) -> None:
+        self.exact_steps = exact_steps
+        self.device, self.dtype = torch.device(device), dtype
+        with torch.no_grad():
+            self._precompute(gp, inducing, variance_inducing)
+
+    def _precompute(self, gp: GPDynamics, inducing: int, variance_inducing: int) -> None:
+        h, s = gp.hyper, gp.standardizer
+        f = h.covar_module.base_kernel.factor.detach()  # (5, d, d)
+        scale = h.outputscale.detach()  # (5,)
+        noise = h.noise.detach()
+        mean0 = h.prior_mean().detach()
+        # z = ((x - μ)/σ) L  =  x W + b
+        w = f / s.x_std.unsqueeze(-1)
+        b = -(s.x_mean.unsqueeze(-2) @ w).squeeze(-2)
+        z = gp.x @ f  # standardised training inputs mapped by L, (5, n, d)
+        k = h.covariance(gp.x, gp.x).detach()
+        n = k.shape[-1]
+        chol = torch.linalg.cholesky(k + noise[:, None, None] * torch.eye(n, dtype=k.dtype))
+        resid = (gp.y - mean0[:, None]).unsqueeze(-1)
+        alpha = torch.cholesky_solve(resid, chol).squeeze(-1)
+        eye = torch.eye(n, dtype=k.dtype).expand_as(k)
+        chol_inv_t = torch.linalg.solve_triangular(chol, eye, upper=False).transpose(-1, -2)
+        # Sparse (DTC) pieces on pivoted inducing inputs per zone (padded to a common m): the
+        # mean uses the first m pivots, the variance the first m_v (it only enters λσ).
+        idx = [pivoted_cholesky_indices(k[zi], inducing) for zi in range(k.shape[0])]
+        m = max(len(i) for i in idx)
+        idx = torch.stack([torch.cat([i, i[:1].repeat(m - len(i))]) for i in idx])
+        beta, zu = self._dtc(k, z, idx, resid, noise, scale)
+        mv = min(variance_inducing, m)
+        var_root, zv = self._dtc_variance(k, z, idx[:, :mv], noise, scale)
+        to = {"device": self.device, "dtype": self.dtype}
+        self.w, self.b = w.to(**to), b.to(**to)
+        # θ_scale folded into the weights: k = θ_scale·e, so mean = e·(θ α) and the variance
+        # reduction is ‖e·(θ L⁻ᵀ)‖².
+        sc = scale[:, None, None]
+        self.z, self.z_half_sq = z.to(**to), (0.5 * (z**2).sum(-1)).to(**to)
+        self.scale, self.alpha = scale.to(**to), (scale[:, None] * alpha).to(**to)
+        self.chol_inv_t = (sc * chol_inv_t).to(**to)
+        self.zu, self.zu_half_sq = zu.to(**to), (0.5 * (zu**2).sum(-1)).to(**to)
+        self.zv, self.zv_half_sq = zv.to(**to), (0.5 * (zv**2).sum(-1)).to(**to)
+        self.beta = (scale[:, None] * beta).to(**to)
+        self.var_root = (sc * var_root).to(**to)
+        self.prior_mean = mean0.to(**to)
+        self.y_mean, self.y_std = s.y_mean.to(**to), s.y_std.to(**to)
+        self.n_inducing = m
+        self.change = gp.target == "change"
+
+    @staticmethod
+    def _gather(k: torch.Tensor, z: torch.Tensor, idx: torch.Tensor):
+        zones = range(k.shape[0])
+        k_uf = torch.stack([k[i, idx[i]] for i in zones])  # (5, m, n)
+        k_uu = torch.stack([k[i][idx[i]][:, idx[i]] for i in zones])
+        return k_uf, k_uu, torch.stack([z[i, idx[i]] for i in zones])
+
+    def _dtc(self, k, z, idx, resid, noise, scale):
+        """DTC mean weights ``β = Σ K_uf (y − m)/σ_n²`` and the inducing inputs."""
+        k_uf, k_uu, zu = self._gather(k, z, idx)
+        # Cholesky inverses: batched LU inverse is broken in this MKL build (DLASWP errors).
+        k_uu = k_uu + 1e-8 * scale[:, None, None] * torch.eye(k_uu.shape[-1], dtype=k.dtype)
+        sigma = torch.cholesky_inverse(torch.linalg.cholesky(
+            k_uu + k_uf @ k_uf.transpose(-1, -2) / noise[:, None, None]))
+        return (sigma @ (k_uf @ resid)).squeeze(-1) / noise[:, None], zu
+
+    def _dtc_variance(self, k, z, idx, noise, scale):
+        """A factor R with ``R Rᵀ = K_uu⁻¹ − Σ`` (DTC variance) and the inducing inputs."""
+        k_uf, k_uu, zv = self._gather(k, z, idx)
+        k_uu = k_uu + 1e-8 * scale[:, None, None] * torch.eye(k_uu.shape[-1], dtype=k.dtype)
+        sigma = torch.cholesky_inverse(torch.linalg.cholesky(
+            k_uu + k_uf @ k_uf.transpose(-1, -2) / noise[:, None, None]))
+        a = torch.cholesky_inverse(torch.linalg.cholesky(k_uu)) - sigma
+        evals, evecs = torch.linalg.eigh(a)
+        return evecs * evals.clamp_min(0.0).sqrt().unsqueeze(-2), zv
+
+    def _mapped(self, disturbance: torch.Tensor, state: torch.Tensor,
+                action: torch.Tensor) -> torch.Tensor:
+        x = zone_inputs(disturbance, state, action)  # (5, K, 8)
+        return torch.baddbmm(self.b.unsqueeze(1), x, self.w)  # (5, K, d)
+
+    @staticmethod
+    def _kernel(zx: torch.Tensor, zt: torch.Tensor, zt_half_sq: torch.Tensor) -> torch.Tensor:
+        """``exp(−½‖z_x − z_t‖²)`` ``(5, K, n)``; θ_scale is folded into the weights."""
+        log_k = torch.baddbmm(-0.5 * (zx * zx).sum(-1, keepdim=True) - zt_half_sq.unsqueeze(1),
+                              zx, zt.transpose(-1, -2))
+        return log_k.clamp_max_(0.0).exp_()
+
+    def _reduction(self, k: torch.Tensor) -> torch.Tensor:
+        """``k (K + σ_n²I)⁻¹ kᵀ = ‖k L⁻ᵀ‖²`` per row, ``(5, K)`` (the exact Eq. 5 term)."""
+        return torch.linalg.vector_norm(k @ self.chol_inv_t, dim=-1).square()
+
+    def predict(self, state: torch.Tensor, action: torch.Tensor, disturbance: torch.Tensor,
+                step: int) -> tuple[torch.Tensor, torch.Tensor]:
+        """Next zone temperatures and their latent variance.
+
+        Args:
+            state: ``(K, 5)`` zone temperatures, °C.
+            action: ``(K, 10)`` setpoints, °C.
+            disturbance: ``(9,)`` this step's weather and occupancy.
+            step: 0-based step of the horizon (exact while ``step < exact_steps``).
+
+        Returns:
+            ``mean (K, 5)`` °C and ``variance (K, 5)`` °C².
+        """
+        zx = self._mapped(disturbance.to(self.dtype), state, action)
+        if step < self.exact_steps:
+            k = self._kernel(zx, self.z, self.z_half_sq)  # (5, K, n)
+            mean = (k @ self.alpha.unsqueeze(-1)).squeeze(-1)
+            var = self.scale[:, None] - self._reduction(k)
+        else:
+            k = self._kernel(zx, self.zu, self.zu_half_sq)  # (5, K, m)
+            mean = (k @ self.beta.unsqueeze(-1)).squeeze(-1)
+            v = self._kernel(zx, self.zv, self.zv_half_sq) @ self.var_root
+            var = self.scale[:, None] - torch.linalg.vector_norm(v, dim=-1).square()
+        mean = mean + self.prior_mean[:, None]
+        out = (mean * self.y_std[:, None] + self.y_mean[:, None]).T
+        var = var.clamp_min(0.0) * self.y_std[:, None] ** 2
+        return (state + out if self.change else out), var.T

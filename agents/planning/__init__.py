@@ -1,0 +1,7 @@
+"""The MPPI planner shared by every model-based agent, and its planning reward."""
+
+from agents.planning.mppi import DynamicsModel, MPPIConfig, MPPIPlanner, Plan
+from agents.planning.reward import EffortPowerModel, PlanningReward
+
+__all__ = ["DynamicsModel", "EffortPowerModel", "MPPIConfig", "MPPIPlanner", "Plan",
+           "PlanningReward"]

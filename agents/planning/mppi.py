@@ -1,0 +1,226 @@
+"""The MPPI planner shared by every model-based agent (CLUE, CLUE w/o CB, DE-MBRL, oracle).
+
+One decision (paper §"Confidence-based Control"):
+
+1. **Sample** K action sequences ``a_k = μ + δ_k`` over H steps around the nominal plan μ
+   (the previous plan shifted by one step), Gaussian δ with ``noise_std`` per action element,
+   clipped to the action bounds; where a heating setpoint exceeds its cooling setpoint both take
+   their midpoint (the env's documented rule), and δ is the perturbation actually applied.
+2. **Roll out** each sequence through a dynamics model (:class:`DynamicsModel`), propagating
+   the predicted mean, with the observation's forecast as the disturbances.
+3. **Filter** (confidence on): drop every sequence whose first-step σ exceeds ε.
+4. **Score** the rest by Eq. 12, ``Σ_{t=1..H} γᵗ (r_t − λ σ_t)``.
+5. **Update** by Eq. 13: ``μ ← μ + Σ_k w_k δ_k / Σ_k w_k`` with ``w_k = exp(S_k / η)``
+   (shifted by max S_k for numerical range), and act on ``μ[0]``.
+
+Groups. When the objective and the model separate into independent parts (CLUE's per-zone GPs
+with a per-zone reward), the planner solves each *group* of action elements on its own scores:
+``groups[j]`` names the group of action element j, the model's state elements are mapped by
+``state_groups``, the reward returns ``(K, G)``, and filtering, weights and fallback are per
+group. With one group this is textbook MPPI; with five, each zone keeps the sequences whose own
+first step is confident, which is the same optimisation when the parts are independent and
+leaves K samples per zone instead of K for all. A group with no sequence left is reported in
+:attr:`Plan.fallback` and the agent's fallback controller acts for it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+import torch
+
+
+@runtime_checkable
+class DynamicsModel(Protocol):
+    """A one-step model of the controlled state with its uncertainty."""
+
+    def predict(self, state: torch.Tensor, action: torch.Tensor, disturbance: torch.Tensor,
+                step: int) -> tuple[torch.Tensor, torch.Tensor]:
+        """``state (K, S)``, ``action (K, A)``, ``disturbance (D,)``, 0-based horizon step →
+        next-state mean ``(K, S)`` and variance ``(K, S)`` (zeros for an exact model)."""
+        ...
+
+
+RewardFn = Callable[[int, torch.Tensor, torch.Tensor, torch.Tensor], torch.Tensor]
+"""``reward(step, state, next_state, action) -> (K, G)`` planning reward of one step."""
+
+
+@dataclass(frozen=True)
+class MPPIConfig:
+    """MPPI hyperparameters (paper: K = 1000, H = 20, λ = 1e-2)."""
+
+    samples: int = 1000
+    """K, sampled action sequences per decision."""
+    horizon: int = 20
+    """H, planning horizon in steps."""
+    temperature: float = 0.05
+    """η of Eq. 13 (in units of the score)."""
+    gamma: float = 0.99
+    """γ, discount of Eq. 12."""
+    noise_std: float = 1.5
+    """Standard deviation of the action perturbation δ, in action units (°C)."""
+    uncertainty_weight: float = 1e-2
+    """λ of Eq. 12."""
+
+    def __post_init__(self) -> None:
+        if self.samples < 1 or self.horizon < 1:
+            raise ValueError(f"samples and horizon must be >= 1, got {self.samples}, "
+                             f"{self.horizon}")
+        if self.temperature <= 0 or self.noise_std <= 0:
+            raise ValueError("temperature and noise_std must be > 0")
+        if not 0 < self.gamma <= 1:
+            raise ValueError(f"gamma must be in (0, 1], got {self.gamma}")
+
+
+@dataclass(frozen=True)
+class Plan:
+    """The outcome of one decision.
+
+    Attributes:
+        action: ``(A,)`` the first action of the updated plan.
+        kept: ``(G,)`` sequences that passed the filter per group.
+        fallback: ``(G,)`` bool, True where no sequence passed.
+        first_sigma: ``(K, G)`` first-step σ of every sampled sequence.
+        best_score: ``(G,)`` the best score per group (−inf where none kept).
+        next_nominal: ``(H, A)`` the updated plan shifted by one step: the warm start of the
+            next decision.
+    """
+
+    action: np.ndarray
+    kept: np.ndarray
+    fallback: np.ndarray
+    first_sigma: np.ndarray
+    best_score: np.ndarray
+    next_nominal: np.ndarray
+
+
+class MPPIPlanner:
+    """Sampling-based MPC with the confidence filter and Eq. 12 objective.
+
+    Args:
+        config: the hyperparameters.
+        low, high: ``(A,)`` action bounds.
+        groups: ``(A,)`` group index of each action element (default: one group).
+        state_groups: ``(S,)`` group index of each state element (default: one group).
+        conflict_pairs: ``(P, 2)`` action index pairs (heating, cooling) whose order is
+            enforced by the midpoint rule; None for none.
+        device: where sampling and scoring run.
+
+    The planner holds no state between decisions: the nominal plan goes in and the next one
+    comes out (:attr:`Plan.next_nominal`), and the caller passes the random generator, so a
+    decision is a pure function of its inputs (agents carry the plan as SB3 recurrent state).
+    """
+
+    def __init__(self, config: MPPIConfig, low: np.ndarray, high: np.ndarray,
+                 groups: np.ndarray | None = None, state_groups: np.ndarray | None = None,
+                 conflict_pairs: np.ndarray | None = None,
+                 device: torch.device | str = "cpu") -> None:
+        self.config = config
+        self.device = torch.device(device)
+        self.low = torch.as_tensor(low, dtype=torch.float32, device=self.device)
+        self.high = torch.as_tensor(high, dtype=torch.float32, device=self.device)
+        a = self.low.shape[0]
+        self.groups = torch.as_tensor(np.zeros(a, int) if groups is None else groups,
+                                      device=self.device)
+        self.n_groups = int(self.groups.max()) + 1
+        self.state_groups = None if state_groups is None else torch.as_tensor(
+            state_groups, device=self.device)
+        self.pairs = None if conflict_pairs is None else torch.as_tensor(
+            conflict_pairs, device=self.device)
+        h = config.horizon
+        self.discount = config.gamma ** torch.arange(1, h + 1, dtype=torch.float32,
+                                                     device=self.device)
+
+    def initial_nominal(self, action: np.ndarray) -> np.ndarray:
+        """A nominal plan ``(H, A)`` holding ``action (A,)`` over the horizon."""
+        return np.repeat(np.asarray(action, dtype=np.float32)[None], self.config.horizon, 0)
+
+    def _sample(self, mu: torch.Tensor, generator: torch.Generator
+                ) -> tuple[torch.Tensor, torch.Tensor]:
+        c = self.config
+        noise = torch.randn((c.samples, c.horizon, mu.shape[1]), generator=generator,
+                            device=self.device) * c.noise_std
+        actions = torch.minimum(torch.maximum(mu + noise, self.low), self.high)
+        if self.pairs is not None:
+            h, k = self.pairs[:, 0], self.pairs[:, 1]
+            heat, cool = actions[..., h], actions[..., k]
+            mid = 0.5 * (heat + cool)
+            conflict = heat > cool
+            actions[..., h] = torch.where(conflict, mid, heat)
+            actions[..., k] = torch.where(conflict, mid, cool)
+        return actions, actions - mu
+
+    def _grouped(self, values: torch.Tensor) -> torch.Tensor:
+        """Largest value per group, ``(K, S)`` → ``(K, G)``."""
+        if self.state_groups is None:
+            return values.amax(dim=-1, keepdim=True)
+        out = torch.zeros(values.shape[0], self.n_groups, device=self.device,
+                          dtype=values.dtype)
+        return out.scatter_reduce(1, self.state_groups.expand_as(values), values, "amax",
+                                  include_self=False)
+
+    @torch.no_grad()
+    def plan(self, model: DynamicsModel, state: np.ndarray, disturbances: np.ndarray,
+             reward: RewardFn, epsilon: float | np.ndarray | None, nominal: np.ndarray,
+             generator: torch.Generator) -> Plan:
+        """One MPPI decision.
+
+        Args:
+            model: the dynamics model.
+            state: ``(S,)`` current state.
+            disturbances: ``(H, D)`` disturbances of steps t..t+H-1.
+            reward: the planning reward.
+            epsilon: the first-step σ threshold, one for all state elements or ``(S,)`` one
+                each; a sequence is dropped from a group when any of the group's state
+                elements exceeds its threshold. None disables the filter (no confidence).
+            nominal: ``(H, A)`` the plan to perturb (previous ``next_nominal``, or
+                :meth:`initial_nominal`).
+            generator: the random stream of this decision.
+
+        Returns:
+            The :class:`Plan`.
+        """
+        c = self.config
+        mu = torch.as_tensor(nominal, dtype=torch.float32, device=self.device)
+        if mu.shape != (c.horizon, self.low.shape[0]):
+            raise ValueError(f"nominal must be (H, A) = ({c.horizon}, {self.low.shape[0]}), "
+                             f"got {tuple(mu.shape)}")
+        actions, delta = self._sample(mu, generator)
+        x = torch.as_tensor(state, dtype=torch.float32, device=self.device).expand(
+            c.samples, -1)
+        dist = torch.as_tensor(disturbances, dtype=torch.float32, device=self.device)
+        score = torch.zeros(c.samples, self.n_groups, device=self.device)
+        first_sigma = exceed = None
+        eps = None if epsilon is None else torch.as_tensor(
+            epsilon, dtype=torch.float32, device=self.device)
+        for t in range(c.horizon):
+            x_next, var = model.predict(x, actions[:, t], dist[t], t)
+            raw = var.clamp_min(0.0).sqrt()
+            sigma = self._grouped(raw)
+            if t == 0:
+                first_sigma = sigma
+                if eps is not None:
+                    exceed = self._grouped((raw > eps).to(torch.float32)) > 0
+            r = reward(t, x, x_next, actions[:, t])
+            score += self.discount[t] * (r - c.uncertainty_weight * sigma)
+            x = x_next
+        keep = torch.ones_like(score, dtype=torch.bool) if exceed is None else ~exceed
+        keep &= torch.isfinite(score)
+        masked = torch.where(keep, score, torch.full_like(score, -torch.inf))
+        best = masked.amax(dim=0)
+        kept = keep.sum(dim=0)
+        ok = kept > 0
+        weights = torch.where(keep, torch.exp((masked - torch.where(ok, best, 0.0)) /
+                                              c.temperature), 0.0)
+        weights = weights / weights.sum(dim=0).clamp_min(1e-30)
+        w_elem = weights[:, self.groups]  # (K, A)
+        update = torch.einsum("ka,kha->ha", w_elem, delta)
+        ok_elem = ok[self.groups]
+        mu = mu + torch.where(ok_elem, update, 0.0)
+        return Plan(action=mu[0].cpu().numpy(), kept=kept.cpu().numpy(),
+                    fallback=(~ok).cpu().numpy(), first_sigma=first_sigma.cpu().numpy(),
+                    best_score=best.cpu().numpy(),
+                    next_nominal=torch.cat([mu[1:], mu[-1:]], dim=0).cpu().numpy())

@@ -1,0 +1,125 @@
+"""The planning reward: the env's reward (paper Eq. 2) on predicted temperatures, per zone.
+
+``r_z = −w·λ_E·P_z − (1 − w)·λ_T·violation_z / 5`` with the constants the env publishes
+(:mod:`envs.reward`), the comfort band of the decision's month and ``w`` from the forecast
+occupancy of each step. Summed over zones this is the env's reward with its power replaced by
+the model's; kept per zone, it lets the planner optimise the five zones as separate groups.
+
+The power ``P_z`` comes from :class:`EffortPowerModel`: the paper's energy proxy (the L1
+distance between the setpoint and the zone temperature, after Gnu-RL), taken one-sided —
+heating effort ``(T_heat − T)⁺`` and cooling effort ``(T − T_cool)⁺``, because a zone inside its
+deadband draws no zone-level heating or cooling however far the other setpoint is — and turned
+into watts by non-negative least squares of the recorded HVAC power on those efforts (one
+heating and one cooling coefficient per zone, plus outdoor-temperature and constant terms that
+do not depend on the action). Choice and measurement: see the module docstring of
+:mod:`agents.clue.agent`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from envs import N_ZONES
+from envs.reward import LAMBDA_E, LAMBDA_T, REWARD_WEIGHTS, comfort_band
+
+
+def _efforts(temperature: np.ndarray | torch.Tensor, action: np.ndarray | torch.Tensor):
+    heat = action[..., :N_ZONES] - temperature
+    cool = temperature - action[..., N_ZONES:]
+    if isinstance(heat, torch.Tensor):
+        return heat.clamp_min(0.0), cool.clamp_min(0.0)
+    return np.maximum(heat, 0.0), np.maximum(cool, 0.0)
+
+
+@dataclass(frozen=True)
+class EffortPowerModel:
+    """HVAC power from setpoint effort: ``P = c + c_T·T_out + Σ_z h_z (T_heat,z − T_z)⁺ +
+    k_z (T_z − T_cool,z)⁺`` (W), with ``h, k ≥ 0``.
+
+    Attributes:
+        heating: ``(5,)`` W per K of heating effort.
+        cooling: ``(5,)`` W per K of cooling effort.
+        base: ``(2,)`` constant and outdoor-temperature terms (do not affect planning).
+    """
+
+    heating: np.ndarray
+    cooling: np.ndarray
+    base: np.ndarray
+
+    @classmethod
+    def fit(cls, temperature: np.ndarray, action: np.ndarray, outdoor: np.ndarray,
+            power_w: np.ndarray) -> EffortPowerModel:
+        """Non-negative least squares on transitions.
+
+        Args:
+            temperature: ``(n, 5)`` zone temperatures at the step's start.
+            action: ``(n, 10)`` applied setpoints.
+            outdoor: ``(n,)`` outdoor dry bulb.
+            power_w: ``(n,)`` HVAC electric power over the step.
+        """
+        from scipy.optimize import nnls
+
+        heat, cool = _efforts(np.asarray(temperature, float), np.asarray(action, float))
+        t_out = np.asarray(outdoor, float)
+        # Outdoor temperature enters as two one-sided terms so both stay non-negative.
+        cold, hot = np.maximum(18.0 - t_out, 0.0), np.maximum(t_out - 18.0, 0.0)
+        design = np.column_stack([heat, cool, np.ones_like(t_out), cold, hot])
+        coef, _ = nnls(design, np.asarray(power_w, float))
+        return cls(heating=coef[:N_ZONES], cooling=coef[N_ZONES:2 * N_ZONES],
+                   base=coef[2 * N_ZONES:])
+
+    def zone_power(self, temperature: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """The action-dependent power per zone, ``(K, 5)`` W, for ``(K, 5)`` and ``(K, 10)``."""
+        heat, cool = _efforts(temperature, action)
+        h = torch.as_tensor(self.heating, dtype=heat.dtype, device=heat.device)
+        c = torch.as_tensor(self.cooling, dtype=heat.dtype, device=heat.device)
+        return heat * h + cool * c
+
+    def state_dict(self) -> dict[str, torch.Tensor]:
+        return {"heating": torch.as_tensor(self.heating), "cooling": torch.as_tensor(self.cooling),
+                "base": torch.as_tensor(self.base)}
+
+    @classmethod
+    def from_state_dict(cls, state: dict[str, torch.Tensor]) -> EffortPowerModel:
+        return cls(*(state[k].numpy() for k in ("heating", "cooling", "base")))
+
+
+@dataclass(frozen=True)
+class PlanningReward:
+    """Builds the per-decision reward function of the planner.
+
+    Attributes:
+        power: the power model.
+        mode: the env's reward mode (``"clue"`` or ``"sinergym"``), fixing the weights.
+    """
+
+    power: EffortPowerModel
+    mode: str = "clue"
+
+    def for_decision(self, month: int, occupants: np.ndarray, device: torch.device):
+        """The reward function over a horizon.
+
+        Args:
+            month: the decision's month (fixes the comfort band over the horizon).
+            occupants: ``(H, 5)`` forecast occupants of each step.
+            device: torch device of the rollout.
+
+        Returns:
+            ``reward(step, state, next_state, action) -> (K, 5)``.
+        """
+        low, high = (float(v) for v in comfort_band(month))
+        w_occ, w_free = REWARD_WEIGHTS[self.mode]
+        occupied = np.asarray(occupants).sum(axis=-1) > 0
+        w = torch.as_tensor(np.where(occupied, w_occ, w_free), dtype=torch.float32,
+                            device=device)
+
+        def reward(step: int, state: torch.Tensor, next_state: torch.Tensor,
+                   action: torch.Tensor) -> torch.Tensor:
+            violation = (low - next_state).clamp_min(0.0) + (next_state - high).clamp_min(0.0)
+            energy = self.power.zone_power(state, action)
+            return -w[step] * LAMBDA_E * energy - (1.0 - w[step]) * LAMBDA_T * violation / N_ZONES
+
+        return reward
