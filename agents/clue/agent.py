@@ -40,7 +40,7 @@ import torch
 from agents.clue.features import disturbance_horizon, transitions
 from agents.clue.gp import GPDynamics, KernelHyperparameters
 from agents.clue.posterior import DEFAULT_INDUCING, PlanningPosterior
-from agents.clue.threshold import translate_threshold
+from agents.clue.threshold import PAPER_E_STARS, threshold_table, translate_threshold
 from agents.planning.mppi import MPPIConfig, MPPIPlanner
 from agents.planning.reward import EffortPowerModel, PlanningReward
 from agents.rule_based import DefaultSchedule
@@ -251,6 +251,12 @@ class CLUEAgent:
                        perturb=config.perturb, progress=progress)
         return cls.from_dataset(data, config, getattr(base, "reward_mode", "clue"),
                                 bool(getattr(base, "shared_setpoints", False)), progress)
+
+    def threshold_table(self, e_stars: tuple[float, ...] = PAPER_E_STARS) -> Any:
+        """The paper's Table 3 for this agent's history: e* → ε, accuracy, precision, recall
+        of ``σ > ε`` as a detector of ``|error| > e*`` on held-out days, pooled over zones."""
+        errors, sigmas = heldout_day_predictions(self.gp)
+        return threshold_table(sigmas.numpy(), errors.numpy(), e_stars)
 
     # -- the contract -------------------------------------------------------------------
     @property

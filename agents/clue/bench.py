@@ -115,6 +115,8 @@ def speed(threads: int, decisions: int, baseline_decisions: int) -> None:
     slow = _decisions(slow_agent, obs[:baseline_decisions])
     print(f"decision, straightforward GPyTorch model(x) per step: median "
           f"{statistics.median(slow):.0f} ms over {len(slow)} decisions")
+    print("threshold translation on held-out days of the history (Eq. 11, Table 3):")
+    print(agent.threshold_table().to_string(index=False, float_format=lambda v: f"{v:.3f}"))
     probe = ErrorProbe(agent.posterior, PlanningPosterior(agent.gp, exact_steps=10**6))
     agent.model = probe
     _decisions(agent, obs[:10])

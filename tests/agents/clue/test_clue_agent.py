@@ -113,3 +113,20 @@ def test_config_validates() -> None:
         CLUEConfig(kernel="linear")
     with pytest.raises(ValueError, match="e_star"):
         CLUEConfig(e_star=0.0)
+
+
+def test_threshold_table_lists_the_paper_e_stars(agent) -> None:
+    table = agent.threshold_table()
+    assert list(table["e_star"]) == [0.5, 1.0, 1.5, 2.0, 2.5, 3.0]
+    assert ((table["accuracy"] >= 0) & (table["accuracy"] <= 1)).all()
+
+
+@pytest.mark.gpu
+def test_plans_on_cuda(data, observations) -> None:
+    torch = pytest.importorskip("torch")
+    if not torch.cuda.is_available():
+        pytest.skip("no CUDA device")
+    cpu = CLUEAgent.from_dataset(data, SMALL)
+    gpu = CLUEAgent(cpu.gp, cpu.power, cpu.epsilon, dataclasses.replace(SMALL, device="cuda"))
+    action, _ = gpu.predict(observations[30])
+    assert np.all((action >= 15) & (action <= 30))
