@@ -226,3 +226,31 @@ register_agent(
     "CLUE w/o CB: the same GP and MPPI without the confidence filter and fallback",
     smoke=_CLUE_SMOKE,
 )
+
+
+def _make_de_mbrl(env: gym.Env, config: Any) -> Agent:
+    from agents.de_mbrl.agent import DEMBRLAgent
+
+    return DEMBRLAgent.for_env(env, config)
+
+
+def _make_oracle_mpc(env: gym.Env, config: Any) -> Agent:
+    from agents.oracle import OracleMPC
+
+    return OracleMPC.for_env(env, config)
+
+
+register_agent(
+    "de-mbrl",
+    _make_de_mbrl,
+    "agents.de_mbrl.agent:DEMBRLConfig",
+    "DE-MBRL (MB2C): deep ensemble of 5 MLPs per zone + the same MPPI, no filter (183 days)",
+    smoke={"days": 2, "epochs": 2, "hidden": (8,), "samples": 32, "horizon": 4},
+)
+register_agent(
+    "oracle-mpc",
+    _make_oracle_mpc,
+    "agents.oracle:OracleConfig",
+    "UPPER BOUND, not deployable: the same MPPI on the env's exact simulator (reads the env)",
+    smoke={"days": 2, "samples": 16, "horizon": 4},
+)

@@ -16,19 +16,19 @@ hand):
    zone's largest possible σ and never filter it, even far off the data;
 4. the power model of the planning reward (:class:`agents.planning.reward.EffortPowerModel`).
 
-Deciding (:meth:`CLUEAgent.predict`): the shared planner (:mod:`agents.planning.mppi`) with one
-group per zone, the planning posterior (exact first step, sparse after it), the filter
-``σ₁ > ε`` per zone (skipped with ``confidence=False``: "CLUE w/o CB"), and the building's
-schedule (:class:`agents.rule_based.DefaultSchedule`) for every zone left without a sequence,
-and for the whole action if the observation is not finite or planning fails.
+Deciding (:meth:`CLUEAgent.predict`, from :class:`agents.planning.agent.PlanningAgent`, the
+plumbing CLUE shares with DE-MBRL and the oracle): the shared planner
+(:mod:`agents.planning.mppi`) with one group per zone, the planning posterior (exact first
+step, sparse after it), the filter ``σ₁ > ε`` per zone (skipped with ``confidence=False``:
+"CLUE w/o CB"), and the building's schedule (:class:`agents.rule_based.DefaultSchedule`) for
+every zone left without a sequence, and for the whole action if the observation is not finite
+or planning fails.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
-import time
-import zlib
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
@@ -37,14 +37,14 @@ from typing import Any, Self
 import numpy as np
 import torch
 
-from agents.clue.features import disturbance_horizon, transitions
+from agents.clue.features import transitions
 from agents.clue.gp import GPDynamics, KernelHyperparameters
 from agents.clue.posterior import DEFAULT_INDUCING, PlanningPosterior
 from agents.clue.threshold import PAPER_E_STARS, threshold_table, translate_threshold
-from agents.planning.mppi import MPPIConfig, MPPIPlanner
-from agents.planning.reward import EffortPowerModel, PlanningReward
-from agents.rule_based import DefaultSchedule
-from envs import N_ZONES, SETPOINT_HIGH, SETPOINT_LOW, observation_layout
+from agents.planning.agent import PlanningAgent
+from agents.planning.mppi import MPPIConfig
+from agents.planning.reward import EffortPowerModel
+from envs import N_ZONES, observation_layout
 
 FORMAT = "clue-gym/clue-agent/1"
 
@@ -133,30 +133,6 @@ def heldout_day_predictions(gp: GPDynamics, steps_per_day: int = 96
     return errors, sigmas
 
 
-class _SharedSetpoints:
-    """The planning model seen through a shared (heating, cooling) action ``(K, 2)``."""
-
-    def __init__(self, model: PlanningPosterior) -> None:
-        self.inner = model
-
-    def predict(self, state: torch.Tensor, action: torch.Tensor, disturbance: torch.Tensor,
-                step: int) -> tuple[torch.Tensor, torch.Tensor]:
-        full = action.repeat_interleave(N_ZONES, dim=-1)  # (K, 10): heating ×5, cooling ×5
-        return self.inner.predict(state, full, disturbance, step)
-
-
-def _summed(reward: Any) -> Any:
-    """A per-zone planning reward ``(K, 5)`` summed into one group ``(K, 1)`` with the shared
-    action expanded like :class:`_SharedSetpoints`."""
-
-    def total(step: int, state: torch.Tensor, next_state: torch.Tensor,
-              action: torch.Tensor) -> torch.Tensor:
-        full = action.repeat_interleave(N_ZONES, dim=-1)
-        return reward(step, state, next_state, full).sum(-1, keepdim=True)
-
-    return total
-
-
 def _initial_hyper(config: CLUEConfig) -> tuple[KernelHyperparameters, Any, int]:
     """(hyperparameters, standardizer or None, iterations) for the configured prior."""
     if config.prior == "scratch":
@@ -172,7 +148,7 @@ def _initial_hyper(config: CLUEConfig) -> tuple[KernelHyperparameters, Any, int]
     return hyper, standardizer, config.finetune_iterations
 
 
-class CLUEAgent:
+class CLUEAgent(PlanningAgent):
     """CLUE (or CLUE w/o CB) for the five-zone env; see the module docstring.
 
     Args:
@@ -187,35 +163,12 @@ class CLUEAgent:
     def __init__(self, gp: GPDynamics, power: EffortPowerModel, epsilon: float | np.ndarray,
                  config: CLUEConfig, forecast_steps: int = 20, reward_mode: str = "clue",
                  shared_setpoints: bool = False) -> None:
-        if forecast_steps < config.horizon - 1:
-            raise ValueError(f"horizon {config.horizon} needs forecast_steps >= "
-                             f"{config.horizon - 1}, got {forecast_steps}")
-        self.gp, self.power, self.config = gp, power, config
+        self.gp, self.config = gp, config
         self.epsilon = np.broadcast_to(np.asarray(epsilon, dtype=np.float64), (N_ZONES,)).copy()
-        self.forecast_steps, self.reward_mode = int(forecast_steps), reward_mode
-        self.layout = observation_layout(forecast_steps)
-        self.shared_setpoints = bool(shared_setpoints)
-        self.fallback = DefaultSchedule(forecast_steps=forecast_steps,
-                                        shared_setpoints=shared_setpoints)
         self.posterior = PlanningPosterior(gp, inducing=config.inducing, device=config.device)
-        self.reward = PlanningReward(power, reward_mode)
-        self.planner, self.model = self._make_planner()
-        self._last: dict[str, Any] | None = None
-
-    def _make_planner(self) -> tuple[MPPIPlanner, Any]:
-        """Per zone: five groups (zone z owns heating z and cooling z). Shared setpoints: one
-        group over the two values, expanded to every zone for the model."""
-        c, zones = self.config, np.arange(N_ZONES)
-        if self.shared_setpoints:
-            planner = MPPIPlanner(c.mppi, np.full(2, SETPOINT_LOW), np.full(2, SETPOINT_HIGH),
-                                  state_groups=np.zeros(N_ZONES, int),
-                                  conflict_pairs=np.array([[0, 1]]), device=c.device)
-            return planner, _SharedSetpoints(self.posterior)
-        planner = MPPIPlanner(
-            c.mppi, np.full(2 * N_ZONES, SETPOINT_LOW), np.full(2 * N_ZONES, SETPOINT_HIGH),
-            groups=np.concatenate([zones, zones]), state_groups=zones,
-            conflict_pairs=np.stack([zones, zones + N_ZONES], 1), device=c.device)
-        return planner, self.posterior
+        super().__init__(self.posterior, power, self.epsilon if config.confidence else None,
+                         config.mppi, forecast_steps, reward_mode, shared_setpoints,
+                         config.seed, config.device)
 
     # -- construction -------------------------------------------------------------------
     @classmethod
@@ -257,97 +210,6 @@ class CLUEAgent:
         of ``σ > ε`` as a detector of ``|error| > e*`` on held-out days, pooled over zones."""
         errors, sigmas = heldout_day_predictions(self.gp)
         return threshold_table(sigmas.numpy(), errors.numpy(), e_stars)
-
-    # -- the contract -------------------------------------------------------------------
-    @property
-    def last_decision(self) -> dict[str, Any] | None:
-        """``fallback`` (any zone), ``fallback_zones``, ``n_trajectories`` (fewest kept over
-        zones), ``sigma`` (smallest first-step σ sampled, °C), ``threshold`` (ε; inf without
-        confidence), ``decision_ms`` (per observation)."""
-        return self._last
-
-    def predict(self, observation: np.ndarray, state: tuple[np.ndarray, ...] | None = None,
-                episode_start: np.ndarray | None = None, deterministic: bool = True
-                ) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
-        """Setpoints for one observation ``(obs_dim,)`` or a batch ``(n_envs, obs_dim)``.
-
-        The MPPI warm start travels as SB3 recurrent state: ``state = (plans,)`` with ``plans
-        (n_envs, H, A)``; None or ``episode_start`` starts a row from the fallback action. The
-        sampling noise is seeded by ``config.seed`` and the observation, so a decision is a
-        pure function of (observation, state).
-        """
-        obs = np.asarray(observation, dtype=np.float64)
-        if obs.ndim not in (1, 2) or obs.shape[-1] != self.layout.dim:
-            raise ValueError(f"observation must be (obs_dim,) or (n_envs, obs_dim) with obs_dim "
-                             f"{self.layout.dim}, got shape {obs.shape}")
-        batch = np.atleast_2d(obs)
-        n = len(batch)
-        starts = np.ones(n, bool) if state is None or episode_start is None else np.broadcast_to(
-            np.asarray(episode_start, bool).reshape(-1), (n,))
-        plans = None if state is None else np.asarray(state[0], dtype=np.float32)
-        if plans is not None and plans.shape != (n, self.config.horizon, self.action_dim):
-            plans, starts = None, np.ones(n, bool)
-        t0 = time.perf_counter()
-        actions, records, next_plans = [], [], []
-        for row, o in enumerate(batch):
-            nominal = None if plans is None or starts[row] else plans[row]
-            a, rec, nxt = self._decide(o, nominal)
-            actions.append(a)
-            records.append(rec)
-            next_plans.append(nxt)
-        out = np.stack(actions).astype(np.float32)
-        self._last = {
-            "fallback": any(r["fallback"] for r in records),
-            "fallback_zones": int(sum(r["fallback_zones"] for r in records)),
-            "n_trajectories": int(min(r["n_trajectories"] for r in records)),
-            "sigma": float(min(r["sigma"] for r in records)),
-            "threshold": float(self.epsilon.min()) if self.config.confidence else float("inf"),
-            "decision_ms": 1e3 * (time.perf_counter() - t0) / n,
-        }
-        return (out[0] if obs.ndim == 1 else out), (np.stack(next_plans),)
-
-    @property
-    def action_dim(self) -> int:
-        return 2 if self.shared_setpoints else 2 * N_ZONES
-
-    def _generator(self, obs: np.ndarray) -> torch.Generator:
-        key = zlib.crc32(np.ascontiguousarray(obs, dtype=np.float32).tobytes())
-        return torch.Generator(device=self.planner.device).manual_seed(
-            (self.config.seed * 1_000_003 + key) % 2**63)
-
-    def _decide(self, obs: np.ndarray, nominal: np.ndarray | None
-                ) -> tuple[np.ndarray, dict[str, Any], np.ndarray]:
-        safe, _ = self.fallback.predict(obs)
-        fallback = {"fallback": True, "fallback_zones": N_ZONES, "n_trajectories": 0,
-                    "sigma": float("nan")}
-        start = self.planner.initial_nominal(safe)
-        if not np.all(np.isfinite(obs)):
-            return safe, fallback, start
-        try:
-            dist = disturbance_horizon(obs, self.forecast_steps, self.config.horizon)
-            month = int(round(float(self.layout.get(obs, "month"))))
-            reward = self.reward.for_decision(month, dist[:, 4:], self.planner.device)
-            if self.shared_setpoints:
-                reward = _summed(reward)
-            plan = self.planner.plan(
-                self.model, self.layout.get(obs, "zone_temperature"), dist, reward,
-                self.epsilon if self.config.confidence else None,
-                start if nominal is None else nominal, self._generator(obs))
-        except Exception:  # noqa: BLE001 - the control loop must never raise: act safely
-            return safe, fallback, start
-        action = plan.action.astype(np.float64)
-        groups = np.flatnonzero(plan.fallback)
-        if self.shared_setpoints and len(groups):
-            action = safe.astype(np.float64)
-        elif len(groups):
-            action[groups], action[groups + N_ZONES] = safe[groups], safe[groups + N_ZONES]
-        if not np.all(np.isfinite(action)):
-            return safe, fallback, start
-        zones = N_ZONES if self.shared_setpoints and len(groups) else len(groups)
-        return np.clip(action, SETPOINT_LOW, SETPOINT_HIGH), {
-            "fallback": bool(len(groups)), "fallback_zones": int(zones),
-            "n_trajectories": int(plan.kept.min()),
-            "sigma": float(plan.first_sigma.min())}, plan.next_nominal
 
     # -- persistence --------------------------------------------------------------------
     def save(self, path: str | PathLike[str]) -> None:

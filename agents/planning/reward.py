@@ -11,8 +11,12 @@ heating effort ``(T_heat − T)⁺`` and cooling effort ``(T − T_cool)⁺``, b
 deadband draws no zone-level heating or cooling however far the other setpoint is — and turned
 into watts by non-negative least squares of the recorded HVAC power on those efforts (one
 heating and one cooling coefficient per zone, plus outdoor-temperature and constant terms that
-do not depend on the action). Choice and measurement: see the module docstring of
-:mod:`agents.clue.agent`.
+do not depend on the action). This is the paper's proxy in the env's units, so the planning
+reward weighs energy against comfort as the env's reward does. It sees no steady holding power
+(a zone held at its heating setpoint shows no effort), so it under-rewards lower occupied
+setpoints; the issue's alternative, a power model learned from the same data with the
+predicted temperatures as inputs, is not built yet and would be measured against this one in
+the env's true reward.
 """
 
 from __future__ import annotations

@@ -1,0 +1,223 @@
+"""DE-MBRL (MB²C, Ding et al. 2020): a deep ensemble dynamics model planned with MPPI.
+
+The paper's main baseline. Building an agent (:meth:`DEMBRLAgent.for_env`, or
+:meth:`DEMBRLAgent.from_dataset`):
+
+1. history: ``config.days`` days just before the evaluated period, collected like CLUE's
+   (:func:`agents.de_mbrl.data.collect_history`, which repeats the TMY year with other seeds
+   beyond 365 days). The paper's model-error study trains on 120,000 steps (1,250 days);
+   MB²C reports 183 days as enough, the default here;
+2. the ensemble (:mod:`agents.de_mbrl.ensemble`): M = 5 MLPs on CLUE's GP inputs and targets
+   (one network over all zones with a zone one-hot, which measured better than one per
+   zone; ``joint=False`` for the latter), bootstrap and random initialisation per member,
+   Adam lr 1e-3, weight decay 1e-5, 150 epochs;
+3. the power model of the planning reward, fitted like CLUE's.
+
+Deciding: :class:`agents.planning.agent.PlanningAgent`, the same planner, groups, warm start,
+reward (with λ·σ from the ensemble variance) and fallback as CLUE, without the confidence
+filter: DE-MBRL is "CLUE w/o CB" with the ensemble in place of the GP, and nothing else.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass
+from os import PathLike
+from pathlib import Path
+from typing import Any, Self
+
+import torch
+
+from agents.clue.features import N_FEATURES, Standardizer, transitions
+from agents.de_mbrl.ensemble import (
+    DeepEnsemble,
+    EnsembleDynamics,
+    TrainingConfig,
+    network_inputs,
+)
+from agents.planning.agent import PlanningAgent
+from agents.planning.mppi import MPPIConfig
+from agents.planning.reward import EffortPowerModel
+from envs import N_ZONES, observation_layout
+
+__all__ = ["DEMBRLAgent", "DEMBRLConfig", "fit_ensemble"]
+
+FORMAT = "clue-gym/de-mbrl-agent/1"
+
+
+@dataclass(frozen=True)
+class DEMBRLConfig:
+    """Everything that defines a DE-MBRL agent (the paper's settings by default)."""
+
+    days: int = 183
+    """Days of history just before the evaluated period (MB²C: 183; the paper's model-error
+    study (its first figure): 1,250 = 120,000 steps of default-controller data, i.e.
+    ``perturb=False``)."""
+    members: int = 5
+    """M, ensemble members."""
+    joint: bool = True
+    """One network per member over all zones (zone one-hot input), else one per zone; joint
+    measured better (:mod:`agents.de_mbrl.ensemble`)."""
+    hidden: tuple[int, ...] = (64, 64)
+    """Hidden layer widths of each network. At 64×64 a K = 1000, H = 20 decision took a median
+    0.62 s on one CPU thread of a shared 2-core machine (load ~3.7), of which the network
+    forward passes are ~0.26 s; 128×128 makes those ~5× dearer (1.3 s)."""
+    epochs: int = 150
+    """Training epochs."""
+    learning_rate: float = 1e-3
+    """Adam learning rate."""
+    weight_decay: float = 1e-5
+    """Adam weight decay."""
+    batch_size: int = 256
+    """Transitions per Adam step."""
+    samples: int = 1000
+    """K, MPPI samples."""
+    horizon: int = 20
+    """H, planning horizon (steps)."""
+    temperature: float = 0.05
+    """η of Eq. 13."""
+    gamma: float = 0.99
+    """γ of Eq. 12."""
+    noise_std: float = 1.5
+    """MPPI perturbation std (°C)."""
+    uncertainty_weight: float = 1e-2
+    """λ of Eq. 12 (on the ensemble's σ)."""
+    perturb: bool = True
+    """Collect the history with operator overrides (see :mod:`agents.data`)."""
+    seed: int = 0
+    """Seeds data collection, initialisation, bootstraps, batches and planning."""
+    device: str = "cpu"
+    """Torch device of training and planning ("cuda" where available)."""
+
+    def __post_init__(self) -> None:
+        if self.days < 1 or self.members < 1:
+            raise ValueError(f"days and members must be >= 1, got {self.days}, {self.members}")
+        object.__setattr__(self, "hidden", tuple(int(h) for h in self.hidden))
+
+    @property
+    def mppi(self) -> MPPIConfig:
+        return MPPIConfig(samples=self.samples, horizon=self.horizon,
+                          temperature=self.temperature, gamma=self.gamma,
+                          noise_std=self.noise_std, uncertainty_weight=self.uncertainty_weight)
+
+    @property
+    def training(self) -> TrainingConfig:
+        return TrainingConfig(epochs=self.epochs, learning_rate=self.learning_rate,
+                              weight_decay=self.weight_decay, batch_size=self.batch_size)
+
+
+def _network(config: DEMBRLConfig, seed: int = 0) -> DeepEnsemble:
+    if config.joint:
+        return DeepEnsemble(config.members, config.hidden, zones=1,
+                            inputs=N_FEATURES + N_ZONES, seed=seed)
+    return DeepEnsemble(config.members, config.hidden, seed=seed)
+
+
+def fit_ensemble(x: torch.Tensor, y: torch.Tensor, config: DEMBRLConfig = DEMBRLConfig(),
+                 progress: bool = False) -> EnsembleDynamics:
+    """Standardise and train an ensemble on transitions.
+
+    Args:
+        x: ``(5, n, 8)`` raw inputs (:func:`agents.clue.features.transitions`).
+        y: ``(5, n)`` temperature changes, °C.
+        config: members, widths, training settings, seed and device.
+        progress: show the training bar.
+    """
+    if not (torch.isfinite(x).all() and torch.isfinite(y).all()):
+        raise ValueError("training data contain NaN or inf; drop those transitions first")
+    standardizer = Standardizer.fit(x.double(), y.double())
+    ensemble = _network(config, config.seed).to(config.device)
+    s32 = standardizer.to(config.device, torch.float32)
+    xs = network_inputs(s32.inputs(x.to(config.device, torch.float32)), config.joint)
+    ys = s32.targets(y.to(config.device, torch.float32))
+    ensemble.fit(xs, ys.reshape(1, -1) if config.joint else ys, config.training,
+                 seed=config.seed, progress=progress)
+    return EnsembleDynamics(ensemble, standardizer, config.device)
+
+
+class DEMBRLAgent(PlanningAgent):
+    """DE-MBRL for the five-zone env; see the module docstring.
+
+    Args:
+        model: the trained ensemble.
+        power: the planning reward's power model.
+        config: the agent's config.
+        forecast_steps: F of the env's observations.
+        reward_mode: the env's reward mode.
+        shared_setpoints: act with 2 values.
+    """
+
+    def __init__(self, model: EnsembleDynamics, power: EffortPowerModel, config: DEMBRLConfig,
+                 forecast_steps: int = 20, reward_mode: str = "clue",
+                 shared_setpoints: bool = False) -> None:
+        self.config = config
+        super().__init__(model, power, None, config.mppi, forecast_steps, reward_mode,
+                         shared_setpoints, config.seed, config.device)
+
+    @classmethod
+    def from_dataset(cls, data: Any, config: DEMBRLConfig = DEMBRLConfig(),
+                     reward_mode: str = "clue", shared_setpoints: bool = False,
+                     progress: bool = False) -> Self:
+        """Train a DE-MBRL agent on a :class:`agents.data.Dataset`."""
+        x, y = transitions(data.observations, data.actions, data.next_zone_temperature,
+                           data.forecast_steps)
+        model = fit_ensemble(x, y, config, progress)
+        layout = observation_layout(data.forecast_steps)
+        power = EffortPowerModel.fit(layout.get(data.observations, "zone_temperature"),
+                                     data.actions,
+                                     layout.get(data.observations, "outdoor_temperature"),
+                                     data.power_w)
+        return cls(model, power, config, data.forecast_steps, reward_mode, shared_setpoints)
+
+    @classmethod
+    def for_env(cls, env: Any, config: DEMBRLConfig = DEMBRLConfig(), progress: bool = False
+                ) -> Self:
+        """Collect ``config.days`` of history before ``env``'s period and train the agent."""
+        from agents.de_mbrl.data import collect_history
+
+        base = env.unwrapped
+        data = collect_history(env, config.days, seed=config.seed, perturb=config.perturb,
+                               progress=progress)
+        return cls.from_dataset(data, config, getattr(base, "reward_mode", "clue"),
+                                bool(getattr(base, "shared_setpoints", False)), progress)
+
+    # -- persistence --------------------------------------------------------------------
+    def save(self, path: str | PathLike[str]) -> None:
+        """Write the trained agent (tensors and JSON config; loads with ``weights_only``)."""
+        weights = {k: v.detach().cpu() for k, v in self.model.ensemble.state_dict().items()}
+        torch.save({
+            "format": FORMAT,
+            "config": json.dumps(dataclasses.asdict(self.config)),
+            "reward_mode": self.reward_mode, "forecast_steps": self.forecast_steps,
+            "shared_setpoints": self.shared_setpoints, "ensemble": weights,
+            "standardizer": {k: v.cpu() for k, v in
+                             self.model.standardizer.state_dict().items()},
+            "power": self.power.state_dict(),
+        }, Path(path))
+
+    @classmethod
+    def load(cls, path: str | PathLike[str]) -> Self:
+        """Read an agent written by :meth:`save`."""
+        p = Path(path)
+        if not p.is_file():
+            raise FileNotFoundError(f"no DE-MBRL agent file at {p}; write one with "
+                                    "DEMBRLAgent.save(path)")
+        try:
+            blob = torch.load(p, weights_only=True)
+        except Exception as exc:  # noqa: BLE001 - any unreadable file gets the same advice
+            raise ValueError(f"{p} is not a DE-MBRL agent file ({exc}); write one with "
+                             "DEMBRLAgent.save(path)") from exc
+        if not isinstance(blob, dict) or blob.get("format") != FORMAT:
+            raise ValueError(f"{p} is not a DE-MBRL agent file (format {FORMAT!r} expected)")
+        config = DEMBRLConfig(**json.loads(blob["config"]))
+        ensemble = _network(config)
+        ensemble.load_state_dict(blob["ensemble"])
+        standardizer = Standardizer.from_state_dict(blob["standardizer"])
+        model = EnsembleDynamics(ensemble, standardizer, config.device)
+        return cls(model, EffortPowerModel.from_state_dict(blob["power"]), config,
+                   blob["forecast_steps"], blob["reward_mode"], blob["shared_setpoints"])
+
+    def __repr__(self) -> str:
+        return (f"DEMBRLAgent(members={self.config.members}, hidden={self.config.hidden}, "
+                f"days={self.config.days})")

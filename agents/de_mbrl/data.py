@@ -1,0 +1,80 @@
+"""Histories longer than the TMY year, for DE-MBRL's 183 days to 120,000 steps (~3.4 years).
+
+:func:`agents.data.collect` records at most one year: the weather file holds one. Longer
+histories repeat it: year 0 is exactly ``collect(env, days=min(days, 365), before=period,
+seed=seed)`` (the same data CLUE would get for those days), and every earlier "year" i ≥ 1
+records the remaining days (at most 365 each) again just before the evaluated period, with
+the env's weather noise switched on and seed ``seed + i``, so the setpoint overrides and the
+outdoor temperature and humidity (Sinergym-style Ornstein–Uhlenbeck noise) differ from year
+to year. Chunks are concatenated oldest first, so the history always ends just before the
+evaluated period.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from agents.data import Dataset, collect, env_period
+from envs import CITIES
+
+__all__ = ["YEAR_DAYS", "collect_history"]
+
+YEAR_DAYS = 365
+
+
+def _chunk_env(env: Any, repeat: int) -> tuple[Any, dict[str, Any] | None]:
+    """What to pass to ``collect`` for year ``repeat``: the env itself for year 0, else its id
+    with the env's own arguments and weather noise on. A directly constructed ``FiveZoneEnv``
+    (no spec) of the shipped building is remade from its city and main arguments."""
+    base, spec = env.unwrapped, env.unwrapped.spec
+    if spec is not None:
+        if repeat == 0:
+            return env, None
+        kwargs = {k: v for k, v in spec.kwargs.items() if k not in ("period", "city")}
+        return spec.id, {**kwargs, "weather_noise": True}
+    from envs.simulator import building_and_plant
+
+    if base.building is not building_and_plant(None)[0] or base.city not in CITIES:
+        raise TypeError("this env was not made by gymnasium.make and is not the shipped "
+                        "building in a named city; make it with gymnasium.make so that its "
+                        "id and arguments can be reused")
+    return base.city, {"forecast_steps": base.forecast_steps, "reward": base.reward_mode,
+                       "shared_setpoints": base.shared_setpoints,
+                       "forecast_noise": base.forecast_noise,
+                       "weather_noise": bool(repeat) or base.weather_noise}
+
+
+def collect_history(env: Any, days: int, seed: int = 0, perturb: bool = True,
+                    progress: bool = False) -> Dataset:
+    """``days`` days of transitions ending just before ``env``'s period (any number of days).
+
+    Args:
+        env: the evaluated env: made by ``gymnasium.make``, or a ``FiveZoneEnv`` of the
+            shipped building and a city's weather.
+        days: days of history, >= 1.
+        seed: seed of year 0; year i uses ``seed + i``.
+        perturb: record with operator overrides (see :mod:`agents.data`).
+        progress: show tqdm bars.
+
+    Returns:
+        One :class:`~agents.data.Dataset`, oldest rows first; its provenance lists the chunks.
+    """
+    if days < 1:
+        raise ValueError(f"days must be >= 1, got {days}")
+    before = env_period(env)
+    chunks, left, repeat = [], int(days), 0
+    while left > 0:
+        n = min(left, YEAR_DAYS)
+        source, kwargs = _chunk_env(env, repeat)
+        chunks.append(collect(source, days=n, before=before, seed=seed + repeat,
+                              perturb=perturb, env_kwargs=kwargs, progress=progress))
+        left, repeat = left - n, repeat + 1
+    if len(chunks) == 1:
+        return chunks[0]
+    chunks.reverse()  # oldest first
+    arrays = {name: np.concatenate([getattr(c, name) for c in chunks]) for name in
+              ("observations", "actions", "next_zone_temperature", "power_w", "reward")}
+    return Dataset(**arrays, forecast_steps=chunks[0].forecast_steps,
+                   provenance={"days": int(days), "chunks": [c.provenance for c in chunks]})

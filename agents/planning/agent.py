@@ -1,0 +1,215 @@
+"""The model-based planning agent: any :class:`~agents.planning.mppi.DynamicsModel` + MPPI.
+
+CLUE (:mod:`agents.clue.agent`), DE-MBRL (:mod:`agents.de_mbrl`) and the oracle MPC
+(:mod:`agents.oracle`) are this one agent with different dynamics models; everything that
+does not depend on the model lives here, once:
+
+* the SB3 ``predict`` contract: one observation ``(obs_dim,)`` or a batch
+  ``(n_envs, obs_dim)``, the MPPI warm start carried as recurrent state ``(plans,)`` with
+  ``plans (n_envs, H, A)``, ``episode_start`` restarting a row from the fallback action;
+* per-decision seeding: the sampling noise is seeded by ``seed`` and the observation's bytes,
+  so a decision is a pure function of (observation, state);
+* planning groups: per zone, five groups (zone z owns heating z and cooling z, and its
+  temperature); with shared setpoints, one group over (heating, cooling), expanded to every
+  zone for the model and the reward (:class:`SharedSetpoints`);
+* the confidence filter ``σ₁ > ε`` per zone where a threshold is given (None: no filter, as
+  "CLUE w/o CB" and DE-MBRL), and the building's schedule
+  (:class:`agents.rule_based.DefaultSchedule`) for every group left without a sequence, and
+  for the whole action if the observation is not finite or planning fails;
+* ``last_decision``: ``fallback``, ``fallback_zones``, ``n_trajectories``, ``sigma``,
+  ``threshold``, ``decision_ms``.
+
+A subclass supplies the model and may override :meth:`PlanningAgent.decision_model` (the
+oracle takes a fresh snapshot of the simulator there).
+"""
+
+from __future__ import annotations
+
+import time
+import zlib
+from typing import Any
+
+import numpy as np
+import torch
+
+from agents.clue.features import disturbance_horizon
+from agents.planning.mppi import DynamicsModel, MPPIConfig, MPPIPlanner, RewardFn
+from agents.planning.reward import EffortPowerModel, PlanningReward
+from agents.rule_based import DefaultSchedule
+from envs import N_ZONES, SETPOINT_HIGH, SETPOINT_LOW, observation_layout
+
+__all__ = ["PlanningAgent", "SharedSetpoints", "summed_reward"]
+
+
+class SharedSetpoints:
+    """A per-zone model seen through a shared (heating, cooling) action ``(K, 2)``."""
+
+    def __init__(self, model: DynamicsModel) -> None:
+        self.inner = model
+
+    def predict(self, state: torch.Tensor, action: torch.Tensor, disturbance: torch.Tensor,
+                step: int) -> tuple[torch.Tensor, torch.Tensor]:
+        full = action.repeat_interleave(N_ZONES, dim=-1)  # (K, 10): heating ×5, cooling ×5
+        return self.inner.predict(state, full, disturbance, step)
+
+
+def summed_reward(reward: RewardFn) -> RewardFn:
+    """A per-zone planning reward ``(K, 5)`` summed into one group ``(K, 1)`` with the shared
+    action expanded like :class:`SharedSetpoints`."""
+
+    def total(step: int, state: torch.Tensor, next_state: torch.Tensor,
+              action: torch.Tensor) -> torch.Tensor:
+        full = action.repeat_interleave(N_ZONES, dim=-1)
+        return reward(step, state, next_state, full).sum(-1, keepdim=True)
+
+    return total
+
+
+class PlanningAgent:
+    """MPPI over a dynamics model with the schedule as fallback; see the module docstring.
+
+    Args:
+        model: the dynamics model, per-zone actions ``(K, 10)``.
+        power: the planning reward's power model.
+        threshold: the first-step σ threshold ε per zone ``(5,)`` (°C) or one for all; None
+            plans without the filter (fallback only for non-finite observations or failures).
+        mppi: the planner's hyperparameters.
+        forecast_steps: F of the env's observations (at least ``mppi.horizon - 1``).
+        reward_mode: the env's reward mode.
+        shared_setpoints: act with 2 values (the env's ``shared_setpoints=True``).
+        seed: seeds the sampling noise (with each observation).
+        device: torch device of planning.
+    """
+
+    def __init__(self, model: DynamicsModel, power: EffortPowerModel,
+                 threshold: float | np.ndarray | None, mppi: MPPIConfig,
+                 forecast_steps: int = 20, reward_mode: str = "clue",
+                 shared_setpoints: bool = False, seed: int = 0,
+                 device: str | torch.device = "cpu") -> None:
+        if forecast_steps < mppi.horizon - 1:
+            raise ValueError(f"horizon {mppi.horizon} needs forecast_steps >= "
+                             f"{mppi.horizon - 1}, got {forecast_steps}")
+        self.model, self.power, self.mppi = model, power, mppi
+        self.threshold = None if threshold is None else np.broadcast_to(
+            np.asarray(threshold, dtype=np.float64), (N_ZONES,)).copy()
+        self.forecast_steps, self.reward_mode = int(forecast_steps), reward_mode
+        self.layout = observation_layout(forecast_steps)
+        self.shared_setpoints = bool(shared_setpoints)
+        self.seed = int(seed)
+        self.fallback = DefaultSchedule(forecast_steps=forecast_steps,
+                                        shared_setpoints=shared_setpoints)
+        self.reward = PlanningReward(power, reward_mode)
+        self.planner = self._make_planner(torch.device(device))
+        self._last: dict[str, Any] | None = None
+
+    def _make_planner(self, device: torch.device) -> MPPIPlanner:
+        """Per zone: five groups (zone z owns heating z and cooling z). Shared setpoints: one
+        group over the two values."""
+        c, zones = self.mppi, np.arange(N_ZONES)
+        if self.shared_setpoints:
+            return MPPIPlanner(c, np.full(2, SETPOINT_LOW), np.full(2, SETPOINT_HIGH),
+                               state_groups=np.zeros(N_ZONES, int),
+                               conflict_pairs=np.array([[0, 1]]), device=device)
+        return MPPIPlanner(
+            c, np.full(2 * N_ZONES, SETPOINT_LOW), np.full(2 * N_ZONES, SETPOINT_HIGH),
+            groups=np.concatenate([zones, zones]), state_groups=zones,
+            conflict_pairs=np.stack([zones, zones + N_ZONES], 1), device=device)
+
+    def decision_model(self, observation: np.ndarray) -> DynamicsModel:
+        """The per-zone model one decision plans with (default :attr:`model`).
+
+        Args:
+            observation: ``(obs_dim,)``, finite.
+        """
+        return self.model
+
+    # -- the contract -------------------------------------------------------------------
+    @property
+    def last_decision(self) -> dict[str, Any] | None:
+        """``fallback`` (any zone), ``fallback_zones``, ``n_trajectories`` (fewest kept over
+        zones), ``sigma`` (smallest first-step σ sampled, °C), ``threshold`` (ε; inf without
+        the filter), ``decision_ms`` (per observation)."""
+        return self._last
+
+    @property
+    def action_dim(self) -> int:
+        return 2 if self.shared_setpoints else 2 * N_ZONES
+
+    def predict(self, observation: np.ndarray, state: tuple[np.ndarray, ...] | None = None,
+                episode_start: np.ndarray | None = None, deterministic: bool = True
+                ) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
+        """Setpoints for one observation ``(obs_dim,)`` or a batch ``(n_envs, obs_dim)``.
+
+        The MPPI warm start travels as SB3 recurrent state: ``state = (plans,)`` with ``plans
+        (n_envs, H, A)``; None or ``episode_start`` starts a row from the fallback action. The
+        sampling noise is seeded by ``seed`` and the observation, so a decision is a pure
+        function of (observation, state).
+        """
+        obs = np.asarray(observation, dtype=np.float64)
+        if obs.ndim not in (1, 2) or obs.shape[-1] != self.layout.dim:
+            raise ValueError(f"observation must be (obs_dim,) or (n_envs, obs_dim) with obs_dim "
+                             f"{self.layout.dim}, got shape {obs.shape}")
+        batch = np.atleast_2d(obs)
+        n = len(batch)
+        starts = np.ones(n, bool) if state is None or episode_start is None else np.broadcast_to(
+            np.asarray(episode_start, bool).reshape(-1), (n,))
+        plans = None if state is None else np.asarray(state[0], dtype=np.float32)
+        if plans is not None and plans.shape != (n, self.mppi.horizon, self.action_dim):
+            plans, starts = None, np.ones(n, bool)
+        t0 = time.perf_counter()
+        actions, records, next_plans = [], [], []
+        for row, o in enumerate(batch):
+            nominal = None if plans is None or starts[row] else plans[row]
+            a, rec, nxt = self._decide(o, nominal)
+            actions.append(a)
+            records.append(rec)
+            next_plans.append(nxt)
+        out = np.stack(actions).astype(np.float32)
+        self._last = {
+            "fallback": any(r["fallback"] for r in records),
+            "fallback_zones": int(sum(r["fallback_zones"] for r in records)),
+            "n_trajectories": int(min(r["n_trajectories"] for r in records)),
+            "sigma": float(min(r["sigma"] for r in records)),
+            "threshold": float("inf") if self.threshold is None else float(self.threshold.min()),
+            "decision_ms": 1e3 * (time.perf_counter() - t0) / n,
+        }
+        return (out[0] if obs.ndim == 1 else out), (np.stack(next_plans),)
+
+    def _generator(self, obs: np.ndarray) -> torch.Generator:
+        key = zlib.crc32(np.ascontiguousarray(obs, dtype=np.float32).tobytes())
+        return torch.Generator(device=self.planner.device).manual_seed(
+            (self.seed * 1_000_003 + key) % 2**63)
+
+    def _decide(self, obs: np.ndarray, nominal: np.ndarray | None
+                ) -> tuple[np.ndarray, dict[str, Any], np.ndarray]:
+        safe, _ = self.fallback.predict(obs)
+        fallback = {"fallback": True, "fallback_zones": N_ZONES, "n_trajectories": 0,
+                    "sigma": float("nan")}
+        start = self.planner.initial_nominal(safe)
+        if not np.all(np.isfinite(obs)):
+            return safe, fallback, start
+        try:
+            dist = disturbance_horizon(obs, self.forecast_steps, self.mppi.horizon)
+            month = int(round(float(self.layout.get(obs, "month"))))
+            reward = self.reward.for_decision(month, dist[:, 4:], self.planner.device)
+            model = self.decision_model(obs)
+            if self.shared_setpoints:
+                reward, model = summed_reward(reward), SharedSetpoints(model)
+            plan = self.planner.plan(
+                model, self.layout.get(obs, "zone_temperature"), dist, reward, self.threshold,
+                start if nominal is None else nominal, self._generator(obs))
+        except Exception:  # noqa: BLE001 - the control loop must never raise: act safely
+            return safe, fallback, start
+        action = plan.action.astype(np.float64)
+        groups = np.flatnonzero(plan.fallback)
+        if self.shared_setpoints and len(groups):
+            action = safe.astype(np.float64)
+        elif len(groups):
+            action[groups], action[groups + N_ZONES] = safe[groups], safe[groups + N_ZONES]
+        if not np.all(np.isfinite(action)):
+            return safe, fallback, start
+        zones = N_ZONES if self.shared_setpoints and len(groups) else len(groups)
+        return np.clip(action, SETPOINT_LOW, SETPOINT_HIGH), {
+            "fallback": bool(len(groups)), "fallback_zones": int(zones),
+            "n_trajectories": int(plan.kept.min()),
+            "sigma": float(plan.first_sigma.min())}, plan.next_nominal

@@ -1,0 +1,113 @@
+"""The model-independent planning agent: one planner for CLUE, DE-MBRL and the oracle."""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+import agents
+from agents.clue.agent import CLUEAgent, CLUEConfig
+from agents.data import collect
+from agents.de_mbrl.agent import DEMBRLAgent, DEMBRLConfig
+from agents.oracle import OracleMPC
+from agents.planning.agent import PlanningAgent
+from agents.planning.mppi import MPPIConfig
+from agents.planning.reward import EffortPowerModel
+from agents.rule_based import DefaultSchedule
+
+MPPI = {"samples": 32, "horizon": 4}
+
+
+@pytest.fixture(scope="module")
+def data():
+    return collect("Pittsburgh", days=2, before="jan", seed=0)
+
+
+class Flat:
+    """T' = T with a chosen σ per zone; records the actions it sees."""
+
+    def __init__(self, sigma: list[float]) -> None:
+        self.var = torch.tensor(sigma) ** 2
+        self.actions: list[torch.Tensor] = []
+
+    def predict(self, state, action, disturbance, step):
+        self.actions.append(action.clone())
+        return state.clone(), self.var.expand_as(state).clone()
+
+
+POWER = EffortPowerModel(np.ones(5), np.ones(5), np.zeros(2))
+
+
+def test_de_mbrl_is_clue_without_cb_with_another_model(data) -> None:
+    clue = CLUEAgent.from_dataset(data, CLUEConfig(days=2, finetune_iterations=3, inducing=16,
+                                                   confidence=False, **MPPI))
+    de = DEMBRLAgent.from_dataset(data, DEMBRLConfig(days=2, epochs=2, hidden=(8,), **MPPI))
+    assert de.mppi == clue.mppi and de.threshold is None and clue.threshold is None
+    np.testing.assert_array_equal(de.power.heating, clue.power.heating)  # the same reward
+    obs = data.observations[::24]
+    clue_actions, de_actions = clue.predict(obs)[0], de.predict(obs)[0]
+    assert not np.array_equal(clue_actions, de_actions)
+    clue.model, de.model = de.model, clue.model  # swap the models, nothing else
+    np.testing.assert_array_equal(clue.predict(obs)[0], de_actions)
+    np.testing.assert_array_equal(de.predict(obs)[0], clue_actions)
+
+
+def test_one_planner_module() -> None:
+    for cls in (CLUEAgent, DEMBRLAgent, OracleMPC):
+        assert issubclass(cls, PlanningAgent)
+        assert cls.predict is PlanningAgent.predict and cls._decide is PlanningAgent._decide
+    root = Path(agents.__file__).parent
+    users = sorted(str(p.relative_to(root)) for p in root.rglob("*.py")
+                   if "MPPIPlanner(" in p.read_text())
+    assert users == ["planning/agent.py"], users
+
+
+def test_filtered_zone_falls_back_others_plan(data) -> None:
+    model = Flat([0.1, 0.1, 2.0, 0.1, 0.1])
+    agent = PlanningAgent(model, POWER, 0.5, MPPIConfig(**MPPI), seed=1)
+    obs = data.observations[40]
+    action, _ = agent.predict(obs)
+    safe = DefaultSchedule().predict(obs)[0]
+    assert agent.last_decision["fallback_zones"] == 1
+    assert action[2] == safe[2] and action[7] == safe[7]
+    assert agent.last_decision["threshold"] == 0.5
+    free = PlanningAgent(model, POWER, None, MPPIConfig(**MPPI), seed=1)
+    free.predict(obs)
+    assert not free.last_decision["fallback"]
+
+
+def test_shared_setpoints_expand_to_every_zone(data) -> None:
+    model = Flat([0.1] * 5)
+    agent = PlanningAgent(model, POWER, None, MPPIConfig(**MPPI), shared_setpoints=True)
+    action, state = agent.predict(data.observations[40])
+    assert action.shape == (2,) and state[0].shape == (1, MPPI["horizon"], 2)
+    seen = model.actions[0]
+    assert seen.shape == (MPPI["samples"], 10)
+    assert torch.equal(seen[:, :5], seen[:, :1].expand(-1, 5))
+
+
+def test_decisions_are_seeded_by_seed_and_observation(data) -> None:
+    obs = data.observations[40:43]
+    make = lambda seed: PlanningAgent(Flat([0.1] * 5), POWER, None, MPPIConfig(**MPPI),  # noqa: E731
+                                      seed=seed)
+    first, again, other = make(0).predict(obs)[0], make(0).predict(obs)[0], make(1).predict(obs)[0]
+    np.testing.assert_array_equal(first, again)
+    assert not np.array_equal(first, other)
+    assert "seed" in inspect.signature(PlanningAgent).parameters
+
+
+def test_a_failing_model_gives_the_schedule(data) -> None:
+    class Broken:
+        def predict(self, *args):
+            raise RuntimeError("boom")
+
+    agent = PlanningAgent(Broken(), POWER, None, MPPIConfig(**MPPI))
+    obs = data.observations[40]
+    np.testing.assert_array_equal(agent.predict(obs)[0], DefaultSchedule().predict(obs)[0])
+    assert agent.last_decision["fallback"]
+    assert dataclasses.is_dataclass(agent.mppi)
