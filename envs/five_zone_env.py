@@ -94,12 +94,14 @@ class FiveZoneEnv(gym.Env):
     plenum above. Each zone has an air node and a thermal-mass node; the plenum and the roof
     have one node each (``envs.thermal``). Weather is a real TMY3/IWEC year at 15-minute steps,
     solar gains come from pvlib, internal gains and infiltration follow the epJSON's schedules,
-    and the building's VAV-reheat system (EnergyPlus-autosized) serves the zones: 18 °C supply
-    air at the terminals' minimum flow all year, plus per zone an ideal dual-setpoint
-    thermostat that adds reheat (electric, 0.98) or cold air within the terminal's limits
-    (``envs.thermal.design_capacities``); the air handler mixes return and outdoor air
-    (economizer), a DX coil (rated COP 3, outdoor-temperature curve) and an electric coil bring
-    it to the supply temperature (``envs.kernel``). Calibrated against EnergyPlus 25.2.
+    and the building's VAV-reheat system (EnergyPlus-autosized) serves the zones: supply air
+    at the terminals' minimum flow all year, at the warmest temperature in 12–18 °C that lets
+    every cooling zone meet its load (EnergyPlus's SetpointManager:Warmest), plus per zone an
+    ideal dual-setpoint thermostat that adds reheat (electric, 0.98) or cold air within the
+    terminal's limits (``envs.thermal.design_capacities``); the air handler mixes return and
+    outdoor air (economizer), a DX coil (low-speed COP 4.2, evaporative-condenser curve) and an
+    electric coil bring it to the supply temperature less the fan's heat; the fan follows its
+    part-load curve (``envs.kernel``). Calibrated against EnergyPlus 25.2 (``FIDELITY.md``).
 
     ## Action Space
     ``Box(15, 30, (10,), float32)``: heating setpoints of zones 1–5 then cooling setpoints of

@@ -17,6 +17,10 @@ action:
    ``Gq[A, A] q_A = target_A − x_f[A]`` (zones couple through walls within a step). Rates are
    clipped to capacity; a clipped zone leaves the active set with its rate fixed, and zones
    pushed out of their band by the others' HVAC join it (an active-set loop, ≤ 10 passes).
+   The rates are first found at the warmest supply air (18 °C, the network's); if a cooling
+   zone then needs colder air at its terminal's maximum flow, the supply temperature drops
+   (SetpointManager:Warmest, down to 12 °C), the minimum-flow air's effect on the free
+   response is shifted accordingly (``mats`` column 22) and the thermostat is solved again.
 4. Electric power of the VAV-reheat plant (see :func:`_power_and_reward`) and the reward.
 """
 
@@ -40,7 +44,8 @@ REC_CONFLICTS = 48  # zones whose heating setpoint exceeded the cooling one
 REC_ENERGY = 49  # kWh this step
 REC_ZONE_ENERGY = 50  # 5 columns, kWh
 REC_FLOW = 55  # supply air flow, m³/s
-N_REC = 56
+REC_SUPPLY = 56  # supply air temperature (SetpointManager:Warmest), °C
+N_REC = 57
 STEP_KWH_PER_W = 0.25 / 1000.0  # a 15-minute step
 
 
@@ -169,7 +174,9 @@ C_TS, C_RHOCP, C_ECON_LO, C_ECON_HI = 28, 29, 30, 31  # supply air °C, ρc, eco
 C_FAN_W, C_VDESIGN, C_FAN_C = 32, 33, 34  # fan design W, design flow m³/s, curve c1..c4
 C_FAN_MIN, C_REHEAT_EFF, C_MAIN_EFF = 38, 39, 40  # fan min flow fraction, coil efficiencies
 C_BASIN_W, C_BASIN_SP, C_COOL_SCALE = 41, 42, 43  # basin heater W/K and °C, DX load factor
-CONST_COLS = 44
+C_TS_MIN, C_FAN_AIR = 44, 45  # Warmest minimum supply °C, fan heat share into the air
+C_VMAX = 46  # 5: VAV maximum flow per zone, m³/s
+CONST_COLS = 51
 LOW, HIGH = 15.0, 30.0
 
 
@@ -206,7 +213,8 @@ def step_kernel(x, k, action, mats, ep, consts, head, forecast, obs, rec):
         x: ``(12,)`` state (°C), updated in place.
         k: step index into the episode table.
         action: ``(10,)`` [heating 1..5, cooling 1..5] or ``(2,)`` shared setpoints, °C.
-        mats: ``(12, 22)`` = [Ad | Bq_air | Bq_mass] (response to heat into zone air / mass).
+        mats: ``(12, 23)`` = [Ad | Bq_air | Bq_mass | Bd_supply] (response to heat into zone
+            air / mass, and to the supply-air temperature).
         ep: ``(n_steps, EP_COLS)`` per-step exogenous table; consts: ``(CONST_COLS,)``.
         head: ``(n_steps, 14)`` float32 calendar, weather and occupancy observation fields.
         forecast: ``(9, n_steps)`` float32 disturbances for the forecast part.
@@ -249,8 +257,15 @@ def step_kernel(x, k, action, mats, ep, consts, head, forecast, obs, rec):
         xf[i] = s
     q = np.zeros(N_Z)
     gq = mats[:N_Z, n:n + N_Z]
-    ideal_hvac(xf[:N_Z], gq, hsp, csp, consts[C_CAPH:C_CAPH + N_Z], consts[C_CAPC:C_CAPC + N_Z],
-               q)
+    cap_h, cap_c = consts[C_CAPH:C_CAPH + N_Z], consts[C_CAPC:C_CAPC + N_Z]
+    ideal_hvac(xf[:N_Z], gq, hsp, csp, cap_h, cap_c, q)
+    ts = _warmest_supply(xf, gq, q, consts)
+    if ts < consts[C_TS] - 1e-9:  # colder supply air: the free response and the rates change
+        col = n + 2 * N_Z
+        for i in range(n):
+            xf[i] += mats[i, col] * (ts - consts[C_TS])
+        ideal_hvac(xf[:N_Z], gq, hsp, csp, cap_h, cap_c, q)
+    rec[REC_SUPPLY] = ts
     for i in range(n):
         s = xf[i]
         for z in range(N_Z):
@@ -262,6 +277,28 @@ def step_kernel(x, k, action, mats, ep, consts, head, forecast, obs, rec):
     if obs.shape[0] > 0:
         _observation(x, k + 1, head, forecast, obs)
     return clipped
+
+
+@njit(cache=True)
+def _warmest_supply(xf, gq, q, consts):
+    """SetpointManager:Warmest: the warmest supply air (within [T_min, T_max]) that lets every
+    cooling zone meet its load at the terminal's maximum flow.
+
+    ``q`` are the rates at the maximum (the network's) supply temperature ``T_max``; a zone's
+    total cooling load at its end-of-step temperature ``T_z`` is then
+    ``ρc V_min (T_z − T_max) − q_z``, and it needs supply air at ``T_z − load / (ρc V_max)``.
+    """
+    rc = consts[C_RHOCP]
+    t_max = consts[C_TS]
+    ts = t_max
+    for z in range(N_Z):
+        if q[z] < 0.0:
+            tz = xf[z]
+            for j in range(N_Z):
+                tz += gq[z, j] * q[j]
+            load = rc * consts[C_VMIN + z] * (tz - t_max) - q[z]
+            ts = min(ts, tz - load / (rc * consts[C_VMAX + z]))
+    return max(ts, consts[C_TS_MIN])
 
 
 @njit(cache=True)
@@ -283,15 +320,17 @@ def _power_and_reward(x, k, q, ep, consts, rec):
     """The VAV-reheat plant's electricity for this step's heat rates, and the reward.
 
     Terminals: a zone that heats runs at minimum flow and reheats (``q / η``); a zone that cools
-    opens to ``V_min + (−q) / (ρc (T_z − T_s))``. Air handler: return air from the plenum mixes
-    with outdoor air (the proportional minimum fraction, or more when the economizer's
-    dry-bulb limits allow and it helps reach the supply temperature T_s); the DX coil cools
-    the mix down to T_s (electricity ÷ COP(T_out), plus the basin heater below its setpoint,
-    W/K), the main electric coil heats it up to T_s; the fan follows its part-load curve on
-    the total flow.
+    opens to ``V_min + (−q) / (ρc (T_z − T_s))``, at this step's supply temperature ``T_s``
+    (:func:`_warmest_supply`). Air handler: return air from the plenum mixes with outdoor air
+    (the proportional minimum fraction, or more when the economizer's dry-bulb limits allow and
+    it helps reach the coil target); the fan follows its part-load curve on the total flow and
+    its heat warms the air after the coils, so they aim at ``T_s − P_fan / (ρc V)``
+    (SetpointManager:MixedAir); the DX coil cools the mix down to that (electricity ÷ COP,
+    times the calibrated load factor for latent load and cycling, plus the basin heater below
+    its setpoint, W/K), the main electric coil heats it up to it.
     """
     rc = consts[C_RHOCP]
-    ts = consts[C_TS]
+    ts = rec[REC_SUPPLY]
     t_out = ep[k, EP_TOUT]
     reheat = 0.0
     v_tot = 0.0
@@ -306,20 +345,23 @@ def _power_and_reward(x, k, q, ep, consts, rec):
         v_tot += v
         rec[REC_ZONE_POWER + z] = h
         rec[REC_Q_HVAC + z] = q[z]
+    ff = min(max(v_tot / consts[C_VDESIGN], consts[C_FAN_MIN]), 1.0)
+    c1, c2, c3, c4 = consts[C_FAN_C], consts[C_FAN_C + 1], consts[C_FAN_C + 2], consts[C_FAN_C + 3]
+    fan_el = consts[C_FAN_W] * (c1 + c2 * ff + c3 * ff * ff + c4 * ff * ff * ff)
+    # The draw-through fan heats the air after the coils (SetpointManager:MixedAir): the coils
+    # aim at the supply temperature less the fan's temperature rise.
+    t_coil = ts - consts[C_FAN_AIR] * fan_el / (rc * v_tot)
     t_ret = x[10]  # return air comes back through the plenum
     # Controller:OutdoorAir "ProportionalMinimum": the minimum outdoor-air fraction is the design
     # minimum over the design supply flow, whatever the current flow.
     f = min(ep[k, EP_OA] / consts[C_VDESIGN], 1.0)
     if consts[C_ECON_LO] <= t_out <= consts[C_ECON_HI] and t_out < t_ret - 1e-9:
-        f = min(max((t_ret - ts) / (t_ret - t_out), f), 1.0)
+        f = min(max((t_ret - t_coil) / (t_ret - t_out), f), 1.0)
     t_mix = f * t_out + (1.0 - f) * t_ret
-    cool = consts[C_COOL_SCALE] * rc * v_tot * max(t_mix - ts, 0.0) / ep[k, EP_COP]
+    cool = consts[C_COOL_SCALE] * rc * v_tot * max(t_mix - t_coil, 0.0) / ep[k, EP_COP]
     # The evaporative condenser's basin heater: capacity in W/K below its setpoint (EnergyPlus).
     cool += consts[C_BASIN_W] * max(consts[C_BASIN_SP] - t_out, 0.0)
-    ahu_heat = rc * v_tot * max(ts - t_mix, 0.0) / consts[C_MAIN_EFF]
-    ff = min(max(v_tot / consts[C_VDESIGN], consts[C_FAN_MIN]), 1.0)
-    c1, c2, c3, c4 = consts[C_FAN_C], consts[C_FAN_C + 1], consts[C_FAN_C + 2], consts[C_FAN_C + 3]
-    fan_el = consts[C_FAN_W] * (c1 + c2 * ff + c3 * ff * ff + c4 * ff * ff * ff)
+    ahu_heat = rc * v_tot * max(t_coil - t_mix, 0.0) / consts[C_MAIN_EFF]
     total = reheat + ahu_heat + cool + fan_el
     lo, hi = ep[k, EP_COMFORT], ep[k, EP_COMFORT + 1]
     viol = 0.0

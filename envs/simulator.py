@@ -69,7 +69,7 @@ class Plant:
     people_c: np.ndarray  # (3,)
     people_rad: np.ndarray  # (5,)
     area_frac: np.ndarray  # (5,)
-    mats: np.ndarray  # (12, 22) [Ad | Bq_air | Bq_mass] for the kernel
+    mats: np.ndarray  # (12, 23) [Ad | Bq_air | Bq_mass | Bd supply air] for the kernel
     consts: np.ndarray  # (kernel.CONST_COLS,) for the kernel
 
 
@@ -80,7 +80,8 @@ def make_plant(building: Building) -> Plant:
     ad, bd = discretize(a, b, DT)
     cap_h, cap_c = design_capacities(building, net)
     h, sz, cal = building.hvac, building.sizing, building.calibration
-    v_min = np.asarray(sz["zone_max_flow_m3s"]) * sz["zone_min_flow_fraction"]
+    v_max = np.asarray(sz["zone_max_flow_m3s"], dtype=float)
+    v_min = v_max * sz["zone_min_flow_fraction"]
     area = np.array([z.floor_area for z in building.zones])
     bq_air = np.ascontiguousarray(bd[:, U_Q_AIR:U_Q_AIR + N_ZONES])
     bq_mass = np.ascontiguousarray(bd[:, U_Q_MASS:U_Q_MASS + N_ZONES])
@@ -93,16 +94,18 @@ def make_plant(building: Building) -> Plant:
         sz["fan_design_w"] * cal.get("fan_scale", 1.0), sz["design_flow_m3s"],
         *h["fan_power_coefficients"], h["fan_minimum_flow_fraction"], h["heating_efficiency"],
         sz["main_heating_efficiency"], sz["basin_heater_w"], sz["basin_heater_setpoint"],
-        cal.get("cooling_load_scale", 1.0)]
+        cal.get("cooling_load_scale", 1.0), sz["supply_air_temperature_min"],
+        h["fan_motor_in_airstream_fraction"]]
     consts = np.concatenate([people_c, people_rad, cap_h, cap_c, v_min, area / area.sum(),
-                             plant_scalars])
+                             plant_scalars, v_max])
     assert consts.shape == (kernel.CONST_COLS,)
     return Plant(
         ad=ad, bd=bd, bq_air=bq_air, bq_mass=bq_mass,
         gq=np.ascontiguousarray(bd[AIR, U_Q_AIR:U_Q_AIR + N_ZONES]), capacity=net.capacity,
         cap_heating=cap_h, cap_cooling=cap_c, people_c=people_c, people_rad=people_rad,
         area_frac=area / area.sum(),
-        mats=np.ascontiguousarray(np.hstack([ad, bq_air, bq_mass])), consts=consts,
+        mats=np.ascontiguousarray(np.hstack([ad, bq_air, bq_mass, bd[:, U_SUPPLY:U_SUPPLY + 1]])),
+        consts=consts,
     )
 
 
@@ -242,19 +245,45 @@ def episode_arrays(building: Building, plant: Plant, year: YearInputs, index: np
     ratio = g * DT / air_c
     phi = np.where(ratio > 1e-12, -np.expm1(-ratio) / np.maximum(ratio, 1e-12), 1.0)
     h = building.hvac
-    eir = h["cooling_eir_ft"]
-    lo_y, hi_y = h["cooling_eir_ft_y_range"]
-    x_wb, y = h["entering_wet_bulb"], np.clip(dry_bulb, lo_y, hi_y)
-    eir_ft = (eir[0] + eir[1] * x_wb + eir[2] * x_wb**2 + eir[3] * y + eir[4] * y**2
-              + eir[5] * x_wb * y)
+    cop = dx_cop(building, dry_bulb, w.rel_humidity[index])
     occupied = year.occupants[index].sum(axis=1) > 0
     wgt = np.where(occupied, reward_weights[0], reward_weights[1])
     table = np.column_stack([
-        u @ plant.bd.T, dry_bulb, g * phi, year.occupants[index], h["cooling_cop"] / eir_ft,
+        u @ plant.bd.T, dry_bulb, g * phi, year.occupants[index], cop,
         h["outdoor_air_m3s"] * year.min_oa[index], year.comfort[index],
         wgt, np.full(n, LAMBDA_E), np.full(n, LAMBDA_T)])
     assert table.shape[1] == kernel.EP_COLS
     return EpisodeArrays(table=np.ascontiguousarray(table, dtype=float), u=u)
+
+
+def wet_bulb(dry_bulb: np.ndarray, rel_humidity: np.ndarray) -> np.ndarray:
+    """Psychrometric wet-bulb temperature (°C) near sea level, Stull (2011) eq. 1 (±0.3 K)."""
+    t, rh = np.asarray(dry_bulb, dtype=float), np.clip(rel_humidity, 5.0, 99.0)
+    return (t * np.arctan(0.151977 * np.sqrt(rh + 8.313659)) + np.arctan(t + rh)
+            - np.arctan(rh - 1.676331) + 0.00391838 * rh**1.5 * np.arctan(0.023101 * rh)
+            - 4.686035)
+
+
+def dx_cop(building: Building, dry_bulb: np.ndarray, rel_humidity: np.ndarray) -> np.ndarray:
+    """The DX coil's COP at each step: ``(n,)`` from the outdoor ``(n,)`` °C and % RH.
+
+    The two-speed coil runs at part load at its low speed, so its low-speed rated COP and
+    EIR(T) curve apply. The curve's y is the condenser inlet temperature: for the building's
+    evaporatively cooled condenser the outdoor wet bulb plus (1 − effectiveness) of the
+    wet-bulb depression (EnergyPlus ``DXCoils``), clipped to the curve's range; x is the
+    rated entering wet bulb (the RC model does not track humidity indoors).
+    """
+    h = building.hvac
+    eir = h.get("cooling_eir_ft_low_speed", h["cooling_eir_ft"])
+    cop = h.get("cooling_cop_low_speed", h["cooling_cop"])
+    t = np.asarray(dry_bulb, dtype=float)
+    if h.get("condenser_type") == "EvaporativelyCooled":
+        wb = wet_bulb(t, rel_humidity)
+        t = wb + (1.0 - h["evaporative_condenser_effectiveness"]) * (t - wb)
+    lo_y, hi_y = h["cooling_eir_ft_y_range"]
+    x, y = h["entering_wet_bulb"], np.clip(t, lo_y, hi_y)
+    eir_ft = eir[0] + eir[1] * x + eir[2] * x**2 + eir[3] * y + eir[4] * y**2 + eir[5] * x * y
+    return cop / eir_ft
 
 
 class BuildingSimulator:

@@ -310,12 +310,24 @@ def build_toml(ep: dict, source_name: str, source_sha: str) -> str:
       + " (x: entering wet bulb, y: outdoor temperature)")
     w(f"cooling_eir_ft_y_range = [{eir['minimum_value_of_y']}, {eir['maximum_value_of_y']}]")
     w("entering_wet_bulb = 19.4  # rating condition (AHRI), °C: the curve is evaluated there")
+    ls = ep["Curve:Biquadratic"][dx["low_speed_energy_input_ratio_function_of_temperature_curve_name"]]
+    w(f"cooling_cop_low_speed = {dx['low_speed_gross_rated_cooling_cop']}"
+      "  # Coil:Cooling:DX:TwoSpeed low-speed gross rated COP (part load runs at low speed)")
+    w("cooling_eir_ft_low_speed = " + json.dumps([ls[k] for k in (
+        "coefficient1_constant", "coefficient2_x", "coefficient3_x_2", "coefficient4_y",
+        "coefficient5_y_2", "coefficient6_x_y")]) + "  # Curve:Biquadratic "
+      + dx["low_speed_energy_input_ratio_function_of_temperature_curve_name"])
+    w(f"condenser_type = \"{dx['condenser_type']}\"  # the curves' y is the condenser inlet")
+    w(f"evaporative_condenser_effectiveness = "
+      f"{dx.get('low_speed_evaporative_condenser_effectiveness', 0.9)}  # field default")
     w(f"heating_efficiency = {reheat}  # Coil:Heating:Electric efficiency (zone reheat coils)")
     w(f"fan_pressure_rise = {fan['pressure_rise']}  # Pa")
     w(f"fan_total_efficiency = {fan['fan_total_efficiency']}")
     w("fan_power_coefficients = " + json.dumps([fan[f"fan_power_coefficient_{i}"]
                                                 for i in range(1, 5)]))
     w(f"fan_minimum_flow_fraction = {fan['fan_power_minimum_flow_fraction']}")
+    w(f"fan_motor_in_airstream_fraction = {fan['motor_in_airstream_fraction']}"
+      "  # fan heat into the supply air (after the coils)")
     w("supply_air_delta_t = 11.0  # K, zone 23.9 °C vs 12.8 °C supply: sizes the design flow")
     w(f"sizing_factor_heating = {sizing['heating_sizing_factor']}  # Sizing:Parameters")
     w(f"sizing_factor_cooling = {sizing['cooling_sizing_factor']}  # Sizing:Parameters")

@@ -48,6 +48,7 @@ def test_energy_balance_closes_every_step():
         _, _, _, _, info = env.step(action)
         rec = env._records[env._t - 1]
         u = env._arrays.u[k].copy()
+        u[20] = rec[kernel.REC_SUPPLY]  # the Warmest manager's supply temperature this step
         rad = plant.people_rad
         q_people = rec[kernel.REC_Q_PEOPLE:kernel.REC_Q_PEOPLE + 5]
         u[9:14] += (1 - rad) * q_people + rec[kernel.REC_Q_INFIL:kernel.REC_Q_INFIL + 5]
