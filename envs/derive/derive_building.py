@@ -310,13 +310,14 @@ def build_toml(ep: dict, source_name: str, source_sha: str) -> str:
       + " (x: entering wet bulb, y: outdoor temperature)")
     w(f"cooling_eir_ft_y_range = [{eir['minimum_value_of_y']}, {eir['maximum_value_of_y']}]")
     w("entering_wet_bulb = 19.4  # rating condition (AHRI), °C: the curve is evaluated there")
-    ls = ep["Curve:Biquadratic"][dx["low_speed_energy_input_ratio_function_of_temperature_curve_name"]]
+    ls_name = dx["low_speed_energy_input_ratio_function_of_temperature_curve_name"]
+    ls = ep["Curve:Biquadratic"][ls_name]
     w(f"cooling_cop_low_speed = {dx['low_speed_gross_rated_cooling_cop']}"
       "  # Coil:Cooling:DX:TwoSpeed low-speed gross rated COP (part load runs at low speed)")
     w("cooling_eir_ft_low_speed = " + json.dumps([ls[k] for k in (
         "coefficient1_constant", "coefficient2_x", "coefficient3_x_2", "coefficient4_y",
         "coefficient5_y_2", "coefficient6_x_y")]) + "  # Curve:Biquadratic "
-      + dx["low_speed_energy_input_ratio_function_of_temperature_curve_name"])
+      + ls_name)
     w(f"condenser_type = \"{dx['condenser_type']}\"  # the curves' y is the condenser inlet")
     w(f"evaporative_condenser_effectiveness = "
       f"{dx.get('low_speed_evaporative_condenser_effectiveness', 0.9)}  # field default")
