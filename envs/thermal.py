@@ -8,8 +8,9 @@ insulation).
 Conductances (W/K), films per ISO 6946 as in the data file:
 
 * windows and opaque exterior walls: zone air ↔ outdoor air / the facade's sol-air temperature;
-* floor slab: mass ↔ ground (half the concrete) and mass ↔ zone air (half the concrete, carpet,
-  inside film);
+* floor slab: mass ↔ zone air (half the concrete, carpet, inside film) and mass ↔ ground (what
+  makes the series air → ground path the whole slab's conductance: the mass node also holds the
+  interior walls, whose heat must not drain into the ground);
 * interior walls: zone air ↔ adjacent zone air (perimeter ↔ core and perimeter ↔ perimeter);
 * ceilings: zone air ↔ plenum; plenum walls: plenum ↔ their sol-air temperature;
 * roof: roof ↔ roof sol-air (with the sky correction), roof ↔ plenum through the insulation.
@@ -145,9 +146,15 @@ def build_network(b: Building) -> RCNetwork:
         int_area = sum(zone.interior_walls.values())
         mass = slab_c * zone.floor_area + gyp_c * int_area + wall_inner_c * opaque
         cap[5 + z] = mass * cal.get("mass_capacity_scale", 1.0)
-        bnd[5 + z, 4] = zone.floor_area / (0.5 * r_conc) * cal.get("ground_scale", 1.0)
-        g_mass = (zone.floor_area / (0.5 * r_conc + r_carpet + r_si_floor)
-                  + int_area / c["r_si_wall"]) * cal.get("mass_coupling_scale", 1.0)
+        g_mass = zone.floor_area / (0.5 * r_conc + r_carpet + r_si_floor) + int_area / c[
+            "r_si_wall"]
+        # The mass node lumps the slab with the interior walls, so half the concrete to the
+        # ground would also drain the walls' heat into it: the ground link is chosen so that
+        # air -> mass -> ground in series conducts what the slab does (EnergyPlus puts the
+        # ground temperature at the concrete's outer face).
+        floor_ua = zone.floor_area / (r_conc + r_carpet + r_si_floor)
+        bnd[5 + z, 4] = cal.get("ground_scale", 1.0) / (1.0 / floor_ua - 1.0 / g_mass)
+        g_mass *= cal.get("mass_coupling_scale", 1.0)
         g[z, 5 + z] = g[5 + z, z] = g_mass
         for other, area in zone.interior_walls.items():
             g[z, other - 1] = area / r_int * cal.get("interior_scale", 1.0)
