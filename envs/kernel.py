@@ -45,7 +45,8 @@ REC_ENERGY = 49  # kWh this step
 REC_ZONE_ENERGY = 50  # 5 columns, kWh
 REC_FLOW = 55  # supply air flow, m³/s
 REC_SUPPLY = 56  # supply air temperature (SetpointManager:Warmest), °C
-N_REC = 57
+REC_LATENT = 57  # latent load on the DX coil, W
+N_REC = 58
 STEP_KWH_PER_W = 0.25 / 1000.0  # a 15-minute step
 
 
@@ -162,7 +163,8 @@ EP_COP = 23  # DX COP at the step's outdoor temperature
 EP_OA = 24  # minimum outdoor-air flow (m³/s): design × Min OA Sched
 EP_COMFORT = 25  # 2 columns: comfort band
 EP_WEIGHT = 27  # 3 columns: w, λ_E, λ_T
-EP_COLS = 30
+EP_W_OUT, EP_PRESSURE = 30, 31  # outdoor humidity ratio (kg/kg), station pressure (Pa)
+EP_COLS = 32
 # Entries of the constant vector ``consts`` (CONST_COLS,).
 C_PEOPLE = 0  # 3: sensible polynomial c0, c1, c2
 C_RAD = 3  # 5: occupants' radiant fraction
@@ -176,7 +178,8 @@ C_FAN_MIN, C_REHEAT_EFF, C_MAIN_EFF = 38, 39, 40  # fan min flow fraction, coil 
 C_BASIN_W, C_BASIN_SP, C_COOL_SCALE = 41, 42, 43  # basin heater W/K and °C, DX load factor
 C_TS_MIN, C_FAN_AIR = 44, 45  # Warmest minimum supply °C, fan heat share into the air
 C_VMAX = 46  # 5: VAV maximum flow per zone, m³/s
-CONST_COLS = 51
+C_ACTIVITY, C_RHO_HFG = 51, 52  # occupants' total heat W/person, ρ·h_fg of water J/m³
+CONST_COLS = 53
 LOW, HIGH = 15.0, 30.0
 
 
@@ -302,6 +305,26 @@ def _warmest_supply(xf, gq, q, consts):
 
 
 @njit(cache=True)
+def _latent_load(k, ep, consts, rec, f, v_tot, t_coil):
+    """Latent load (W) on a running DX coil that leaves the air saturated at ``t_coil``.
+
+    Steady moisture balance: the zones add the occupants' latent heat ``L`` (their total heat
+    less the sensible part) to the supply air, the mix takes a share ``f`` of outdoor air, and
+    the coil dries the mix down to saturation: ``ρ h_fg V f (w_out − w_s) + (1 − f) L`` when
+    positive (the mix is above the coil's dew point), else 0.
+    """
+    occ, sens = 0.0, 0.0
+    for z in range(N_Z):
+        occ += ep[k, EP_OCC + z]
+        sens += rec[REC_Q_PEOPLE + z]
+    people = max(occ * consts[C_ACTIVITY] - sens, 0.0)
+    p_sat = 610.94 * np.exp(17.625 * t_coil / (t_coil + 243.04))  # Magnus (Alduchov-Eskridge)
+    w_sat = 0.621945 * p_sat / (ep[k, EP_PRESSURE] - p_sat)
+    return max(consts[C_RHO_HFG] * v_tot * f * (ep[k, EP_W_OUT] - w_sat) + (1.0 - f) * people,
+               0.0)
+
+
+@njit(cache=True)
 def _observation(x, i, head, forecast, obs):
     for j in range(14):
         obs[j] = head[i, j]
@@ -358,7 +381,11 @@ def _power_and_reward(x, k, q, ep, consts, rec):
     if consts[C_ECON_LO] <= t_out <= consts[C_ECON_HI] and t_out < t_ret - 1e-9:
         f = min(max((t_ret - t_coil) / (t_ret - t_out), f), 1.0)
     t_mix = f * t_out + (1.0 - f) * t_ret
-    cool = consts[C_COOL_SCALE] * rc * v_tot * max(t_mix - t_coil, 0.0) / ep[k, EP_COP]
+    latent = 0.0
+    if t_mix > t_coil:
+        latent = _latent_load(k, ep, consts, rec, f, v_tot, t_coil)
+    rec[REC_LATENT] = latent
+    cool = consts[C_COOL_SCALE] * (rc * v_tot * max(t_mix - t_coil, 0.0) + latent) / ep[k, EP_COP]
     # The evaporative condenser's basin heater: capacity in W/K below its setpoint (EnergyPlus).
     cool += consts[C_BASIN_W] * max(consts[C_BASIN_SP] - t_out, 0.0)
     ahu_heat = rc * v_tot * max(t_coil - t_mix, 0.0) / consts[C_MAIN_EFF]

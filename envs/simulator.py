@@ -52,6 +52,8 @@ WINTER_BAND = (20.0, 23.5)
 SUMMER_BAND = (23.0, 26.0)
 LAMBDA_E = 1e-4
 LAMBDA_T = 1.0
+RHO_AIR = 1.204  # kg/m³, as RHO_CP_AIR
+H_FG = 2.45e6  # J/kg, latent heat of water near 20 °C
 
 
 @dataclass(frozen=True)
@@ -96,8 +98,9 @@ def make_plant(building: Building) -> Plant:
         sz["main_heating_efficiency"], sz["basin_heater_w"], sz["basin_heater_setpoint"],
         cal.get("cooling_load_scale", 1.0), sz["supply_air_temperature_min"],
         h["fan_motor_in_airstream_fraction"]]
+    latent = [building.activity_w_per_person, RHO_AIR * H_FG]
     consts = np.concatenate([people_c, people_rad, cap_h, cap_c, v_min, area / area.sum(),
-                             plant_scalars, v_max])
+                             plant_scalars, v_max, latent])
     assert consts.shape == (kernel.CONST_COLS,)
     return Plant(
         ad=ad, bd=bd, bq_air=bq_air, bq_mass=bq_mass,
@@ -251,9 +254,18 @@ def episode_arrays(building: Building, plant: Plant, year: YearInputs, index: np
     table = np.column_stack([
         u @ plant.bd.T, dry_bulb, g * phi, year.occupants[index], cop,
         h["outdoor_air_m3s"] * year.min_oa[index], year.comfort[index],
-        wgt, np.full(n, LAMBDA_E), np.full(n, LAMBDA_T)])
+        wgt, np.full(n, LAMBDA_E), np.full(n, LAMBDA_T),
+        humidity_ratio(dry_bulb, w.rel_humidity[index], w.pressure[index]), w.pressure[index]])
     assert table.shape[1] == kernel.EP_COLS
     return EpisodeArrays(table=np.ascontiguousarray(table, dtype=float), u=u)
+
+
+def humidity_ratio(dry_bulb: np.ndarray, rel_humidity: np.ndarray,
+                   pressure: np.ndarray) -> np.ndarray:
+    """Humidity ratio (kg/kg) from °C, % RH and Pa (Magnus saturation pressure)."""
+    t = np.asarray(dry_bulb, dtype=float)
+    p_w = np.clip(rel_humidity, 0.0, 100.0) / 100.0 * 610.94 * np.exp(17.625 * t / (t + 243.04))
+    return 0.621945 * p_w / (np.asarray(pressure, dtype=float) - p_w)
 
 
 def wet_bulb(dry_bulb: np.ndarray, rel_humidity: np.ndarray) -> np.ndarray:
@@ -271,7 +283,8 @@ def dx_cop(building: Building, dry_bulb: np.ndarray, rel_humidity: np.ndarray) -
     EIR(T) curve apply. The curve's y is the condenser inlet temperature: for the building's
     evaporatively cooled condenser the outdoor wet bulb plus (1 − effectiveness) of the
     wet-bulb depression (EnergyPlus ``DXCoils``), clipped to the curve's range; x is the
-    rated entering wet bulb (the RC model does not track humidity indoors).
+    rated entering wet bulb (the RC model does not track humidity indoors). Cycling losses
+    and the rest of the coil's behaviour are left to the calibrated load factor.
     """
     h = building.hvac
     eir = h.get("cooling_eir_ft_low_speed", h["cooling_eir_ft"])
