@@ -6,13 +6,15 @@ EnergyPlus reference runs are already in ``envs/buildings/energyplus_reference/`
 hourly zone temperatures, HVAC electricity and occupancy of each run, with provenance).
 
 What is fitted (bounded multiplicative scales on the epJSON-derived values, log-parameterised,
-with a weak prior towards 1, i.e. the epJSON): zone air capacity (furniture), slab/interior
-mass, window and wall conductance, slab–ground and slab–air coupling, ceiling and roof
-conductance, infiltration, solar aperture, the share of radiant gains reaching the slab, the
-DX coil's load factor and a supply-air temperature offset. Residuals (scipy least squares):
-hourly zone air temperature errors (σ = 0.5 °C) and monthly HVAC electricity errors (σ = 3 %)
-over every (city, schedule) case in :data:`CALIBRATION_CASES`; the three target cities under
-the building default, constant and randomised hourly setpoints.
+with a weak prior towards 1, i.e. the epJSON): zone air capacity (furniture), zone mass
+capacity and its coupling to the air, the slab-ground link, window, wall, interior-wall,
+ceiling and roof conductance, infiltration, solar aperture, the share of radiant gains reaching
+the mass, and the DX coil's load factor (latent load and cycling, which the sensible RC model
+lacks). Residuals (scipy least squares, trust-region reflective): hourly zone air temperature
+errors (σ = 0.5 °C, every second hour) and monthly HVAC electricity errors (σ = 2 %) over every
+(city, schedule) case in :data:`CALIBRATION_CASES`; the three target cities under the building
+default, constant and randomised hourly setpoints. The hold-out cities and schedules of
+``envs.fidelity`` are never seen here.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ import dataclasses
 import hashlib
 import json
 import re
+import sys
 import time
 from pathlib import Path
 
@@ -37,22 +40,22 @@ REFERENCE_DIR = DEFAULT_BUILDING.parent / "energyplus_reference"
 CALIBRATION_CASES = tuple((c, s) for c in TARGET_CITIES for s in CALIBRATION_SCHEDULES)
 #: name → (low, high) bounds of the multiplicative scale (or offset for *_offset).
 PARAMETERS = {
-    "air_capacity_scale": (1.0, 12.0),
-    "mass_capacity_scale": (0.3, 3.0),
+    "air_capacity_scale": (0.5, 12.0),
+    "mass_capacity_scale": (0.1, 3.0),
+    "mass_coupling_scale": (0.15, 2.5),
+    "ground_scale": (0.3, 3.0),
     "window_ua_scale": (0.6, 1.5),
-    "wall_ua_scale": (0.5, 2.0),
-    "ground_scale": (0.1, 3.0),
-    "mass_coupling_scale": (0.4, 2.5),
+    "wall_ua_scale": (0.3, 2.0),
+    "interior_scale": (0.15, 3.0),
     "ceiling_scale": (0.3, 3.0),
     "roof_scale": (0.3, 3.0),
     "infiltration_scale": (0.3, 3.0),
     "solar_scale": (0.5, 1.5),
     "radiant_mass_scale": (0.2, 3.0),
-    "cooling_load_scale": (0.5, 4.0),
-    "supply_air_offset": (-4.0, 1.0),
+    "cooling_load_scale": (0.8, 2.0),
 }
 SIGMA_T = 0.5
-SIGMA_E = 0.03
+SIGMA_E = 0.02
 SIGMA_PRIOR = 1.0
 
 
@@ -147,7 +150,7 @@ def fit(base: Building, cases: list[Case], max_nfev: int = 60) -> tuple[dict[str
     from scipy.optimize import least_squares
 
     names = list(PARAMETERS)
-    x0 = np.array([0.0] * len(names))
+    x0 = np.zeros(len(names))
     lo = np.array([b[0] if n.endswith("_offset") else np.log(b[0])
                    for n, b in PARAMETERS.items()])
     hi = np.array([b[1] if n.endswith("_offset") else np.log(b[1])
@@ -155,13 +158,20 @@ def fit(base: Building, cases: list[Case], max_nfev: int = 60) -> tuple[dict[str
     bar = tqdm(desc="calibration evaluations", unit="eval")
 
     def residuals(theta: np.ndarray) -> np.ndarray:
-        bar.update(1)
         b = with_calibration(base, _unpack(theta))
         prior = theta / SIGMA_PRIOR
-        return np.concatenate([c.residuals(b) for c in cases] + [prior])
+        r = np.concatenate([c.residuals(b) for c in cases] + [prior])
+        bar.update(1)
+        bar.set_postfix(cost=f"{0.5 * r @ r:.0f}")
+        return r
 
     start = residuals(x0)
-    res = least_squares(residuals, x0, bounds=(lo, hi), x_scale=1.0, diff_step=0.02,
+    # x0 (the epJSON values) lies strictly inside every bound: TRF starts with the trust radius
+    # ‖x0‖, or 1 when x0 = 0; a start on a bound is nudged inside, to a radius of ~1e-10, and
+    # the fit then hardly moves (the earlier calibration's symptom). Log-scales are O(1)
+    # (x_scale 1); a 5 % finite-difference step stays clear of the thermostat's active-set
+    # switching noise, which a smaller step would differentiate.
+    res = least_squares(residuals, x0, bounds=(lo, hi), x_scale=1.0, diff_step=0.05,
                         max_nfev=max_nfev, method="trf")
     bar.close()
     return _unpack(res.x), {"cost_start": float(0.5 * start @ start), "cost_end": float(res.cost),
@@ -179,12 +189,14 @@ def case_errors(building: Building, case: Case) -> dict[str, float]:
             "year_energy_error": float(sim["hvac_kwh"].sum() / case.ref["hvac_kwh"].sum() - 1)}
 
 
-def write_calibration(values: dict[str, float], report: dict, path: Path, seconds: float) -> None:
+def write_calibration(values: dict[str, float], report: dict, path: Path, seconds: float,
+                      command: str = "python -m envs.calibrate") -> None:
     """Replace the ``[calibration]`` table of the building file."""
     text = path.read_text()
     text = re.sub(r"\n\[calibration\].*\Z", "\n", text, flags=re.S).rstrip("\n") + "\n"
-    lines = ["", "[calibration]  # fitted to EnergyPlus 25.2 by `python -m envs.calibrate` "
-             f"({seconds:.0f} s; cost {report['cost_start']:.0f} -> {report['cost_end']:.0f}; "
+    lines = ["", f"[calibration]  # fitted to EnergyPlus 25.2 by `{command}` "
+             f"({seconds:.0f} s; cost {report['cost_start']:.0f} -> {report['cost_end']:.0f}, "
+             f"{report['nfev']} steps; "
              "cases: " + ", ".join(f"{c}/{s}" for c, s in CALIBRATION_CASES) + ")"]
     lines += [f"{k} = {v:.5g}" for k, v in values.items()]
     path.write_text(text + "\n".join(lines) + "\n")
@@ -194,7 +206,7 @@ def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description="Calibrate the RC building against EnergyPlus.")
     p.add_argument("--building", type=Path, default=DEFAULT_BUILDING,
                    help="building data file to calibrate (its [calibration] table is replaced)")
-    p.add_argument("--max-evals", type=int, default=8,
+    p.add_argument("--max-evals", type=int, default=30,
                    help="least-squares steps (each also costs one evaluation per parameter "
                         "for the finite-difference Jacobian)")
     p.add_argument("--dry-run", action="store_true", help="fit and print, write nothing")
@@ -214,7 +226,8 @@ def main(argv: list[str] | None = None) -> None:
               f"{a['mae_occupied']:.2f} -> {b['mae_occupied']:.2f} °C, worst month energy "
               f"{a['max_month_energy_error']:+.1%} -> {b['max_month_energy_error']:+.1%}")
     if not args.dry_run:
-        write_calibration(values, report, args.building, seconds)
+        cmd = " ".join(["python -m envs.calibrate", *(argv if argv is not None else sys.argv[1:])])
+        write_calibration(values, report, args.building, seconds, cmd)
         print(f"wrote [calibration] to {args.building}")
 
 
