@@ -143,7 +143,10 @@ class FiveZoneEnv(gym.Env):
     file path; default the shipped five-zone building); ``render_mode`` (None | "rgb_array").
 
     ## Version History
-    * v0: initial release (VAV-reheat plant, calibrated against EnergyPlus 25.2).
+    * v0: initial release (VAV-reheat plant with a fixed 18 °C supply, uncalibrated).
+    * v1: supply-air reset (SetpointManager:Warmest, 12–18 °C), fan heat after the coils, DX
+      low-speed COP on the condenser wet bulb, latent coil load, slab-to-ground link resized,
+      and the ``[calibration]`` fitted to EnergyPlus 25.2 (``envs/buildings/FIDELITY.md``).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}

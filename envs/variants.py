@@ -13,9 +13,10 @@ in :data:`VARIED_PARAMETERS` that :data:`envs.calibrate.PARAMETERS` knows,
 
 each clipped to the bounds in ``PARAMETERS``. The varied parameters are the envelope (walls,
 roof, ceiling, ground), the thermal mass (zone air and slab capacities, their coupling, the
-radiant share reaching the slab), the windows, infiltration, solar gains and the supply-air
-temperature offset. The DX coil's ``cooling_load_scale`` and any other calibration value keep
-the base building's value: the variants share one HVAC plant.
+radiant share reaching the slab, the interior walls), the windows, infiltration, solar gains
+and the supply-air temperature offset (where the calibration still has one). The DX coil's
+``cooling_load_scale`` and any other calibration value keep the base building's value: the
+variants share one HVAC plant.
 
 Variants are deterministic per ``(seed, spread, base file)`` and cached: the file name carries
 a hash of its content, so asking twice returns the same path without rewriting it::
@@ -63,6 +64,7 @@ VARIED_PARAMETERS: tuple[str, ...] = (
     "infiltration_scale",
     "solar_scale",
     "supply_air_offset",
+    "interior_scale",  # last, so adding it left the earlier draws of each seed unchanged
 )
 """Calibration names a variant scatters, in draw order (one draw each, known or not)."""
 OFFSET_SPREAD_K = 1.0

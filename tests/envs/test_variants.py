@@ -8,7 +8,12 @@ import pytest
 from envs import FiveZoneEnv, load_building
 from envs.building import DEFAULT_BUILDING
 from envs.calibrate import PARAMETERS
-from envs.variants import VARIED_PARAMETERS, building_variant, variant_calibration
+from envs.variants import (
+    _CALIBRATION_TABLE,
+    VARIED_PARAMETERS,
+    building_variant,
+    variant_calibration,
+)
 
 
 def test_deterministic_and_cached(tmp_path) -> None:
@@ -49,29 +54,36 @@ def test_within_bounds_and_spread(spread: float) -> None:
 
 def test_zero_spread_is_the_base_within_bounds() -> None:
     table = variant_calibration(5, spread=0.0)
+    base = load_building().calibration
     assert all(
-        table[name] == pytest.approx(np.clip(1.0, *PARAMETERS[name]))
+        table[name] == pytest.approx(np.clip(base.get(name, 1.0), *PARAMETERS[name]))
         for name in table
         if not name.endswith("_offset")
     )
 
 
+def _uncalibrated(tmp_path, extra: str = ""):
+    path = tmp_path / f"uncalibrated{len(extra)}.toml"
+    path.write_text(_CALIBRATION_TABLE.sub("", DEFAULT_BUILDING.read_text()).rstrip("\n") + extra)
+    return path
+
+
 def test_scales_multiply_the_base_calibration(tmp_path) -> None:
     """A base file with a [calibration] table: the variant scales its values, table replaced."""
-    base = tmp_path / "calibrated.toml"
-    base.write_text(
-        DEFAULT_BUILDING.read_text().rstrip("\n")
-        + "\n\n[calibration]  # fitted\nwall_ua_scale = 1.2\nmass_capacity_scale = 2.0"
-        "\ncooling_load_scale = 1.7\nsupply_air_offset = -1.0\n"
-    )
-    plain = variant_calibration(8)
+    base = _uncalibrated(
+        tmp_path, "\n\n[calibration]  # fitted\nwall_ua_scale = 1.2\nmass_capacity_scale = 2.0"
+        "\ncooling_load_scale = 1.7\nsupply_air_offset = -1.0\n")
+    plain = variant_calibration(8, base=_uncalibrated(tmp_path))
     path = building_variant(8, directory=tmp_path / "v", base=base)
     table = load_building(path).calibration
     headers = [line for line in path.read_text().splitlines() if line.startswith("[calibration]")]
     assert len(headers) == 1
     assert table["wall_ua_scale"] == pytest.approx(1.2 * plain["wall_ua_scale"])
     assert table["mass_capacity_scale"] == pytest.approx(2.0 * plain["mass_capacity_scale"])
-    assert table["supply_air_offset"] == pytest.approx(-1.0 + plain["supply_air_offset"])
+    if "supply_air_offset" in PARAMETERS:
+        assert table["supply_air_offset"] == pytest.approx(-1.0 + plain["supply_air_offset"])
+    else:  # not a calibration parameter any more: kept as the base has it
+        assert table["supply_air_offset"] == -1.0
     assert table["cooling_load_scale"] == 1.7
 
 
