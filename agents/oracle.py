@@ -38,7 +38,6 @@ from agents.planning.agent import PlanningAgent
 from agents.planning.mppi import MPPIConfig
 from agents.planning.reward import EffortPowerModel
 from envs import N_ZONES, observation_layout
-from envs.kernel import REC_TEMP
 
 __all__ = ["OracleConfig", "OracleMPC", "SimulatorDynamics"]
 
@@ -107,7 +106,8 @@ class SimulatorDynamics:
         out = np.empty((k, N_ZONES))
         rec = self._record
         for i, sim in enumerate(self._copies):
-            out[i] = sim.step(actions[i], rec)[REC_TEMP:REC_TEMP + N_ZONES]
+            sim.step(actions[i], rec)
+            out[i] = sim.x[:N_ZONES]  # the documented state: zone air temperatures first
         self._next_step += 1
         mean = torch.as_tensor(out, dtype=state.dtype, device=state.device)
         return mean, torch.zeros_like(mean)
