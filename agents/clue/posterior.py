@@ -2,8 +2,8 @@
 
 A decision scores K = 1000 action sequences over H = 20 steps for five zones. Evaluating the
 exact posterior (Eqs. 4–5) at every step costs ``5·K·n`` kernel values plus a ``K·n²`` product
-per zone for the variance; about 1.5 s per decision through GPyTorch's ``model(x)`` and still
-~0.1 s in plain batched tensor code (``python -m agents.clue.bench``). So:
+per zone for the variance: seconds per decision through GPyTorch's ``model(x)`` (the bench,
+``python -m agents.clue.bench``, times both paths in one run). So:
 
 * **Step 1 (exact).** The mean and latent variance of every sequence's first step are exact:
   cross-covariances against all n training points, ``α = (K + σ_n²I)⁻¹(y − m)`` and
@@ -14,8 +14,9 @@ per zone for the variance; about 1.5 s per decision through GPyTorch's ``model(x
   (greedy largest residual variance): mean ``k_*u Σ K_uf (y − m)/σ_n²``, variance
   ``θ_scale − k_*u (K_uu⁻¹ − Σ) k_u*`` with ``Σ = (K_uu + K_uf K_fu/σ_n²)⁻¹``. DTC keeps the
   prior variance far from the inducing inputs (unlike subset-of-regressors, which would report
-  certainty off the data). Its error against the exact posterior along real rollouts is printed
-  by the benchmark.
+  certainty off the data). The mean uses the first m = 128 pivots, the variance only the first
+  m_v = 32 (it enters the objective only through λσ with λ = 1e-2). Their error against the
+  exact posterior along real rollouts is printed by the benchmark.
 
 Inputs are standardised and mapped by the kernel factor L in one affine map per zone, so a
 kernel row is one batched matrix product and one ``exp``. Planning runs in float32 (the
