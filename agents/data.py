@@ -5,7 +5,7 @@
     import clue_gym  # registers the env ids
     from agents.data import Dataset, collect
 
-    data = collect("CLUE-5Zone-Pittsburgh-v1", days=7, before="jan", seed=0)  # Dec 25–31
+    data = collect("CLUE-5Zone-Pittsburgh-v0", days=7, before="jan", seed=0)  # Dec 25–31
     data.save("pittsburgh_dec.npz")
     data = Dataset.load("pittsburgh_dec.npz")
 
@@ -461,7 +461,7 @@ def collect(
     """Record ``days`` days of transitions just before the period ``before``.
 
     Args:
-        env_id: a registered id (``"CLUE-5Zone-Pittsburgh-v1"``; ``import clue_gym`` registers
+        env_id: a registered id (``"CLUE-5Zone-Pittsburgh-v0"``; ``import clue_gym`` registers
             them), a weather city key of ``envs.CITIES`` (``"Chicago"``: a ``FiveZoneEnv`` of
             that city), or an env made by ``gymnasium.make`` (its construction arguments are
             reused with the training period; the instance itself is not stepped).

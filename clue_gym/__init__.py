@@ -1,7 +1,7 @@
 """clue-gym: the benchmark and reference implementation of CLUE for building HVAC control.
 
-``import clue_gym`` registers ``CLUE-5Zone-<City>-v1`` for Pittsburgh, Tucson and NewYork
-(``gymnasium.make("clue_gym:CLUE-5Zone-Pittsburgh-v1")`` imports it for you).
+``import clue_gym`` registers ``CLUE-5Zone-<City>-v0`` for Pittsburgh, Tucson and NewYork
+(``gymnasium.make("clue_gym:CLUE-5Zone-Pittsburgh-v0")`` imports it for you).
 """
 
 from clue_gym.registration import CITY_OF_ID, ENV_IDS, PERIODS, register_envs

@@ -64,7 +64,7 @@ class EvaluateArgs:
 
     agent: str = "default-schedule"
     """Registered agent name (`clue-gym agents` lists them)."""
-    env: str = "CLUE-5Zone-Pittsburgh-v1"
+    env: str = "CLUE-5Zone-Pittsburgh-v0"
     """Env id (`clue-gym envs` lists them)."""
     period: str = "jan"
     """Simulated period: a month (jan .. dec), year, or MM-DD:DAYS (01-09:1 is one day)."""
@@ -331,7 +331,7 @@ EXAMPLES = """examples:
   clue-gym quick                     rule-based controllers, three cities, January
   clue-gym envs                      the env ids and their cities
   clue-gym agents                    the agent names and their options
-  clue-gym evaluate --agent sinergym-rbc --env CLUE-5Zone-Tucson-v1 --period jul
+  clue-gym evaluate --agent sinergym-rbc --env CLUE-5Zone-Tucson-v0 --period jul
   clue-gym evaluate --agent default-schedule --period 01-09:1 --out results/
 
 Run `clue-gym COMMAND --help` for a command's options."""

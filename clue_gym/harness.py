@@ -5,7 +5,7 @@
     import clue_gym
     from clue_gym.harness import evaluate
 
-    result = evaluate("sinergym-rbc", "CLUE-5Zone-Pittsburgh-v1", period="jan", seed=0)
+    result = evaluate("sinergym-rbc", "CLUE-5Zone-Pittsburgh-v0", period="jan", seed=0)
     print(result.to_frame().T)
     result.to_csv("log.csv"); result.to_json("run.json"); result.plot("day.png")
 

@@ -12,9 +12,9 @@ ENTRY_POINT = "envs.five_zone_env:FiveZoneEnv"
 VECTOR_ENTRY_POINT = "envs.vector:FiveZoneVectorEnv"
 #: Registered id → weather city key.
 CITY_OF_ID: dict[str, str] = {
-    "CLUE-5Zone-Pittsburgh-v1": "Pittsburgh",
-    "CLUE-5Zone-Tucson-v1": "Tucson",
-    "CLUE-5Zone-NewYork-v1": "NewYork",
+    "CLUE-5Zone-Pittsburgh-v0": "Pittsburgh",
+    "CLUE-5Zone-Tucson-v0": "Tucson",
+    "CLUE-5Zone-NewYork-v0": "NewYork",
 }
 ENV_IDS: tuple[str, ...] = tuple(CITY_OF_ID)
 #: Named periods every id accepts (plus ``(start "MM-DD", days)``).

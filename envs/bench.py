@@ -18,7 +18,7 @@ import numpy as np
 
 # "module:id" makes gymnasium import clue_gym (which registers the ids); envs itself never
 # imports clue_gym.
-ENV_ID = "clue_gym:CLUE-5Zone-Pittsburgh-v1"
+ENV_ID = "clue_gym:CLUE-5Zone-Pittsburgh-v0"
 YEAR = 35040
 
 

@@ -143,10 +143,12 @@ class FiveZoneEnv(gym.Env):
     file path; default the shipped five-zone building); ``render_mode`` (None | "rgb_array").
 
     ## Version History
-    * v0: initial release (VAV-reheat plant with a fixed 18 °C supply, uncalibrated).
-    * v1: supply-air reset (SetpointManager:Warmest, 12–18 °C), fan heat after the coils, DX
-      low-speed COP on the condenser wet bulb, latent coil load, slab-to-ground link resized,
-      and the ``[calibration]`` fitted to EnergyPlus 25.2 (``envs/buildings/FIDELITY.md``).
+    * v0 (pre-release; the id the project documents, so it is kept until the first release):
+      VAV-reheat plant; since issue #4 also the supply-air reset (SetpointManager:Warmest,
+      12–18 °C), fan heat after the coils, DX low-speed COP on the condenser wet bulb, latent
+      coil load, the slab-to-ground link resized, and the ``[calibration]`` fitted to
+      EnergyPlus 25.2 (``envs/buildings/FIDELITY.md``). The first release starts the version
+      count; any later change to dynamics, observation or reward bumps it.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}

@@ -25,7 +25,7 @@ DAY = ("01-12", 1)  # a Saturday: occupied morning, setback afternoon
 @pytest.fixture(scope="module", params=[False, True], ids=["per-zone", "shared"])
 def env_and_observations(request):
     """A one-day env and its observations ``(96 + 32, obs_dim)`` (real, then sampled)."""
-    env = gym.make("CLUE-5Zone-Pittsburgh-v1", period=DAY, shared_setpoints=request.param)
+    env = gym.make("CLUE-5Zone-Pittsburgh-v0", period=DAY, shared_setpoints=request.param)
     obs, _ = env.reset(seed=0)
     rows = [obs]
     for _ in range(95):

@@ -23,7 +23,7 @@ from agents.data import (
 from envs import FiveZoneEnv, observation_layout
 from envs.variants import building_variant
 
-ENV_ID = "CLUE-5Zone-Pittsburgh-v1"
+ENV_ID = "CLUE-5Zone-Pittsburgh-v0"
 
 
 @pytest.fixture(scope="module")
@@ -149,7 +149,7 @@ def test_collect_from_a_city_and_from_an_env_instance() -> None:
     [
         ({"env_id": ENV_ID, "days": 0}, ValueError, "days"),
         ({"env_id": ENV_ID, "seed": -1}, ValueError, "seed"),
-        ({"env_id": "CLUE-5Zone-Atlantis-v1"}, ValueError, "unknown env id or city"),
+        ({"env_id": "CLUE-5Zone-Atlantis-v0"}, ValueError, "unknown env id or city"),
         ({"env_id": ENV_ID, "env_kwargs": {"period": "jan"}}, ValueError, "period"),
         ({"env_id": ENV_ID, "env_kwargs": {"colour": 1}}, ValueError, "colour"),
         ({"env_id": ENV_ID, "env_kwargs": {"city": "Tucson"}}, ValueError, "city"),

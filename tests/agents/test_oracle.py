@@ -15,7 +15,7 @@ from clue_gym.agents_registry import agent_spec
 
 @pytest.fixture
 def env():
-    env = gym.make("CLUE-5Zone-Pittsburgh-v1", period=("01-09", 1))
+    env = gym.make("CLUE-5Zone-Pittsburgh-v0", period=("01-09", 1))
     obs, _ = env.reset(seed=0)
     for _ in range(30):
         obs, *_ = env.step(np.array([21.0] * 5 + [24.0] * 5, dtype=np.float32))
@@ -32,7 +32,7 @@ def test_one_step_prediction_is_the_env_step_exactly(env) -> None:
     predicted = [model.predict(state, torch.as_tensor(a), torch.zeros(9), t)
                  for t, a in enumerate(actions)]
     for k in range(4):
-        twin = gym.make("CLUE-5Zone-Pittsburgh-v1", period=("01-09", 1))
+        twin = gym.make("CLUE-5Zone-Pittsburgh-v0", period=("01-09", 1))
         twin.reset(seed=0)
         for _ in range(30):
             twin.step(np.array([21.0] * 5 + [24.0] * 5, dtype=np.float32))

@@ -39,7 +39,7 @@ def demo_registered():
 
 def test_builtin_agents() -> None:
     assert registry.agent_names()[:2] == ("default-schedule", "sinergym-rbc")
-    env = gym.make("CLUE-5Zone-Tucson-v1", period=("01-09", 1), shared_setpoints=True)
+    env = gym.make("CLUE-5Zone-Tucson-v0", period=("01-09", 1), shared_setpoints=True)
     agent = registry.make_agent("default-schedule", env)
     assert isinstance(agent, DefaultSchedule) and agent.shared_setpoints
     env.close()

@@ -43,7 +43,7 @@ def test_help_lists_commands() -> None:
 def test_envs_and_agents() -> None:
     run = clue_gym("envs")
     assert run.returncode == 0, run.stderr
-    for env_id in ("CLUE-5Zone-Pittsburgh-v1", "CLUE-5Zone-Tucson-v1", "CLUE-5Zone-NewYork-v1"):
+    for env_id in ("CLUE-5Zone-Pittsburgh-v0", "CLUE-5Zone-Tucson-v0", "CLUE-5Zone-NewYork-v0"):
         assert env_id in run.stdout
     assert "MM-DD:DAYS" in run.stdout
     run = clue_gym("agents")
@@ -56,7 +56,7 @@ def test_evaluate_writes_outputs(tmp_path: Path) -> None:
         "--agent",
         "sinergym-rbc",
         "--env",
-        "CLUE-5Zone-Tucson-v1",
+        "CLUE-5Zone-Tucson-v0",
         "--period",
         DAY,
         "--seed",
@@ -67,7 +67,7 @@ def test_evaluate_writes_outputs(tmp_path: Path) -> None:
     assert run.returncode == 0, run.stderr
     assert "sinergym-rbc" in run.stdout and "energy_ratio_vs_default" in run.stdout
     names = sorted(p.name for p in tmp_path.iterdir())
-    stem = "CLUE-5Zone-Tucson-v1__sinergym-rbc__009+1d__3"
+    stem = "CLUE-5Zone-Tucson-v0__sinergym-rbc__009+1d__3"
     assert names == [f"{stem}.csv", f"{stem}.json", f"{stem}.png"]
     payload = json.loads((tmp_path / f"{stem}.json").read_text())
     assert payload["config"]["seed"] == 3 and payload["git_revision"]
@@ -78,7 +78,7 @@ def test_evaluate_writes_outputs(tmp_path: Path) -> None:
     ("args", "message"),
     [
         (["--agent", "nope"], "valid agents: default-schedule, sinergym-rbc"),
-        (["--env", "CLUE-5Zone-Paris-v1"], "valid envs: CLUE-5Zone-Pittsburgh-v1"),
+        (["--env", "CLUE-5Zone-Paris-v0"], "valid envs: CLUE-5Zone-Pittsburgh-v0"),
         (["--period", "feb30"], "MM-DD:DAYS"),
         (["-O", "horizon=3"], "no options"),
         (["--reward", "comfy"], "invalid choice"),

@@ -18,7 +18,7 @@ from clue_gym.harness import EnvOptions, evaluate, parse_period
 from clue_gym.metrics import compute_metrics
 from clue_gym.results import read_log
 
-ENV_ID = "CLUE-5Zone-Pittsburgh-v1"
+ENV_ID = "CLUE-5Zone-Pittsburgh-v0"
 DAY = ("01-09", 1)  # Wednesday, January 9: one day, 96 steps
 
 
@@ -165,8 +165,8 @@ def test_env_options_reach_the_env() -> None:
 def test_unknown_names_list_valid_ones() -> None:
     with pytest.raises(UnknownAgentError, match="default-schedule, sinergym-rbc"):
         evaluate("nope", ENV_ID, period=DAY)
-    with pytest.raises(ValueError, match="CLUE-5Zone-Tucson-v1"):
-        evaluate("sinergym-rbc", "CLUE-5Zone-Paris-v1", period=DAY)
+    with pytest.raises(ValueError, match="CLUE-5Zone-Tucson-v0"):
+        evaluate("sinergym-rbc", "CLUE-5Zone-Paris-v0", period=DAY)
     with pytest.raises(TypeError, match="predict"):
         evaluate(object(), ENV_ID, period=DAY)
 

@@ -59,10 +59,10 @@ def test_seeds_change_nothing_without_noise():
 
 
 def test_make_with_module_prefix_and_vector_modes():
-    env = gym.make("clue_gym:CLUE-5Zone-NewYork-v1", period=SHORT)
+    env = gym.make("clue_gym:CLUE-5Zone-NewYork-v0", period=SHORT)
     assert env.unwrapped.city == "NewYork"
     for mode in ("sync", "async"):
-        venv = gym.make_vec("CLUE-5Zone-Pittsburgh-v1", num_envs=2, vectorization_mode=mode,
+        venv = gym.make_vec("CLUE-5Zone-Pittsburgh-v0", num_envs=2, vectorization_mode=mode,
                             period=SHORT)
         obs, _ = venv.reset(seed=0)
         assert obs.shape == (2, env.observation_space.shape[0])
@@ -213,8 +213,8 @@ _HYP_ENV.reset(seed=0)
 
 def test_native_vector_env_equals_gymnasium_sync_vector_env():
     kw = {"num_envs": 3, "period": ("01-09", 1)}
-    native = gym.make_vec("CLUE-5Zone-Pittsburgh-v1", **kw)
-    sync = gym.make_vec("CLUE-5Zone-Pittsburgh-v1", vectorization_mode="sync", **kw)
+    native = gym.make_vec("CLUE-5Zone-Pittsburgh-v0", **kw)
+    sync = gym.make_vec("CLUE-5Zone-Pittsburgh-v0", vectorization_mode="sync", **kw)
     assert type(native.unwrapped).__name__ == "FiveZoneVectorEnv"
     o1, _ = native.reset(seed=0)
     o2, _ = sync.reset(seed=0)

@@ -68,7 +68,7 @@ def test_per_zone_layout_round_trips(data, tmp_path) -> None:
 
 def test_history_beyond_a_year_repeats_it_with_new_seeds(monkeypatch) -> None:
     monkeypatch.setattr(history, "YEAR_DAYS", 2)  # "a year" of 2 days keeps the test short
-    env = gym.make("CLUE-5Zone-Pittsburgh-v1", period="feb")
+    env = gym.make("CLUE-5Zone-Pittsburgh-v0", period="feb")
     long = history.collect_history(env, 3, seed=4)
     last = collect(env, days=2, before="feb", seed=4)
     assert len(long) == 3 * 96
