@@ -41,7 +41,7 @@ from agents.clue.features import transitions
 from agents.clue.gp import GPDynamics, KernelHyperparameters
 from agents.clue.posterior import DEFAULT_INDUCING, PlanningPosterior
 from agents.clue.threshold import PAPER_E_STARS, threshold_table, translate_threshold
-from agents.planning.agent import PlanningAgent
+from agents.planning.agent import PlanningAgent, load_checkpoint
 from agents.planning.mppi import MPPIConfig
 from agents.planning.reward import EffortPowerModel
 from envs import N_ZONES, observation_layout
@@ -231,17 +231,7 @@ class CLUEAgent(PlanningAgent):
         """Read an agent written by :meth:`save`."""
         from agents.clue.features import Standardizer
 
-        p = Path(path)
-        if not p.is_file():
-            raise FileNotFoundError(f"no CLUE agent file at {p}; write one with "
-                                    "CLUEAgent.save(path)")
-        try:
-            blob = torch.load(p, weights_only=True)
-        except Exception as exc:  # noqa: BLE001 - any unreadable file gets the same advice
-            raise ValueError(f"{p} is not a CLUE agent file ({exc}); write one with "
-                             "CLUEAgent.save(path)") from exc
-        if not isinstance(blob, dict) or blob.get("format") != FORMAT:
-            raise ValueError(f"{p} is not a CLUE agent file (format {FORMAT!r} expected)")
+        blob = load_checkpoint(path, FORMAT, "CLUE agent", "CLUEAgent.save(path)")
         config = CLUEConfig(**json.loads(blob["config"]))
         hyper = KernelHyperparameters(full=config.kernel == "full").double()
         hyper.load_state_dict(blob["hyper"])

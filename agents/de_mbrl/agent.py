@@ -36,7 +36,7 @@ from agents.de_mbrl.ensemble import (
     TrainingConfig,
     network_inputs,
 )
-from agents.planning.agent import PlanningAgent
+from agents.planning.agent import PlanningAgent, load_checkpoint
 from agents.planning.mppi import MPPIConfig
 from agents.planning.reward import EffortPowerModel
 from envs import N_ZONES, observation_layout
@@ -199,17 +199,7 @@ class DEMBRLAgent(PlanningAgent):
     @classmethod
     def load(cls, path: str | PathLike[str]) -> Self:
         """Read an agent written by :meth:`save`."""
-        p = Path(path)
-        if not p.is_file():
-            raise FileNotFoundError(f"no DE-MBRL agent file at {p}; write one with "
-                                    "DEMBRLAgent.save(path)")
-        try:
-            blob = torch.load(p, weights_only=True)
-        except Exception as exc:  # noqa: BLE001 - any unreadable file gets the same advice
-            raise ValueError(f"{p} is not a DE-MBRL agent file ({exc}); write one with "
-                             "DEMBRLAgent.save(path)") from exc
-        if not isinstance(blob, dict) or blob.get("format") != FORMAT:
-            raise ValueError(f"{p} is not a DE-MBRL agent file (format {FORMAT!r} expected)")
+        blob = load_checkpoint(path, FORMAT, "DE-MBRL agent", "DEMBRLAgent.save(path)")
         config = DEMBRLConfig(**json.loads(blob["config"]))
         ensemble = _network(config)
         ensemble.load_state_dict(blob["ensemble"])

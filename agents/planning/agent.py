@@ -38,7 +38,35 @@ from agents.planning.reward import EffortPowerModel, PlanningReward
 from agents.rule_based import DefaultSchedule
 from envs import N_ZONES, SETPOINT_HIGH, SETPOINT_LOW, observation_layout
 
-__all__ = ["PlanningAgent", "SharedSetpoints", "summed_reward"]
+__all__ = ["PlanningAgent", "SharedSetpoints", "load_checkpoint", "summed_reward"]
+
+
+def load_checkpoint(path: Any, file_format: str, what: str, saver: str) -> dict[str, Any]:
+    """A saved agent's tensors and metadata, read with ``weights_only`` and checked.
+
+    Args:
+        path: the file.
+        file_format: the ``"format"`` tag the saver wrote.
+        what: the agent's name in messages (``"CLUE agent"``).
+        saver: the call that writes such a file (``"CLUEAgent.save(path)"``).
+
+    Raises:
+        FileNotFoundError: no file at ``path``.
+        ValueError: the file is unreadable or not of ``file_format``.
+    """
+    from pathlib import Path
+
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(f"no {what} file at {p}; write one with {saver}")
+    try:
+        blob = torch.load(p, weights_only=True)
+    except Exception as exc:  # noqa: BLE001 - any unreadable file gets the same advice
+        raise ValueError(f"{p} is not a {what} file ({exc}); write one with {saver}") from exc
+    if not isinstance(blob, dict) or blob.get("format") != file_format:
+        raise ValueError(f"{p} is not a {what} file (format {file_format!r} expected); write "
+                         f"one with {saver}")
+    return blob
 
 
 class SharedSetpoints:
