@@ -69,10 +69,10 @@ class CLUEConfig:
     """Adam learning rate of kernel learning."""
     loss: str = "mll"
     """Fine-tuning loss: "mll" (marginal likelihood) or "mse" (Eq. 9, held-out blocks). The
-    meta prior is learned with Eq. 9. "mll" was chosen on the v0 building, where it measured
-    better; on v1, ``python -m agents.clue.bench --accuracy`` prints one-step MAE 0.153 °C for
-    "mse" against 0.174 °C for "mll" (Pittsburgh, Jan), so this default is due for a re-run of
-    the episodes with "mse"."""
+    meta prior is learned with Eq. 9. "mll" was chosen before issue #4's plant changes, when it
+    measured better; since, ``python -m agents.clue.bench --accuracy`` prints one-step MAE
+    0.153 °C for "mse" against 0.174 °C for "mll" (Pittsburgh, Jan), so this default is due for
+    a re-run of the episodes with "mse"."""
     kernel: str = "full"
     """"full" Θ (Eq. 3) or "ard" (diagonal); must match a meta prior's."""
     samples: int = 1000
