@@ -168,6 +168,9 @@ class CLUEAgent(PlanningAgent):
         self.gp, self.config = gp, config
         self.epsilon = np.broadcast_to(np.asarray(epsilon, dtype=np.float64), (N_ZONES,)).copy()
         self.posterior = PlanningPosterior(gp, inducing=config.inducing, device=config.device)
+        if config.confidence:  # the filter's decisions stay exact, most rows skip the K·n² term
+            self.posterior.certify = torch.as_tensor(self.epsilon, dtype=self.posterior.dtype,
+                                                     device=self.posterior.device)
         super().__init__(self.posterior, power, self.epsilon if config.confidence else None,
                          config.mppi, forecast_steps, reward_mode, shared_setpoints,
                          config.seed, config.device)

@@ -5,10 +5,13 @@ exact posterior (Eqs. 4–5) at every step costs ``5·K·n`` kernel values plus 
 per zone for the variance: seconds per decision through GPyTorch's ``model(x)`` (the bench,
 ``python -m agents.clue.bench``, times both paths in one run). So:
 
-* **Step 1 (exact).** The mean and latent variance of every sequence's first step are exact:
-  cross-covariances against all n training points, ``α = (K + σ_n²I)⁻¹(y − m)`` and
-  ``σ² = θ_scale − ‖L⁻¹k‖²`` with ``L⁻¹`` precomputed once per fit. This is the quantity the
-  safety filter compares with ε, so it carries no approximation.
+* **Step 1 (exact).** The mean of every sequence's first step is exact (cross-covariances
+  against all n training points, ``α = (K + σ_n²I)⁻¹(y − m)``), and so is the filter's
+  decision ``σ > ε``. With a threshold set (:attr:`PlanningPosterior.certify`, CLUE with
+  confidence), the variance is first bounded from above by the exact GP on the m pivot inputs
+  (conditioning on a subset never gives less variance); rows whose bound is within ε keep the
+  bound, the rest get ``σ² = θ_scale − ‖L⁻¹k‖²`` over all n points (``L⁻¹`` precomputed once
+  per fit). Without a threshold every row gets the exact variance.
 * **Steps 2..H (sparse).** The deterministic training conditional (DTC, Quiñonero-Candela &
   Rasmussen 2005) on m inducing inputs chosen from the training inputs by pivoted Cholesky
   (greedy largest residual variance): mean ``k_*u Σ K_uf (y − m)/σ_n²``, variance
@@ -95,6 +98,7 @@ class PlanningPosterior:
         # mean uses the first m pivots, the variance the first m_v (it only enters λσ).
         idx = [pivoted_cholesky_indices(k[zi], inducing) for zi in range(k.shape[0])]
         m = max(len(i) for i in idx)
+        self._subset_precompute(k, idx, noise, scale)
         idx = torch.stack([torch.cat([i, i[:1].repeat(m - len(i))]) for i in idx])
         beta, zu = self._dtc(k, z, idx, resid, noise, scale)
         mv = min(variance_inducing, m)
@@ -114,7 +118,41 @@ class PlanningPosterior:
         self.prior_mean = mean0.to(**to)
         self.y_mean, self.y_std = s.y_mean.to(**to), s.y_std.to(**to)
         self.n_inducing = m
+        self.certify: torch.Tensor | None = None
         self.change = gp.target == "change"
+
+    def _subset_precompute(self, k, idx, noise, scale) -> None:
+        """Per zone, the exact GP on its pivot subset J: ``θ L_J⁻ᵀ`` for the variance bound."""
+        self.subsets, self.subset_chol_inv_t = [], []
+        for zi, j in enumerate(idx):
+            kjj = k[zi][j][:, j] + noise[zi] * torch.eye(len(j), dtype=k.dtype)
+            chol = torch.linalg.cholesky(kjj)
+            inv_t = torch.linalg.solve_triangular(chol, torch.eye(len(j), dtype=k.dtype),
+                                                  upper=False).T
+            self.subsets.append(j.to(self.device))
+            self.subset_chol_inv_t.append((scale[zi] * inv_t).to(self.device, self.dtype))
+
+    def certified_variance(self, k: torch.Tensor, threshold: torch.Tensor) -> torch.Tensor:
+        """Latent variance ``(5, K)`` that decides ``σ > threshold`` exactly, cheaply.
+
+        The posterior variance given a subset J of the training data bounds the full one from
+        above (conditioning on more data never adds variance). Rows whose bound is already
+        within ``threshold`` (per zone, standardised σ) keep the bound; the others get the
+        exact variance. So ``σ ≤ threshold`` is decided exactly, and the reported σ is exact
+        wherever it exceeds the threshold and an upper bound elsewhere.
+        """
+        out = []
+        for zi in range(k.shape[0]):
+            kz = k[zi]
+            bound = self.scale[zi] - torch.linalg.vector_norm(
+                kz[:, self.subsets[zi]] @ self.subset_chol_inv_t[zi], dim=-1).square()
+            rows = torch.nonzero(bound > threshold[zi] ** 2).squeeze(-1)
+            if len(rows):
+                exact = self.scale[zi] - torch.linalg.vector_norm(
+                    kz[rows] @ self.chol_inv_t[zi], dim=-1).square()
+                bound = bound.index_copy(0, rows, exact)
+            out.append(bound)
+        return torch.stack(out)
 
     @staticmethod
     def _gather(k: torch.Tensor, z: torch.Tensor, idx: torch.Tensor):
@@ -175,7 +213,10 @@ class PlanningPosterior:
         if step < self.exact_steps:
             k = self._kernel(zx, self.z, self.z_half_sq)  # (5, K, n)
             mean = (k @ self.alpha.unsqueeze(-1)).squeeze(-1)
-            var = self.scale[:, None] - self._reduction(k)
+            if self.certify is None:
+                var = self.scale[:, None] - self._reduction(k)
+            else:
+                var = self.certified_variance(k, self.certify / self.y_std)
         else:
             k = self._kernel(zx, self.zu, self.zu_half_sq)  # (5, K, m)
             mean = (k @ self.beta.unsqueeze(-1)).squeeze(-1)

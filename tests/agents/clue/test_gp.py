@@ -132,3 +132,22 @@ def test_kernel_learning_reduces_heldout_error() -> None:
     gp_mll = GPDynamics(x, y, KernelHyperparameters(full=False))
     history = gp_mll.learn_kernel(60, lr=5e-2, loss="mll", seed=0)
     assert history[-1] < history[0]
+
+
+def test_certified_variance_decides_the_threshold_exactly() -> None:
+    dist, temp, action, x, y = _planning_case(5)
+    gp = GPDynamics(x, y, _random_hyper(4))
+    post = PlanningPosterior(gp, inducing=12, dtype=torch.float64)
+    rng = np.random.default_rng(0)
+    state = torch.as_tensor(temp[:1] + rng.normal(0, 3, (400, 5)))
+    act = torch.as_tensor(np.clip(action[:1] + rng.normal(0, 4, (400, 10)), 15, 30))
+    d = torch.as_tensor(dist[0])
+    _, exact = post.predict(state, act, d, step=0)
+    sigma = exact.sqrt()
+    threshold = torch.quantile(sigma, 0.5, dim=0)  # half the rows on each side, per zone
+    post.certify = threshold
+    _, certified = post.predict(state, act, d, step=0)
+    assert torch.equal(certified.sqrt() > threshold, sigma > threshold)
+    assert (certified >= exact - 1e-10).all()  # an upper bound where not exact
+    flagged = sigma > threshold
+    np.testing.assert_allclose(certified[flagged].numpy(), exact[flagged].numpy(), rtol=1e-10)
