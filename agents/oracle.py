@@ -35,7 +35,7 @@ import numpy as np
 import torch
 
 from agents.planning.agent import PlanningAgent
-from agents.planning.mppi import MPPIConfig
+from agents.planning.mppi import PlannerFields
 from agents.planning.reward import EffortPowerModel
 from envs import N_ZONES, observation_layout
 
@@ -43,32 +43,18 @@ __all__ = ["OracleConfig", "OracleMPC", "SimulatorDynamics"]
 
 
 @dataclass(frozen=True)
-class OracleConfig:
-    """The oracle MPC (an upper bound; the planner's settings are the paper's)."""
+class OracleConfig(PlannerFields):
+    """The oracle MPC (an upper bound; the planner's settings are the paper's; the simulator
+    loop costs ~85 ms per decision at K = 1000, H = 20)."""
 
     days: int = 7
     """Days of history for the planning reward's power model only (the dynamics are exact)."""
-    samples: int = 1000
-    """K, MPPI samples (the simulator loop costs ~85 ms per decision at K = 1000, H = 20)."""
-    horizon: int = 20
-    """H, planning horizon (steps)."""
-    temperature: float = 0.05
-    """η of Eq. 13."""
-    gamma: float = 0.99
-    """γ of Eq. 12."""
-    noise_std: float = 1.5
-    """MPPI perturbation std (°C)."""
+    uncertainty_weight: float = 0.0
+    """λ: irrelevant, the exact model's variance is zero."""
     perturb: bool = True
     """Collect the power model's history with operator overrides."""
     seed: int = 0
     """Seeds data collection and planning."""
-
-    @property
-    def mppi(self) -> MPPIConfig:
-        # λ is irrelevant: the exact model's variance is zero.
-        return MPPIConfig(samples=self.samples, horizon=self.horizon,
-                          temperature=self.temperature, gamma=self.gamma,
-                          noise_std=self.noise_std, uncertainty_weight=0.0)
 
 
 class SimulatorDynamics:

@@ -42,7 +42,7 @@ from agents.clue.gp import GPDynamics, KernelHyperparameters
 from agents.clue.posterior import DEFAULT_INDUCING, PlanningPosterior
 from agents.clue.threshold import PAPER_E_STARS, threshold_table, translate_threshold
 from agents.planning.agent import PlanningAgent, load_checkpoint
-from agents.planning.mppi import MPPIConfig
+from agents.planning.mppi import PlannerFields
 from agents.planning.reward import EffortPowerModel
 from envs import N_ZONES, observation_layout
 
@@ -50,7 +50,7 @@ FORMAT = "clue-gym/clue-agent/1"
 
 
 @dataclass(frozen=True)
-class CLUEConfig:
+class CLUEConfig(PlannerFields):
     """Everything that defines a CLUE agent (the paper's settings by default)."""
 
     days: int = 7
@@ -75,18 +75,6 @@ class CLUEConfig:
     a re-run of the episodes with "mse"."""
     kernel: str = "full"
     """"full" Θ (Eq. 3) or "ard" (diagonal); must match a meta prior's."""
-    samples: int = 1000
-    """K, MPPI samples."""
-    horizon: int = 20
-    """H, planning horizon (steps)."""
-    temperature: float = 0.05
-    """η of Eq. 13."""
-    gamma: float = 0.99
-    """γ of Eq. 12."""
-    noise_std: float = 1.5
-    """MPPI perturbation std (°C)."""
-    uncertainty_weight: float = 1e-2
-    """λ of Eq. 12."""
     inducing: int = DEFAULT_INDUCING
     """Inducing inputs of the sparse posterior after the first step."""
     perturb: bool = True
@@ -106,12 +94,6 @@ class CLUEConfig:
         if self.days < 2:
             raise ValueError(f"days must be >= 2 (threshold translation holds out days), "
                              f"got {self.days}")
-
-    @property
-    def mppi(self) -> MPPIConfig:
-        return MPPIConfig(samples=self.samples, horizon=self.horizon,
-                          temperature=self.temperature, gamma=self.gamma,
-                          noise_std=self.noise_std, uncertainty_weight=self.uncertainty_weight)
 
 
 def heldout_day_predictions(gp: GPDynamics, steps_per_day: int = 96

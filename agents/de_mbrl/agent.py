@@ -37,7 +37,7 @@ from agents.de_mbrl.ensemble import (
     network_inputs,
 )
 from agents.planning.agent import PlanningAgent, load_checkpoint
-from agents.planning.mppi import MPPIConfig
+from agents.planning.mppi import PlannerFields
 from agents.planning.reward import EffortPowerModel
 from envs import N_ZONES, observation_layout
 
@@ -47,7 +47,7 @@ FORMAT = "clue-gym/de-mbrl-agent/1"
 
 
 @dataclass(frozen=True)
-class DEMBRLConfig:
+class DEMBRLConfig(PlannerFields):
     """Everything that defines a DE-MBRL agent (the paper's settings by default)."""
 
     days: int = 183
@@ -71,18 +71,6 @@ class DEMBRLConfig:
     """Adam weight decay."""
     batch_size: int = 256
     """Transitions per Adam step."""
-    samples: int = 1000
-    """K, MPPI samples."""
-    horizon: int = 20
-    """H, planning horizon (steps)."""
-    temperature: float = 0.05
-    """η of Eq. 13."""
-    gamma: float = 0.99
-    """γ of Eq. 12."""
-    noise_std: float = 1.5
-    """MPPI perturbation std (°C)."""
-    uncertainty_weight: float = 1e-2
-    """λ of Eq. 12 (on the ensemble's σ)."""
     perturb: bool = True
     """Collect the history with operator overrides (see :mod:`agents.data`)."""
     seed: int = 0
@@ -94,12 +82,6 @@ class DEMBRLConfig:
         if self.days < 1 or self.members < 1:
             raise ValueError(f"days and members must be >= 1, got {self.days}, {self.members}")
         object.__setattr__(self, "hidden", tuple(int(h) for h in self.hidden))
-
-    @property
-    def mppi(self) -> MPPIConfig:
-        return MPPIConfig(samples=self.samples, horizon=self.horizon,
-                          temperature=self.temperature, gamma=self.gamma,
-                          noise_std=self.noise_std, uncertainty_weight=self.uncertainty_weight)
 
     @property
     def training(self) -> TrainingConfig:

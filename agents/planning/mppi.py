@@ -76,6 +76,31 @@ class MPPIConfig:
 
 
 @dataclass(frozen=True)
+class PlannerFields:
+    """The MPPI fields every model-based agent's config carries (inherit from this)."""
+
+    samples: int = 1000
+    """K, MPPI samples."""
+    horizon: int = 20
+    """H, planning horizon (steps)."""
+    temperature: float = 0.05
+    """η of Eq. 13."""
+    gamma: float = 0.99
+    """γ of Eq. 12."""
+    noise_std: float = 1.5
+    """MPPI perturbation std (°C)."""
+    uncertainty_weight: float = 1e-2
+    """λ of Eq. 12."""
+
+    @property
+    def mppi(self) -> MPPIConfig:
+        """The planner's config from these fields."""
+        return MPPIConfig(samples=self.samples, horizon=self.horizon,
+                          temperature=self.temperature, gamma=self.gamma,
+                          noise_std=self.noise_std, uncertainty_weight=self.uncertainty_weight)
+
+
+@dataclass(frozen=True)
 class Plan:
     """The outcome of one decision.
 
