@@ -43,7 +43,6 @@ import datetime
 import hashlib
 import inspect
 import json
-import subprocess
 import zipfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -54,6 +53,7 @@ from typing import TYPE_CHECKING, Any, Self
 import gymnasium as gym
 import numpy as np
 
+from agents.provenance import git_revision, jsonable
 from agents.rule_based import DefaultSchedule
 from envs import CITIES, FiveZoneEnv, parse_period
 from envs.building import DEFAULT_BUILDING
@@ -503,12 +503,12 @@ def collect(
     provenance = {
         **source,
         "city": city,
-        "period": {"start_day_of_year": period[0], "days": period[1], "before": _jsonable(before)},
+        "period": {"start_day_of_year": period[0], "days": period[1], "before": jsonable(before)},
         "agent": _agent_name(controller),
         "perturbation": None if config is None else dataclasses.asdict(config),
         "seed": int(seed),
         "clue_gym_version": _package_version(),
-        "git_revision": _git_revision(),
+        "git_revision": git_revision(),
         "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
     }
     return Dataset(**arrays, forecast_steps=forecast_steps, provenance=provenance)
@@ -540,7 +540,7 @@ def _make_env(
     building = Path(kwargs.get("building") or DEFAULT_BUILDING)
     return env, {
         "env": name,
-        "env_kwargs": _jsonable(kwargs),
+        "env_kwargs": jsonable(kwargs),
         "building": str(building),
         "building_sha256": hashlib.sha256(building.read_bytes()).hexdigest(),
     }
@@ -623,18 +623,6 @@ def _agent_name(agent: Any) -> str:
     return type(agent).__name__
 
 
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, str | int | float | bool) or value is None:
-        return value
-    return str(value)
-
-
 def _package_version() -> str:
     from importlib.metadata import PackageNotFoundError, version
 
@@ -642,20 +630,3 @@ def _package_version() -> str:
         return version("clue-gym")
     except PackageNotFoundError:
         return "unknown"
-
-
-def _git_revision() -> str:
-    """``git rev-parse HEAD`` of this checkout, ``+dirty`` if modified, else ``"unknown"``."""
-    root = Path(__file__).resolve().parent.parent
-
-    def git(*args: str) -> str:
-        return subprocess.run(
-            ["git", *args], cwd=root, capture_output=True, text=True, timeout=10, check=True
-        ).stdout.strip()
-
-    try:
-        head = git("rev-parse", "HEAD")
-        dirty = git("status", "--porcelain", "--untracked-files=no")
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-    return f"{head}+dirty" if dirty else head

@@ -29,6 +29,7 @@ import gymnasium as gym
 import numpy as np
 import pandas as pd
 
+from agents.provenance import jsonable
 from clue_gym.agent import Agent, SupportsLastDecision
 from clue_gym.agents_registry import agent_spec
 from clue_gym.metrics import DEFAULT_TOLERANCE_K, Metrics, compute_metrics
@@ -374,28 +375,16 @@ def _run_config(
     return {
         "env_id": spec.id if spec else type(base).__name__,
         "agent": agent_name,
-        "agent_config": _jsonable(agent_config),
+        "agent_config": jsonable(agent_config),
         "period": str(label),
         "seed": int(seed),
         "episodes": int(episodes),
         "tolerance": float(tolerance),
         "baseline": bool(baseline),
-        "env_kwargs": _jsonable(dict(spec.kwargs) if spec else {}),
+        "env_kwargs": jsonable(dict(spec.kwargs) if spec else {}),
         "city": str(getattr(base, "city", "")),
         "period_start": str(getattr(base, "period_start", "")),
         "n_steps": int(base.n_steps),
         "step_hours": float(base.step_hours),
         "floor_area_m2": float(base.floor_area_m2),
     }
-
-
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.generic):
-        return value.item()
-    if value is None or isinstance(value, bool | int | float | str):
-        return value
-    return str(value)

@@ -11,7 +11,6 @@ import dataclasses
 import datetime as dt
 import json
 import math
-import subprocess
 from collections.abc import Mapping
 from dataclasses import dataclass
 from os import PathLike
@@ -21,6 +20,7 @@ from typing import Any
 import pandas as pd
 from matplotlib.figure import Figure
 
+from agents.provenance import git_revision  # noqa: F401  (re-exported: harness, CLI)
 from clue_gym.metrics import Comparison, Metrics, compare, compute_metrics
 
 __all__ = ["EvalResult", "git_revision", "package_version", "read_log"]
@@ -183,22 +183,6 @@ def package_version() -> str:
     import clue_gym
 
     return str(getattr(clue_gym, "__version__", "unknown"))
-
-
-def git_revision() -> str:
-    """``git rev-parse HEAD`` of the checkout holding this package, ``+dirty`` if modified."""
-    root = Path(__file__).resolve().parent.parent
-
-    def git(*args: str) -> str:
-        return subprocess.run(["git", *args], cwd=root, capture_output=True, text=True,
-                              timeout=10, check=True).stdout.strip()
-
-    try:
-        head = git("rev-parse", "HEAD")
-        status = git("status", "--porcelain", "--untracked-files=no")
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-    return f"{head}+dirty" if status else head
 
 
 def _finite(value: Any) -> Any:
