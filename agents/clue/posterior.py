@@ -58,6 +58,21 @@ def pivoted_cholesky_indices(k: torch.Tensor, rank: int, tol: float = 1e-6) -> t
     return torch.tensor(picked, dtype=torch.long)
 
 
+def _pivots_first(k: torch.Tensor, rank: int) -> torch.Tensor:
+    """A permutation of ``range(n)`` starting with the pivoted-Cholesky pivots of ``k``."""
+    pivots = pivoted_cholesky_indices(k, rank)
+    rest = torch.ones(k.shape[0], dtype=torch.bool)
+    rest[pivots] = False
+    return torch.cat([pivots, torch.nonzero(rest).squeeze(-1)])
+
+
+def _reduction(k: torch.Tensor, chol_t: torch.Tensor) -> torch.Tensor:
+    """``k (K + σ_n²I)⁻¹ kᵀ = ‖k L⁻ᵀ‖²`` per row (the exact Eq. 5 term), for kernel rows
+    ``k (..., K, n)`` and the upper factor ``chol_t = Lᵀ (..., n, n)``."""
+    return torch.linalg.vector_norm(
+        torch.linalg.solve_triangular(chol_t, k, upper=True, left=False), dim=-1).square()
+
+
 class PlanningPosterior:
     """The planner's view of a fitted :class:`GPDynamics` (the ``DynamicsModel`` protocol).
 
@@ -86,99 +101,88 @@ class PlanningPosterior:
         # z = ((x - μ)/σ) L  =  x W + b
         w = f / s.x_std.unsqueeze(-1)
         b = -(s.x_mean.unsqueeze(-2) @ w).squeeze(-2)
-        z = gp.x @ f  # standardised training inputs mapped by L, (5, n, d)
         k = h.covariance(gp.x, gp.x).detach()
+        # Each zone's training points reordered pivots first (pivoted Cholesky, greedy largest
+        # residual variance), so the inducing inputs, the variance-bound subset and the first
+        # m columns of an exact kernel row are one slice, shared by all zones. The exact GP
+        # does not depend on the order of its training points.
+        perm = torch.stack([_pivots_first(k[zi], inducing) for zi in range(k.shape[0])])
+        k = torch.stack([k[zi][perm[zi]][:, perm[zi]] for zi in range(k.shape[0])])
+        x = torch.stack([gp.x[zi, perm[zi]] for zi in range(k.shape[0])])
+        y = torch.stack([gp.y[zi, perm[zi]] for zi in range(k.shape[0])])
         n = k.shape[-1]
-        chol = torch.linalg.cholesky(k + noise[:, None, None] * torch.eye(n, dtype=k.dtype))
-        resid = (gp.y - mean0[:, None]).unsqueeze(-1)
+        m, mv = min(inducing, n), min(variance_inducing, inducing, n)
+        z = x @ f  # standardised training inputs mapped by L, (5, n, d)
+        eye = torch.eye(n, dtype=k.dtype)
+        chol = torch.linalg.cholesky(k + noise[:, None, None] * eye)
+        resid = (y - mean0[:, None]).unsqueeze(-1)
         alpha = torch.cholesky_solve(resid, chol).squeeze(-1)
-        eye = torch.eye(n, dtype=k.dtype).expand_as(k)
-        chol_inv_t = torch.linalg.solve_triangular(chol, eye, upper=False).transpose(-1, -2)
-        # Sparse (DTC) pieces on pivoted inducing inputs per zone (padded to a common m): the
-        # mean uses the first m pivots, the variance the first m_v (it only enters λσ).
-        idx = [pivoted_cholesky_indices(k[zi], inducing) for zi in range(k.shape[0])]
-        m = max(len(i) for i in idx)
-        self._subset_precompute(k, idx, noise, scale)
-        idx = torch.stack([torch.cat([i, i[:1].repeat(m - len(i))]) for i in idx])
-        beta, zu = self._dtc(k, z, idx, resid, noise, scale)
-        mv = min(variance_inducing, m)
-        var_root, zv = self._dtc_variance(k, z, idx[:, :mv], noise, scale)
+        # The exact GP on the first m points (the variance bound of certified_variance).
+        subset_chol = torch.linalg.cholesky(k[:, :m, :m] + noise[:, None, None] * eye[:m, :m])
+        # DTC (sparse steps) on the first m points: the mean weights β, and a factor R of the
+        # variance term on the first m_v (it only enters λσ), padded with zero rows to m so
+        # one product of the m-point kernel row gives both.
+        beta = self._dtc_mean(k[:, :m], resid, noise, scale)
+        var_root = self._dtc_variance(k[:, :mv], noise, scale)
+        sparse = torch.cat([beta.unsqueeze(-1), torch.nn.functional.pad(
+            var_root, (0, 0, 0, m - mv))], dim=-1)  # (5, m, 1 + m_v)
         to = {"device": self.device, "dtype": self.dtype}
         self.w, self.b = w.to(**to), b.to(**to)
         # θ_scale folded into the weights: k = θ_scale·e, so mean = e·(θ α) and the variance
-        # reduction is ‖e·(θ L⁻ᵀ)‖².
+        # reduction is ‖e·(θ L⁻ᵀ)‖², a triangular solve against Lᵀ/θ (half a dense product).
         sc = scale[:, None, None]
         self.z, self.z_half_sq = z.to(**to), (0.5 * (z**2).sum(-1)).to(**to)
+        self.zu, self.zu_half_sq = self.z[:, :m].contiguous(), self.z_half_sq[:, :m].contiguous()
         self.scale, self.alpha = scale.to(**to), (scale[:, None] * alpha).to(**to)
-        self.chol_inv_t = (sc * chol_inv_t).to(**to)
-        self.zu, self.zu_half_sq = zu.to(**to), (0.5 * (zu**2).sum(-1)).to(**to)
-        self.zv, self.zv_half_sq = zv.to(**to), (0.5 * (zv**2).sum(-1)).to(**to)
-        self.beta = (scale[:, None] * beta).to(**to)
-        self.var_root = (sc * var_root).to(**to)
+        self.chol_t = (chol.transpose(-1, -2) / sc).to(**to)
+        self.subset_chol_t = (subset_chol.transpose(-1, -2) / sc).to(**to)
+        self.sparse_weights = (sc * sparse).to(**to)
         self.prior_mean = mean0.to(**to)
         self.y_mean, self.y_std = s.y_mean.to(**to), s.y_std.to(**to)
-        self.n_inducing = m
+        self.n_inducing, self.n_variance_inducing = m, mv
         self.certify: torch.Tensor | None = None
         self.change = gp.target == "change"
-
-    def _subset_precompute(self, k, idx, noise, scale) -> None:
-        """Per zone, the exact GP on its pivot subset J: ``θ L_J⁻ᵀ`` for the variance bound."""
-        self.subsets, self.subset_chol_inv_t = [], []
-        for zi, j in enumerate(idx):
-            kjj = k[zi][j][:, j] + noise[zi] * torch.eye(len(j), dtype=k.dtype)
-            chol = torch.linalg.cholesky(kjj)
-            inv_t = torch.linalg.solve_triangular(chol, torch.eye(len(j), dtype=k.dtype),
-                                                  upper=False).T
-            self.subsets.append(j.to(self.device))
-            self.subset_chol_inv_t.append((scale[zi] * inv_t).to(self.device, self.dtype))
 
     def certified_variance(self, k: torch.Tensor, threshold: torch.Tensor) -> torch.Tensor:
         """Latent variance ``(5, K)`` that decides ``σ > threshold`` exactly, cheaply.
 
-        The posterior variance given a subset J of the training data bounds the full one from
-        above (conditioning on more data never adds variance). Rows whose bound is already
-        within ``threshold`` (per zone, standardised σ) keep the bound; the others get the
-        exact variance. So ``σ ≤ threshold`` is decided exactly, and the reported σ is exact
-        wherever it exceeds the threshold and an upper bound elsewhere.
+        The posterior variance given a subset J of the training data (here the first m points,
+        the pivots) bounds the full one from above (conditioning on more data never adds
+        variance). Rows whose bound is already within ``threshold`` (per zone, standardised σ)
+        keep the bound; the others get the exact variance. So ``σ ≤ threshold`` is decided
+        exactly, and the reported σ is exact wherever it exceeds the threshold and an upper
+        bound elsewhere.
         """
-        out = []
-        for zi in range(k.shape[0]):
-            kz = k[zi]
-            bound = self.scale[zi] - torch.linalg.vector_norm(
-                kz[:, self.subsets[zi]] @ self.subset_chol_inv_t[zi], dim=-1).square()
-            rows = torch.nonzero(bound > threshold[zi] ** 2).squeeze(-1)
-            if len(rows):
-                exact = self.scale[zi] - torch.linalg.vector_norm(
-                    kz[rows] @ self.chol_inv_t[zi], dim=-1).square()
-                bound = bound.index_copy(0, rows, exact)
-            out.append(bound)
-        return torch.stack(out)
+        m = self.n_inducing
+        bound = self.scale[:, None] - _reduction(k[..., :m], self.subset_chol_t)
+        uncleared = bound > threshold[:, None] ** 2
+        for zi in torch.nonzero(uncleared.any(dim=-1)).squeeze(-1).tolist():
+            rows = torch.nonzero(uncleared[zi]).squeeze(-1)
+            exact = self.scale[zi] - _reduction(k[zi, rows], self.chol_t[zi])
+            bound[zi, rows] = exact
+        return bound
 
     @staticmethod
-    def _gather(k: torch.Tensor, z: torch.Tensor, idx: torch.Tensor):
-        zones = range(k.shape[0])
-        k_uf = torch.stack([k[i, idx[i]] for i in zones])  # (5, m, n)
-        k_uu = torch.stack([k[i][idx[i]][:, idx[i]] for i in zones])
-        return k_uf, k_uu, torch.stack([z[i, idx[i]] for i in zones])
-
-    def _dtc(self, k, z, idx, resid, noise, scale):
-        """DTC mean weights ``β = Σ K_uf (y − m)/σ_n²`` and the inducing inputs."""
-        k_uf, k_uu, zu = self._gather(k, z, idx)
+    def _dtc_sigma(k_uf, noise, scale):
+        """``Σ = (K_uu + K_uf K_fu/σ_n²)⁻¹`` and ``K_uu`` (jittered) for ``K_uf (5, m, n)``."""
+        m = k_uf.shape[-2]
+        k_uu = k_uf[..., :m] + 1e-8 * scale[:, None, None] * torch.eye(m, dtype=k_uf.dtype)
         # Cholesky inverses: batched LU inverse is broken in this MKL build (DLASWP errors).
-        k_uu = k_uu + 1e-8 * scale[:, None, None] * torch.eye(k_uu.shape[-1], dtype=k.dtype)
         sigma = torch.cholesky_inverse(torch.linalg.cholesky(
             k_uu + k_uf @ k_uf.transpose(-1, -2) / noise[:, None, None]))
-        return (sigma @ (k_uf @ resid)).squeeze(-1) / noise[:, None], zu
+        return sigma, k_uu
 
-    def _dtc_variance(self, k, z, idx, noise, scale):
-        """A factor R with ``R Rᵀ = K_uu⁻¹ − Σ`` (DTC variance) and the inducing inputs."""
-        k_uf, k_uu, zv = self._gather(k, z, idx)
-        k_uu = k_uu + 1e-8 * scale[:, None, None] * torch.eye(k_uu.shape[-1], dtype=k.dtype)
-        sigma = torch.cholesky_inverse(torch.linalg.cholesky(
-            k_uu + k_uf @ k_uf.transpose(-1, -2) / noise[:, None, None]))
+    def _dtc_mean(self, k_uf, resid, noise, scale):
+        """DTC mean weights ``β = Σ K_uf (y − m)/σ_n²``, ``(5, m)``."""
+        sigma, _ = self._dtc_sigma(k_uf, noise, scale)
+        return (sigma @ (k_uf @ resid)).squeeze(-1) / noise[:, None]
+
+    def _dtc_variance(self, k_uf, noise, scale):
+        """A factor R ``(5, m_v, m_v)`` with ``R Rᵀ = K_uu⁻¹ − Σ`` (the DTC variance term)."""
+        sigma, k_uu = self._dtc_sigma(k_uf, noise, scale)
         a = torch.cholesky_inverse(torch.linalg.cholesky(k_uu)) - sigma
         evals, evecs = torch.linalg.eigh(a)
-        return evecs * evals.clamp_min(0.0).sqrt().unsqueeze(-2), zv
+        return evecs * evals.clamp_min(0.0).sqrt().unsqueeze(-2)
 
     def _mapped(self, disturbance: torch.Tensor, state: torch.Tensor,
                 action: torch.Tensor) -> torch.Tensor:
@@ -191,10 +195,6 @@ class PlanningPosterior:
         log_k = torch.baddbmm(-0.5 * (zx * zx).sum(-1, keepdim=True) - zt_half_sq.unsqueeze(1),
                               zx, zt.transpose(-1, -2))
         return log_k.clamp_max_(0.0).exp_()
-
-    def _reduction(self, k: torch.Tensor) -> torch.Tensor:
-        """``k (K + σ_n²I)⁻¹ kᵀ = ‖k L⁻ᵀ‖²`` per row, ``(5, K)`` (the exact Eq. 5 term)."""
-        return torch.linalg.vector_norm(k @ self.chol_inv_t, dim=-1).square()
 
     def predict(self, state: torch.Tensor, action: torch.Tensor, disturbance: torch.Tensor,
                 step: int) -> tuple[torch.Tensor, torch.Tensor]:
@@ -214,14 +214,14 @@ class PlanningPosterior:
             k = self._kernel(zx, self.z, self.z_half_sq)  # (5, K, n)
             mean = (k @ self.alpha.unsqueeze(-1)).squeeze(-1)
             if self.certify is None:
-                var = self.scale[:, None] - self._reduction(k)
+                var = self.scale[:, None] - _reduction(k, self.chol_t)
             else:
                 var = self.certified_variance(k, self.certify / self.y_std)
         else:
             k = self._kernel(zx, self.zu, self.zu_half_sq)  # (5, K, m)
-            mean = (k @ self.beta.unsqueeze(-1)).squeeze(-1)
-            v = self._kernel(zx, self.zv, self.zv_half_sq) @ self.var_root
-            var = self.scale[:, None] - torch.linalg.vector_norm(v, dim=-1).square()
+            out = k @ self.sparse_weights  # (5, K, 1 + m_v): the mean and the variance factor
+            mean = out[..., 0]
+            var = self.scale[:, None] - torch.linalg.vector_norm(out[..., 1:], dim=-1).square()
         mean = mean + self.prior_mean[:, None]
         out = (mean * self.y_std[:, None] + self.y_mean[:, None]).T
         var = var.clamp_min(0.0) * self.y_std[:, None] ** 2
