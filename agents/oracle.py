@@ -51,6 +51,8 @@ class OracleConfig(PlannerFields):
     """Days of history for the planning reward's power model only (the dynamics are exact)."""
     uncertainty_weight: float = 0.0
     """λ: irrelevant, the exact model's variance is zero."""
+    comfort_margin: float = 0.0
+    """No margin: the model is exact, so the band's edge is safe to plan on."""
     perturb: bool = True
     """Collect the power model's history with operator overrides."""
     seed: int = 0
@@ -119,7 +121,8 @@ class OracleMPC(PlanningAgent):
         # where the simulator runs.
         super().__init__(None, power, None, config.mppi, base.forecast_steps,
                          getattr(base, "reward_mode", "clue"),
-                         bool(getattr(base, "shared_setpoints", False)), config.seed, "cpu")
+                         bool(getattr(base, "shared_setpoints", False)), config.seed, "cpu",
+                         config.comfort_margin)
 
     def decision_model(self, observation: np.ndarray) -> SimulatorDynamics:
         """A fresh snapshot of the env's simulator (the only place any agent reads it)."""

@@ -135,7 +135,7 @@ class DEMBRLAgent(PlanningAgent):
                  shared_setpoints: bool = False) -> None:
         self.config = config
         super().__init__(model, power, None, config.mppi, forecast_steps, reward_mode,
-                         shared_setpoints, config.seed, config.device)
+                         shared_setpoints, config.seed, config.device, config.comfort_margin)
 
     @classmethod
     def from_dataset(cls, data: Any, config: DEMBRLConfig = DEMBRLConfig(),

@@ -107,13 +107,14 @@ class PlanningAgent:
         shared_setpoints: act with 2 values (the env's ``shared_setpoints=True``).
         seed: seeds the sampling noise (with each observation).
         device: torch device of planning.
+        comfort_margin: °C the planning reward narrows the comfort band by on each side.
     """
 
     def __init__(self, model: DynamicsModel, power: EffortPowerModel,
                  threshold: float | np.ndarray | None, mppi: MPPIConfig,
                  forecast_steps: int = 20, reward_mode: str = "clue",
                  shared_setpoints: bool = False, seed: int = 0,
-                 device: str | torch.device = "cpu") -> None:
+                 device: str | torch.device = "cpu", comfort_margin: float = 0.0) -> None:
         if forecast_steps < mppi.horizon - 1:
             raise ValueError(f"horizon {mppi.horizon} needs forecast_steps >= "
                              f"{mppi.horizon - 1}, got {forecast_steps}")
@@ -126,7 +127,7 @@ class PlanningAgent:
         self.seed = int(seed)
         self.fallback = DefaultSchedule(forecast_steps=forecast_steps,
                                         shared_setpoints=shared_setpoints)
-        self.reward = PlanningReward(power, reward_mode)
+        self.reward = PlanningReward(power, reward_mode, comfort_margin)
         self.planner = self._make_planner(torch.device(device))
         self._last: dict[str, Any] | None = None
 

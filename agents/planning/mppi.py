@@ -91,6 +91,9 @@ class PlannerFields:
     """MPPI perturbation std (°C)."""
     uncertainty_weight: float = 1e-2
     """λ of Eq. 12."""
+    comfort_margin: float = 0.0
+    """°C by which the planning reward narrows the comfort band on each side (constraint
+    tightening against model error; see :mod:`agents.planning.reward`)."""
 
     @property
     def mppi(self) -> MPPIConfig:

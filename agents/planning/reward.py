@@ -17,6 +17,13 @@ reward weighs energy against comfort as the env's reward does. It sees no steady
 setpoints; the issue's alternative, a power model learned from the same data with the
 predicted temperatures as inputs, is not built yet and would be measured against this one in
 the env's true reward.
+
+The comfort band can be narrowed by a margin on each side (:attr:`PlanningReward.margin`,
+the agents' ``comfort_margin``): constraint tightening, the usual robust-MPC answer to model
+error. A planner that trusts its model puts the temperature on the band's edge whenever energy
+is cheaper there, and a prediction error of a few tenths of a degree then becomes a
+violation; the margin trades a little energy for those violations. The env's reward is
+unchanged: the margin is the planner's, and each agent's config states its value.
 """
 
 from __future__ import annotations
@@ -98,10 +105,17 @@ class PlanningReward:
     Attributes:
         power: the power model.
         mode: the env's reward mode (``"clue"`` or ``"sinergym"``), fixing the weights.
+        margin: °C by which the comfort band is narrowed on each side for planning.
     """
 
     power: EffortPowerModel
     mode: str = "clue"
+    margin: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.margin < 1.0:
+            raise ValueError(f"comfort margin must be in [0, 1) °C (the bands are 3 °C wide), "
+                             f"got {self.margin}")
 
     def for_decision(self, month: int, occupants: np.ndarray, device: torch.device):
         """The reward function over a horizon.
@@ -115,6 +129,7 @@ class PlanningReward:
             ``reward(step, state, next_state, action) -> (K, 5)``.
         """
         low, high = (float(v) for v in comfort_band(month))
+        low, high = low + self.margin, high - self.margin
         w_occ, w_free = REWARD_WEIGHTS[self.mode]
         occupied = np.asarray(occupants).sum(axis=-1) > 0
         w = torch.as_tensor(np.where(occupied, w_occ, w_free), dtype=torch.float32,

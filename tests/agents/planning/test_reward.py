@@ -1,0 +1,41 @@
+"""The planning reward: the env's reward on predicted temperatures, with the comfort margin."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from agents.planning.reward import EffortPowerModel, PlanningReward
+from envs.reward import LAMBDA_T, REWARD_WEIGHTS
+
+ZERO_POWER = EffortPowerModel(np.zeros(5), np.zeros(5), np.zeros(2))
+
+
+def _comfort_term(margin: float, temperature: float, month: int = 7) -> float:
+    reward = PlanningReward(ZERO_POWER, "clue", margin).for_decision(
+        month, np.ones((1, 5)), torch.device("cpu"))
+    state = torch.full((1, 5), temperature)
+    return float(reward(0, state, state, torch.full((1, 10), 24.0)).sum())
+
+
+def test_without_margin_the_band_edge_costs_nothing_and_beyond_it_lambda_t() -> None:
+    w_occ, _ = REWARD_WEIGHTS["clue"]
+    assert _comfort_term(0.0, 26.0) == 0.0
+    # 0.5 °C above the summer band in all five zones: −(1 − w)·λ_T·0.5 summed over zones.
+    assert _comfort_term(0.0, 26.5) == pytest.approx(-(1 - w_occ) * LAMBDA_T * 0.5)
+
+
+def test_margin_narrows_the_band_on_both_sides() -> None:
+    w_occ, _ = REWARD_WEIGHTS["clue"]
+    assert _comfort_term(0.5, 25.5) == 0.0 and _comfort_term(0.5, 23.5) == 0.0
+    assert _comfort_term(0.5, 26.0) == pytest.approx(-(1 - w_occ) * LAMBDA_T * 0.5)
+    assert _comfort_term(0.5, 23.0) == pytest.approx(-(1 - w_occ) * LAMBDA_T * 0.5)
+    assert _comfort_term(0.5, 20.5, month=1) == 0.0 and _comfort_term(0.5, 20.2, month=1) < 0
+
+
+def test_margin_out_of_range_is_a_clear_error() -> None:
+    with pytest.raises(ValueError, match="comfort margin"):
+        PlanningReward(ZERO_POWER, "clue", -0.1)
+    with pytest.raises(ValueError, match="comfort margin"):
+        PlanningReward(ZERO_POWER, "clue", 1.5)
