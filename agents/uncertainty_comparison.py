@@ -68,7 +68,7 @@ class ComparisonConfig:
     """GP-M: Adam steps of fine-tuning from the meta prior."""
     gp_learning_rate: float = 1e-2
     """Adam learning rate of kernel learning."""
-    gp_loss: str = "mll"
+    gp_loss: str = "mse"
     """Kernel-learning loss, as CLUE's default."""
     members: int = 5
     """DE: M."""
@@ -232,3 +232,33 @@ def uncertainty_comparison(city: str, month: str, config: ComparisonConfig = Com
     out["epsilon_mean"] = grouped["epsilon_mean"].mean().reindex(names).to_numpy()
     out["seeds"] = grouped["seed"].count().reindex(names).to_numpy()
     return out
+
+
+def main(argv: list[str] | None = None) -> None:
+    """``python -m agents.uncertainty_comparison --city Pittsburgh --month jan``: print the
+    Table 2 frame and its run time (and write it as CSV with ``--out``)."""
+    import argparse
+    import time
+
+    p = argparse.ArgumentParser(description="The paper's Table 2 for one city-month.")
+    p.add_argument("--city", default="Pittsburgh")
+    p.add_argument("--month", default="jan")
+    p.add_argument("--seeds", type=int, default=5, help="seeds 0..N-1 (default 5)")
+    p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
+    p.add_argument("--out", default=None, help="CSV path for the frame")
+    args = p.parse_args(argv)
+    torch.set_num_threads(args.threads)
+    config = ComparisonConfig(seeds=tuple(range(args.seeds)))
+    t0 = time.perf_counter()
+    frame = uncertainty_comparison(args.city, args.month, config, progress=True)
+    elapsed = time.perf_counter() - t0
+    print(f"Table 2, {args.city} {args.month}: {config.train_steps} training steps, "
+          f"{config.eval_days} evaluation days, e* = {config.error_threshold} °C, "
+          f"{len(config.seeds)} seeds, {elapsed:.0f} s on {args.threads} thread(s)")
+    print(frame.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+    if args.out:
+        frame.to_csv(args.out, index=False)
+
+
+if __name__ == "__main__":
+    main()

@@ -67,12 +67,10 @@ class CLUEConfig(PlannerFields):
     """Adam steps of kernel learning from scratch."""
     learning_rate: float = 1e-2
     """Adam learning rate of kernel learning."""
-    loss: str = "mll"
-    """Fine-tuning loss: "mll" (marginal likelihood) or "mse" (Eq. 9, held-out blocks). The
-    meta prior is learned with Eq. 9. "mll" was chosen before issue #4's plant changes, when it
-    measured better; since, ``python -m agents.clue.bench --accuracy`` prints one-step MAE
-    0.153 °C for "mse" against 0.174 °C for "mll" (Pittsburgh, Jan), so this default is due for
-    a re-run of the episodes with "mse"."""
+    loss: str = "mse"
+    """Fine-tuning loss: "mse" (Eq. 9 on held-out 4-hour blocks, the loss the meta prior is
+    learned with) or "mll" (marginal likelihood). ``python -m agents.clue.bench --accuracy``
+    prints one-step MAE 0.153 °C for "mse" against 0.174 °C for "mll" (Pittsburgh, Jan)."""
     kernel: str = "full"
     """"full" Θ (Eq. 3) or "ard" (diagonal); must match a meta prior's."""
     inducing: int = DEFAULT_INDUCING
@@ -155,7 +153,7 @@ class CLUEAgent(PlanningAgent):
                                                      device=self.posterior.device)
         super().__init__(self.posterior, power, self.epsilon if config.confidence else None,
                          config.mppi, forecast_steps, reward_mode, shared_setpoints,
-                         config.seed, config.device)
+                         config.seed, config.device, config.comfort_margin)
 
     # -- construction -------------------------------------------------------------------
     @classmethod
