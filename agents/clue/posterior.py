@@ -120,12 +120,9 @@ class PlanningPosterior:
         # The exact GP on the first m points (the variance bound of certified_variance).
         subset_chol = torch.linalg.cholesky(k[:, :m, :m] + noise[:, None, None] * eye[:m, :m])
         # DTC (sparse steps) on the first m points: the mean weights β, and a factor R of the
-        # variance term on the first m_v (it only enters λσ), padded with zero rows to m so
-        # one product of the m-point kernel row gives both.
+        # variance term on the first m_v (it only enters λσ); both read one m-point kernel row.
         beta = self._dtc_mean(k[:, :m], resid, noise, scale)
         var_root = self._dtc_variance(k[:, :mv], noise, scale)
-        sparse = torch.cat([beta.unsqueeze(-1), torch.nn.functional.pad(
-            var_root, (0, 0, 0, m - mv))], dim=-1)  # (5, m, 1 + m_v)
         to = {"device": self.device, "dtype": self.dtype}
         self.w, self.b = w.to(**to), b.to(**to)
         # θ_scale folded into the weights: k = θ_scale·e, so mean = e·(θ α) and the variance
@@ -136,7 +133,8 @@ class PlanningPosterior:
         self.scale, self.alpha = scale.to(**to), (scale[:, None] * alpha).to(**to)
         self.chol_t = (chol.transpose(-1, -2) / sc).to(**to)
         self.subset_chol_t = (subset_chol.transpose(-1, -2) / sc).to(**to)
-        self.sparse_weights = (sc * sparse).to(**to)
+        self.beta = (scale[:, None] * beta).unsqueeze(-1).to(**to)  # (5, m, 1)
+        self.var_root = (sc * var_root).to(**to)  # (5, m_v, m_v)
         self.prior_mean = mean0.to(**to)
         self.y_mean, self.y_std = s.y_mean.to(**to), s.y_std.to(**to)
         self.n_inducing, self.n_variance_inducing = m, mv
@@ -219,9 +217,9 @@ class PlanningPosterior:
                 var = self.certified_variance(k, self.certify / self.y_std)
         else:
             k = self._kernel(zx, self.zu, self.zu_half_sq)  # (5, K, m)
-            out = k @ self.sparse_weights  # (5, K, 1 + m_v): the mean and the variance factor
-            mean = out[..., 0]
-            var = self.scale[:, None] - torch.linalg.vector_norm(out[..., 1:], dim=-1).square()
+            mean = (k @ self.beta).squeeze(-1)
+            v = k[..., :self.n_variance_inducing] @ self.var_root
+            var = self.scale[:, None] - torch.linalg.vector_norm(v, dim=-1).square()
         mean = mean + self.prior_mean[:, None]
         out = (mean * self.y_std[:, None] + self.y_mean[:, None]).T
         var = var.clamp_min(0.0) * self.y_std[:, None] ** 2
