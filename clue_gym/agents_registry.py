@@ -254,3 +254,36 @@ register_agent(
     "UPPER BOUND, not deployable: the same MPPI on the env's exact simulator (reads the env)",
     smoke={"days": 2, "samples": 16, "horizon": 4},
 )
+
+
+def _sb3_factory(algo: str) -> AgentFactory:
+    def make(env: gym.Env, config: Any) -> Agent:
+        from agents.model_free.factory import make_sb3_agent
+
+        return make_sb3_agent(env, config, algo)
+
+    return make
+
+
+_SB3_SMOKE = {"steps": 100, "episode_days": 1}
+register_agent(
+    "ppo",
+    _sb3_factory("ppo"),
+    "agents.model_free.factory:SB3Config",
+    "SB3 PPO (model-free): -O model=PATH from `clue-gym train --algo ppo`, else trained here",
+    smoke=_SB3_SMOKE,
+)
+register_agent(
+    "sac",
+    _sb3_factory("sac"),
+    "agents.model_free.factory:SB3Config",
+    "SB3 SAC (model-free): -O model=PATH from `clue-gym train --algo sac`, else trained here",
+    smoke=_SB3_SMOKE,
+)
+register_agent(
+    "td3",
+    _sb3_factory("td3"),
+    "agents.model_free.factory:SB3Config",
+    "SB3 TD3 (model-free): -O model=PATH from `clue-gym train --algo td3`, else trained here",
+    smoke=_SB3_SMOKE,
+)

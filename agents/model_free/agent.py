@@ -1,0 +1,281 @@
+"""A trained SB3 model behind the clue-gym agent contract: raw observations in, °C out.
+
+:class:`SB3Agent` holds an SB3 model trained on normalised observations and [-1, 1] actions
+(:mod:`agents.model_free.train`), its frozen observation statistics
+(:class:`~agents.model_free.normalization.ObsNormalizer`) and where it came from. ``predict``
+takes the env's raw observation ``(obs_dim,)`` or ``(n_envs, obs_dim)``, normalises it exactly as
+``VecNormalize`` did in training, asks the model, and maps its [-1, 1] action back to °C
+setpoints with :func:`~agents.model_free.wrappers.unit_to_celsius`: the same call as every other
+agent, so our harness and SB3's ``evaluate_policy`` score it unchanged. Non-finite observation
+entries are read as the running mean (after normalisation NaN → 0, ±inf → ±clip), so the answer
+is always a finite in-bounds action.
+
+The agent file (``save``/``load``) is a zip archive of three members:
+
+===================  ==========================================================================
+``meta.json``        format tag, algorithm, env id and options, sizes, provenance (config, git)
+``model.zip``        the SB3 model, as ``model.save`` writes it
+``normalization.npz`` the observation statistics (plain arrays, no pickled VecEnv)
+===================  ==========================================================================
+
+Like every SB3 model file, ``model.zip`` holds cloudpickled objects (spaces, schedules) that
+loading executes: load only agent files you trust.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import zipfile
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from os import PathLike
+from pathlib import Path
+from typing import Any, Self
+
+import numpy as np
+
+from agents.model_free.hyperparams import ALGOS
+from agents.model_free.normalization import ObsNormalizer
+from agents.model_free.wrappers import unit_to_celsius
+from agents.provenance import jsonable
+
+__all__ = ["FORMAT", "AgentFileError", "SB3Agent", "SB3AgentInfo", "algorithm_class"]
+
+FORMAT = "clue-gym/sb3-agent/1"
+MEMBERS = ("meta.json", "model.zip", "normalization.npz")
+TRAIN_HINT = "train one with `clue-gym train --algo ALGO --env ENV_ID --out models/`"
+
+
+class AgentFileError(ValueError):
+    """An agent file that cannot be read as an :class:`SB3Agent`; the message says the fix."""
+
+
+def algorithm_class(algo: str) -> Any:
+    """The SB3 algorithm class of ``algo`` (``"ppo"`` → ``stable_baselines3.PPO``, ...)."""
+    import stable_baselines3
+
+    if algo not in ALGOS:
+        raise ValueError(f"unknown algorithm {algo!r}; choose one of {', '.join(ALGOS)}")
+    return getattr(stable_baselines3, algo.upper())
+
+
+@dataclass(frozen=True)
+class SB3AgentInfo:
+    """Where a trained agent comes from.
+
+    Attributes:
+        algo: one of :data:`agents.model_free.hyperparams.ALGOS`.
+        env_id: the registered id it was trained on.
+        env_kwargs: the ``gymnasium.make`` options of training (forecast_steps, ...).
+        timesteps: env steps of training.
+        provenance: training config, hyperparameters, git revision, versions (JSON types).
+    """
+
+    algo: str
+    env_id: str
+    env_kwargs: Mapping[str, Any] = field(default_factory=dict)
+    timesteps: int = 0
+    provenance: Mapping[str, Any] = field(default_factory=dict)
+
+
+class SB3Agent:
+    """An SB3 model with its observation normalisation, answering in °C setpoints.
+
+    Args:
+        model: a trained ``PPO`` / ``SAC`` / ``TD3`` whose observation space is the env's (in
+            normalised units) and action space ``Box(-1, 1, (action_dim,))``.
+        normalizer: the observation statistics of its training env.
+        info: algorithm, env and provenance.
+    """
+
+    def __init__(self, model: Any, normalizer: ObsNormalizer, info: SB3AgentInfo) -> None:
+        obs_shape, act = model.observation_space.shape, model.action_space
+        if obs_shape != (normalizer.obs_dim,):
+            raise AgentFileError(
+                f"the model takes observations {obs_shape} but its "
+                f"normalisation has {normalizer.obs_dim} values; the file "
+                f"mixes two trainings: {TRAIN_HINT}"
+            )
+        if not (np.all(act.low == -1.0) and np.all(act.high == 1.0)):
+            raise AgentFileError(
+                f"the model's action space is {act}, expected Box(-1, 1): "
+                f"train it through agents.model_free.train"
+            )
+        self.model, self.normalizer, self.info = model, normalizer, info
+
+    @property
+    def obs_dim(self) -> int:
+        """Observation size the agent reads."""
+        return self.normalizer.obs_dim
+
+    @property
+    def action_dim(self) -> int:
+        """Action size it writes (10 per-zone setpoints, or 2 shared)."""
+        return int(self.model.action_space.shape[0])
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        """°C setpoints for raw observations (SB3 ``PolicyPredictor`` call).
+
+        Args:
+            observation: ``(obs_dim,)`` or ``(n_envs, obs_dim)``, the env's raw values.
+            state: recurrent state (None for these MLP policies), passed to the model.
+            episode_start: ``(n_envs,)`` bool, passed to the model.
+            deterministic: the policy's mean action (else a sample).
+
+        Returns:
+            ``(action, state)``: float32 ``(action_dim,)`` or ``(n_envs, action_dim)`` in
+            [15, 30] °C, and the model's next state.
+        """
+        obs = np.asarray(observation, dtype=np.float32)
+        if obs.ndim not in (1, 2) or obs.shape[-1] != self.obs_dim:
+            raise ValueError(
+                f"observation must be ({self.obs_dim},) or (n_envs, {self.obs_dim}), got shape "
+                f"{obs.shape}; this agent was trained on {self.info.env_id} with "
+                f"{dict(self.info.env_kwargs)}"
+            )
+        unit, state = self.model.predict(
+            self.normalizer.normalize(obs.reshape(-1, self.obs_dim)),
+            state=state,
+            episode_start=episode_start,
+            deterministic=deterministic,
+        )
+        action = unit_to_celsius(unit)
+        return (action[0] if obs.ndim == 1 else action), state
+
+    def check_env(self, env: Any) -> None:
+        """Raise ``ValueError`` (naming the fix) unless ``env``'s spaces match the agent's."""
+        obs_dim = int(env.observation_space.shape[0])
+        action_dim = int(env.action_space.shape[0])
+        if (obs_dim, action_dim) != (self.obs_dim, self.action_dim):
+            raise ValueError(
+                f"this {self.info.algo} agent was trained on {self.info.env_id} with "
+                f"{dict(self.info.env_kwargs)} (observation {self.obs_dim}, action "
+                f"{self.action_dim} values) but the env has observation {obs_dim}, action "
+                f"{action_dim}: make the env with the same forecast_steps and shared_setpoints, "
+                f"or {TRAIN_HINT} with those options"
+            )
+
+    # -- the file ---------------------------------------------------------------------
+    def save(self, path: str | PathLike[str]) -> None:
+        """Write the agent file (see the module docstring) to exactly ``path``."""
+        Path(path).write_bytes(self.to_bytes())
+
+    def to_bytes(self) -> bytes:
+        """The agent file's bytes (:meth:`from_bytes` reads them back)."""
+        model = io.BytesIO()
+        self.model.save(model)
+        meta = {
+            "format": FORMAT,
+            "algo": self.info.algo,
+            "env_id": self.info.env_id,
+            "env_kwargs": jsonable(dict(self.info.env_kwargs)),
+            "obs_dim": self.obs_dim,
+            "action_dim": self.action_dim,
+            "timesteps": int(self.info.timesteps),
+            "provenance": jsonable(dict(self.info.provenance)),
+        }
+        out = io.BytesIO()
+        with zipfile.ZipFile(out, "w", compression=zipfile.ZIP_DEFLATED) as archive:
+            archive.writestr("meta.json", json.dumps(meta, indent=2))
+            archive.writestr("model.zip", model.getvalue())
+            archive.writestr("normalization.npz", self.normalizer.to_bytes())
+        return out.getvalue()
+
+    @classmethod
+    def load(cls, path: str | PathLike[str], device: str = "cpu") -> Self:
+        """Read an agent file written by :meth:`save` (or a run folder holding ``agent.zip``).
+
+        Raises:
+            FileNotFoundError: nothing at ``path``.
+            AgentFileError: not an agent file, another format version, or parts that do
+                not fit together (each message says what to do).
+        """
+        file = Path(path)
+        if file.is_dir() and (file / "agent.zip").is_file():
+            file = file / "agent.zip"
+        if not file.is_file():
+            raise FileNotFoundError(
+                f"no SB3 agent file at {file}; pass the agent.zip that "
+                f"`clue-gym train` wrote (or its run folder), or {TRAIN_HINT}"
+            )
+        return cls.from_bytes(file.read_bytes(), device=device, name=str(file))
+
+    @classmethod
+    def from_bytes(cls, data: bytes, device: str = "cpu", name: str = "the agent file") -> Self:
+        """The agent of :meth:`to_bytes` output; ``name`` labels error messages."""
+        meta, model_bytes, normalizer = _read(io.BytesIO(data), name)
+        try:
+            model = algorithm_class(meta["algo"]).load(io.BytesIO(model_bytes), device=device)
+        except Exception as error:  # SB3 raises many kinds on a foreign or damaged zip
+            raise AgentFileError(
+                f"{name}: its model.zip is not a loadable SB3 {meta['algo']} "
+                f"model ({type(error).__name__}: {error}); {TRAIN_HINT}"
+            ) from error
+        info = SB3AgentInfo(
+            meta["algo"],
+            meta["env_id"],
+            meta.get("env_kwargs", {}),
+            int(meta.get("timesteps", 0)),
+            meta.get("provenance", {}),
+        )
+        try:
+            return cls(model, normalizer, info)
+        except AgentFileError as error:
+            raise AgentFileError(f"{name}: {error}") from None
+
+    def __repr__(self) -> str:
+        return (
+            f"SB3Agent({self.info.algo}, {self.info.env_id}, {dict(self.info.env_kwargs)}, "
+            f"{self.info.timesteps} steps)"
+        )
+
+
+def _read(source: io.BytesIO, file: str) -> tuple[dict[str, Any], bytes, ObsNormalizer]:
+    """``(meta, model.zip bytes, normalizer)`` of an agent file named ``file``, checked."""
+    if not zipfile.is_zipfile(source):
+        raise AgentFileError(
+            f"{file} is not an SB3 agent file (not a zip archive); pass the "
+            f"agent.zip that `clue-gym train` wrote, or {TRAIN_HINT}"
+        )
+    with zipfile.ZipFile(source) as archive:
+        missing = [m for m in MEMBERS if m not in archive.namelist()]
+        if missing:
+            plain = "data" in archive.namelist()
+            raise AgentFileError(
+                f"{file} lacks {', '.join(missing)}: "
+                + (
+                    "it is a plain SB3 model (model.save); wrap it with its VecNormalize as "
+                    "SB3Agent(model, ObsNormalizer.from_vec_normalize(vec), SB3AgentInfo(...)) "
+                    "and save that"
+                    if plain
+                    else f"it is not an agent file written by SB3Agent.save; {TRAIN_HINT}"
+                )
+            )
+        try:
+            meta = json.loads(archive.read("meta.json"))
+        except ValueError as error:
+            raise AgentFileError(f"{file}: meta.json is not JSON ({error}); {TRAIN_HINT}") from None
+        if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+            found = meta.get("format") if isinstance(meta, dict) else None
+            raise AgentFileError(
+                f"{file} has format {found!r}, this clue-gym reads {FORMAT!r}; "
+                f"retrain with this version: {TRAIN_HINT}"
+            )
+        if meta.get("algo") not in ALGOS:
+            raise AgentFileError(
+                f"{file}: unknown algorithm {meta.get('algo')!r} (known: {', '.join(ALGOS)})"
+            )
+        try:
+            normalizer = ObsNormalizer.from_bytes(archive.read("normalization.npz"))
+        except (ValueError, KeyError, OSError) as error:
+            raise AgentFileError(
+                f"{file}: normalization.npz is damaged ({error}); {TRAIN_HINT}"
+            ) from None
+        return meta, archive.read("model.zip"), normalizer
