@@ -1,4 +1,4 @@
-"""The ``clue-gym`` command line: ``envs``, ``agents``, ``evaluate``, ``quick``.
+"""The ``clue-gym`` command line: envs, agents, evaluate, quick, train, leaderboard, report.
 
 Each subcommand is one :class:`Command` in a table (:func:`register_command`), and its options
 are generated from frozen config dataclasses: one ``--flag`` per field, the help text taken from
@@ -19,7 +19,7 @@ from clue_gym.config_args import add_dataclass_arguments, dataclass_from_args, p
 from clue_gym.harness import EnvOptions, evaluate, parse_period
 from clue_gym.metrics import DEFAULT_TOLERANCE_K
 
-__all__ = ["Command", "EvaluateArgs", "QuickArgs", "main", "register_command"]
+__all__ = ["Command", "EvaluateArgs", "QuickArgs", "TrainArgs", "main", "register_command"]
 
 PROG = "clue-gym"
 
@@ -98,6 +98,15 @@ class QuickArgs:
     """Folder for the per-run files and summary.csv (made if missing)."""
     progress: bool | None = None
     """Show a progress bar (default: only when stderr is a terminal)."""
+
+
+@dataclass(frozen=True)
+class TrainArgs:
+    """Options of ``clue-gym train`` besides the training config (``agents.model_free``)."""
+
+    out: str = "models"
+    """Folder for the run folder {env}__{algo}__{seed}/ (agent.zip, best_agent.zip,
+    learning_curve.csv/png, train.json); made if missing."""
 
 
 QUICK_AGENTS = ("default-schedule", "sinergym-rbc")
@@ -284,6 +293,60 @@ def _run_quick(ns: argparse.Namespace) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------- train
+
+
+def _add_train(parser: argparse.ArgumentParser) -> None:
+    from agents.model_free.train import TrainConfig
+
+    add_dataclass_arguments(parser, TrainConfig)
+    add_dataclass_arguments(parser, TrainArgs)
+    group = parser.add_argument_group("env options", "passed to gymnasium.make")
+    add_dataclass_arguments(group, EnvOptions)
+
+
+def _run_train(ns: argparse.Namespace) -> int:
+    from agents.model_free.hyperparams import HyperparamsError
+    from agents.model_free.train import TrainConfig, start_days, train
+    from clue_gym.registration import ENV_IDS
+
+    try:
+        config = dataclass_from_args(TrainConfig, ns)
+        if config.env not in ENV_IDS:
+            raise ValueError(
+                f"unknown env {config.env!r}; valid envs: {', '.join(ENV_IDS)} "
+                f"(`clue-gym envs` lists them)"
+            )
+        start_days(config.train_period, config.eval_period, config.episode_days)
+    except ValueError as error:
+        raise UsageError(str(error)) from None
+    args = dataclass_from_args(TrainArgs, ns)
+    env_options = dataclass_from_args(EnvOptions, ns)
+    try:
+        result = train(config, env_options.to_kwargs())
+    except HyperparamsError as error:
+        raise UsageError(str(error)) from None
+    files = result.save(Path(args.out))
+    print(
+        f"{config.run_name}: {result.timesteps} env steps in {result.seconds:.1f} s = "
+        f"{result.steps_per_second:.0f} steps/s"
+    )
+    held_out = result.curve[result.curve.source == "eval"]
+    if len(held_out):
+        last = held_out.iloc[-1]
+        print(
+            f"last held-out evaluation ({config.eval_period}): reward/day "
+            f"{last.reward_per_day:.2f}, occupied violation rate {last.violation_rate_occupied:.1%}"
+            f", {last.energy_kwh_per_day:.1f} kWh/day"
+        )
+    print("wrote " + ", ".join(str(p) for p in files.values()))
+    print(
+        f"evaluate: clue-gym evaluate --agent {config.algo} --env {config.env} --period jan "
+        f"-O model={files['agent']}"
+    )
+    return 0
+
+
 register_command(
     Command(
         "envs",
@@ -325,6 +388,73 @@ register_command(
         _run_quick,
     )
 )
+register_command(
+    Command(
+        "train",
+        "train an SB3 agent (ppo, sac, td3) and write it with its learning curves",
+        "Train PPO, SAC or TD3 (Stable-Baselines3) on an env: normalised observations, [-1, 1] "
+        "actions mapped to °C, training episodes on random days of --train-period, periodic "
+        "evaluation on the held-out --eval-period; hyperparameters from "
+        "agents/model_free/hyperparams/ALGO.yaml. Writes agent.zip (model + normalisation; "
+        "evaluate it with -O model=PATH), best_agent.zip, learning_curve.csv/png and "
+        "train.json into --out/{env}__{algo}__{seed}/ and prints the training steps/s.",
+        _add_train,
+        _run_train,
+    )
+)
+
+
+# --------------------------------------------------------------------------- leaderboard, report
+# (leaderboard depends on clue_gym, so its module is imported only when the parser is built)
+
+
+def _add_leaderboard(parser: argparse.ArgumentParser) -> None:
+    from leaderboard.cli import add_leaderboard
+
+    add_leaderboard(parser)
+
+
+def _run_leaderboard(ns: argparse.Namespace) -> int:
+    from leaderboard.cli import run_leaderboard
+
+    return run_leaderboard(ns)
+
+
+def _add_report(parser: argparse.ArgumentParser) -> None:
+    from leaderboard.cli import add_report
+
+    add_report(parser)
+
+
+def _run_report(ns: argparse.Namespace) -> int:
+    from leaderboard.cli import run_report
+
+    return run_report(ns)
+
+
+register_command(
+    Command(
+        "leaderboard",
+        "run a leaderboard suite (quick, paper or a YAML file), resumable, local or on Ray",
+        "Run a leaderboard suite: one JSON result (+ compact per-step log) per job in "
+        "OUT/<suite>/, finished jobs skipped on rerun, one table per city-period printed and "
+        "written as leaderboard.csv/.md. Exit code 1 only if every job of the suite failed. "
+        "See leaderboard/README.md.",
+        _add_leaderboard,
+        _run_leaderboard,
+    )
+)
+register_command(
+    Command(
+        "report",
+        "regenerate a suite's tables and the paper's figures from its job files",
+        "Regenerate a suite's tables (leaderboard.csv/.md, Table 2, Table 3) and figures "
+        "(violations and energy per city, decision times, a one-day trajectory, the knob sweep "
+        "and data-efficiency curves where the suite has those jobs) from OUT/<suite>/.",
+        _add_report,
+        _run_report,
+    )
+)
 
 
 EXAMPLES = """examples:
@@ -333,6 +463,9 @@ EXAMPLES = """examples:
   clue-gym agents                    the agent names and their options
   clue-gym evaluate --agent sinergym-rbc --env CLUE-5Zone-Tucson-v0 --period jul
   clue-gym evaluate --agent default-schedule --period 01-09:1 --out results/
+  clue-gym train --algo sac --env CLUE-5Zone-Pittsburgh-v0 --steps 200000 --seed 0 --out models/
+  clue-gym leaderboard --suite quick --jobs 2   every agent family, three cities, resumable
+  clue-gym report --suite quick      the paper's figures and tables from the job files
 
 Run `clue-gym COMMAND --help` for a command's options."""
 

@@ -1,0 +1,150 @@
+"""Aggregate episode job records: one row per (city, period, label), mean ± std over seeds.
+
+:func:`episode_frame` flattens records (one row per job: identity, metrics, comparison);
+:func:`aggregate` groups it; :func:`markdown_tables` prints one Markdown table per
+city-period with the :data:`TABLE_COLUMNS`; :func:`write_tables` writes ``leaderboard.csv``
+(every metric's ``_mean`` and ``_std``) and ``leaderboard.md`` beside the job files.
+
+Conventions: std is the population std over seeds (``ddof=0``, as the Table 2 function), a
+cell shows ``mean ± std`` when there are two or more seeds and the mean alone for one; NaN
+(e.g. no fallback reported) shows as ``–``. Rows keep the suite's order.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["TABLE_COLUMNS", "aggregate", "episode_frame", "markdown_tables", "write_tables"]
+
+GROUP = ("city", "period", "label")
+TABLE_COLUMNS: tuple[tuple[str, str, str], ...] = (
+    ("cumulative_reward", "reward", "num"),
+    ("violation_rate_occupied", "viol. occ. %", "pct"),
+    ("violation_rate", "viol. all %", "pct"),
+    ("discomfort_kh", "K·h", "num"),
+    ("energy_kwh", "kWh", "num"),
+    ("energy_ratio_vs_default", "kWh / default", "ratio"),
+    ("decision_ms_mean", "decision ms", "num"),
+    ("fallback_rate", "fallback %", "pct"),
+)
+"""(metric, header, format) of the Markdown tables."""
+_FORMATS = {"num": "{:.1f}", "pct": "{:.1f}", "ratio": "{:.3f}"}
+
+
+def episode_frame(records: Iterable[Mapping[str, Any]]) -> pd.DataFrame:
+    """One row per successful episode record: ``key, label, agent, city, period, seed,
+    env_id, in_sweep, sweep_keys`` (the swept fields, comma-joined) and the metrics and
+    comparison fields."""
+    from clue_gym.registration import CITY_OF_ID
+
+    rows = []
+    for record in records:
+        job = record.get("job", {})
+        if record.get("status") != "ok" or job.get("kind") != "episode":
+            continue
+        row = {
+            "key": record["key"],
+            "label": record.get("label") or job["agent"],
+            "agent": job["agent"],
+            "city": CITY_OF_ID.get(job["env_id"], job["env_id"]),
+            "period": job["period"],
+            "seed": job["seed"],
+            "env_id": job["env_id"],
+            "in_sweep": bool(record.get("sweep")),
+            "sweep_keys": ",".join(sorted(record.get("sweep") or {})),
+        }
+        row.update(record.get("metrics") or {})
+        row.update(record.get("comparison") or {})
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def aggregate(frame: pd.DataFrame) -> pd.DataFrame:
+    """Mean and std (``ddof=0``) over seeds of every numeric column, per (city, period, label).
+
+    Returns:
+        Columns ``city, period, label, agent, n_seeds`` then ``<metric>_mean, <metric>_std``.
+    """
+    if frame.empty:
+        return pd.DataFrame(columns=[*GROUP, "agent", "n_seeds"])
+    numeric = [
+        c
+        for c in frame.columns
+        if c not in (*GROUP, "seed", "in_sweep") and pd.api.types.is_numeric_dtype(frame[c])
+    ]
+    grouped = frame.groupby(list(GROUP), sort=False)
+    out = grouped[["agent"]].first()
+    out["n_seeds"] = grouped["seed"].nunique()
+    for column in numeric:
+        values = frame[column].astype(float)
+        out[f"{column}_mean"] = values.groupby([frame[g] for g in GROUP], sort=False).mean()
+        out[f"{column}_std"] = values.groupby([frame[g] for g in GROUP], sort=False).std(ddof=0)
+    return out.reset_index()
+
+
+def cell(mean: float, std: float, n: int, kind: str) -> str:
+    """``mean ± std`` (the mean alone for one seed; ``–`` for NaN); ``pct`` scales by 100."""
+    if mean is None or not np.isfinite(mean):
+        return "–"
+    scale = 100.0 if kind == "pct" else 1.0
+    fmt = _FORMATS[kind]
+    text = fmt.format(mean * scale)
+    if n > 1 and std is not None and np.isfinite(std):
+        text += " ± " + fmt.format(std * scale)
+    return text
+
+
+def markdown_tables(table: pd.DataFrame, title: str = "") -> str:
+    """One Markdown table per (city, period) of an :func:`aggregate` frame."""
+    parts = [f"# {title}\n"] if title else []
+    for (city, period), rows in table.groupby(["city", "period"], sort=False):
+        header = ["agent", "seeds", *(h for _, h, _ in TABLE_COLUMNS)]
+        lines = [
+            f"## {city}, {period}\n",
+            "| " + " | ".join(header) + " |",
+            "|" + "|".join(["---"] + ["---:"] * (len(header) - 1)) + "|",
+        ]
+        for _, row in rows.iterrows():
+            cells = [str(row["label"]), str(int(row["n_seeds"]))]
+            for metric, _, kind in TABLE_COLUMNS:
+                cells.append(
+                    cell(
+                        row.get(f"{metric}_mean", np.nan),
+                        row.get(f"{metric}_std", np.nan),
+                        int(row["n_seeds"]),
+                        kind,
+                    )
+                )
+            lines.append("| " + " | ".join(cells) + " |")
+        parts.append("\n".join(lines) + "\n")
+    return "\n".join(parts)
+
+
+def write_tables(
+    records: Iterable[Mapping[str, Any]], directory: str | os.PathLike[str], title: str = ""
+) -> tuple[pd.DataFrame, str, dict[str, Path]]:
+    """Write ``leaderboard.csv`` and ``leaderboard.md`` into ``directory``.
+
+    Returns:
+        ``(aggregated frame, markdown text, {"csv": path, "md": path})``.
+    """
+    records = list(records)
+    table = aggregate(episode_frame(records))
+    failed = [r for r in records if r.get("status") != "ok"]
+    text = markdown_tables(table, title)
+    if failed:
+        text += "\nFailed jobs (tracebacks in their files):\n\n" + "".join(
+            f"- `{r['key']}`: {r.get('error')}\n" for r in failed
+        )
+    folder = Path(directory)
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = {"csv": folder / "leaderboard.csv", "md": folder / "leaderboard.md"}
+    table.to_csv(paths["csv"], index=False)
+    paths["md"].write_text(text)
+    return table, text, paths

@@ -1,0 +1,234 @@
+"""Run one leaderboard job and write its files: ``<key>.json`` and ``<key>.log.csv.gz``.
+
+:func:`execute` runs a :class:`~leaderboard.suite.Job` and never raises for the job's own
+errors: a job that raises becomes a record with ``status: "failed"`` and its traceback.
+:func:`store` writes the files, each atomically (a temporary file in the same folder, then
+:func:`os.replace`), the log first and the JSON last: a JSON file exists only once its job
+has finished, so a killed runner loses no finished job and leaves no half-written one.
+
+The JSON record (format :data:`FORMAT`) holds the job's spec and label, ``status``, the full
+resolved config (for episodes the harness's run config, which names every agent field), the
+git revision, version, host, torch threads, start and end time and, by kind:
+
+* ``episode``: ``metrics``, ``baseline`` and ``comparison`` (:mod:`clue_gym.metrics`);
+* ``uncertainty``: ``table``, the rows of :func:`agents.uncertainty_comparison.uncertainty_runs`
+  for the job's seed (one per model);
+* ``threshold``: ``table``, the rows of ``CLUEAgent.threshold_table()`` (one per e*), and the
+  agent's ``epsilon`` per zone.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import gzip
+import io
+import json
+import math
+import os
+import platform
+import re
+import time
+import traceback
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from leaderboard.suite import Job
+
+__all__ = ["FORMAT", "JobOutcome", "execute", "is_finished", "read_record", "store"]
+
+FORMAT = "clue-gym/leaderboard-job/1"
+LOG_SUFFIX = ".log.csv.gz"
+_LOG_COLUMNS = re.compile(
+    r"^(episode|step|timestamp|reward|energy_kwh|power_w|outdoor_temperature|comfort_low|"
+    r"comfort_high|decision_ms|decision_fallback|clipped_actions|setpoint_conflicts|"
+    r"(zone_temperature|heating_setpoint|cooling_setpoint|occupied|comfort_violation)_\d+)$"
+)
+"""The per-step columns kept: enough for the figures and to recompute every metric."""
+
+
+@dataclass(frozen=True)
+class JobOutcome:
+    """What a job produced: its JSON record and, for episodes, the gzipped compact log."""
+
+    record: dict[str, Any]
+    log_csv_gz: bytes | None = None
+
+
+def execute(job: Job, suite: str = "") -> JobOutcome:
+    """Run ``job``; its errors are caught and recorded (``status: "failed"``, traceback).
+
+    Args:
+        job: the job.
+        suite: the suite's name, recorded in the file.
+    """
+    from agents.provenance import git_revision
+    from clue_gym.results import package_version
+
+    started, t0 = _now(), time.perf_counter()
+    payload: dict[str, Any] = {}
+    log: bytes | None = None
+    try:
+        payload, log = _RUNNERS[job.kind](job)
+        status, error, trace = "ok", None, None
+    except (Exception, SystemExit) as exc:  # a failing job is data, not a runner crash
+        status, error, trace = "failed", f"{type(exc).__name__}: {exc}", traceback.format_exc()
+    record = {
+        "format": FORMAT,
+        "key": job.key,
+        "suite": suite,
+        "label": job.label,
+        "sweep": {k: v for k, v in job.sweep},
+        "job": job.spec(),
+        "status": status,
+        "error": error,
+        "traceback": trace,
+        "seconds": time.perf_counter() - t0,
+        "started": started,
+        "finished": _now(),
+        "git_revision": git_revision(),
+        "clue_gym_version": package_version(),
+        "host": platform.node(),
+        "torch_threads": _torch_threads(),
+        **payload,
+    }
+    return JobOutcome(_finite(record), log)
+
+
+def store(outcome: JobOutcome, directory: str | os.PathLike[str]) -> Path:
+    """Write the outcome's files into ``directory`` (log first, JSON last; each atomic).
+
+    Returns:
+        The JSON path.
+    """
+    folder = Path(directory)
+    folder.mkdir(parents=True, exist_ok=True)
+    key = outcome.record["key"]
+    if outcome.log_csv_gz is not None:
+        _atomic_write(folder / f"{key}{LOG_SUFFIX}", outcome.log_csv_gz)
+    text = json.dumps(outcome.record, indent=2, allow_nan=False) + "\n"
+    path = folder / f"{key}.json"
+    _atomic_write(path, text.encode())
+    return path
+
+
+def read_record(path: str | os.PathLike[str]) -> dict[str, Any] | None:
+    """A job file's record, or None if it is not a leaderboard job file."""
+    try:
+        record = json.loads(Path(path).read_text())
+    except (OSError, ValueError):
+        return None
+    return record if isinstance(record, dict) and record.get("format") == FORMAT else None
+
+
+def is_finished(directory: str | os.PathLike[str], job: Job) -> bool:
+    """Whether ``directory`` holds a successful record of ``job`` (failed ones rerun)."""
+    record = read_record(Path(directory) / f"{job.key}.json")
+    return record is not None and record.get("status") == "ok"
+
+
+# --------------------------------------------------------------------------- the kinds
+
+
+def _episode(job: Job) -> tuple[dict[str, Any], bytes]:
+    from clue_gym.harness import evaluate, parse_period
+
+    result = evaluate(
+        job.agent,
+        job.env_id,
+        period=parse_period(job.period),
+        seed=job.seed,
+        episodes=job.episodes,
+        agent_config=job.config(),
+        tolerance=job.tolerance,
+        baseline=job.baseline,
+        progress=False,
+    )
+    payload = {
+        "run_name": result.run_name,
+        "config": dict(result.config),
+        "metrics": result.metrics.to_dict(),
+        "baseline": result.baseline.to_dict() if result.baseline else None,
+        "comparison": result.comparison.to_dict() if result.comparison else None,
+    }
+    return payload, compact_log(result.log)
+
+
+def compact_log(log: Any) -> bytes:
+    """The figure columns of a harness log as gzipped CSV (6 significant digits)."""
+    columns = [c for c in log.columns if _LOG_COLUMNS.match(str(c))]
+    buffer = io.BytesIO()
+    with gzip.GzipFile(fileobj=buffer, mode="wb", mtime=0) as handle:
+        handle.write(log[columns].to_csv(index=False, float_format="%.6g").encode())
+    return buffer.getvalue()
+
+
+def _uncertainty(job: Job) -> tuple[dict[str, Any], None]:
+    from agents.uncertainty_comparison import uncertainty_runs
+
+    config = job.config()
+    frame = uncertainty_runs(job.city, job.period, config)
+    return {"config": _config_dict(config), "table": frame.to_dict(orient="records")}, None
+
+
+def _threshold(job: Job) -> tuple[dict[str, Any], None]:
+    import gymnasium as gym
+
+    import clue_gym  # noqa: F401  (registers the env ids)
+    from clue_gym.agents_registry import make_agent
+    from clue_gym.harness import parse_period
+
+    config = job.config()
+    env = gym.make(job.env_id, period=parse_period(job.period))
+    try:
+        agent = make_agent(job.agent, env, config)
+        table = agent.threshold_table()  # type: ignore[attr-defined]
+    finally:
+        env.close()
+    return {
+        "config": _config_dict(config),
+        "epsilon": [float(e) for e in agent.epsilon],  # type: ignore[attr-defined]
+        "table": table.to_dict(orient="records"),
+    }, None
+
+
+_RUNNERS = {"episode": _episode, "uncertainty": _uncertainty, "threshold": _threshold}
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _config_dict(config: Any) -> dict[str, Any]:
+    from agents.provenance import jsonable
+
+    return jsonable(asdict(config))
+
+
+def _atomic_write(path: Path, data: bytes) -> None:
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
+
+
+def _now() -> str:
+    return dt.datetime.now(dt.UTC).isoformat(timespec="seconds")
+
+
+def _torch_threads() -> int | None:
+    import sys
+
+    torch = sys.modules.get("torch")  # only report it where the job imported torch
+    return int(torch.get_num_threads()) if torch is not None else None
+
+
+def _finite(value: Any) -> Any:
+    """JSON-safe copy: NaN and infinities become None, NumPy scalars Python ones."""
+    if isinstance(value, dict):
+        return {str(k): _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
+    if hasattr(value, "item") and not isinstance(value, str):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value

@@ -1,0 +1,362 @@
+"""Run a suite's jobs on a local process pool or on Ray, resumably.
+
+::
+
+    from leaderboard.runner import run_suite
+    from leaderboard.suite import load_suite
+
+    summary = run_suite(load_suite("quick"), jobs=2)        # leaderboard/results/quick/
+    print(summary.text()); raise SystemExit(summary.exit_code)
+
+* **Resume.** A job whose ``<key>.json`` holds ``status: "ok"`` is skipped (``resume=True``);
+  failed jobs run again. Files are written atomically and named by the job's content hash,
+  so killing the runner loses no finished job and a rerun makes no duplicate.
+* **Failures.** A job that raises is recorded (``status: "failed"``, traceback) and the other
+  jobs go on. A worker process that dies (e.g. out of memory) fails its job the same way.
+* **Exit code** (:attr:`RunSummary.exit_code`): **1 only if every job of the suite failed**,
+  i.e. after the run no job of the suite has a successful result (none ran successfully now
+  and none was finished before); 0 otherwise, even when some jobs failed (the summary lists
+  them; rerun to retry just those). A bad command line or suite file is exit code 2 (the CLI).
+* **Local backend**: a ``spawn`` process pool of ``jobs`` workers. Each worker gets
+  ``OMP/MKL/OPENBLAS_NUM_THREADS`` = ``max(1, cores // jobs)`` in its environment before it
+  imports NumPy or torch, and sets ``torch.set_num_threads`` to the same, so the workers
+  together never ask for more threads than there are cores. Workers write their own files.
+* **Ray backend** (``pip install clue-gym[ray]``): one Ray task per job (one CPU, one torch
+  thread each), at most ``jobs`` in flight, ``ray.init(address=ray_address or $RAY_ADDRESS)``
+  (neither: a local Ray on this machine; an already initialised Ray is reused). Tasks return
+  their outcome and the driver writes the files, so a cluster's workers need no shared disk,
+  only clue-gym installed.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import multiprocessing
+import os
+import time
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+from leaderboard.jobs import FORMAT, JobOutcome, execute, is_finished, read_record, store
+from leaderboard.suite import Job, Suite
+
+__all__ = [
+    "DEFAULT_OUT",
+    "RunSummary",
+    "available_cores",
+    "execute_failed",
+    "run_suite",
+    "suite_records",
+]
+
+DEFAULT_OUT = Path("leaderboard/results")
+"""Results root: suite ``S`` writes ``DEFAULT_OUT/S/``."""
+_THREAD_VARS = (
+    "OMP_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "NUMEXPR_NUM_THREADS",
+    "VECLIB_MAXIMUM_THREADS",
+)
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """The outcome of :func:`run_suite`.
+
+    Attributes:
+        suite: the suite's name.
+        directory: where its job files are.
+        total: jobs in the suite.
+        skipped: jobs already finished (resume).
+        ok: jobs that ran and succeeded now.
+        failed: ``(key, error)`` of jobs that ran and failed now.
+        seconds: wall time of the run.
+        job_seconds: ``(key, seconds)`` of the jobs that ran now, slowest first.
+    """
+
+    suite: str
+    directory: Path
+    total: int
+    skipped: int
+    ok: int
+    failed: tuple[tuple[str, str], ...]
+    seconds: float
+    job_seconds: tuple[tuple[str, float], ...] = ()
+
+    @property
+    def exit_code(self) -> int:
+        """1 if every job of the suite failed (no successful result at all), else 0."""
+        return 1 if self.total and self.ok + self.skipped == 0 else 0
+
+    def text(self) -> str:
+        """A few lines for the end of the run."""
+        lines = [
+            f"suite {self.suite}: {self.total} jobs, {self.skipped} already finished, "
+            f"{self.ok} ran ok, {len(self.failed)} failed in {self.seconds:.0f} s; "
+            f"files in {self.directory}/"
+        ]
+        if self.job_seconds:
+            total = sum(t for _, t in self.job_seconds)
+            slowest = ", ".join(f"{k} {t:.0f} s" for k, t in self.job_seconds[:3])
+            lines.append(f"  job time {total:.0f} s in all; slowest: {slowest}")
+        for key, error in self.failed:
+            lines.append(f"  FAILED {key}: {error} (traceback in {key}.json)")
+        return "\n".join(lines)
+
+
+def available_cores() -> int:
+    """CPU cores this process may use (the affinity mask where the OS has one)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # macOS, Windows
+        return max(1, os.cpu_count() or 1)
+
+
+def run_suite(
+    suite: Suite,
+    *,
+    out: str | os.PathLike[str] = DEFAULT_OUT,
+    jobs: int = 1,
+    backend: Literal["local", "ray"] = "local",
+    resume: bool = True,
+    ray_address: str | None = None,
+    progress: bool | None = None,
+) -> RunSummary:
+    """Run the suite's unfinished jobs; files go to ``out/<suite.name>/``.
+
+    Args:
+        suite: the loaded suite.
+        out: the results root.
+        jobs: local workers, or Ray tasks in flight (≥ 1).
+        backend: ``"local"`` (process pool) or ``"ray"``.
+        resume: skip jobs with a successful record; False reruns every job.
+        ray_address: Ray cluster address; None reads ``RAY_ADDRESS``, else starts a local Ray.
+        progress: tqdm bar over jobs (with ETA); None: the bar when stderr is a terminal, else
+            one line per finished job on stdout; False: neither.
+
+    Returns:
+        The :class:`RunSummary` (its ``exit_code`` follows the rule in the module docstring).
+    """
+    if jobs < 1:
+        raise ValueError(f"jobs must be >= 1, got {jobs}")
+    directory = Path(out) / suite.name
+    directory.mkdir(parents=True, exist_ok=True)
+    _write_manifest(suite, directory)
+    pending = [j for j in suite.jobs if not (resume and is_finished(directory, j))]
+    t0 = time.perf_counter()
+    bar = _bar(len(pending), suite.name, progress)
+    ok, failed, times = 0, [], []
+
+    def done(record: dict[str, Any]) -> None:
+        nonlocal ok
+        if record.get("seconds") is not None:
+            times.append((record["key"], float(record["seconds"])))
+        if record["status"] == "ok":
+            ok += 1
+        else:
+            failed.append((record["key"], str(record.get("error"))))
+        bar.set_postfix(failed=len(failed), refresh=False)
+        bar.update(1)
+        if bar.disable and progress is not False:  # no terminal: a line per job, not a bar
+            seconds = record.get("seconds")
+            took = f" in {seconds:.0f} s" if seconds is not None else ""
+            print(
+                f"[{ok + len(failed)}/{len(pending)}] {record['key']}: {record['status']}{took}",
+                flush=True,
+            )
+
+    with bar:
+        if pending:
+            run = _run_local if backend == "local" else _run_ray
+            run(pending, suite.name, directory, jobs, done, ray_address)
+    return RunSummary(
+        suite.name,
+        directory,
+        len(suite.jobs),
+        len(suite.jobs) - len(pending),
+        ok,
+        tuple(failed),
+        time.perf_counter() - t0,
+        tuple(sorted(times, key=lambda item: -item[1])),
+    )
+
+
+def suite_records(suite: Suite, directory: str | os.PathLike[str]) -> list[dict[str, Any]]:
+    """The records of the suite's jobs found in ``directory``, in suite order."""
+    records = []
+    for job in suite.jobs:
+        record = read_record(Path(directory) / f"{job.key}.json")
+        if record is not None:
+            records.append(record)
+    return records
+
+
+# --------------------------------------------------------------------------- local
+
+
+def _run_local(
+    pending: Sequence[Job],
+    suite: str,
+    directory: Path,
+    jobs: int,
+    done: Callable[[dict[str, Any]], None],
+    ray_address: str | None,
+) -> None:
+    del ray_address
+    workers = min(jobs, len(pending))
+    threads = max(1, available_cores() // workers)
+    context = multiprocessing.get_context("spawn")
+    with (
+        _thread_env(threads),
+        ProcessPoolExecutor(
+            max_workers=workers, mp_context=context, initializer=_init_worker, initargs=(threads,)
+        ) as pool,
+    ):
+        futures = {
+            pool.submit(_execute_and_store, job, suite, str(directory)): job for job in pending
+        }
+        try:
+            for future in as_completed(futures):
+                try:
+                    done(future.result())
+                except Exception as error:  # the worker died: record it like a failure
+                    done(_record_crash(futures[future], suite, directory, error))
+        except BaseException:
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+
+
+def _init_worker(threads: int) -> None:
+    """Worker start: the thread variables, before the job imports NumPy or torch.
+
+    torch takes its intra-op thread count from ``OMP_NUM_THREADS`` when it is imported, so
+    the job's torch runs with ``threads`` threads (each record's ``torch_threads`` shows it);
+    a process that already imported torch (a reused Ray worker) is set directly.
+    """
+    import sys
+
+    for var in _THREAD_VARS:
+        os.environ[var] = str(threads)
+    torch = sys.modules.get("torch")
+    if torch is not None:
+        torch.set_num_threads(threads)
+
+
+def _execute_and_store(job: Job, suite: str, directory: str) -> dict[str, Any]:
+    outcome = execute(job, suite)
+    store(outcome, directory)
+    return {k: outcome.record[k] for k in ("key", "status", "error", "seconds")}
+
+
+def _record_crash(job: Job, suite: str, directory: Path, error: BaseException) -> dict[str, Any]:
+    outcome = execute_failed(job, suite, f"the worker running this job died: {error!r}")
+    store(outcome, directory)
+    return outcome.record
+
+
+def execute_failed(job: Job, suite: str, message: str) -> JobOutcome:
+    """A failed record for a job that could not report itself (its process died)."""
+    from agents.provenance import git_revision
+
+    return JobOutcome(
+        {
+            "format": FORMAT,
+            "key": job.key,
+            "suite": suite,
+            "label": job.label,
+            "sweep": {k: v for k, v in job.sweep},
+            "job": job.spec(),
+            "status": "failed",
+            "error": message,
+            "traceback": None,
+            "seconds": None,
+            "git_revision": git_revision(),
+        }
+    )
+
+
+@contextlib.contextmanager
+def _thread_env(threads: int) -> Iterator[None]:
+    """Set the thread variables in this process's environment (spawned workers inherit it)."""
+    saved = {var: os.environ.get(var) for var in _THREAD_VARS}
+    os.environ.update({var: str(threads) for var in _THREAD_VARS})
+    try:
+        yield
+    finally:
+        for var, value in saved.items():
+            if value is None:
+                os.environ.pop(var, None)
+            else:
+                os.environ[var] = value
+
+
+# --------------------------------------------------------------------------- ray
+
+
+def _ray_execute(job: Job, suite: str) -> JobOutcome:
+    """The Ray task: one torch thread (Ray gives the task one CPU), then :func:`execute`."""
+    _init_worker(1)
+    return execute(job, suite)
+
+
+def _run_ray(
+    pending: Sequence[Job],
+    suite: str,
+    directory: Path,
+    jobs: int,
+    done: Callable[[dict[str, Any]], None],
+    ray_address: str | None,
+) -> None:
+    try:
+        import ray
+    except ImportError:
+        raise RuntimeError("the ray backend needs Ray: pip install 'clue-gym[ray]'") from None
+    if not ray.is_initialized():
+        ray.init(address=ray_address or os.environ.get("RAY_ADDRESS"), log_to_driver=False)
+    task = ray.remote(num_cpus=1)(_ray_execute)
+    queue, running = list(pending), {}
+    while queue or running:
+        while queue and len(running) < jobs:
+            job = queue.pop(0)
+            running[task.remote(job, suite)] = job
+        ready, _ = ray.wait(list(running), num_returns=1)
+        for ref in ready:
+            job = running.pop(ref)
+            try:
+                outcome = ray.get(ref)
+            except Exception as error:  # the task's worker died
+                outcome = execute_failed(job, suite, f"the Ray task died: {error!r}")
+            store(outcome, directory)
+            done(outcome.record)
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _write_manifest(suite: Suite, directory: Path) -> None:
+    """``suite.json``: the suite's source, description and job keys with their specs."""
+    manifest = {
+        "name": suite.name,
+        "description": suite.description,
+        "source": str(suite.path),
+        "jobs": [
+            {"key": j.key, "label": j.label, "sweep": dict(j.sweep), **j.spec()} for j in suite.jobs
+        ],
+    }
+    tmp = directory / f".suite.json.tmp-{os.getpid()}"
+    tmp.write_text(json.dumps(manifest, indent=2) + "\n")
+    os.replace(tmp, directory / "suite.json")
+
+
+def _bar(total: int, desc: str, progress: bool | None) -> Any:
+    import sys
+
+    from tqdm.auto import tqdm
+
+    disable = not sys.stderr.isatty() if progress is None else not progress
+    return tqdm(total=total, desc=desc, unit="job", disable=disable)

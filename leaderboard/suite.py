@@ -1,0 +1,403 @@
+"""Leaderboard suites: YAML data loaded into frozen :class:`Suite` and :class:`Job` dataclasses.
+
+A suite file (``leaderboard/suites/quick.yaml``, ``paper.yaml``, or any path) reads::
+
+    name: quick                      # the results folder: leaderboard/results/<name>/
+    description: one paragraph
+    defaults:                        # apply to every entry unless the entry sets them
+      cities: [Pittsburgh, Tucson, NewYork]   # city keys or env ids
+      periods: ["01-07:5"]           # jan .. dec, year, or MM-DD:DAYS
+      seeds: [0]
+    entries:
+      - agent: clue                  # a registered agent (`clue-gym agents`)
+        label: clue                  # the row name in tables (default: the agent)
+        options: {samples: 500}      # fields of the agent's config class
+        sweep: {e_star: [0.3, 1.1]}  # one job per value (product over keys), label += k=v
+        seeds: [0, 1, 2, 3, 4]
+      - kind: uncertainty            # Table 2 (options: agents.uncertainty_comparison fields)
+      - kind: threshold              # Table 3 (agent clue or clue-no-cb)
+        agent: clue
+
+Each entry expands to one :class:`Job` per city × period × seed × sweep point. A job's
+identity is its content (kind, agent, resolved options, env id, period, seed, episodes,
+baseline, tolerance; not the label): :attr:`Job.key` is a readable prefix plus a hash of it,
+so two entries that describe the same job run it once. Every key, agent, option, city and
+period is checked when the suite loads; a mistake raises :class:`SuiteError` naming the file,
+the entry and the fix.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import hashlib
+import itertools
+import json
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+
+from agents.provenance import jsonable
+from clue_gym.metrics import DEFAULT_TOLERANCE_K
+
+__all__ = ["KINDS", "SUITES_DIR", "Job", "Suite", "SuiteError", "load_suite", "shipped_suites"]
+
+SUITES_DIR = Path(__file__).resolve().parent / "suites"
+"""The shipped suite files (``<name>.yaml``)."""
+KINDS = ("episode", "uncertainty", "threshold")
+"""Job kinds: an evaluation episode, a Table 2 seed, a Table 3 agent fit."""
+THRESHOLD_AGENTS = ("clue", "clue-no-cb")
+
+_TOP_KEYS = ("name", "description", "defaults", "entries")
+_DEFAULT_KEYS = ("cities", "periods", "seeds", "episodes", "baseline", "tolerance")
+_ENTRY_KEYS = ("kind", "agent", "label", "options", "sweep", *_DEFAULT_KEYS)
+_BUILTIN_DEFAULTS: dict[str, Any] = {
+    "cities": ["Pittsburgh", "Tucson", "NewYork"],
+    "periods": ["jan"],
+    "seeds": [0],
+    "episodes": 1,
+    "baseline": True,
+    "tolerance": DEFAULT_TOLERANCE_K,
+}
+_MONTHS = ("jan", "feb", "mar", "apr", "may", "jun", "jul", "aug", "sep", "oct", "nov", "dec")
+
+
+class SuiteError(ValueError):
+    """A suite file that does not load; the message names the file, the entry and the fix."""
+
+
+@dataclass(frozen=True)
+class Job:
+    """One unit of leaderboard work.
+
+    Attributes:
+        kind: ``"episode"`` (evaluate an agent), ``"uncertainty"`` (one seed of the paper's
+            Table 2) or ``"threshold"`` (fit a CLUE agent, its Table 3).
+        agent: registered agent name (``""`` for ``uncertainty``).
+        env_id: registered env id (its city is the job's city).
+        period: as in the suite: ``"jan"``, ``"year"`` or ``"MM-DD:DAYS"``.
+        seed: episode seed; also the config's ``seed`` field unless ``options`` sets it.
+        options: ``(field, value)`` pairs of the config class, sorted, values typed; a value
+            equal to the field's default is dropped, so stating a default changes nothing.
+        label: the row name in tables and figures (not part of the identity).
+        sweep: the ``(field, value)`` sweep point the job came from (``()`` for none; not
+            part of the identity): Fig. 10 and 11 show only jobs outside sweeps.
+        episodes: episodes per evaluation.
+        baseline: run the DefaultSchedule for the ``*_vs_default`` comparison.
+        tolerance: comfort tolerance, K.
+    """
+
+    kind: Literal["episode", "uncertainty", "threshold"]
+    agent: str
+    env_id: str
+    period: str
+    seed: int
+    options: tuple[tuple[str, Any], ...] = ()
+    label: str = ""
+    sweep: tuple[tuple[str, Any], ...] = ()
+    episodes: int = 1
+    baseline: bool = True
+    tolerance: float = DEFAULT_TOLERANCE_K
+
+    @property
+    def city(self) -> str:
+        """The weather city of :attr:`env_id`."""
+        from clue_gym.registration import CITY_OF_ID
+
+        return CITY_OF_ID[self.env_id]
+
+    def spec(self) -> dict[str, Any]:
+        """The job's identity as JSON-ready data (everything but the label and sweep)."""
+        out = dataclasses.asdict(self)
+        out.pop("label")
+        out.pop("sweep")
+        out["options"] = {k: jsonable(v) for k, v in self.options}
+        return out
+
+    @property
+    def key(self) -> str:
+        """``{agent}__{city}__{period}__s{seed}__{hash}``: the job's file name, unique per spec."""
+        digest = hashlib.sha256(json.dumps(self.spec(), sort_keys=True).encode()).hexdigest()[:10]
+        who = self.agent if self.kind == "episode" else f"{self.kind}-{self.agent}".rstrip("-")
+        period = self.period.replace(":", "+") + ("d" if ":" in self.period else "")
+        prefix = f"{who}__{self.city}__{period}__s{self.seed}"
+        return f"{re.sub(r'[^A-Za-z0-9_.+-]', '-', prefix)}__{digest}"
+
+    def config(self) -> Any:
+        """The config dataclass this job runs with (options applied, seed filled in)."""
+        cls = _config_cls(self.kind, self.agent)
+        values = dict(self.options)
+        if self.kind == "uncertainty":
+            values["seeds"] = (self.seed,)
+        elif "seed" in {f.name for f in dataclasses.fields(cls)}:
+            values.setdefault("seed", self.seed)
+        return cls(**values)
+
+
+@dataclass(frozen=True)
+class Suite:
+    """A loaded suite: its name (the results folder), description, source and jobs."""
+
+    name: str
+    description: str
+    path: Path
+    jobs: tuple[Job, ...]
+
+
+def shipped_suites() -> tuple[str, ...]:
+    """Names of the suites in :data:`SUITES_DIR`."""
+    return tuple(sorted(p.stem for p in SUITES_DIR.glob("*.yaml")))
+
+
+def suite_path(name_or_path: str) -> Path:
+    """The YAML file of a shipped suite name, or the given path.
+
+    Raises:
+        SuiteError: neither a shipped name nor an existing file.
+    """
+    if name_or_path in shipped_suites():
+        return SUITES_DIR / f"{name_or_path}.yaml"
+    path = Path(name_or_path)
+    if path.is_file():
+        return path
+    raise SuiteError(
+        f"no suite {name_or_path!r}: give a shipped suite ({', '.join(shipped_suites())}) or "
+        f"the path of a suite YAML file"
+    )
+
+
+def load_suite(name_or_path: str) -> Suite:
+    """Load and validate a suite (see the module docstring for the format).
+
+    Raises:
+        SuiteError: a bad key, agent, option, city, period or value (the message says which).
+    """
+    path = suite_path(name_or_path)
+    where = path.name
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as error:
+        raise SuiteError(f"{where}: not valid YAML: {error}") from None
+    if not isinstance(data, Mapping):
+        raise SuiteError(f"{where}: the top level must be a mapping with keys {_TOP_KEYS}")
+    _check_keys(data, _TOP_KEYS, where)
+    name = str(data.get("name", path.stem))
+    if not re.fullmatch(r"[A-Za-z0-9_-]+", name):
+        raise SuiteError(
+            f"{where}: name {name!r} must be letters, digits, '-' or '_' "
+            "(it names the results folder)"
+        )
+    defaults = dict(_BUILTIN_DEFAULTS)
+    given = data.get("defaults") or {}
+    _check_mapping(given, "defaults", where)
+    _check_keys(given, _DEFAULT_KEYS, f"{where}: defaults")
+    defaults.update(given)
+    entries = data.get("entries")
+    if not isinstance(entries, list) or not entries:
+        raise SuiteError(
+            f"{where}: 'entries' must be a non-empty list of jobs "
+            "(each a mapping with at least 'agent' or 'kind')"
+        )
+    jobs: dict[str, Job] = {}
+    for i, entry in enumerate(entries):
+        for job in _expand(entry, defaults, f"{where}: entries[{i}]"):
+            jobs.setdefault(job.key, job)  # the same spec twice runs once (first label wins)
+    return Suite(name, str(data.get("description", "")).strip(), path, tuple(jobs.values()))
+
+
+# --------------------------------------------------------------------------- validation
+
+
+def _check_mapping(value: Any, what: str, where: str) -> None:
+    if not isinstance(value, Mapping):
+        raise SuiteError(f"{where}: '{what}' must be a mapping, got {type(value).__name__}")
+
+
+def _check_keys(mapping: Mapping[str, Any], valid: tuple[str, ...], where: str) -> None:
+    for key in mapping:
+        if key not in valid:
+            close = difflib.get_close_matches(str(key), valid, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise SuiteError(f"{where}: unknown key {key!r}{hint} (valid keys: {', '.join(valid)})")
+
+
+def _as_list(value: Any, what: str, where: str) -> list[Any]:
+    values = value if isinstance(value, list) else [value]
+    if not values:
+        raise SuiteError(f"{where}: '{what}' is empty; give at least one value")
+    return values
+
+
+def _expand(entry: Any, defaults: Mapping[str, Any], where: str) -> list[Job]:
+    """The jobs of one entry: cities × periods × seeds × sweep points."""
+    _check_mapping(entry, "entries[i]", where)
+    _check_keys(entry, _ENTRY_KEYS, where)
+    kind = str(entry.get("kind", "episode"))
+    if kind not in KINDS:
+        raise SuiteError(f"{where}: kind {kind!r} is not one of {KINDS}")
+    agent = _check_agent(kind, entry.get("agent"), where)
+    values = {k: entry.get(k, defaults[k]) for k in _DEFAULT_KEYS}
+    env_ids = [_env_id(c, where) for c in _as_list(values["cities"], "cities", where)]
+    periods = [_period(p, kind, where) for p in _as_list(values["periods"], "periods", where)]
+    seeds = [_int(s, "seeds", where) for s in _as_list(values["seeds"], "seeds", where)]
+    options = entry.get("options") or {}
+    _check_mapping(options, "options", where)
+    sweep = entry.get("sweep") or {}
+    _check_mapping(sweep, "sweep", where)
+    points = [
+        dict(zip(sweep, combo, strict=True))
+        for combo in itertools.product(
+            *(_as_list(v, f"sweep.{k}", where) for k, v in sweep.items())
+        )
+    ]
+    default_label = agent if kind == "episode" else f"{kind} {agent}".strip()
+    base_label = str(entry.get("label", default_label))
+    jobs = []
+    for point in points:
+        typed = _typed_options(kind, agent, {**options, **point}, where)
+        suffix = " ".join(f"{k}={v}" for k, v in point.items())
+        label = f"{base_label} {suffix}".strip()
+        for env_id, period, seed in itertools.product(env_ids, periods, seeds):
+            job = Job(
+                kind,
+                agent,
+                env_id,
+                period,
+                seed,
+                typed,
+                label,
+                tuple(point.items()),
+                _int(values["episodes"], "episodes", where),
+                _bool(values["baseline"], "baseline", where),
+                _float(values["tolerance"], "tolerance", where),
+            )
+            try:
+                job.config()
+            except (TypeError, ValueError) as error:
+                raise SuiteError(f"{where}: {error}") from None
+            jobs.append(job)
+    return jobs
+
+
+def _check_agent(kind: str, agent: Any, where: str) -> str:
+    from clue_gym.agents_registry import UnknownAgentError, agent_spec
+
+    if kind == "uncertainty":
+        if agent:
+            raise SuiteError(
+                f"{where}: an uncertainty job takes no agent (it trains DE, GP and "
+                "GP-M itself); remove 'agent'"
+            )
+        return ""
+    if not agent:
+        raise SuiteError(f"{where}: a {kind} job needs 'agent' (`clue-gym agents` lists them)")
+    try:
+        agent_spec(str(agent))
+    except UnknownAgentError as error:
+        raise SuiteError(f"{where}: {error}") from None
+    if kind == "threshold" and agent not in THRESHOLD_AGENTS:
+        raise SuiteError(
+            f"{where}: a threshold job needs a CLUE agent "
+            f"({', '.join(THRESHOLD_AGENTS)}), got {agent!r}"
+        )
+    return str(agent)
+
+
+def _config_cls(kind: str, agent: str) -> type:
+    if kind == "uncertainty":
+        from agents.uncertainty_comparison import ComparisonConfig
+
+        return ComparisonConfig
+    from clue_gym.agents_registry import agent_spec
+
+    return agent_spec(agent).resolve_config_cls()
+
+
+def _typed_options(
+    kind: str, agent: str, options: Mapping[str, Any], where: str
+) -> tuple[tuple[str, Any], ...]:
+    """Options parsed by the config class's field types (``parse_options``), sorted."""
+    from clue_gym.config_args import parse_options
+
+    cls = _config_cls(kind, agent)
+    if kind == "uncertainty" and "seeds" in options:
+        raise SuiteError(
+            f"{where}: set the uncertainty job's seeds with the entry's 'seeds' "
+            "(one job per seed), not options.seeds"
+        )
+    items = [f"{k}={_text(v)}" for k, v in options.items()]
+    try:
+        config = parse_options(cls, items)
+    except (TypeError, ValueError) as error:
+        raise SuiteError(f"{where}: options: {error}") from None
+    defaults = cls()
+    return tuple(
+        sorted(
+            (str(k), getattr(config, str(k)))
+            for k in options
+            if getattr(config, str(k)) != getattr(defaults, str(k))
+        )
+    )
+
+
+def _text(value: Any) -> str:
+    """A YAML value in the ``KEY=VALUE`` text form :func:`parse_options` reads."""
+    if value is None:
+        return "none"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, list | tuple):
+        return ",".join(_text(v) for v in value)
+    return str(value)
+
+
+def _env_id(city: Any, where: str) -> str:
+    from clue_gym.registration import CITY_OF_ID
+
+    by_city = {c.lower(): i for i, c in CITY_OF_ID.items()}
+    text = str(city)
+    if text in CITY_OF_ID:
+        return text
+    if text.lower() in by_city:
+        return by_city[text.lower()]
+    raise SuiteError(
+        f"{where}: unknown city {text!r}; valid: "
+        f"{', '.join(CITY_OF_ID.values())} or an env id ({', '.join(CITY_OF_ID)})"
+    )
+
+
+def _period(period: Any, kind: str, where: str) -> str:
+    from clue_gym.harness import parse_period
+
+    text = str(period).strip().lower()
+    try:
+        parse_period(text)
+    except ValueError as error:
+        raise SuiteError(f"{where}: {error}") from None
+    if kind == "uncertainty" and text not in _MONTHS:
+        raise SuiteError(
+            f"{where}: an uncertainty job's period is a month (jan .. dec), got {text!r}"
+        )
+    return text
+
+
+def _int(value: Any, what: str, where: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise SuiteError(f"{where}: '{what}' takes integers, got {value!r}")
+    return value
+
+
+def _float(value: Any, what: str, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise SuiteError(f"{where}: '{what}' takes a number, got {value!r}")
+    return float(value)
+
+
+def _bool(value: Any, what: str, where: str) -> bool:
+    if not isinstance(value, bool):
+        raise SuiteError(f"{where}: '{what}' takes true or false, got {value!r}")
+    return value

@@ -1,0 +1,72 @@
+# The paper's setup (issue #8): Pittsburgh, Tucson, New York x Jan 1-31 and Jul 1-31; every
+# agent at the paper's settings, 5 seeds where results are stochastic (the MPPI planner, the
+# learned models and the SB3 training all are; the two rule-based controllers are not).
+#
+# Budgets: CLUE and CLUE w/o CB on 7 days of data; DE-MBRL on 7 days and on 183 days (the
+# largest this machine trains in minutes; the paper's 120,000 steps = 1,250 days is
+# `options: {days: 1250, perturb: false}`); PPO 200,000 env steps (~3 min a job at ~1,250
+# steps/s), SAC 20,000 env steps (~10 min a job at ~35 steps/s), both trained inside the job.
+#
+# Run time (estimated from per-decision costs on this 2-core machine, one thread per job; to be
+# timed): 2,976 decisions a month. CLUE ~4 min a job (~30 s fit + ~70 ms a decision), oracle
+# ~4.5 min (~85 ms), DE-MBRL ~18 min (~360 ms a decision at K = 1000, measured; training 5 s
+# on 7 d, ~2.5 min on 183 d), PPO ~3 min, SAC ~10 min, a Table 2 seed ~3 min, a Table 3 fit
+# ~35 s. About 40 worker-hours in all, more than half of it DE-MBRL: ~20 h with --jobs 2
+# here, or far less on a Ray cluster (--backend ray). It resumes where it stopped, so it can
+# run in pieces (e.g. `--suite paper` under `timeout`, repeated).
+name: paper
+description: >
+  The paper's comparison: three cities x January and July, all agents at the paper's settings,
+  5 seeds where stochastic; DE-MBRL on 7 and 183 days; the knob sweep (Fig. 12), the
+  data-efficiency curves (Fig. 9), Table 2 and Table 3.
+defaults:
+  cities: [Pittsburgh, Tucson, NewYork]
+  periods: [jan, jul]
+  seeds: [0, 1, 2, 3, 4]
+entries:
+  - agent: default-schedule
+    seeds: [0]
+  - agent: sinergym-rbc
+    seeds: [0]
+  - agent: clue
+  - agent: clue-no-cb
+  - agent: de-mbrl
+    label: de-mbrl-7d
+    options: {days: 7}
+  - agent: de-mbrl
+    label: de-mbrl-183d
+    options: {days: 183}
+  - agent: oracle-mpc
+    label: oracle-mpc (upper bound)
+  - agent: ppo
+    label: ppo-200k
+    options: {steps: 200000}
+  - agent: sac
+    label: sac-20k
+    options: {steps: 20000}
+  # Fig. 12, the knob: CLUE's e* (the error threshold translated into the filter's epsilon);
+  # e* = 0.5 is the main `clue` row.
+  - agent: clue
+    label: clue
+    periods: [jan]
+    seeds: [0, 1, 2]
+    sweep: {e_star: [0.3, 0.8, 1.1]}
+  # Fig. 9, data efficiency: cumulative reward against days of data (points equal to the main
+  # rows, CLUE 7 d and DE-MBRL 7 d / 183 d, are the same jobs and run once).
+  - agent: clue
+    label: clue
+    cities: [Pittsburgh]
+    periods: [jan]
+    seeds: [0, 1, 2]
+    sweep: {days: [2, 14, 30]}
+  - agent: de-mbrl
+    label: de-mbrl
+    cities: [Pittsburgh]
+    periods: [jan]
+    seeds: [0, 1, 2]
+    sweep: {days: [30, 90, 300]}
+  # Table 2: DE vs GP vs GP-M uncertainty, one job per seed (agents.uncertainty_comparison).
+  - kind: uncertainty
+  # Table 3: e* -> epsilon translation of the fitted CLUE agents.
+  - kind: threshold
+    agent: clue

@@ -1,0 +1,149 @@
+"""Aggregation of hand-made job records gives the hand-computed tables."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from leaderboard.aggregate import aggregate, cell, episode_frame, write_tables
+from leaderboard.report import table_frame
+
+
+def record(
+    label: str,
+    agent: str,
+    seed: int,
+    reward: float,
+    viol: float,
+    kwh: float,
+    ratio: float,
+    fallback: float = math.nan,
+    status: str = "ok",
+    env_id: str = "CLUE-5Zone-Pittsburgh-v0",
+) -> dict:
+    return {
+        "format": "clue-gym/leaderboard-job/1",
+        "key": f"{label}-{env_id}-{seed}",
+        "label": label,
+        "status": status,
+        "error": None if status == "ok" else "boom",
+        "job": {"kind": "episode", "agent": agent, "env_id": env_id, "period": "jan", "seed": seed},
+        "metrics": {
+            "cumulative_reward": reward,
+            "violation_rate_occupied": viol,
+            "violation_rate": viol / 2,
+            "discomfort_kh": 10.0 * seed,
+            "energy_kwh": kwh,
+            "decision_ms_mean": 50.0 + seed,
+            "fallback_rate": fallback,
+        },
+        "comparison": {"energy_ratio_vs_default": ratio},
+    }
+
+
+RECORDS = [
+    record("clue", "clue", 0, -10.0, 0.10, 100.0, 0.8, fallback=0.2),
+    record("clue", "clue", 1, -20.0, 0.30, 120.0, 1.0, fallback=0.4),
+    record("default-schedule", "default-schedule", 0, -30.0, 0.5, 125.0, 1.0),
+    record("clue", "clue", 2, -99.0, 0.9, 999.0, 9.0, status="failed"),
+    record("clue", "clue", 0, -5.0, 0.0, 80.0, 0.9, env_id="CLUE-5Zone-Tucson-v0"),
+]
+
+
+def test_aggregate_is_mean_and_population_std_over_seeds() -> None:
+    table = aggregate(episode_frame(RECORDS)).set_index(["city", "label"])
+    clue = table.loc[("Pittsburgh", "clue")]
+    assert clue["n_seeds"] == 2  # the failed seed is left out
+    assert clue["cumulative_reward_mean"] == pytest.approx(-15.0)
+    assert clue["cumulative_reward_std"] == pytest.approx(5.0)  # ddof=0
+    assert clue["violation_rate_occupied_mean"] == pytest.approx(0.2)
+    assert clue["violation_rate_mean"] == pytest.approx(0.1)
+    assert clue["energy_kwh_mean"] == pytest.approx(110.0)
+    assert clue["energy_kwh_std"] == pytest.approx(10.0)
+    assert clue["energy_ratio_vs_default_mean"] == pytest.approx(0.9)
+    assert clue["discomfort_kh_mean"] == pytest.approx(5.0)
+    assert clue["fallback_rate_mean"] == pytest.approx(0.3)
+    assert table.loc[("Tucson", "clue")]["energy_kwh_mean"] == pytest.approx(80.0)
+    assert list(table.index) == [
+        ("Pittsburgh", "clue"),
+        ("Pittsburgh", "default-schedule"),
+        ("Tucson", "clue"),
+    ]  # the records' order
+
+
+def test_markdown_and_csv(tmp_path: Path) -> None:
+    table, text, paths = write_tables(RECORDS, tmp_path, "t")
+    assert "## Pittsburgh, jan" in text and "## Tucson, jan" in text
+    row = next(line for line in text.splitlines() if line.startswith("| clue | 2 |"))
+    assert row == (
+        "| clue | 2 | -15.0 ± 5.0 | 20.0 ± 10.0 | 10.0 ± 5.0 | 5.0 ± 5.0 "
+        "| 110.0 ± 10.0 | 0.900 ± 0.100 | 50.5 ± 0.5 | 30.0 ± 10.0 |"
+    )
+    one = next(line for line in text.splitlines() if line.startswith("| default-schedule"))
+    assert one == "| default-schedule | 1 | -30.0 | 50.0 | 25.0 | 0.0 | 125.0 | 1.000 | 50.0 | – |"
+    assert "Failed jobs" in text and "boom" in text
+    csv = pd.read_csv(paths["csv"])
+    assert csv.loc[0, "cumulative_reward_std"] == pytest.approx(5.0)
+
+
+def test_cell_formats() -> None:
+    assert cell(0.1234, 0.01, 3, "pct") == "12.3 ± 1.0"
+    assert cell(1.5, 0.25, 1, "ratio") == "1.500"
+    assert cell(math.nan, math.nan, 2, "num") == "–"
+
+
+def test_table2_and_table3_frames() -> None:
+    def table_record(kind: str, seed: int, rows: list[dict]) -> dict:
+        return {
+            "key": f"{kind}{seed}",
+            "label": kind,
+            "status": "ok",
+            "table": rows,
+            "job": {
+                "kind": kind,
+                "agent": "",
+                "env_id": "CLUE-5Zone-NewYork-v0",
+                "period": "jan",
+                "seed": seed,
+            },
+        }
+
+    records = [
+        table_record(
+            "uncertainty",
+            s,
+            [
+                {
+                    "model": "DE",
+                    "mae": 0.2 + 0.2 * s,
+                    "accuracy": 0.9,
+                    "precision": 0.5,
+                    "recall": 0.1,
+                },
+                {
+                    "model": "GP-M",
+                    "mae": 0.1,
+                    "accuracy": 0.8 + 0.1 * s,
+                    "precision": 0.6,
+                    "recall": 0.7,
+                },
+            ],
+        )
+        for s in (0, 1)
+    ]
+    table = table_frame(records, "uncertainty").set_index("model")
+    assert table.loc["DE", "mae_mean"] == pytest.approx(0.3)
+    assert table.loc["DE", "mae_std"] == pytest.approx(0.1)
+    assert table.loc["GP-M", "accuracy_mean"] == pytest.approx(0.85)
+    assert table.loc["GP-M", "n_seeds"] == 2 and table.loc["DE", "city"] == "NewYork"
+    threshold = [
+        table_record(
+            "threshold",
+            0,
+            [{"e_star": 0.5, "epsilon": 0.2, "accuracy": 0.9, "precision": 0.8, "recall": 0.4}],
+        )
+    ]
+    assert table_frame(threshold, "threshold")["epsilon_mean"].tolist() == [0.2]

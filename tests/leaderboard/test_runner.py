@@ -1,0 +1,164 @@
+"""The runner: CLI end to end (local backend), Ray, resume after a kill, failures, exit codes."""
+
+from __future__ import annotations
+
+import gzip
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from leaderboard.jobs import FORMAT, LOG_SUFFIX
+from leaderboard.runner import RunSummary, run_suite
+from leaderboard.suite import load_suite
+
+ROOT = Path(__file__).resolve().parents[2]
+TWO_JOBS = "  - agent: default-schedule\n  - agent: sinergym-rbc\n"  # as conftest's two_job_run
+BAD_CLUE = (
+    "  - agent: clue\n"
+    "    options: {days: 2, prior: /nonexistent/prior.pt, samples: 8, horizon: 2}\n"
+)
+
+
+def job_files(folder: Path) -> list[Path]:
+    return sorted(p for p in folder.glob("*.json") if p.name != "suite.json")
+
+
+def test_two_job_suite_through_the_cli(two_job_run) -> None:
+    suite, results, stdout = two_job_run
+    folder = results / "two"
+    files = job_files(folder)
+    assert [p.name.split("__")[0] for p in files] == ["default-schedule", "sinergym-rbc"]
+    for path in files:
+        record = json.loads(path.read_text())
+        assert record["format"] == FORMAT and record["status"] == "ok"
+        assert record["git_revision"] and record["job"]["seed"] == 0
+        assert record["config"]["agent"] == record["job"]["agent"]  # the full run config
+        assert record["metrics"]["n_steps"] == 96 and record["comparison"] is not None
+        log = pd.read_csv(folder / f"{record['key']}{LOG_SUFFIX}")
+        assert len(log) == 96
+        assert {"timestamp", "zone_temperature_5", "decision_ms", "occupied_1"} <= set(log)
+    assert not list(folder.glob(".*tmp*"))  # atomic writes leave no temporary file
+    assert (folder / "leaderboard.csv").is_file() and "## Pittsburgh, 01-07:1" in stdout
+    assert "2 ran ok, 0 failed" in stdout
+
+
+def test_report_regenerates_tables_and_figures(two_job_run, clue_gym) -> None:
+    suite, results, _ = two_job_run
+    run = clue_gym("report", "--suite", str(suite), "--out", str(results))
+    assert run.returncode == 0, run.stderr
+    figures = results / "two" / "figures"
+    for name in ("fig10_violations", "fig11_energy", "fig13_trajectory", "fig14_decision_time"):
+        assert (figures / f"{name}.png").stat().st_size > 1000
+    assert not (figures / "fig12_knob_sweep.png").exists()  # no e* sweep in this suite
+
+
+def test_resume_runs_only_the_missing_job(two_job_run, tmp_path: Path) -> None:
+    suite_path, results, _ = two_job_run
+    folder = tmp_path / "two"
+    folder.mkdir()
+    kept, _ = job_files(results / "two")  # "pre-write" one finished job
+    (folder / kept.name).write_bytes(kept.read_bytes())
+    before = (folder / kept.name).stat().st_mtime_ns
+    summary = run_suite(load_suite(str(suite_path)), out=tmp_path, jobs=1, progress=False)
+    assert (summary.skipped, summary.ok, summary.failed) == (1, 1, ())
+    assert (folder / kept.name).stat().st_mtime_ns == before
+    assert len(job_files(folder)) == 2
+    again = run_suite(load_suite(str(suite_path)), out=tmp_path, jobs=1, progress=False)
+    assert (again.skipped, again.ok) == (2, 0) and again.exit_code == 0
+
+
+def test_killed_runner_loses_nothing_and_duplicates_nothing(make_suite, tmp_path: Path) -> None:
+    suite = make_suite("kill", TWO_JOBS + "  - agent: default-schedule\n    seeds: [1]\n")
+    out = tmp_path / "results"
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "clue_gym",
+            "leaderboard",
+            "--suite",
+            str(suite),
+            "--jobs",
+            "1",
+            "--out",
+            str(out),
+        ],
+        cwd=ROOT,
+        env=env,
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    folder = out / "kill"
+    deadline = time.monotonic() + 90
+    while not job_files(folder) and time.monotonic() < deadline and process.poll() is None:
+        time.sleep(0.05)
+    os.killpg(process.pid, signal.SIGKILL)  # the runner and its workers, mid-suite
+    process.wait()
+    finished = {p.name: p.stat().st_mtime_ns for p in job_files(folder)}
+    assert finished, "no job finished before the kill"
+    summary = run_suite(load_suite(str(suite)), out=out, jobs=1, progress=False)
+    assert summary.skipped == len(finished) and summary.ok == 3 - len(finished)
+    after = {p.name: p.stat().st_mtime_ns for p in job_files(folder)}
+    assert len(after) == 3 and all(after[name] == t for name, t in finished.items())
+
+
+def test_failing_job_is_recorded_and_others_continue(make_suite, tmp_path: Path) -> None:
+    suite = load_suite(str(make_suite("mixed", "  - agent: default-schedule\n" + BAD_CLUE)))
+    summary = run_suite(suite, out=tmp_path, jobs=2, progress=False)
+    assert summary.ok == 1 and len(summary.failed) == 1 and summary.exit_code == 0
+    key, error = summary.failed[0]
+    record = json.loads((tmp_path / "mixed" / f"{key}.json").read_text())
+    assert record["status"] == "failed" and "FileNotFoundError" in record["error"]
+    assert "Traceback" in record["traceback"] and "FAILED" in summary.text()
+
+
+def test_exit_code_is_nonzero_only_if_every_job_failed(make_suite, clue_gym) -> None:
+    suite = make_suite("allbad", BAD_CLUE)
+    run = clue_gym("leaderboard", "--suite", str(suite), "--out", str(suite.parent / "r"))
+    assert run.returncode == 1, run.stdout + run.stderr
+    assert "1 failed" in run.stdout
+    rule = [
+        RunSummary("s", Path("."), total, skipped, ok, failed, 0.0).exit_code
+        for total, skipped, ok, failed in [
+            (2, 0, 0, (("a", ""), ("b", ""))),
+            (2, 0, 1, (("a", ""),)),
+            (2, 1, 0, (("a", ""),)),
+            (2, 2, 0, ()),
+            (0, 0, 0, ()),
+        ]
+    ]
+    assert rule == [1, 0, 0, 0, 0]
+
+
+def test_bad_suite_is_a_usage_error(make_suite, clue_gym) -> None:
+    run = clue_gym("leaderboard", "--suite", str(make_suite("typo", "  - agnt: clue\n")))
+    assert run.returncode == 2 and "did you mean 'agent'?" in run.stderr
+
+
+def test_two_job_suite_on_a_local_ray(two_job_run, tmp_path: Path) -> None:
+    ray = pytest.importorskip("ray")
+    suite_path, results, _ = two_job_run
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        summary = run_suite(
+            load_suite(str(suite_path)), out=tmp_path, jobs=2, backend="ray", progress=False
+        )
+    finally:
+        ray.shutdown()
+    assert (summary.ok, summary.failed) == (2, ())
+    for local in job_files(results / "two"):
+        remote = json.loads((tmp_path / "two" / local.name).read_text())
+        expected = json.loads(local.read_text())["metrics"]
+        same = [k for k in expected if not k.startswith("decision_ms")]  # times differ
+        assert {k: remote["metrics"][k] for k in same} == {k: expected[k] for k in same}
+        with gzip.open(tmp_path / "two" / f"{remote['key']}{LOG_SUFFIX}") as handle:
+            assert len(pd.read_csv(handle)) == 96

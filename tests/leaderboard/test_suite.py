@@ -1,0 +1,90 @@
+"""Suites as data: the shipped suites load, mistakes name the key and the fix, keys are stable."""
+
+from __future__ import annotations
+
+import pytest
+
+from leaderboard.suite import Job, SuiteError, load_suite, shipped_suites
+
+
+def test_shipped_suites_load() -> None:
+    assert {"quick", "paper"} <= set(shipped_suites())
+    quick = load_suite("quick")
+    agents = {j.agent for j in quick.jobs}
+    assert {
+        "default-schedule",
+        "sinergym-rbc",
+        "clue",
+        "clue-no-cb",
+        "de-mbrl",
+        "oracle-mpc",
+    } <= agents
+    assert {j.city for j in quick.jobs} == {"Pittsburgh", "Tucson", "NewYork"}
+    paper = load_suite("paper")
+    kinds = {j.kind for j in paper.jobs}
+    assert kinds == {"episode", "uncertainty", "threshold"}
+    assert {j.period for j in paper.jobs if j.kind == "episode"} == {"jan", "jul"}
+    clue = [j for j in paper.jobs if j.label == "clue" and j.kind == "episode"]
+    assert {j.seed for j in clue} == {0, 1, 2, 3, 4}
+    assert len({j.key for j in paper.jobs}) == len(paper.jobs)
+
+
+@pytest.mark.parametrize(
+    ("entries", "message"),
+    [
+        ("  - agent: clue\n    seed: [1]\n", "unknown key 'seed'; did you mean 'seeds'?"),
+        ("  - agent: klue\n", "unknown agent 'klue'"),
+        ("  - agent: clue\n    options: {sampels: 10}\n", "unknown agent option 'sampels'"),
+        ("  - agent: clue\n    options: {samples: many}\n", "option samples takes a int"),
+        ("  - agent: clue\n    cities: [Paris]\n", "unknown city 'Paris'"),
+        ("  - agent: clue\n    periods: [13-01:2]\n", "MM-DD:DAYS"),
+        ("  - kind: uncertainty\n    agent: clue\n", "takes no agent"),
+        ("  - kind: threshold\n    agent: sinergym-rbc\n", "needs a CLUE agent"),
+        ("  - kind: episodes\n    agent: clue\n", "kind 'episodes' is not one of"),
+        ("  - agent: de-mbrl\n    options: {members: 0}\n", "must be >= 1"),
+    ],
+)
+def test_mistakes_name_the_entry_and_the_fix(make_suite, entries: str, message: str) -> None:
+    path = make_suite("bad", entries)
+    with pytest.raises(SuiteError, match="bad.yaml: entries\\[0\\]") as error:
+        load_suite(str(path))
+    assert message in str(error.value)
+
+
+def test_unknown_suite_lists_the_shipped_ones() -> None:
+    with pytest.raises(SuiteError, match="quick"):
+        load_suite("no-such-suite")
+
+
+def test_sweep_expands_and_equal_specs_run_once(make_suite) -> None:
+    entries = (
+        "  - agent: clue\n"
+        "  - agent: clue\n    label: knob\n    sweep: {e_star: [0.3, 0.5, 1.1]}\n"
+        "  - agent: clue\n    label: explicit\n    options: {days: 7}\n"
+    )
+    suite = load_suite(str(make_suite("sweep", entries)))
+    # e_star 0.5 and days 7 are the defaults: the same job as the plain entry, run once
+    assert [j.label for j in suite.jobs] == ["clue", "knob e_star=0.3", "knob e_star=1.1"]
+    assert dict(suite.jobs[1].options) == {"e_star": 0.3}
+    assert suite.jobs[1].sweep == (("e_star", 0.3),)
+    assert suite.jobs[1].config().e_star == 0.3
+
+
+def test_key_is_readable_and_content_addressed() -> None:
+    job = Job("episode", "de-mbrl", "CLUE-5Zone-Tucson-v0", "01-07:5", 3, (("days", 7),))
+    assert job.key.startswith("de-mbrl__Tucson__01-07+5d__s3__")
+    same = Job(
+        "episode",
+        "de-mbrl",
+        "CLUE-5Zone-Tucson-v0",
+        "01-07:5",
+        3,
+        (("days", 7),),
+        label="another label",
+    )
+    assert same.key == job.key
+    assert (
+        Job("episode", "de-mbrl", "CLUE-5Zone-Tucson-v0", "01-07:5", 4, (("days", 7),)).key
+        != job.key
+    )
+    assert job.config().seed == 3  # the job's seed seeds the agent unless options set it
