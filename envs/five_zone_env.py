@@ -149,6 +149,12 @@ class FiveZoneEnv(gym.Env):
       coil load, the slab-to-ground link resized, and the ``[calibration]`` fitted to
       EnergyPlus 25.2 (``envs/buildings/FIDELITY.md``). The first release starts the version
       count; any later change to dynamics, observation or reward bumps it.
+    * v0, monthly-energy fidelity (same observation, action and reward): an indoor humidity
+      state (moisture balance of outdoor air, infiltration, occupants and the coil), the
+      two-speed DX coil from the epJSON's curves (capacity and EIR at the entering wet bulb
+      and condenser temperature, ADP/bypass-factor SHR, low-speed cycling with its PLF curve,
+      speed blending), the zones' cooling capacity scaling with their cooling setpoint, and
+      the ``[calibration]`` refitted.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
@@ -289,8 +295,9 @@ class FiveZoneEnv(gym.Env):
         sim, t = self._sim, self._t
         rec = self._records[t]
         obs = np.empty(self.layout.dim, dtype=np.float32)
-        clipped = kernel.step_kernel(sim.x, sim.k, a, self.plant.mats, self._arrays.table,
-                                     self.plant.consts, self._head, self._forecast, obs, rec)
+        clipped = kernel.step_kernel(sim.x, sim.humidity, sim.k, a, self.plant.mats,
+                                     self._arrays.table, self.plant.consts, self._head,
+                                     self._forecast, obs, rec)
         if clipped < 0:
             raise ValueError(f"action contains NaN or infinity: {a.tolist()}; setpoints must "
                              f"be finite °C in [{SETPOINT_LOW}, {SETPOINT_HIGH}] (state unchanged)")

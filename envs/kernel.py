@@ -21,13 +21,17 @@ action:
    zone then needs colder air at its terminal's maximum flow, the supply temperature drops
    (SetpointManager:Warmest, down to 12 °C), the minimum-flow air's effect on the free
    response is shifted accordingly (``mats`` column 22) and the thermostat is solved again.
-4. Electric power of the VAV-reheat plant (see :func:`_power_and_reward`) and the reward.
+4. Electric power of the VAV-reheat plant (see :func:`_power_and_reward`), the indoor
+   humidity ratio (a second state, ``hum``: moisture balance of outdoor air, infiltration,
+   occupants and the DX coil's dehumidification), and the reward.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
+
+from envs.dx_coil import D_MOISTURE_MASS, D_RHO, DX_COLS, dx_coil
 
 N_Z = 5
 # Columns of the per-step record written by the kernel.
@@ -46,8 +50,13 @@ REC_ZONE_ENERGY = 50  # 5 columns, kWh
 REC_FLOW = 55  # supply air flow, m³/s
 REC_SUPPLY = 56  # supply air temperature (SetpointManager:Warmest), °C
 REC_LATENT = 57  # latent load on the DX coil, W
-N_REC = 58
+REC_HUMIDITY = 58  # indoor humidity ratio (return air) at the step's end, kg/kg
+REC_DX_RUNTIME = 59  # DX coil runtime fraction
+REC_COIL_SENSIBLE = 60  # sensible load on the DX coil, W
+N_REC = 61
 STEP_KWH_PER_W = 0.25 / 1000.0  # a 15-minute step
+STEP_SECONDS = 900.0
+DESIGN_COOLING_SETPOINT = 23.9  # °C, the zone temperature the cooling capacities are sized at
 
 
 @njit(cache=True)
@@ -159,7 +168,7 @@ EP_W = 0  # 12 columns: Bd u_exo[k], the exogenous response
 EP_TOUT = 12
 EP_GINF = 13  # 5 columns: effective infiltration conductance, W/K
 EP_OCC = 18  # 5 columns: occupants
-EP_COP = 23  # DX COP at the step's outdoor temperature
+EP_T_COND = 23  # DX condenser inlet temperature (evaporatively cooled: near the wet bulb), °C
 EP_OA = 24  # minimum outdoor-air flow (m³/s): design × Min OA Sched
 EP_COMFORT = 25  # 2 columns: comfort band
 EP_WEIGHT = 27  # 3 columns: w, λ_E, λ_T
@@ -179,7 +188,8 @@ C_BASIN_W, C_BASIN_SP, C_COOL_SCALE = 41, 42, 43  # basin heater W/K and °C, DX
 C_TS_MIN, C_FAN_AIR = 44, 45  # Warmest minimum supply °C, fan heat share into the air
 C_VMAX = 46  # 5: VAV maximum flow per zone, m³/s
 C_ACTIVITY, C_RHO_HFG = 51, 52  # occupants' total heat W/person, ρ·h_fg of water J/m³
-CONST_COLS = 53
+C_DX = 53  # DX_COLS: the DX coil and the moisture balance (offsets in envs.dx_coil)
+CONST_COLS = C_DX + DX_COLS
 LOW, HIGH = 15.0, 30.0
 
 
@@ -209,11 +219,12 @@ def _checked_action(action, act):
 
 
 @njit(cache=True)
-def step_kernel(x, k, action, mats, ep, consts, head, forecast, obs, rec):
+def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs, rec):
     """Advance one building one step in place, write the step's record and next observation.
 
     Args:
         x: ``(12,)`` state (°C), updated in place.
+        hum: ``(1,)`` indoor humidity ratio (kg/kg), updated in place.
         k: step index into the episode table.
         action: ``(10,)`` [heating 1..5, cooling 1..5] or ``(2,)`` shared setpoints, °C.
         mats: ``(12, 23)`` = [Ad | Bq_air | Bq_mass | Bd_supply] (response to heat into zone
@@ -260,7 +271,13 @@ def step_kernel(x, k, action, mats, ep, consts, head, forecast, obs, rec):
         xf[i] = s
     q = np.zeros(N_Z)
     gq = mats[:N_Z, n:n + N_Z]
-    cap_h, cap_c = consts[C_CAPH:C_CAPH + N_Z], consts[C_CAPC:C_CAPC + N_Z]
+    cap_h = consts[C_CAPH:C_CAPH + N_Z]
+    # The terminal's extra cold air can pull the zone only towards the coldest supply air: the
+    # design capacity (zone at the design cooling setpoint) scales with csp − T_s,min.
+    cap_c = np.empty(N_Z)
+    for z in range(N_Z):
+        cap_c[z] = consts[C_CAPC + z] * max(csp[z] - consts[C_TS_MIN], 0.0) / (
+            DESIGN_COOLING_SETPOINT - consts[C_TS_MIN])
     ideal_hvac(xf[:N_Z], gq, hsp, csp, cap_h, cap_c, q)
     ts = _warmest_supply(xf, gq, q, consts)
     if ts < consts[C_TS] - 1e-9:  # colder supply air: the free response and the rates change
@@ -276,7 +293,7 @@ def step_kernel(x, k, action, mats, ep, consts, head, forecast, obs, rec):
         x[i] = s
     for z in range(N_Z):
         rec[REC_TEMP + z] = x[z]
-    _power_and_reward(x, k, q, ep, consts, rec)
+    _power_and_reward(x, hum, k, q, ep, consts, rec)
     if obs.shape[0] > 0:
         _observation(x, k + 1, head, forecast, obs)
     return clipped
@@ -305,23 +322,33 @@ def _warmest_supply(xf, gq, q, consts):
 
 
 @njit(cache=True)
-def _latent_load(k, ep, consts, rec, f, v_tot, t_coil):
-    """Latent load (W) on a running DX coil that leaves the air saturated at ``t_coil``.
+def _moisture_step(hum, k, ep, consts, rec, f, v_tot, latent):
+    """Advance the indoor humidity ratio ``hum[0]`` (zones and plenum, one well-mixed volume).
 
-    Steady moisture balance: the zones add the occupants' latent heat ``L`` (their total heat
-    less the sensible part) to the supply air, the mix takes a share ``f`` of outdoor air, and
-    the coil dries the mix down to saturation: ``ρ h_fg V f (w_out − w_s) + (1 − f) L`` when
-    positive (the mix is above the coil's dew point), else 0.
+    ``M dw/dt = ṁ_s (w_s − w) + ṁ_inf (w_out − w) + L / h_fg``: supply air at the coil's outlet
+    humidity ``w_s = f w_out + (1 − f) w₀ − latent / (h_fg ṁ_s)`` (held over the step, from the
+    start-of-step ``w₀``), infiltration, and the occupants' latent heat ``L`` (their total heat
+    less the sensible part). Integrated exactly over the step for ``w``; as ``w_s`` can fall
+    by at most what ``w₀`` does, the update is monotone and stable for any flow.
     """
     occ, sens = 0.0, 0.0
+    m_inf = 0.0
     for z in range(N_Z):
         occ += ep[k, EP_OCC + z]
         sens += rec[REC_Q_PEOPLE + z]
+        m_inf += ep[k, EP_GINF + z]
+    dx = consts[C_DX:C_DX + DX_COLS]
+    h_fg = consts[C_RHO_HFG] / dx[D_RHO]
     people = max(occ * consts[C_ACTIVITY] - sens, 0.0)
-    p_sat = 610.94 * np.exp(17.625 * t_coil / (t_coil + 243.04))  # Magnus (Alduchov-Eskridge)
-    w_sat = 0.621945 * p_sat / (ep[k, EP_PRESSURE] - p_sat)
-    return max(consts[C_RHO_HFG] * v_tot * f * (ep[k, EP_W_OUT] - w_sat) + (1.0 - f) * people,
-               0.0)
+    m_inf *= dx[D_RHO] / consts[C_RHOCP]
+    m_s = dx[D_RHO] * v_tot
+    w0, w_out = hum[0], ep[k, EP_W_OUT]
+    w_s = f * w_out + (1.0 - f) * w0 - latent / (h_fg * max(m_s, 1e-9))
+    m = m_s + m_inf
+    w_eq = (m_s * w_s + m_inf * w_out + people / h_fg) / max(m, 1e-9)
+    decay = np.exp(-m * STEP_SECONDS / dx[D_MOISTURE_MASS])
+    hum[0] = w_eq + (w0 - w_eq) * decay
+    rec[REC_HUMIDITY] = hum[0]
 
 
 @njit(cache=True)
@@ -339,7 +366,7 @@ def _observation(x, i, head, forecast, obs):
 
 
 @njit(cache=True)
-def _power_and_reward(x, k, q, ep, consts, rec):
+def _power_and_reward(x, hum, k, q, ep, consts, rec):
     """The VAV-reheat plant's electricity for this step's heat rates, and the reward.
 
     Terminals: a zone that heats runs at minimum flow and reheats (``q / η``); a zone that cools
@@ -348,9 +375,12 @@ def _power_and_reward(x, k, q, ep, consts, rec):
     (the proportional minimum fraction, or more when the economizer's dry-bulb limits allow and
     it helps reach the coil target); the fan follows its part-load curve on the total flow and
     its heat warms the air after the coils, so they aim at ``T_s − P_fan / (ρc V)``
-    (SetpointManager:MixedAir); the DX coil cools the mix down to that (electricity ÷ COP,
-    times the calibrated load factor for latent load and cycling, plus the basin heater below
-    its setpoint, W/K), the main electric coil heats it up to it.
+    (SetpointManager:MixedAir); the two-speed DX coil cools the mix down to that
+    (:func:`envs.dx_coil.dx_coil`: its capacity, EIR, SHR and cycling at the mix's wet bulb,
+    from the indoor humidity state, and the condenser inlet temperature; times the calibrated
+    load factor; plus the basin heater below its setpoint while the compressor is off, W/K);
+    the main electric coil heats it up to it. The coil's dehumidification then advances the
+    indoor humidity (:func:`_moisture_step`).
     """
     rc = consts[C_RHOCP]
     ts = rec[REC_SUPPLY]
@@ -381,13 +411,19 @@ def _power_and_reward(x, k, q, ep, consts, rec):
     if consts[C_ECON_LO] <= t_out <= consts[C_ECON_HI] and t_out < t_ret - 1e-9:
         f = min(max((t_ret - t_coil) / (t_ret - t_out), f), 1.0)
     t_mix = f * t_out + (1.0 - f) * t_ret
-    latent = 0.0
-    if t_mix > t_coil:
-        latent = _latent_load(k, ep, consts, rec, f, v_tot, t_coil)
+    w_mix = f * ep[k, EP_W_OUT] + (1.0 - f) * hum[0]
+    sensible = rc * v_tot * max(t_mix - t_coil, 0.0)
+    p_dx, total, rtf = dx_coil(t_mix, w_mix, v_tot, sensible, ep[k, EP_T_COND],
+                               ep[k, EP_PRESSURE], consts[C_DX:C_DX + DX_COLS])
+    latent = max(total - sensible, 0.0)
+    rec[REC_COIL_SENSIBLE] = sensible
     rec[REC_LATENT] = latent
-    cool = consts[C_COOL_SCALE] * (rc * v_tot * max(t_mix - t_coil, 0.0) + latent) / ep[k, EP_COP]
-    # The evaporative condenser's basin heater: capacity in W/K below its setpoint (EnergyPlus).
-    cool += consts[C_BASIN_W] * max(consts[C_BASIN_SP] - t_out, 0.0)
+    rec[REC_DX_RUNTIME] = rtf
+    _moisture_step(hum, k, ep, consts, rec, f, v_tot, latent)
+    cool = consts[C_COOL_SCALE] * p_dx
+    # The evaporative condenser's basin heater: capacity in W/K below its setpoint, while the
+    # compressor is off (EnergyPlus).
+    cool += consts[C_BASIN_W] * max(consts[C_BASIN_SP] - t_out, 0.0) * (1.0 - rtf)
     ahu_heat = rc * v_tot * max(t_coil - t_mix, 0.0) / consts[C_MAIN_EFF]
     total = reheat + ahu_heat + cool + fan_el
     lo, hi = ep[k, EP_COMFORT], ep[k, EP_COMFORT + 1]

@@ -20,6 +20,7 @@ import numpy as np
 
 from envs import kernel
 from envs.building import Building, load_building
+from envs.dx_coil import DX_COLS, rated_bypass_constant
 from envs.schedules import day_type_of, default_setpoints
 from envs.solar import SolarGains, solar_gains
 from envs.thermal import (
@@ -54,6 +55,7 @@ LAMBDA_E = 1e-4
 LAMBDA_T = 1.0
 RHO_AIR = 1.204  # kg/m³, as RHO_CP_AIR
 H_FG = 2.45e6  # J/kg, latent heat of water near 20 °C
+INITIAL_HUMIDITY = 0.008  # kg/kg at the start of the warm-up (it forgets it within days)
 
 
 @dataclass(frozen=True)
@@ -100,7 +102,7 @@ def make_plant(building: Building) -> Plant:
         h["fan_motor_in_airstream_fraction"]]
     latent = [building.activity_w_per_person, RHO_AIR * H_FG]
     consts = np.concatenate([people_c, people_rad, cap_h, cap_c, v_min, area / area.sum(),
-                             plant_scalars, v_max, latent])
+                             plant_scalars, v_max, latent, dx_constants(building)])
     assert consts.shape == (kernel.CONST_COLS,)
     return Plant(
         ad=ad, bd=bd, bq_air=bq_air, bq_mass=bq_mass,
@@ -110,6 +112,26 @@ def make_plant(building: Building) -> Plant:
         mats=np.ascontiguousarray(np.hstack([ad, bq_air, bq_mass, bd[:, U_SUPPLY:U_SUPPLY + 1]])),
         consts=consts,
     )
+
+
+def dx_constants(building: Building) -> np.ndarray:
+    """The DX coil's block of the kernel constants ``(dx_coil.DX_COLS,)`` (see
+    :mod:`envs.dx_coil`): rated capacities, COPs, bypass constants, curves, the moisture mass."""
+    h, sz = building.hvac, building.sizing
+    volume = sum(z.volume for z in building.zones) + building.plenum["volume"]
+    out = np.concatenate([
+        [sz["dx_capacity_w"], sz["dx_capacity_low_speed_w"], h["cooling_cop"],
+         h["cooling_cop_low_speed"], sz["dx_rated_flow_m3s"],
+         rated_bypass_constant(sz["dx_capacity_w"], sz["dx_rated_shr"], sz["dx_rated_flow_m3s"]),
+         rated_bypass_constant(sz["dx_capacity_low_speed_w"], sz["dx_rated_shr_low_speed"],
+                               sz["dx_rated_flow_low_speed_m3s"])],
+        h["cooling_cap_ft"], h["cooling_cap_ft_low_speed"], h["cooling_eir_ft"],
+        h["cooling_eir_ft_low_speed"], h["cooling_ft_x_range"], h["cooling_eir_ft_y_range"],
+        h["cooling_cap_fflow"], h["cooling_eir_fflow"], h["cooling_fflow_range"],
+        h["cooling_plf"], [RHO_AIR * volume, RHO_AIR,
+                           building.calibration.get("dx_high_speed_eir_scale", 1.0)]])
+    assert out.shape == (DX_COLS,)
+    return out
 
 
 @dataclass
@@ -248,11 +270,11 @@ def episode_arrays(building: Building, plant: Plant, year: YearInputs, index: np
     ratio = g * DT / air_c
     phi = np.where(ratio > 1e-12, -np.expm1(-ratio) / np.maximum(ratio, 1e-12), 1.0)
     h = building.hvac
-    cop = dx_cop(building, dry_bulb, w.rel_humidity[index])
+    t_cond = condenser_inlet_temperature(building, dry_bulb, w.rel_humidity[index])
     occupied = year.occupants[index].sum(axis=1) > 0
     wgt = np.where(occupied, reward_weights[0], reward_weights[1])
     table = np.column_stack([
-        u @ plant.bd.T, dry_bulb, g * phi, year.occupants[index], cop,
+        u @ plant.bd.T, dry_bulb, g * phi, year.occupants[index], t_cond,
         h["outdoor_air_m3s"] * year.min_oa[index], year.comfort[index],
         wgt, np.full(n, LAMBDA_E), np.full(n, LAMBDA_T),
         humidity_ratio(dry_bulb, w.rel_humidity[index], w.pressure[index]), w.pressure[index]])
@@ -276,27 +298,18 @@ def wet_bulb(dry_bulb: np.ndarray, rel_humidity: np.ndarray) -> np.ndarray:
             - 4.686035)
 
 
-def dx_cop(building: Building, dry_bulb: np.ndarray, rel_humidity: np.ndarray) -> np.ndarray:
-    """The DX coil's COP at each step: ``(n,)`` from the outdoor ``(n,)`` °C and % RH.
-
-    The two-speed coil runs at part load at its low speed, so its low-speed rated COP and
-    EIR(T) curve apply. The curve's y is the condenser inlet temperature: for the building's
-    evaporatively cooled condenser the outdoor wet bulb plus (1 − effectiveness) of the
-    wet-bulb depression (EnergyPlus ``DXCoils``), clipped to the curve's range; x is the
-    rated entering wet bulb (the RC model does not track humidity indoors). Cycling losses
-    and the rest of the coil's behaviour are left to the calibrated load factor.
-    """
+def condenser_inlet_temperature(building: Building, dry_bulb: np.ndarray,
+                                rel_humidity: np.ndarray) -> np.ndarray:
+    """The DX coil's condenser inlet temperature ``(n,)`` °C from the outdoor ``(n,)`` °C and
+    % RH: for the building's evaporatively cooled condenser the outdoor wet bulb plus
+    (1 − effectiveness) of the wet-bulb depression (EnergyPlus ``DXCoils``), else the dry bulb.
+    It is the y of the coil's capacity and EIR curves (:mod:`envs.dx_coil`)."""
     h = building.hvac
-    eir = h.get("cooling_eir_ft_low_speed", h["cooling_eir_ft"])
-    cop = h.get("cooling_cop_low_speed", h["cooling_cop"])
     t = np.asarray(dry_bulb, dtype=float)
     if h.get("condenser_type") == "EvaporativelyCooled":
         wb = wet_bulb(t, rel_humidity)
         t = wb + (1.0 - h["evaporative_condenser_effectiveness"]) * (t - wb)
-    lo_y, hi_y = h["cooling_eir_ft_y_range"]
-    x, y = h["entering_wet_bulb"], np.clip(t, lo_y, hi_y)
-    eir_ft = eir[0] + eir[1] * x + eir[2] * x**2 + eir[3] * y + eir[4] * y**2 + eir[5] * x * y
-    return cop / eir_ft
+    return t
 
 
 class BuildingSimulator:
@@ -304,6 +317,7 @@ class BuildingSimulator:
 
     Attributes:
         x: ``(12,)`` node temperatures, °C (0–4 zone air, 5–9 zone mass, 10 plenum, 11 roof).
+        humidity: ``(1,)`` indoor humidity ratio (kg/kg; zones and plenum, well mixed).
         k: the current step index into the episode arrays.
         record: ``(N_REC,)`` the last step's record (see :mod:`envs.kernel` columns).
     """
@@ -312,6 +326,7 @@ class BuildingSimulator:
         self.plant = plant
         self.arrays = arrays
         self.x = np.array(x0, dtype=float)
+        self.humidity = np.array([INITIAL_HUMIDITY])
         self.k = int(k0)
         self.record = np.zeros(kernel.N_REC)
         self.n_steps = arrays.table.shape[0]
@@ -320,6 +335,7 @@ class BuildingSimulator:
         """An independent copy (state and step index); arrays are shared read-only."""
         other = _copy.copy(self)
         other.x = self.x.copy()
+        other.humidity = self.humidity.copy()
         other.record = self.record.copy()
         return other
 
@@ -336,8 +352,9 @@ class BuildingSimulator:
         rec = self.record if record is None else record
         if self.k + 1 >= self.n_steps:  # the compiled kernel does no bounds checks
             raise IndexError(f"step {self.k} is past the {self.n_steps} steps of these arrays")
-        status = kernel.step_kernel(self.x, self.k, action, self.plant.mats, self.arrays.table,
-                                    self.plant.consts, _NO_HEAD, _NO_FORECAST, _NO_OBS, rec)
+        status = kernel.step_kernel(self.x, self.humidity, self.k, action, self.plant.mats,
+                                    self.arrays.table, self.plant.consts, _NO_HEAD, _NO_FORECAST,
+                                    _NO_OBS, rec)
         if status < 0:
             raise ValueError(f"action contains NaN or infinity: {np.asarray(action).tolist()}")
         self.k += 1

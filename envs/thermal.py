@@ -216,7 +216,8 @@ def design_capacities(b: Building, net: RCNetwork) -> tuple[np.ndarray, np.ndarr
 
     Heating: the reheat coils' EnergyPlus-autosized nominal capacity. Cooling: the terminal's
     extra flow (maximum minus minimum) at the coldest supply air the Warmest manager allows,
-    against the zone at its 23.9 °C design cooling setpoint.
+    against the zone at its 23.9 °C design cooling setpoint (the kernel scales it with the
+    step's cooling setpoint, ``envs.kernel.DESIGN_COOLING_SETPOINT``).
     """
     sz = b.sizing
     v_max = np.asarray(sz["zone_max_flow_m3s"])

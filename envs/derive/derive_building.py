@@ -318,6 +318,31 @@ def build_toml(ep: dict, source_name: str, source_sha: str) -> str:
         "coefficient1_constant", "coefficient2_x", "coefficient3_x_2", "coefficient4_y",
         "coefficient5_y_2", "coefficient6_x_y")]) + "  # Curve:Biquadratic "
       + ls_name)
+    curves = ep["Curve:Biquadratic"]
+    cap_ft = "total_cooling_capacity_function_of_temperature_curve_name"
+    for key, field in (("cooling_cap_ft", cap_ft), ("cooling_cap_ft_low_speed",
+                                                    "low_speed_" + cap_ft)):
+        cap = curves[dx[field]]
+        w(f"{key} = " + json.dumps([cap[k] for k in (
+            "coefficient1_constant", "coefficient2_x", "coefficient3_x_2", "coefficient4_y",
+            "coefficient5_y_2", "coefficient6_x_y")]) + f"  # Curve:Biquadratic {dx[field]}")
+    w(f"cooling_ft_x_range = [{eir['minimum_value_of_x']}, {eir['maximum_value_of_x']}]"
+      "  # entering wet bulb range of the four curves")
+    cubic = ep["Curve:Cubic"]
+    for key, field in (
+            ("cooling_cap_fflow", "total_cooling_capacity_function_of_flow_fraction_curve_name"),
+            ("cooling_eir_fflow", "energy_input_ratio_function_of_flow_fraction_curve_name")):
+        c = cubic[dx[field]]
+        w(f"{key} = " + json.dumps([c[k] for k in (
+            "coefficient1_constant", "coefficient2_x", "coefficient3_x_2", "coefficient4_x_3")])
+          + f"  # Curve:Cubic {dx[field]} (high speed)")
+    fflow = cubic[dx["total_cooling_capacity_function_of_flow_fraction_curve_name"]]
+    w(f"cooling_fflow_range = [{fflow['minimum_value_of_x']}, {fflow['maximum_value_of_x']}]")
+    plf_name = dx["part_load_fraction_correlation_curve_name"]
+    plf = ep["Curve:Quadratic"][plf_name]
+    w("cooling_plf = " + json.dumps([plf[k] for k in (
+        "coefficient1_constant", "coefficient2_x", "coefficient3_x_2")])
+      + f"  # Curve:Quadratic {plf_name} (low-speed cycling)")
     w(f"condenser_type = \"{dx['condenser_type']}\"  # the curves' y is the condenser inlet")
     w(f"evaporative_condenser_effectiveness = "
       f"{dx.get('low_speed_evaporative_condenser_effectiveness', 0.9)}  # field default")
@@ -375,6 +400,13 @@ def read_eio_sizing(eio: str) -> dict:
             "fan_design_w": found[("SUPPLY FAN 1", "Design Electric Power Consumption [W]")],
             "main_heating_capacity_w": found[("MAIN HEATING COIL 1",
                                               "Design Size nominal_capacity [W]")],
+            **{key: found[("MAIN COOLING COIL 1", f"Design Size {field}")] for key, field in (
+                ("dx_capacity_w", "high_speed_gross_rated_total_cooling_capacity [W]"),
+                ("dx_rated_flow_m3s", "high_speed_rated_air_flow_rate [m3/s]"),
+                ("dx_rated_shr", "high_speed_rated_sensible_heat_ratio"),
+                ("dx_capacity_low_speed_w", "low_speed_gross_rated_total_cooling_capacity [W]"),
+                ("dx_rated_flow_low_speed_m3s", "low_speed_rated_air_flow_rate [m3/s]"),
+                ("dx_rated_shr_low_speed", "low_speed_gross_rated_sensible_heat_ratio"))},
         }
     except KeyError as missing:
         raise ValueError(f"eplusout.eio lacks the sizing line {missing}; pass the .eio of a run "
@@ -402,6 +434,16 @@ def sizing_toml(ep: dict, sizing: dict, eio_name: str) -> str:
         "  # SetpointManager:Warmest maximum (E+ sits there > 95 % of steps)",
         f"supply_air_temperature_min = {float(warmest['minimum_setpoint_temperature'])}"
         "  # SetpointManager:Warmest minimum: bounds the cooling capacity",
+        f"dx_capacity_w = {r(sizing['dx_capacity_w'])}  # Main Cooling Coil 1 high-speed gross"
+        " rated total capacity",
+        f"dx_rated_flow_m3s = {r(sizing['dx_rated_flow_m3s'])}  # high-speed rated air flow",
+        f"dx_rated_shr = {r(sizing['dx_rated_shr'])}  # high-speed rated sensible heat ratio",
+        f"dx_capacity_low_speed_w = {r(sizing['dx_capacity_low_speed_w'])}  # low-speed gross"
+        " rated total capacity",
+        f"dx_rated_flow_low_speed_m3s = {r(sizing['dx_rated_flow_low_speed_m3s'])}  # low-speed"
+        " rated air flow",
+        f"dx_rated_shr_low_speed = {r(sizing['dx_rated_shr_low_speed'])}  # low-speed rated"
+        " sensible heat ratio",
         f"basin_heater_w = {dx['basin_heater_capacity']}  # DX coil basin heater capacity, W/K"
         " below its setpoint",
         f"basin_heater_setpoint = {dx['basin_heater_setpoint_temperature']}  # °C",

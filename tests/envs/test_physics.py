@@ -81,7 +81,8 @@ def _constant_input_simulator(boundary: float, x0: float, n: int) -> BuildingSim
     table = np.zeros((n, kernel.EP_COLS))
     table[:, kernel.EP_W:kernel.EP_W + 12] = u @ plant.bd.T
     table[:, kernel.EP_TOUT] = boundary
-    table[:, kernel.EP_COP] = 3.0
+    table[:, kernel.EP_T_COND] = 24.0
+    table[:, kernel.EP_PRESSURE] = 101325.0
     table[:, kernel.EP_COMFORT:kernel.EP_COMFORT + 2] = (20.0, 23.5)
     table[:, kernel.EP_WEIGHT:kernel.EP_WEIGHT + 3] = (1.0, 1e-4, 1.0)
     consts = plant.consts.copy()
