@@ -9,8 +9,9 @@ What is fitted (bounded multiplicative scales on the epJSON-derived values, log-
 with a weak prior towards 1, i.e. the epJSON): zone air capacity (furniture), zone mass
 capacity and its coupling to the air, the slab-ground link, window, wall, interior-wall,
 ceiling and roof conductance, infiltration, solar aperture, the share of radiant gains reaching
-the mass, and the DX coil's load factor (latent load and cycling, which the sensible RC model
-lacks). Residuals (scipy least squares, trust-region reflective): hourly zone air temperature
+the mass, and a factor on the DX coil's high-speed electric input (EnergyPlus's blended
+two-speed input sits below the interpolation of its own curves; see ``envs.dx_coil``).
+Residuals (scipy least squares, trust-region reflective): hourly zone air temperature
 errors (σ = 0.5 °C, every second hour) and monthly HVAC electricity errors (σ = 2 %) over every
 (city, schedule) case in :data:`CALIBRATION_CASES`; the three target cities under the building
 default, constant and randomised hourly setpoints. The hold-out cities and schedules of
@@ -52,7 +53,7 @@ PARAMETERS = {
     "infiltration_scale": (0.3, 3.0),
     "solar_scale": (0.5, 1.5),
     "radiant_mass_scale": (0.2, 3.0),
-    "cooling_load_scale": (0.8, 2.0),
+    "dx_high_speed_eir_scale": (0.5, 1.5),
 }
 SIGMA_T = 0.5
 SIGMA_E = 0.02

@@ -42,11 +42,23 @@ NOTES = """\
   within a step); wall and interior-wall conductances are lowered, compensating the missing
   radiant exchange between surfaces (EnergyPlus's air sees only convection, 3.1 W/m²K on walls,
   where the ISO films used here combine it with radiation).
-* Monthly HVAC electricity is the target still missed in some months: the remaining errors sit
-  in the cooling season, where the RC model has no indoor humidity state (the coil's latent load
-  and its entering wet bulb are approximations) and a single load factor covers what is left of
-  the DX coil's behaviour (two-speed blending, cycling losses, its flow curves): the fitted
-  factor is a compromise between dry Tucson and the humid cities.
+* Monthly HVAC electricity (diagnosed per component against EnergyPlus's coil, fan and heating
+  outputs): the DX coil's electricity carried the error, not its load. EnergyPlus's coil COP
+  runs from 4.3 (winter: dry entering air, short low-speed cycles) to 5.4 (humid summer) and
+  4.5 (Tucson: more high-speed running); one COP and a load factor could not follow that. The
+  RC plant now has an indoor humidity state (moisture balance of outdoor air, infiltration,
+  occupants and the coil's dehumidification; monthly means within ~0.3 g/kg of EnergyPlus's)
+  and the epJSON's two-speed coil (capacity and EIR at the mix's wet bulb and the condenser
+  temperature, ADP/bypass-factor SHR, low-speed cycling on its PLF curve, speed blending);
+  the zones' cooling capacity scales with their cooling setpoint (the terminal's maximum flow
+  can only pull a zone towards the coldest supply air), which had let low random setpoints
+  draw 18 % more coil load than EnergyPlus. Low-speed steps match EnergyPlus's coil input to
+  0.1 %; blended steps sit below the interpolation of its curves, hence a fitted factor on
+  the high-speed input.
+* What is left: the fan at altitude (Tucson's fan runs 5–10 % above the RC's, a density
+  effect only partly), the coil load in the shoulder months and the cooling-season reheat
+  under Sinergym's summer band, and the winter DX load (EnergyPlus's coil sees about twice
+  the RC's load in winter, a ~1 % effect on those months).
 """
 HOLDOUT_CITIES = ("Chicago", "Sterling")
 SCHEDULES = ("default", "random-holdout", "sinergym-rbc")

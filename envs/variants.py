@@ -15,7 +15,7 @@ each clipped to the bounds in ``PARAMETERS``. The varied parameters are the enve
 roof, ceiling, ground), the thermal mass (zone air and slab capacities, their coupling, the
 radiant share reaching the slab, the interior walls), the windows, infiltration, solar gains
 and the supply-air temperature offset (where the calibration still has one). The DX coil's
-``cooling_load_scale`` and any other calibration value keep the base building's value: the
+``dx_high_speed_eir_scale`` and any other calibration value keep the base building's value: the
 variants share one HVAC plant.
 
 Variants are deterministic per ``(seed, spread, base file)`` and cached: the file name carries

@@ -48,7 +48,7 @@ def test_within_bounds_and_spread(spread: float) -> None:
                 factor = table[name] / base.get(name, 1.0)
                 clipped = table[name] in (low, high)
                 assert clipped or 1 / (1 + spread) - 1e-12 <= factor <= 1 + spread + 1e-12
-        for name in set(table) - set(VARIED_PARAMETERS):  # e.g. cooling_load_scale
+        for name in set(table) - set(VARIED_PARAMETERS):  # e.g. dx_high_speed_eir_scale
             assert table[name] == base[name]
 
 
