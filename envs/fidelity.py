@@ -30,11 +30,10 @@ NOTES = """\
 * Structure fixed in issue #4 (before calibration): the supply air follows EnergyPlus's
   SetpointManager:Warmest (12–18 °C) instead of a fixed 18 °C, so cooling zones get colder air
   and lower flows (fan energy under randomised setpoints was 3.3× EnergyPlus's); the fan's heat
-  enters the air after the coils; the DX coil's COP is the low-speed one on the evaporative
-  condenser's wet-bulb temperature, applied to the sensible load plus a latent load from
-  outdoor air and occupants (steady moisture balance, coil leaving air saturated); the
-  slab-to-ground link no longer drains the interior walls' heat into the ground (it carried
-  2–3× EnergyPlus's floor heat loss, about 2 kW all year).
+  enters the air after the coils; the DX coil got the evaporative condenser's temperature
+  and a latent load (both since replaced by the coil model below); the slab-to-ground link
+  no longer drains the interior walls' heat into the ground (it carried 2–3× EnergyPlus's
+  floor heat loss, about 2 kW all year).
 * The fitted scales that sit far from 1 say where one node per zone is too coarse: the zone
   mass (slab, interior walls, inner wall layers in one node) is fitted to a fraction of the
   epJSON capacity and coupling, as the fast surface response and the slow slab cannot share one
@@ -55,10 +54,15 @@ NOTES = """\
   draw 18 % more coil load than EnergyPlus. Low-speed steps match EnergyPlus's coil input to
   0.1 %; blended steps sit below the interpolation of its curves, hence a fitted factor on
   the high-speed input.
-* What is left: the fan at altitude (Tucson's fan runs 5–10 % above the RC's, a density
-  effect only partly), the coil load in the shoulder months and the cooling-season reheat
-  under Sinergym's summer band, and the winter DX load (EnergyPlus's coil sees about twice
-  the RC's load in winter, a ~1 % effect on those months).
+* What is left (per-component table after the refit): the coil's COP and the indoor humidity
+  now follow EnergyPlus within ~2 % and ~0.3 g/kg in every city; the remaining monthly error
+  is load. In winter the RC model heats 60–100 kWh a month more than EnergyPlus (reheat and
+  the AHU coil) while its DX coil sees half of EnergyPlus's load, which points at a cooler
+  mixed air (return air through the plenum); in Tucson the fan draws 5–12 % less than
+  EnergyPlus's all year (not the site's air density: sizing the flows at Tucson's density
+  overshoots it); under Sinergym's summer band (23–26 °C) Tucson's coil load and reheat sit
+  5–8 % below EnergyPlus's. These leave the calibration cities' hold-out schedules above 5 %
+  in some months (Tucson, New York), while the hold-out cities meet it.
 """
 HOLDOUT_CITIES = ("Chicago", "Sterling")
 SCHEDULES = ("default", "random-holdout", "sinergym-rbc")
