@@ -30,11 +30,10 @@ NOTES = """\
 * Structure fixed in issue #4 (before calibration): the supply air follows EnergyPlus's
   SetpointManager:Warmest (12–18 °C) instead of a fixed 18 °C, so cooling zones get colder air
   and lower flows (fan energy under randomised setpoints was 3.3× EnergyPlus's); the fan's heat
-  enters the air after the coils; the DX coil's COP is the low-speed one on the evaporative
-  condenser's wet-bulb temperature, applied to the sensible load plus a latent load from
-  outdoor air and occupants (steady moisture balance, coil leaving air saturated); the
-  slab-to-ground link no longer drains the interior walls' heat into the ground (it carried
-  2–3× EnergyPlus's floor heat loss, about 2 kW all year).
+  enters the air after the coils; the DX coil got the evaporative condenser's temperature
+  and a latent load (both since replaced by the coil model below); the slab-to-ground link
+  no longer drains the interior walls' heat into the ground (it carried 2–3× EnergyPlus's
+  floor heat loss, about 2 kW all year).
 * The fitted scales that sit far from 1 say where one node per zone is too coarse: the zone
   mass (slab, interior walls, inner wall layers in one node) is fitted to a fraction of the
   epJSON capacity and coupling, as the fast surface response and the slow slab cannot share one
@@ -42,11 +41,28 @@ NOTES = """\
   within a step); wall and interior-wall conductances are lowered, compensating the missing
   radiant exchange between surfaces (EnergyPlus's air sees only convection, 3.1 W/m²K on walls,
   where the ISO films used here combine it with radiation).
-* Monthly HVAC electricity is the target still missed in some months: the remaining errors sit
-  in the cooling season, where the RC model has no indoor humidity state (the coil's latent load
-  and its entering wet bulb are approximations) and a single load factor covers what is left of
-  the DX coil's behaviour (two-speed blending, cycling losses, its flow curves): the fitted
-  factor is a compromise between dry Tucson and the humid cities.
+* Monthly HVAC electricity (diagnosed per component against EnergyPlus's coil, fan and heating
+  outputs): the DX coil's electricity carried the error, not its load. EnergyPlus's coil COP
+  runs from 4.3 (winter: dry entering air, short low-speed cycles) to 5.4 (humid summer) and
+  4.5 (Tucson: more high-speed running); one COP and a load factor could not follow that. The
+  RC plant now has an indoor humidity state (moisture balance of outdoor air, infiltration,
+  occupants and the coil's dehumidification; monthly means within ~0.3 g/kg of EnergyPlus's)
+  and the epJSON's two-speed coil (capacity and EIR at the mix's wet bulb and the condenser
+  temperature, ADP/bypass-factor SHR, low-speed cycling on its PLF curve, speed blending);
+  the zones' cooling capacity scales with their cooling setpoint (the terminal's maximum flow
+  can only pull a zone towards the coldest supply air), which had let low random setpoints
+  draw 18 % more coil load than EnergyPlus. Low-speed steps match EnergyPlus's coil input to
+  0.1 %; blended steps sit below the interpolation of its curves, hence a fitted factor on
+  the high-speed input.
+* What is left (per-component table after the refit): the coil's COP and the indoor humidity
+  now follow EnergyPlus within ~2 % and ~0.3 g/kg in every city; the remaining monthly error
+  is load. In winter the RC model heats 60–100 kWh a month more than EnergyPlus (reheat and
+  the AHU coil) while its DX coil sees half of EnergyPlus's load, which points at a cooler
+  mixed air (return air through the plenum); in Tucson the fan draws 5–12 % less than
+  EnergyPlus's all year (not the site's air density: sizing the flows at Tucson's density
+  overshoots it); under Sinergym's summer band (23–26 °C) Tucson's coil load and reheat sit
+  5–8 % below EnergyPlus's. These leave the calibration cities' hold-out schedules above 5 %
+  in some months (Tucson, New York), while the hold-out cities meet it.
 """
 HOLDOUT_CITIES = ("Chicago", "Sterling")
 SCHEDULES = ("default", "random-holdout", "sinergym-rbc")
