@@ -96,7 +96,8 @@ class PlannerFields:
     tightening against model error; see :mod:`agents.planning.reward`). Measured with CLUE on
     the first 10 days of July, Pittsburgh (occupied violation rate, kWh): margin 0 10.1 %,
     437; 0.5 6.1 %, 456; 0.8 5.7 %, 464; New York 0 7.6 %, 543; 0.5 4.8 %, 551; and of
-    January, Pittsburgh: 0 13.7 %, 1020; 0.5 14.3 %, 1029 (default schedule 37.7 %, 1032)."""
+    January, Pittsburgh: 0 13.7 %, 1020; 0.5 14.3 %, 1029 (default schedule 37.7 %, 1032);
+    measured at revision 189b4bf, before issue #4's humidity state and two-speed DX coil."""
 
     @property
     def mppi(self) -> MPPIConfig:

@@ -77,7 +77,9 @@ def test_in_bounds_and_shapes(case: Case) -> None:
     for i in (0, 30, 60, 100, 127):
         single, _ = agent.predict(observations[i], deterministic=True)
         assert single.shape == (action_dim(env),)
-        np.testing.assert_allclose(single, batch[i], rtol=1e-6)
+        # A network's float32 products may round differently for a batch of 128 and for one
+        # row (BLAS picks other kernels): agree to 1e-4 °C, far below any setpoint effect.
+        np.testing.assert_allclose(single, batch[i], rtol=1e-6, atol=1e-4)
         assert env.action_space.contains(single)
 
 
