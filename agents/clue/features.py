@@ -39,8 +39,8 @@ FEATURE_NAMES = (
     "outdoor_temperature", "outdoor_humidity", "wind_speed", "solar_radiation",
     "occupancy", "zone_temperature", "heating_setpoint", "cooling_setpoint",
 )
-_WEATHER = 4  # the first four disturbances are weather, then the five occupant counts
-assert FORECAST_VARIABLES[:_WEATHER] == FEATURE_NAMES[:_WEATHER]
+WEATHER = 4  # the first four disturbances are weather, then the five occupant counts
+assert FORECAST_VARIABLES[:WEATHER] == FEATURE_NAMES[:WEATHER]
 
 
 def disturbances_now(observations: np.ndarray, forecast_steps: int) -> np.ndarray:
@@ -93,11 +93,11 @@ def zone_inputs(disturbance: torch.Tensor, temperature: torch.Tensor,
         ``(5, ..., 8)``: zone-major so that the five zones are the GP batch dimension.
     """
     batch = temperature.shape[:-1]
-    weather = disturbance[..., :_WEATHER].expand(*batch, _WEATHER)
-    occupancy = disturbance[..., _WEATHER:].expand(*batch, N_ZONES)
+    weather = disturbance[..., :WEATHER].expand(*batch, WEATHER)
+    occupancy = disturbance[..., WEATHER:].expand(*batch, N_ZONES)
     heating, cooling = action[..., :N_ZONES], action[..., N_ZONES:]
     per_zone = torch.stack([occupancy, temperature, heating, cooling], dim=-1)  # (..., 5, 4)
-    weather = weather.unsqueeze(-2).expand(*batch, N_ZONES, _WEATHER)
+    weather = weather.unsqueeze(-2).expand(*batch, N_ZONES, WEATHER)
     x = torch.cat([weather, per_zone], dim=-1)  # (..., 5, 8)
     return x.movedim(-2, 0)
 

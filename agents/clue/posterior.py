@@ -8,10 +8,10 @@ per zone for the variance: seconds per decision through GPyTorch's ``model(x)`` 
 * **Step 1 (exact).** The mean of every sequence's first step is exact (cross-covariances
   against all n training points, ``α = (K + σ_n²I)⁻¹(y − m)``), and so is the filter's
   decision ``σ > ε``. With a threshold set (:attr:`PlanningPosterior.certify`, CLUE with
-  confidence), the variance is first bounded from above by the exact GP on the m pivot inputs
-  (conditioning on a subset never gives less variance); rows whose bound is within ε keep the
-  bound, the rest get ``σ² = θ_scale − ‖L⁻¹k‖²`` over all n points (``L⁻¹`` precomputed once
-  per fit). Without a threshold every row gets the exact variance.
+  confidence), the variance is first bounded from above by the exact GP on the first 128
+  pivot inputs (conditioning on a subset never gives less variance); rows whose bound is
+  within ε keep the bound, the rest get ``σ² = θ_scale − ‖L⁻¹k‖²`` over all n points (``L⁻¹``
+  precomputed once per fit). Without a threshold every row gets the exact variance.
 * **Steps 2..H (sparse).** The deterministic training conditional (DTC, Quiñonero-Candela &
   Rasmussen 2005) on m inducing inputs chosen from the training inputs by pivoted Cholesky
   (greedy largest residual variance): mean ``k_*u Σ K_uf (y − m)/σ_n²``, variance
@@ -21,19 +21,28 @@ per zone for the variance: seconds per decision through GPyTorch's ``model(x)`` 
   m_v = 32 (it enters the objective only through λσ with λ = 1e-2). Their error against the
   exact posterior along real rollouts is printed by the benchmark.
 
-Inputs are standardised and mapped by the kernel factor L in one affine map per zone, so a
-kernel row is one batched matrix product and one ``exp``. Planning runs in float32 (the
-precomputation in float64).
+Each zone's training points are stored pivots first, so the inducing inputs and the bound's
+subset are prefixes of one array. Inputs are standardised and mapped by the kernel factor L in
+one affine map per zone (only temperature and setpoints vary over the K rows), and augmented
+with their squared norms, so a kernel row is one batched product and one ``exp2``. Planning
+runs in float32 (the precomputation in float64). Where the time goes, measured: batched
+matrix-vector products run 3–5x slower than multiply-and-sum, ``exp`` 4x slower than
+``exp2``, and a triangular solve slower than a dense product with a precomputed ``L⁻ᵀ`` for
+the row counts here; the bench went from 71 to 43–46 ms per decision with these choices.
 """
 
 from __future__ import annotations
 
+import math
+
 import torch
 
-from agents.clue.features import zone_inputs
+from agents.clue.features import WEATHER
 from agents.clue.gp import GPDynamics
+from envs import N_ZONES
 
 DEFAULT_INDUCING = 128
+CERTIFY_SUBSET = 128
 DEFAULT_VARIANCE_INDUCING = 32
 
 
@@ -64,6 +73,12 @@ def _pivots_first(k: torch.Tensor, rank: int) -> torch.Tensor:
     rest = torch.ones(k.shape[0], dtype=torch.bool)
     rest[pivots] = False
     return torch.cat([pivots, torch.nonzero(rest).squeeze(-1)])
+
+
+def _inverse_transpose(chol: torch.Tensor) -> torch.Tensor:
+    """``L⁻ᵀ`` of lower Cholesky factors ``(..., n, n)`` (a triangular solve, no LU)."""
+    eye = torch.eye(chol.shape[-1], dtype=chol.dtype).expand_as(chol)
+    return torch.linalg.solve_triangular(chol, eye, upper=False).transpose(-1, -2)
 
 
 def _reduction(k: torch.Tensor, chol_t: torch.Tensor) -> torch.Tensor:
@@ -106,19 +121,21 @@ class PlanningPosterior:
         # residual variance), so the inducing inputs, the variance-bound subset and the first
         # m columns of an exact kernel row are one slice, shared by all zones. The exact GP
         # does not depend on the order of its training points.
-        perm = torch.stack([_pivots_first(k[zi], inducing) for zi in range(k.shape[0])])
+        rank = max(inducing, CERTIFY_SUBSET)
+        perm = torch.stack([_pivots_first(k[zi], rank) for zi in range(k.shape[0])])
         k = torch.stack([k[zi][perm[zi]][:, perm[zi]] for zi in range(k.shape[0])])
         x = torch.stack([gp.x[zi, perm[zi]] for zi in range(k.shape[0])])
         y = torch.stack([gp.y[zi, perm[zi]] for zi in range(k.shape[0])])
         n = k.shape[-1]
         m, mv = min(inducing, n), min(variance_inducing, inducing, n)
+        mc = min(CERTIFY_SUBSET, n)
         z = x @ f  # standardised training inputs mapped by L, (5, n, d)
         eye = torch.eye(n, dtype=k.dtype)
         chol = torch.linalg.cholesky(k + noise[:, None, None] * eye)
         resid = (y - mean0[:, None]).unsqueeze(-1)
         alpha = torch.cholesky_solve(resid, chol).squeeze(-1)
         # The exact GP on the first m points (the variance bound of certified_variance).
-        subset_chol = torch.linalg.cholesky(k[:, :m, :m] + noise[:, None, None] * eye[:m, :m])
+        subset_chol = torch.linalg.cholesky(k[:, :mc, :mc] + noise[:, None, None] * eye[:mc, :mc])
         # DTC (sparse steps) on the first m points: the mean weights β, and a factor R of the
         # variance term on the first m_v (it only enters λσ); both read one m-point kernel row.
         beta = self._dtc_mean(k[:, :m], resid, noise, scale)
@@ -128,35 +145,44 @@ class PlanningPosterior:
         # θ_scale folded into the weights: k = θ_scale·e, so mean = e·(θ α) and the variance
         # reduction is ‖e·(θ L⁻ᵀ)‖², a triangular solve against Lᵀ/θ (half a dense product).
         sc = scale[:, None, None]
-        self.z, self.z_half_sq = z.to(**to), (0.5 * (z**2).sum(-1)).to(**to)
-        self.zu, self.zu_half_sq = self.z[:, :m].contiguous(), self.z_half_sq[:, :m].contiguous()
+        # log₂e folded in: the kernel is exp2 of one product (exp2 runs 4x faster than exp
+        # in this torch build, at the same accuracy).
+        z_aug = math.log2(math.e) * torch.cat(
+            [z, torch.ones_like(z[..., :1]), -0.5 * (z**2).sum(-1, keepdim=True)],
+            dim=-1).transpose(-1, -2)  # (5, d + 2, n)
+        self.z_aug = z_aug.contiguous().to(**to)
+        self.zu_aug = z_aug[..., :m].contiguous().to(**to)
         self.scale, self.alpha = scale.to(**to), (scale[:, None] * alpha).to(**to)
         self.chol_t = (chol.transpose(-1, -2) / sc).to(**to)
-        self.subset_chol_t = (subset_chol.transpose(-1, -2) / sc).to(**to)
-        self.beta = (scale[:, None] * beta).unsqueeze(-1).to(**to)  # (5, m, 1)
+        self.subset_chol_inv_t = (sc * _inverse_transpose(subset_chol)).to(**to)
+        # Rows the bound cannot clear are a few hundred per zone, where a dense product with
+        # L⁻ᵀ beats the triangular solve on two threads; all rows (no filter) use the solve.
+        self.chol_inv_t = (sc * _inverse_transpose(chol)).to(**to)
+        self.beta = (scale[:, None] * beta).to(**to)  # (5, m)
         self.var_root = (sc * var_root).to(**to)  # (5, m_v, m_v)
         self.prior_mean = mean0.to(**to)
         self.y_mean, self.y_std = s.y_mean.to(**to), s.y_std.to(**to)
-        self.n_inducing, self.n_variance_inducing = m, mv
+        self.n_inducing, self.n_variance_inducing, self.n_certify = m, mv, mc
         self.certify: torch.Tensor | None = None
         self.change = gp.target == "change"
 
     def certified_variance(self, k: torch.Tensor, threshold: torch.Tensor) -> torch.Tensor:
         """Latent variance ``(5, K)`` that decides ``σ > threshold`` exactly, cheaply.
 
-        The posterior variance given a subset J of the training data (here the first m points,
-        the pivots) bounds the full one from above (conditioning on more data never adds
-        variance). Rows whose bound is already within ``threshold`` (per zone, standardised σ)
-        keep the bound; the others get the exact variance. So ``σ ≤ threshold`` is decided
-        exactly, and the reported σ is exact wherever it exceeds the threshold and an upper
-        bound elsewhere.
+        The posterior variance given a subset J of the training data (here the first
+        ``CERTIFY_SUBSET`` points, the pivots) bounds the full one from above (conditioning
+        on more data never adds variance). Rows whose bound is already within ``threshold``
+        (per zone, standardised σ) keep the bound; the others get the exact variance. So
+        ``σ ≤ threshold`` is decided exactly, and the reported σ is exact wherever it exceeds
+        the threshold and an upper bound elsewhere.
         """
-        m = self.n_inducing
-        bound = self.scale[:, None] - _reduction(k[..., :m], self.subset_chol_t)
+        bound = self.scale[:, None] - torch.linalg.vector_norm(
+            k[..., :self.n_certify] @ self.subset_chol_inv_t, dim=-1).square()
         uncleared = bound > threshold[:, None] ** 2
         for zi in torch.nonzero(uncleared.any(dim=-1)).squeeze(-1).tolist():
             rows = torch.nonzero(uncleared[zi]).squeeze(-1)
-            exact = self.scale[zi] - _reduction(k[zi, rows], self.chol_t[zi])
+            exact = self.scale[zi] - torch.linalg.vector_norm(
+                k[zi, rows] @ self.chol_inv_t[zi], dim=-1).square()
             bound[zi, rows] = exact
         return bound
 
@@ -184,15 +210,26 @@ class PlanningPosterior:
 
     def _mapped(self, disturbance: torch.Tensor, state: torch.Tensor,
                 action: torch.Tensor) -> torch.Tensor:
-        x = zone_inputs(disturbance, state, action)  # (5, K, 8)
-        return torch.baddbmm(self.b.unsqueeze(1), x, self.w)  # (5, K, d)
+        """``[z, −½‖z‖², 1]`` ``(5, K, d + 2)`` with ``z = x W + b`` the mapped inputs.
+
+        The weather and occupancy (inputs 0–4, :func:`~agents.clue.features.zone_inputs`'
+        order) are the same for every sequence, so they enter a per-zone offset; only the
+        zone temperature and the two setpoints (inputs 5–7) vary over the K rows.
+        """
+        base = self.b + disturbance[:WEATHER] @ self.w[:, :WEATHER] + \
+            disturbance[WEATHER:, None] * self.w[:, WEATHER]  # (5, d)
+        varying = torch.stack([state.T, action[:, :N_ZONES].T, action[:, N_ZONES:].T], -1)
+        z = torch.baddbmm(base.unsqueeze(1), varying, self.w[:, WEATHER + 1:])  # (5, K, d)
+        return torch.cat([z, -0.5 * (z * z).sum(-1, keepdim=True), torch.ones_like(z[..., :1])],
+                         dim=-1)
 
     @staticmethod
-    def _kernel(zx: torch.Tensor, zt: torch.Tensor, zt_half_sq: torch.Tensor) -> torch.Tensor:
-        """``exp(−½‖z_x − z_t‖²)`` ``(5, K, n)``; θ_scale is folded into the weights."""
-        log_k = torch.baddbmm(-0.5 * (zx * zx).sum(-1, keepdim=True) - zt_half_sq.unsqueeze(1),
-                              zx, zt.transpose(-1, -2))
-        return log_k.clamp_max_(0.0).exp_()
+    def _kernel(zx: torch.Tensor, zt: torch.Tensor) -> torch.Tensor:
+        """``exp(−½‖z_x − z_t‖²)`` ``(5, K, n)`` in one product of the augmented inputs
+        (:meth:`_mapped`, ``zt = log₂e·[z_t, 1, −½‖z_t‖²]ᵀ`` ``(5, d + 2, n)``) and one
+        ``exp2``: no separate pass for the squared norms. θ_scale is folded into the weights;
+        rounding can leave the exponent a few ulps above 0 at a training input (harmless)."""
+        return torch.bmm(zx, zt).exp2_()
 
     def predict(self, state: torch.Tensor, action: torch.Tensor, disturbance: torch.Tensor,
                 step: int) -> tuple[torch.Tensor, torch.Tensor]:
@@ -209,15 +246,17 @@ class PlanningPosterior:
         """
         zx = self._mapped(disturbance.to(self.dtype), state, action)
         if step < self.exact_steps:
-            k = self._kernel(zx, self.z, self.z_half_sq)  # (5, K, n)
-            mean = (k @ self.alpha.unsqueeze(-1)).squeeze(-1)
+            k = self._kernel(zx, self.z_aug)  # (5, K, n)
+            # Matrix-vector products as multiply-and-sum: batched bmm with one column runs
+            # 3-5x slower here.
+            mean = (k * self.alpha.unsqueeze(1)).sum(-1)
             if self.certify is None:
                 var = self.scale[:, None] - _reduction(k, self.chol_t)
             else:
                 var = self.certified_variance(k, self.certify / self.y_std)
         else:
-            k = self._kernel(zx, self.zu, self.zu_half_sq)  # (5, K, m)
-            mean = (k @ self.beta).squeeze(-1)
+            k = self._kernel(zx, self.zu_aug)  # (5, K, m)
+            mean = (k * self.beta.unsqueeze(1)).sum(-1)
             v = k[..., :self.n_variance_inducing] @ self.var_root
             var = self.scale[:, None] - torch.linalg.vector_norm(v, dim=-1).square()
         mean = mean + self.prior_mean[:, None]
