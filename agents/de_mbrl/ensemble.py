@@ -111,14 +111,30 @@ class DeepEnsemble(nn.Module):
         batch = self.members * self.zones
         h = h.reshape(batch, *h.shape[-2:])
         last = len(self.weights) - 1
-        # One batched product with the bias fused per layer (baddbmm) and ReLU in place: the
-        # planner calls this 20 times per decision on 5,000 rows, where broadcasting matmul
-        # plus separate bias and ReLU passes cost about 4x as much.
+        # One batched product per layer, then the bias and ReLU in place: the planner calls
+        # this 20 times per decision on 5,000 rows. Broadcasting matmul, or baddbmm (whose
+        # broadcast copy of the bias into the output took 6 ms a layer here), cost 3-4x more.
+        grad = torch.is_grad_enabled()
         for i, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
-            h = torch.baddbmm(b.reshape(batch, 1, -1), h, w.reshape(batch, *w.shape[-2:]))
-            if i < last:
-                h = h.relu_()
+            w, b = w.reshape(batch, *w.shape[-2:]), b.reshape(batch, 1, -1)
+            if grad or i == last:  # the returned tensor is always a fresh one
+                h = torch.bmm(h, w) + b
+                h = h.relu() if i < last else h
+                continue
+            # Planning: reuse one buffer per hidden layer. Fresh multi-MB tensors each step
+            # come from the OS page by page, and those page faults cost as much as the product.
+            out = self._buffer(i, (batch, h.shape[1], w.shape[-1]), h)
+            h = torch.bmm(h, w, out=out).add_(b).relu_()
         return h.reshape(self.members, self.zones, -1)
+
+    def _buffer(self, layer: int, shape: tuple[int, ...], like: torch.Tensor) -> torch.Tensor:
+        """The reusable planning output of ``layer`` (made anew when the shape changes)."""
+        buffers = self.__dict__.setdefault("_buffers_out", {})
+        buf = buffers.get(layer)
+        if buf is None or buf.shape != shape or buf.dtype != like.dtype or \
+                buf.device != like.device:
+            buf = buffers[layer] = torch.empty(shape, dtype=like.dtype, device=like.device)
+        return buf
 
     def fit(self, x: torch.Tensor, y: torch.Tensor, config: TrainingConfig = TrainingConfig(),
             seed: int = 0, progress: bool = False) -> list[float]:
