@@ -110,22 +110,20 @@ class DeepEnsemble(nn.Module):
         h = x.expand(self.members, *x.shape) if x.dim() == 3 else x
         batch = self.members * self.zones
         h = h.reshape(batch, *h.shape[-2:])
-        last = len(self.weights) - 1
-        # One batched product per layer, then the bias and ReLU in place: the planner calls
-        # this 20 times per decision on 5,000 rows. Broadcasting matmul, or baddbmm (whose
-        # broadcast copy of the bias into the output took 6 ms a layer here), cost 3-4x more.
-        grad = torch.is_grad_enabled()
-        for i, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
-            w, b = w.reshape(batch, *w.shape[-2:]), b.reshape(batch, 1, -1)
-            if grad or i == last:  # the returned tensor is always a fresh one
-                h = torch.bmm(h, w) + b
-                h = h.relu() if i < last else h
-                continue
-            # Planning: reuse one buffer per hidden layer. Fresh multi-MB tensors each step
-            # come from the OS page by page, and those page faults cost as much as the product.
-            out = self._buffer(i, (batch, h.shape[1], w.shape[-1]), h)
-            h = torch.bmm(h, w, out=out).add_(b).relu_()
-        return h.reshape(self.members, self.zones, -1)
+        weights = [w.reshape(batch, *w.shape[-2:]) for w in self.weights]
+        biases = [b.reshape(batch, 1, -1) for b in self.biases]
+        # The planner calls this 20 times per decision on 5,000 rows. Measured here: baddbmm's
+        # broadcast copy of the bias into its output cost as much as the product; fresh
+        # multi-MB outputs each step cost page faults as large again (so the hidden layers
+        # reuse buffers when no gradient is needed); a one-column bmm runs 4x slower than wᵀhᵀ.
+        for i, (w, b) in enumerate(zip(weights[:-1], biases[:-1], strict=True)):
+            if torch.is_grad_enabled():
+                h = torch.bmm(h, w).add(b).relu()
+            else:
+                out = self._buffer(i, (batch, h.shape[1], w.shape[-1]), h)
+                h = torch.bmm(h, w, out=out).add_(b).relu_()
+        out = torch.bmm(weights[-1].transpose(1, 2), h.transpose(1, 2)) + biases[-1]
+        return out.reshape(self.members, self.zones, -1)
 
     def _buffer(self, layer: int, shape: tuple[int, ...], like: torch.Tensor) -> torch.Tensor:
         """The reusable planning output of ``layer`` (made anew when the shape changes)."""
@@ -212,7 +210,11 @@ class EnsembleDynamics:
         members = self.ensemble(x).reshape(self.ensemble.members, N_ZONES, -1)  # (M, 5, n)
         members = members * s.y_std[:, None] + s.y_mean[:, None]
         mean = members.mean(0)
-        return mean, members.var(0, unbiased=False)  # (1/M) Σ μ_m² − μ*², computed stably
+        # (1/M) Σ μ_m² − μ*², computed on deviations from the first member (the shifted
+        # formula: stable, and exactly 0 when the members agree); Tensor.var over the member
+        # dimension runs 25x slower on these shapes.
+        d = members - members[:1]
+        return mean, (d.square().mean(0) - d.mean(0).square()).clamp_min(0.0)
 
     def predict(self, state: torch.Tensor, action: torch.Tensor, disturbance: torch.Tensor,
                 step: int) -> tuple[torch.Tensor, torch.Tensor]:
