@@ -60,9 +60,10 @@ class DEMBRLConfig(PlannerFields):
     """One network per member over all zones (zone one-hot input), else one per zone; joint
     measured better (:mod:`agents.de_mbrl.ensemble`)."""
     hidden: tuple[int, ...] = (64, 64)
-    """Hidden layer widths of each network. At 64×64 a K = 1000, H = 20 decision took a median
-    0.62 s on one CPU thread of a shared 2-core machine (load ~3.7), of which the network
-    forward passes are ~0.26 s; 128×128 makes those ~5× dearer (1.3 s)."""
+    """Hidden layer widths of each network. At 64×64 a K = 1000, H = 20 decision takes a median
+    80 ms on this 2-core machine, 106 ms on one thread (``python -m agents.de_mbrl.bench --days
+    7``), most of it the 20 forward passes of 5 members over 5,000 rows; the second layer's
+    cost grows with the square of the width."""
     epochs: int = 150
     """Training epochs."""
     learning_rate: float = 1e-3
