@@ -8,7 +8,8 @@
 #   clue        30 s fit + 480 x ~70 ms                   ~65 s per city            ~ 195 s
 #   clue-no-cb  the same GP and planner, no filter        ~65 s per city            ~ 195 s
 #   de-mbrl-7d  7 days, K = 250 MPPI samples (measured here, one thread, shared machine:
-#               ~5 s training + 480 x ~85 ms; K = 1000 costs ~360 ms a decision)
+#               ~5 s training + 480 x ~85 ms; K = 1000 cost ~360 ms a decision then, ~106 ms
+#               on an idle thread since the ensemble speed-ups of 1673aa3: K = 1000 may fit)
 #                                                         ~46 s per city            ~ 140 s
 #   oracle-mpc  480 x ~85 ms at K = 1000                  ~45 s per city            ~ 135 s
 #   total ~680 worker-seconds + ~5 s start per worker -> ~6 min wall with 2 workers.
