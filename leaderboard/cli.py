@@ -49,6 +49,10 @@ class LeaderboardArgs:
     """Ray cluster address (default: $RAY_ADDRESS, else a local Ray)."""
     progress: bool | None = None
     """Show a progress bar over jobs (default: only when stderr is a terminal)."""
+    only: tuple[str, ...] = ()
+    """Run only the jobs matching every FIELD=V1,V2 given (fields: label, agent, kind, city,
+    period, seed), e.g. --only seed=0 period=jan; same files as the whole suite, which later
+    skips them."""
 
 
 @dataclass(frozen=True)
@@ -80,23 +84,25 @@ def run_leaderboard(ns: argparse.Namespace) -> int:
     from clue_gym.cli import UsageError
     from leaderboard.aggregate import write_tables
     from leaderboard.runner import run_suite, suite_records
-    from leaderboard.suite import SuiteError, load_suite
+    from leaderboard.suite import SuiteError, load_suite, select_jobs
 
     args = dataclass_from_args(LeaderboardArgs, ns)
     if args.jobs < 1:
         raise UsageError(f"--jobs must be >= 1, got {args.jobs}")
     try:
         suite = load_suite(args.suite)
+        part = select_jobs(suite, args.only) if args.only else suite
     except SuiteError as error:
         raise UsageError(str(error)) from None
+    selected = f" ({len(part.jobs)} selected by --only)" if args.only else ""
     print(
-        f"suite {suite.name}: {len(suite.jobs)} jobs, backend {args.backend}, "
+        f"suite {suite.name}: {len(suite.jobs)} jobs{selected}, backend {args.backend}, "
         f"{args.jobs} at a time ({suite.path})",
         flush=True,
     )
     t0 = time.perf_counter()
     summary = run_suite(
-        suite,
+        part,
         out=args.out,
         jobs=args.jobs,
         backend=args.backend,

@@ -44,11 +44,23 @@ import yaml
 from agents.provenance import jsonable
 from clue_gym.metrics import DEFAULT_TOLERANCE_K
 
-__all__ = ["KINDS", "SUITES_DIR", "Job", "Suite", "SuiteError", "load_suite", "shipped_suites"]
+__all__ = [
+    "KINDS",
+    "SELECT_FIELDS",
+    "SUITES_DIR",
+    "Job",
+    "Suite",
+    "SuiteError",
+    "load_suite",
+    "select_jobs",
+    "shipped_suites",
+]
 
 SUITES_DIR = Path(__file__).resolve().parent / "suites"
 """The shipped suite files (``<name>.yaml``)."""
 KINDS = ("episode", "uncertainty", "threshold")
+SELECT_FIELDS = ("label", "agent", "kind", "city", "period", "seed")
+"""Job fields :func:`select_jobs` filters on (``--only FIELD=V1,V2``)."""
 """Job kinds: an evaluation episode, a Table 2 seed, a Table 3 agent fit."""
 THRESHOLD_AGENTS = ("clue", "clue-no-cb")
 
@@ -146,6 +158,49 @@ class Suite:
     description: str
     path: Path
     jobs: tuple[Job, ...]
+
+
+def select_jobs(suite: Suite, criteria: tuple[str, ...]) -> Suite:
+    """The suite restricted to the jobs matching every ``FIELD=V1,V2,...`` criterion.
+
+    A part of a suite (``seed=0``, ``period=jan``, ``label=clue,oracle-mpc (upper bound)``)
+    runs into the same results folder under the same job keys, so running the whole suite
+    later skips what the part finished. A label matches the job's label without its sweep
+    suffix as well (``label=clue`` selects the e* sweep's ``clue e_star=0.3``, ...); a city
+    is a city key (``Pittsburgh``) or its env id.
+
+    Raises:
+        SuiteError: a criterion that is not ``FIELD=VALUES`` with a field of
+            :data:`SELECT_FIELDS`, or criteria that select no job.
+    """
+    from clue_gym.registration import CITY_OF_ID
+
+    jobs = list(suite.jobs)
+    for criterion in criteria:
+        field_name, sep, values_text = criterion.partition("=")
+        field_name = field_name.strip()
+        values = {v.strip() for v in values_text.split(",") if v.strip()}
+        if not sep or field_name not in SELECT_FIELDS or not values:
+            raise SuiteError(
+                f"--only {criterion!r}: write FIELD=VALUE[,VALUE...] with FIELD one of "
+                f"{', '.join(SELECT_FIELDS)} (e.g. --only seed=0 --only period=jan)"
+            )
+
+        def value_of(job: Job, name: str = field_name) -> set[str]:
+            if name == "city":
+                return {job.city, job.env_id, CITY_OF_ID.get(job.env_id, "")}
+            if name == "label":
+                suffix = " ".join(f"{k}={v}" for k, v in job.sweep)
+                return {job.label, job.label.removesuffix(suffix).strip()}
+            return {str(getattr(job, name))}
+
+        jobs = [job for job in jobs if value_of(job) & values]
+    if not jobs:
+        raise SuiteError(
+            f"--only {' '.join(criteria)} selects none of the {len(suite.jobs)} jobs of suite "
+            f"{suite.name!r}; check the values against its file ({suite.path})"
+        )
+    return dataclasses.replace(suite, jobs=tuple(jobs))
 
 
 def shipped_suites() -> tuple[str, ...]:

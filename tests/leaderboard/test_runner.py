@@ -49,6 +49,32 @@ def test_two_job_suite_through_the_cli(two_job_run) -> None:
     assert "2 ran ok, 0 failed" in stdout
 
 
+def test_only_runs_the_selected_jobs_into_the_suite_folder(
+    two_job_run, clue_gym, tmp_path: Path
+) -> None:
+    suite, _, _ = two_job_run
+    part = clue_gym(
+        "leaderboard",
+        "--suite",
+        str(suite),
+        "--out",
+        str(tmp_path),
+        "--jobs",
+        "1",
+        "--only",
+        "agent=sinergym-rbc",
+    )
+    assert part.returncode == 0, part.stderr
+    assert "(1 selected by --only)" in part.stdout
+    assert [p.name.split("__")[0] for p in job_files(tmp_path / "two")] == ["sinergym-rbc"]
+    rest = clue_gym("leaderboard", "--suite", str(suite), "--out", str(tmp_path), "--jobs", "1")
+    assert "1 already finished, 1 ran ok" in rest.stdout
+    bad = clue_gym(
+        "leaderboard", "--suite", str(suite), "--out", str(tmp_path), "--only", "agent=nobody"
+    )
+    assert bad.returncode == 2 and "selects none of the 2 jobs" in bad.stderr
+
+
 def test_report_regenerates_tables_and_figures(two_job_run, clue_gym) -> None:
     suite, results, _ = two_job_run
     run = clue_gym("report", "--suite", str(suite), "--out", str(results))

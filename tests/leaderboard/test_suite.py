@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from leaderboard.suite import Job, SuiteError, load_suite, shipped_suites
+from leaderboard.suite import Job, SuiteError, load_suite, select_jobs, shipped_suites
 
 
 def test_shipped_suites_load() -> None:
@@ -88,3 +88,41 @@ def test_key_is_readable_and_content_addressed() -> None:
         != job.key
     )
     assert job.config().seed == 3  # the job's seed seeds the agent unless options set it
+
+
+def test_select_jobs_keeps_the_keys_and_matches_every_criterion() -> None:
+    paper = load_suite("paper")
+    part = select_jobs(paper, ("seed=0", "period=jan", "city=Pittsburgh,CLUE-5Zone-Tucson-v0"))
+    assert part.name == paper.name and part.jobs
+    assert {(j.seed, j.period) for j in part.jobs} == {(0, "jan")}
+    assert {j.city for j in part.jobs} == {"Pittsburgh", "Tucson"}
+    assert {j.key for j in part.jobs} <= {j.key for j in paper.jobs}  # same files
+    expected = [
+        j
+        for j in paper.jobs
+        if j.seed == 0 and j.period == "jan" and j.city in ("Pittsburgh", "Tucson")
+    ]
+    assert list(part.jobs) == expected  # suite order kept
+    # a label matches a sweep's jobs by their base label too
+    swept = select_jobs(paper, ("label=clue", "seed=1", "city=Tucson", "period=jan"))
+    assert {j.label for j in swept.jobs} == {
+        "clue",
+        "clue e_star=0.3",
+        "clue e_star=0.8",
+        "clue e_star=1.1",
+    }
+    assert {j.kind for j in select_jobs(paper, ("kind=threshold",)).jobs} == {"threshold"}
+
+
+@pytest.mark.parametrize(
+    ("criteria", "message"),
+    [
+        (("seeds=0",), "FIELD one of label, agent"),
+        (("seed",), "FIELD=VALUE"),
+        (("seed=",), "FIELD=VALUE"),
+        (("seed=0", "agent=nobody"), "selects none of the"),
+    ],
+)
+def test_select_jobs_mistakes_name_the_fix(criteria: tuple[str, ...], message: str) -> None:
+    with pytest.raises(SuiteError, match=message):
+        select_jobs(load_suite("paper"), criteria)
