@@ -1,7 +1,7 @@
 """A trained SB3 model behind the clue-gym agent contract: raw observations in, °C out.
 
 :class:`SB3Agent` holds an SB3 model trained on normalised observations and [-1, 1] actions
-(:mod:`agents.model_free.train`), its frozen observation statistics
+(:mod:`agents.model_free.train`), or that model's policy alone, its frozen observation statistics
 (:class:`~agents.model_free.normalization.ObsNormalizer`) and where it came from. ``predict``
 takes the env's raw observation ``(obs_dim,)`` or ``(n_envs, obs_dim)``, normalises it exactly as
 ``VecNormalize`` did in training, asks the model, and maps its [-1, 1] action back to °C
@@ -10,16 +10,25 @@ agent, so our harness and SB3's ``evaluate_policy`` score it unchanged. Non-fini
 entries are read as the running mean (after normalisation NaN → 0, ±inf → ±clip), so the answer
 is always a finite in-bounds action.
 
-The agent file (``save``/``load``) is a zip archive of three members:
+An agent is stored in one of two files; ``save`` and ``load`` tell them apart by the suffix:
 
-===================  ==========================================================================
-``meta.json``        format tag, algorithm, env id and options, sizes, provenance (config, git)
-``model.zip``        the SB3 model, as ``model.save`` writes it
-``normalization.npz`` the observation statistics (plain arrays, no pickled VecEnv)
-===================  ==========================================================================
+* the **agent file** (any name but ``*.npz``; ``clue-gym train`` writes ``agent.zip``): the
+  whole SB3 model, to resume training from or inspect with SB3. A zip archive of three members:
 
-Like every SB3 model file, ``model.zip`` holds cloudpickled objects (spaces, schedules) that
-loading executes: load only agent files you trust.
+  ====================  =======================================================================
+  ``meta.json``         format tag, algorithm, env id and options, sizes, provenance (config, git)
+  ``model.zip``         the SB3 model, as ``model.save`` writes it
+  ``normalization.npz`` the observation statistics (plain arrays, no pickled VecEnv)
+  ====================  =======================================================================
+
+  Like every SB3 model file, ``model.zip`` holds cloudpickled objects (spaces, schedules) that
+  loading executes: load only agent files you trust.
+
+* the **policy file** (``*.npz``, :mod:`agents.model_free.policy_file`): the file to ship. Plain
+  arrays read with ``allow_pickle=False`` (nothing is unpickled), the policy rebuilt from its
+  stored options: the same actions, but only what acting needs (SAC/TD3 keep the actor alone),
+  so it cannot resume training. An agent read from one holds the policy alone
+  (``has_model`` is False) and saves only as a policy file.
 """
 
 from __future__ import annotations
@@ -84,12 +93,26 @@ class SB3Agent:
 
     Args:
         model: a trained ``PPO`` / ``SAC`` / ``TD3`` whose observation space is the env's (in
-            normalised units) and action space ``Box(-1, 1, (action_dim,))``.
+            normalised units) and action space ``Box(-1, 1, (action_dim,))``, or its policy
+            alone (an SB3 ``BasePolicy``, as :func:`~agents.model_free.policy_file.load_policy`
+            builds): both answer ``predict`` the same way.
         normalizer: the observation statistics of its training env.
         info: algorithm, env and provenance.
+
+    Raises:
+        TypeError: ``model`` is neither an SB3 algorithm nor an SB3 policy.
+        AgentFileError: its spaces do not fit ``normalizer`` or [-1, 1] actions.
     """
 
     def __init__(self, model: Any, normalizer: ObsNormalizer, info: SB3AgentInfo) -> None:
+        from stable_baselines3.common.base_class import BaseAlgorithm
+        from stable_baselines3.common.policies import BasePolicy
+
+        if not isinstance(model, BaseAlgorithm | BasePolicy):
+            raise TypeError(
+                f"SB3Agent needs an SB3 model (PPO, SAC, TD3) or its policy, got "
+                f"{type(model).__name__}"
+            )
         obs_shape, act = model.observation_space.shape, model.action_space
         if obs_shape != (normalizer.obs_dim,):
             raise AgentFileError(
@@ -103,6 +126,18 @@ class SB3Agent:
                 f"train it through agents.model_free.train"
             )
         self.model, self.normalizer, self.info = model, normalizer, info
+        self._has_model = isinstance(model, BaseAlgorithm)
+
+    @property
+    def has_model(self) -> bool:
+        """Whether the agent holds the whole SB3 model (it was trained or read from an agent
+        file) rather than its policy alone (read from a policy file)."""
+        return self._has_model
+
+    @property
+    def policy(self) -> Any:
+        """The SB3 policy that acts (``model.policy``, or ``model`` itself without a model)."""
+        return self.model.policy if self._has_model else self.model
 
     @property
     def obs_dim(self) -> int:
@@ -164,11 +199,35 @@ class SB3Agent:
 
     # -- the file ---------------------------------------------------------------------
     def save(self, path: str | PathLike[str]) -> None:
-        """Write the agent file (see the module docstring) to exactly ``path``."""
-        Path(path).write_bytes(self.to_bytes())
+        """Write the agent to exactly ``path``: the policy file when it ends in ``.npz``
+        (:func:`~agents.model_free.policy_file.export_policy`), else the agent file (see the
+        module docstring).
+
+        Raises:
+            TypeError: an agent file asked of an agent without its model (see :meth:`to_bytes`).
+        """
+        file = Path(path)
+        if file.suffix == ".npz":
+            from agents.model_free.policy_file import export_policy
+
+            export_policy(self, file)
+        else:
+            file.write_bytes(self.to_bytes())
 
     def to_bytes(self) -> bytes:
-        """The agent file's bytes (:meth:`from_bytes` reads them back)."""
+        """The agent file's bytes (:meth:`from_bytes` reads them back).
+
+        Raises:
+            TypeError: the agent holds its policy alone (read from a policy file), not the
+                SB3 model an agent file stores.
+        """
+        if not self._has_model:
+            raise TypeError(
+                f"this {self.info.algo} agent was read from a policy file and holds its policy "
+                f"alone, not the SB3 model an agent file stores: write a policy file instead, "
+                f"agent.save('NAME.npz') or agents.model_free.policy_file.export_policy(agent, "
+                f"'NAME.npz')"
+            )
         model = io.BytesIO()
         self.model.save(model)
         meta = {
@@ -190,14 +249,20 @@ class SB3Agent:
 
     @classmethod
     def load(cls, path: str | PathLike[str], device: str = "cpu") -> Self:
-        """Read an agent file written by :meth:`save` (or a run folder holding ``agent.zip``).
+        """Read a file written by :meth:`save`: a policy file when ``path`` ends in ``.npz``
+        (:func:`~agents.model_free.policy_file.load_policy`), else an agent file (or a run
+        folder holding ``agent.zip``).
 
         Raises:
             FileNotFoundError: nothing at ``path``.
-            AgentFileError: not an agent file, another format version, or parts that do
-                not fit together (each message says what to do).
+            AgentFileError: not an agent (or policy) file, another format version, or parts
+                that do not fit together (each message says what to do).
         """
         file = Path(path)
+        if file.suffix == ".npz":
+            from agents.model_free.policy_file import load_policy
+
+            return load_policy(file, device=device)
         if file.is_dir() and (file / "agent.zip").is_file():
             file = file / "agent.zip"
         if not file.is_file():

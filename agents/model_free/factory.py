@@ -1,23 +1,29 @@
 """The registry's side of the model-free agents: a config and ``make_sb3_agent(env, config)``.
 
 ``clue-gym evaluate --agent sac -O model=models/CLUE-5Zone-Pittsburgh-v0__sac__0/agent.zip``
-loads a trained agent (and checks it fits the env); without ``model`` the agent is trained
-first, in memory, on the env's id and options for ``steps`` steps with the shipped
-hyperparameters and no periodic evaluation. Training never sees the evaluated period's
-settings (episodes start on random days of the year), so an agent trained for the same id,
-options, algorithm and config is reused within the process (the leaderboard evaluates one
-agent on several periods).
+loads a trained agent (and checks it fits the env); ``-O model=pretrained:NAME`` loads the policy
+file ``NAME.npz`` shipped in ``agents/model_free/pretrained/`` (its ``PROVENANCE.md`` says how
+each was trained and exported); without ``model`` the agent is trained first, in memory, on the
+env's id and options for ``steps`` steps with the shipped hyperparameters and no periodic
+evaluation. Training never sees the evaluated period's settings (episodes start on random days
+of the year), so an agent trained for the same id, options, algorithm and config is reused
+within the process (the leaderboard evaluates one agent on several periods).
 """
 
 from __future__ import annotations
 
 from collections import OrderedDict
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from agents.model_free.agent import SB3Agent
 
-__all__ = ["SB3Config", "make_sb3_agent"]
+__all__ = ["PRETRAINED_DIR", "SB3Config", "make_sb3_agent", "model_path", "pretrained_names"]
+
+PRETRAINED_DIR = Path(__file__).with_name("pretrained")
+"""The shipped policy files, ``NAME.npz`` (package data)."""
+PRETRAINED = "pretrained:"
 
 _CACHE: OrderedDict[tuple, bytes] = OrderedDict()
 _CACHE_SIZE = 8
@@ -28,8 +34,10 @@ class SB3Config:
     """Options of the registered ``ppo``, ``sac`` and ``td3`` agents."""
 
     model: str | None = None
-    """Agent file written by `clue-gym train` (agent.zip, or its run folder); without one the
-    agent is trained on the env first, for `steps` steps."""
+    """Agent file written by `clue-gym train` (agent.zip, or its run folder), a policy file
+    (NAME.npz, from `python -m agents.model_free.policy_file`), or pretrained:NAME for the policy
+    file NAME.npz shipped in agents/model_free/pretrained/; without one the agent is trained on
+    the env first, for `steps` steps."""
     steps: int = 20_000
     """Training budget in env steps when no model is given (on one shared CPU core: PPO about
     20 s, SAC/TD3 about 10 min)."""
@@ -49,12 +57,13 @@ def make_sb3_agent(env: Any, config: SB3Config, algo: str) -> SB3Agent:
     """The ``algo`` agent for ``env``: loaded from ``config.model`` or trained on its id.
 
     Raises:
-        FileNotFoundError, AgentFileError: a bad ``model`` file.
+        FileNotFoundError, AgentFileError: a bad ``model`` file, or no shipped file of a
+            ``pretrained:NAME`` (the message lists the shipped names).
         ValueError: the file holds another algorithm, or its spaces do not fit ``env``; or
             ``env`` was not made by ``gymnasium.make`` (no id to train on).
     """
     if config.model is not None:
-        agent = SB3Agent.load(config.model)
+        agent = SB3Agent.load(model_path(config.model))
         if agent.info.algo != algo:
             raise ValueError(
                 f"{config.model} holds a {agent.info.algo} agent; evaluate it "
@@ -64,6 +73,31 @@ def make_sb3_agent(env: Any, config: SB3Config, algo: str) -> SB3Agent:
         agent = _trained(env, config, algo)
     agent.check_env(env)
     return agent
+
+
+def pretrained_names() -> list[str]:
+    """The ``NAME`` of every shipped policy file (``model=pretrained:NAME``), sorted."""
+    return sorted(file.stem for file in PRETRAINED_DIR.glob("*.npz"))
+
+
+def model_path(model: str) -> Path:
+    """The file a ``model`` option names: ``pretrained:NAME`` → the shipped ``NAME.npz``, any
+    other value the path itself.
+
+    Raises:
+        FileNotFoundError: no shipped file ``NAME.npz`` (the message lists the shipped names).
+    """
+    if not model.startswith(PRETRAINED):
+        return Path(model)
+    name = model.removeprefix(PRETRAINED)
+    file = PRETRAINED_DIR / f"{name}.npz"
+    if Path(name).name != name or name in ("", ".", "..") or not file.is_file():
+        shipped = ", ".join(f"{PRETRAINED}{n}" for n in pretrained_names()) or "none yet"
+        raise FileNotFoundError(
+            f"no pretrained agent {name!r} in {PRETRAINED_DIR}; shipped: {shipped}. Pass one "
+            f"of those, or model=PATH of an agent file (agent.zip) or policy file (.npz)"
+        )
+    return file
 
 
 def _trained(env: Any, config: SB3Config, algo: str) -> SB3Agent:
