@@ -51,8 +51,8 @@ class LeaderboardArgs:
     """Show a progress bar over jobs (default: only when stderr is a terminal)."""
     only: tuple[str, ...] = ()
     """Run only the jobs matching every FIELD=V1,V2 given (fields: label, agent, kind, city,
-    period, seed), e.g. --only seed=0 period=jan; same files as the whole suite, which later
-    skips them."""
+    period, seed, sweep: a swept field or none), e.g. --only seed=0 period=jan; same files as
+    the whole suite, which later skips them."""
 
 
 @dataclass(frozen=True)

@@ -59,7 +59,7 @@ __all__ = [
 SUITES_DIR = Path(__file__).resolve().parent / "suites"
 """The shipped suite files (``<name>.yaml``)."""
 KINDS = ("episode", "uncertainty", "threshold")
-SELECT_FIELDS = ("label", "agent", "kind", "city", "period", "seed")
+SELECT_FIELDS = ("label", "agent", "kind", "city", "period", "seed", "sweep")
 """Job fields :func:`select_jobs` filters on (``--only FIELD=V1,V2``)."""
 """Job kinds: an evaluation episode, a Table 2 seed, a Table 3 agent fit."""
 THRESHOLD_AGENTS = ("clue", "clue-no-cb")
@@ -165,9 +165,9 @@ def select_jobs(suite: Suite, criteria: tuple[str, ...]) -> Suite:
 
     A part of a suite (``seed=0``, ``period=jan``, ``label=clue,oracle-mpc (upper bound)``)
     runs into the same results folder under the same job keys, so running the whole suite
-    later skips what the part finished. A label matches the job's label without its sweep
-    suffix as well (``label=clue`` selects the e* sweep's ``clue e_star=0.3``, ...); a city
-    is a city key (``Pittsburgh``) or its env id.
+    later skips what the part finished. A label matches exactly (a sweep's jobs are labelled
+    ``clue e_star=0.3``, ...); ``sweep`` is the swept field's name, or ``none`` for the jobs
+    outside sweeps; a city is a city key (``Pittsburgh``) or its env id.
 
     Raises:
         SuiteError: a criterion that is not ``FIELD=VALUES`` with a field of
@@ -189,9 +189,8 @@ def select_jobs(suite: Suite, criteria: tuple[str, ...]) -> Suite:
         def value_of(job: Job, name: str = field_name) -> set[str]:
             if name == "city":
                 return {job.city, job.env_id, CITY_OF_ID.get(job.env_id, "")}
-            if name == "label":
-                suffix = " ".join(f"{k}={v}" for k, v in job.sweep)
-                return {job.label, job.label.removesuffix(suffix).strip()}
+            if name == "sweep":
+                return {k for k, _ in job.sweep} or {"none"}
             return {str(getattr(job, name))}
 
         jobs = [job for job in jobs if value_of(job) & values]

@@ -103,14 +103,13 @@ def test_select_jobs_keeps_the_keys_and_matches_every_criterion() -> None:
         if j.seed == 0 and j.period == "jan" and j.city in ("Pittsburgh", "Tucson")
     ]
     assert list(part.jobs) == expected  # suite order kept
-    # a label matches a sweep's jobs by their base label too
-    swept = select_jobs(paper, ("label=clue", "seed=1", "city=Tucson", "period=jan"))
-    assert {j.label for j in swept.jobs} == {
-        "clue",
-        "clue e_star=0.3",
-        "clue e_star=0.8",
-        "clue e_star=1.1",
-    }
+    # labels match exactly; sweep= picks a sweep's jobs by its field, or none of them
+    main = select_jobs(paper, ("label=clue", "seed=1", "city=Tucson", "period=jan"))
+    assert {j.label for j in main.jobs} == {"clue"}
+    knob = select_jobs(paper, ("sweep=e_star", "seed=1", "city=Tucson"))
+    assert {j.label for j in knob.jobs} == {"clue e_star=0.3", "clue e_star=0.8", "clue e_star=1.1"}
+    outside = select_jobs(paper, ("sweep=none",))
+    assert outside.jobs and not any(j.sweep for j in outside.jobs)
     assert {j.kind for j in select_jobs(paper, ("kind=threshold",)).jobs} == {"threshold"}
 
 
