@@ -339,11 +339,13 @@ def _run_ray(
 
 
 def _write_manifest(suite: Suite, directory: Path) -> None:
-    """``suite.json``: the suite's source, description and job keys with their specs."""
+    """``suite.json``: the suite's source, description, ``--only`` criteria and the job keys
+    (with their specs) of this run."""
     manifest = {
         "name": suite.name,
         "description": suite.description,
         "source": str(suite.path),
+        "only": list(suite.only),
         "jobs": [
             {"key": j.key, "label": j.label, "sweep": dict(j.sweep), **j.spec()} for j in suite.jobs
         ],

@@ -152,12 +152,14 @@ class Job:
 
 @dataclass(frozen=True)
 class Suite:
-    """A loaded suite: its name (the results folder), description, source and jobs."""
+    """A loaded suite: its name (the results folder), description, source and jobs; ``only``
+    holds the :func:`select_jobs` criteria that cut ``jobs`` from the file's (``()``: all)."""
 
     name: str
     description: str
     path: Path
     jobs: tuple[Job, ...]
+    only: tuple[str, ...] = ()
 
 
 def select_jobs(suite: Suite, criteria: tuple[str, ...]) -> Suite:
@@ -199,7 +201,7 @@ def select_jobs(suite: Suite, criteria: tuple[str, ...]) -> Suite:
             f"--only {' '.join(criteria)} selects none of the {len(suite.jobs)} jobs of suite "
             f"{suite.name!r}; check the values against its file ({suite.path})"
         )
-    return dataclasses.replace(suite, jobs=tuple(jobs))
+    return dataclasses.replace(suite, jobs=tuple(jobs), only=suite.only + tuple(criteria))
 
 
 def shipped_suites() -> tuple[str, ...]:

@@ -93,7 +93,8 @@ def test_key_is_readable_and_content_addressed() -> None:
 def test_select_jobs_keeps_the_keys_and_matches_every_criterion() -> None:
     paper = load_suite("paper")
     part = select_jobs(paper, ("seed=0", "period=jan", "city=Pittsburgh,CLUE-5Zone-Tucson-v0"))
-    assert part.name == paper.name and part.jobs
+    assert part.name == paper.name and part.jobs and not paper.only
+    assert part.only == ("seed=0", "period=jan", "city=Pittsburgh,CLUE-5Zone-Tucson-v0")
     assert {(j.seed, j.period) for j in part.jobs} == {(0, "jan")}
     assert {j.city for j in part.jobs} == {"Pittsburgh", "Tucson"}
     assert {j.key for j in part.jobs} <= {j.key for j in paper.jobs}  # same files
