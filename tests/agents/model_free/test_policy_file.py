@@ -214,3 +214,19 @@ def test_pretrained_lookup(ppo_file, observations, monkeypatch, tmp_path) -> Non
         factory.model_path("pretrained:../tiny_ppo")
     with pytest.raises(ValueError, match="holds a ppo agent; evaluate it with --agent ppo"):
         make_sb3_agent(env, SB3Config(model="pretrained:tiny_ppo"), "sac")
+
+
+@pytest.mark.parametrize("name", ["ppo-pittsburgh", "sac-pittsburgh"])
+def test_shipped_pretrained_policies_act_in_bounds(name: str) -> None:
+    assert name in factory.pretrained_names()
+    algo = name.split("-")[0]
+    env = gym.make("CLUE-5Zone-Pittsburgh-v0", period=("01-07", 1))
+    agent = make_sb3_agent(env, SB3Config(model=f"pretrained:{name}"), algo)
+    obs, _ = env.reset(seed=0)
+    for _ in range(8):
+        action, _ = agent.predict(obs)
+        assert action.shape == env.action_space.shape
+        assert np.all((action >= 15.0) & (action <= 30.0))
+        obs, *_ = env.step(action)
+    assert agent.info.timesteps >= 40_000 and agent.info.env_id == "CLUE-5Zone-Pittsburgh-v0"
+    env.close()
