@@ -54,15 +54,31 @@ NOTES = """\
   draw 18 % more coil load than EnergyPlus. Low-speed steps match EnergyPlus's coil input to
   0.1 %; blended steps sit below the interpolation of its curves, hence a fitted factor on
   the high-speed input.
-* What is left (per-component table after the refit): the coil's COP and the indoor humidity
-  now follow EnergyPlus within ~2 % and ~0.3 g/kg in every city; the remaining monthly error
-  is load. In winter the RC model heats 60–100 kWh a month more than EnergyPlus (reheat and
-  the AHU coil) while its DX coil sees half of EnergyPlus's load, which points at a cooler
-  mixed air (return air through the plenum); in Tucson the fan draws 5–12 % less than
-  EnergyPlus's all year (not the site's air density: sizing the flows at Tucson's density
-  overshoots it); under Sinergym's summer band (23–26 °C) Tucson's coil load and reheat sit
-  5–8 % below EnergyPlus's. These leave the calibration cities' hold-out schedules above 5 %
-  in some months (Tucson, New York), while the hold-out cities meet it.
+* Return air and roof (diagnosed per component against EnergyPlus's node temperatures and
+  flows, plenum heat balance and roof surface outputs): the return air had been the lumped
+  plenum node (surfaces and air in one) fed by the minimum flows, 0.5–1.0 K below
+  EnergyPlus's plenum air all year (Pittsburgh: 17.1 vs 18.1 °C in January, 22.7 vs 23.4 °C in
+  June), so the mix was cooler and the AHU coil heated 96 kWh more in January; and the roof's
+  sol-air carried an ASHRAE sky correction and the ISO outside film, while the epJSON's
+  SimpleCombined outside coefficient (D + E V + F V² at the local wind) has no sky exchange:
+  the RC roof sat 4–6 K below EnergyPlus's roof surface (January −2.6 vs 1.6 °C, July 23.2 vs
+  29.5 °C) and gave the plenum 37 W in July against EnergyPlus's 699 W. Now the return air is
+  the plenum air, in steady state between the terminals' actual flows, the lights'
+  return-air heat and convection to the plenum's surfaces (the epJSON's Simple inside
+  convection, 2481 W/K), and the sol-air temperatures use SimpleCombined's coefficient at each
+  step's wind. Before the refit that put the roof surface at 1.7 / 29.9 °C (January / July),
+  the roof's heat at −1864 / +721 W (EnergyPlus −2064 / +699 W), and the return and mixed air
+  within 0.2 K and 0.05 K of EnergyPlus's in every month. The refit (cost 14130 -> 694, was
+  14682 -> 837) moved the factor on the DX coil's high-speed input from 0.753 to 0.945: most
+  of it had stood in for the cooler mix.
+* What is left: the refit lowers the ceiling conductance (0.72) and raises the roof's (1.36),
+  which puts Pittsburgh's winter return air 1.1 K below EnergyPlus's again (January 17.0 vs
+  18.1 °C; AHU coil +160 kWh, DX load and reheat below), balanced within the month's 5 %.
+  Under Sinergym's summer band (23–26 °C) Tucson's supply flow sits 9–11 % below
+  EnergyPlus's (July 0.83 vs 0.93 kg/s), its fan 12–15 %, its coil load 5–6 % and its reheat
+  7–9 %: July to September miss 5 % (−7.7 % in September), as before the change. Chicago
+  under the same schedule misses it in September (+5.6 %). The other 14 cases meet both
+  targets.
 """
 HOLDOUT_CITIES = ("Chicago", "Sterling")
 SCHEDULES = ("default", "random-holdout", "sinergym-rbc")

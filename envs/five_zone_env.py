@@ -155,6 +155,11 @@ class FiveZoneEnv(gym.Env):
       and condenser temperature, ADP/bypass-factor SHR, low-speed cycling with its PLF curve,
       speed blending), the zones' cooling capacity scaling with their cooling setpoint, and
       the ``[calibration]`` refitted.
+    * v0, return air and roof (same observation, action and reward): the return air is the
+      plenum air, a quasi-steady balance of the terminals' actual flows, the lights' return-air
+      heat and convection to the plenum's surfaces (no longer the lumped plenum node at the
+      minimum flows); the sol-air temperatures use the epJSON's SimpleCombined outside
+      coefficient at the local wind, without a sky correction; the ``[calibration]`` refitted.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}

@@ -21,6 +21,8 @@ action:
    zone then needs colder air at its terminal's maximum flow, the supply temperature drops
    (SetpointManager:Warmest, down to 12 °C), the minimum-flow air's effect on the free
    response is shifted accordingly (``mats`` column 22) and the thermostat is solved again.
+   The terminals' flows then give the return air's heat into the plenum (:func:`_return_air`,
+   ``mats`` column 23), and the thermostat is solved once more with it.
 4. Electric power of the VAV-reheat plant (see :func:`_power_and_reward`), the indoor
    humidity ratio (a second state, ``hum``: moisture balance of outdoor air, infiltration,
    occupants and the DX coil's dehumidification), and the reward.
@@ -53,7 +55,9 @@ REC_LATENT = 57  # latent load on the DX coil, W
 REC_HUMIDITY = 58  # indoor humidity ratio (return air) at the step's end, kg/kg
 REC_DX_RUNTIME = 59  # DX coil runtime fraction
 REC_COIL_SENSIBLE = 60  # sensible load on the DX coil, W
-N_REC = 61
+REC_T_RETURN = 61  # return air temperature (the plenum air, into the mixing box), °C
+REC_Q_RETURN = 62  # heat the return air gives the plenum node (its surfaces), W
+N_REC = 63
 STEP_KWH_PER_W = 0.25 / 1000.0  # a 15-minute step
 STEP_SECONDS = 900.0
 DESIGN_COOLING_SETPOINT = 23.9  # °C, the zone temperature the cooling capacities are sized at
@@ -173,7 +177,8 @@ EP_OA = 24  # minimum outdoor-air flow (m³/s): design × Min OA Sched
 EP_COMFORT = 25  # 2 columns: comfort band
 EP_WEIGHT = 27  # 3 columns: w, λ_E, λ_T
 EP_W_OUT, EP_PRESSURE = 30, 31  # outdoor humidity ratio (kg/kg), station pressure (Pa)
-EP_COLS = 32
+EP_L_RETURN = 32  # the lights' return-air heat (into the plenum air), W
+EP_COLS = 33
 # Entries of the constant vector ``consts`` (CONST_COLS,).
 C_PEOPLE = 0  # 3: sensible polynomial c0, c1, c2
 C_RAD = 3  # 5: occupants' radiant fraction
@@ -189,7 +194,10 @@ C_TS_MIN, C_FAN_AIR = 44, 45  # Warmest minimum supply °C, fan heat share into 
 C_VMAX = 46  # 5: VAV maximum flow per zone, m³/s
 C_ACTIVITY, C_RHO_HFG = 51, 52  # occupants' total heat W/person, ρ·h_fg of water J/m³
 C_DX = 53  # DX_COLS: the DX coil and the moisture balance (offsets in envs.dx_coil)
-CONST_COLS = C_DX + DX_COLS
+C_PLENUM_G = C_DX + DX_COLS  # plenum air to its surfaces (convection), W/K
+C_PLENUM_CAP = C_PLENUM_G + 1  # the plenum node's heat capacity, J/K
+CONST_COLS = C_PLENUM_CAP + 1
+PLENUM_NODE = 10
 LOW, HIGH = 15.0, 30.0
 
 
@@ -227,8 +235,9 @@ def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs, rec):
         hum: ``(1,)`` indoor humidity ratio (kg/kg), updated in place.
         k: step index into the episode table.
         action: ``(10,)`` [heating 1..5, cooling 1..5] or ``(2,)`` shared setpoints, °C.
-        mats: ``(12, 23)`` = [Ad | Bq_air | Bq_mass | Bd_supply] (response to heat into zone
-            air / mass, and to the supply-air temperature).
+        mats: ``(12, 24)`` = [Ad | Bq_air | Bq_mass | Bd_supply | Bq_plenum] (response to
+            heat into zone air / mass, to the supply-air temperature and to heat into the
+            plenum node).
         ep: ``(n_steps, EP_COLS)`` per-step exogenous table; consts: ``(CONST_COLS,)``.
         head: ``(n_steps, 14)`` float32 calendar, weather and occupancy observation fields.
         forecast: ``(9, n_steps)`` float32 disturbances for the forecast part.
@@ -285,7 +294,25 @@ def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs, rec):
         for i in range(n):
             xf[i] += mats[i, col] * (ts - consts[C_TS])
         ideal_hvac(xf[:N_Z], gq, hsp, csp, cap_h, cap_c, q)
+    # The return air's heat into the plenum follows the terminals' flows: from this solve's,
+    # then the thermostat is solved again with it (the zones feel the plenum only through
+    # their ceilings, so the flows hardly change).
+    t_end = np.empty(N_Z)
+    v = np.empty(N_Z)
+    for z in range(N_Z):
+        t = xf[z]
+        for j in range(N_Z):
+            t += gq[z, j] * q[j]
+        t_end[z] = t
+    _zone_flows(t_end, q, ts, consts, v)
+    q_ret, t_ret = _return_air(t_end, x[PLENUM_NODE], v, ep[k, EP_L_RETURN], consts)
+    col = n + 2 * N_Z + 1
+    for i in range(n):
+        xf[i] += mats[i, col] * q_ret
+    ideal_hvac(xf[:N_Z], gq, hsp, csp, cap_h, cap_c, q)
     rec[REC_SUPPLY] = ts
+    rec[REC_T_RETURN] = t_ret
+    rec[REC_Q_RETURN] = q_ret
     for i in range(n):
         s = xf[i]
         for z in range(N_Z):
@@ -319,6 +346,42 @@ def _warmest_supply(xf, gq, q, consts):
             load = rc * consts[C_VMIN + z] * (tz - t_max) - q[z]
             ts = min(ts, tz - load / (rc * consts[C_VMAX + z]))
     return max(ts, consts[C_TS_MIN])
+
+
+@njit(cache=True)
+def _zone_flows(t_air, q, ts, consts, v):
+    """Each terminal's supply flow ``v`` (5,) m³/s for the heat rates ``q`` (5,) W at supply
+    air ``ts`` °C: the minimum flow while heating (the coil reheats it), opened by
+    ``(−q) / (ρc (T_z − T_s))`` while cooling (``t_air`` (5,): the zones' temperatures)."""
+    rc = consts[C_RHOCP]
+    for z in range(N_Z):
+        v[z] = consts[C_VMIN + z]
+        if q[z] < 0.0:
+            v[z] += -q[z] / (rc * max(t_air[z] - ts, 1.0))
+
+
+@njit(cache=True)
+def _return_air(t_zone, t_plenum, v, lights, consts):
+    """Heat (W) the return air gives the plenum node, and the return air temperature (°C).
+
+    The zones' air (flows ``v`` (5,) m³/s at ``t_zone`` (5,) °C) and the lights' return-air
+    heat ``lights`` (W) enter the plenum air, which exchanges ``G`` (convection, W/K) with the
+    plenum's surfaces, the node at ``t_plenum``. The air's own capacity is small (a time
+    constant of minutes), so it is in steady state: ``T_ret = (Σ ṁc_z T_z + L + G T_p) /
+    (Σ ṁc_z + G)``, and the node gains ``G (T_ret − T_p) = a (T̄_z − T_p) + G/(ṁc + G) L``
+    with ``a = ṁc G / (ṁc + G)``. That exchange is explicit in ``T_p`` (start of step), at
+    its exact mean over the step ``a φ(a dt / C_p)`` (as for infiltration): stable for any flow.
+    """
+    rc, g = consts[C_RHOCP], consts[C_PLENUM_G]
+    m, mt = 0.0, 0.0
+    for z in range(N_Z):
+        m += rc * v[z]
+        mt += rc * v[z] * t_zone[z]
+    a = m * g / (m + g)
+    ratio = a * STEP_SECONDS / consts[C_PLENUM_CAP]
+    phi = -np.expm1(-ratio) / ratio if ratio > 1e-12 else 1.0
+    q_ret = a * phi * (mt / m - t_plenum) + g / (m + g) * lights
+    return q_ret, t_plenum + q_ret / g
 
 
 @njit(cache=True)
@@ -371,7 +434,8 @@ def _power_and_reward(x, hum, k, q, ep, consts, rec):
 
     Terminals: a zone that heats runs at minimum flow and reheats (``q / η``); a zone that cools
     opens to ``V_min + (−q) / (ρc (T_z − T_s))``, at this step's supply temperature ``T_s``
-    (:func:`_warmest_supply`). Air handler: return air from the plenum mixes with outdoor air
+    (:func:`_warmest_supply`). Air handler: the return air (the plenum air, :func:`_return_air`)
+    mixes with outdoor air
     (the proportional minimum fraction, or more when the economizer's dry-bulb limits allow and
     it helps reach the coil target); the fan follows its part-load curve on the total flow and
     its heat warms the air after the coils, so they aim at ``T_s − P_fan / (ρc V)``
@@ -387,15 +451,14 @@ def _power_and_reward(x, hum, k, q, ep, consts, rec):
     t_out = ep[k, EP_TOUT]
     reheat = 0.0
     v_tot = 0.0
+    v = np.empty(N_Z)
+    _zone_flows(x, q, ts, consts, v)
     for z in range(N_Z):
-        v = consts[C_VMIN + z]
         h = 0.0
         if q[z] >= 0.0:
             h = q[z] / consts[C_REHEAT_EFF]
-        else:
-            v += -q[z] / (rc * max(x[z] - ts, 1.0))
         reheat += h
-        v_tot += v
+        v_tot += v[z]
         rec[REC_ZONE_POWER + z] = h
         rec[REC_Q_HVAC + z] = q[z]
     ff = min(max(v_tot / consts[C_VDESIGN], consts[C_FAN_MIN]), 1.0)
@@ -404,7 +467,7 @@ def _power_and_reward(x, hum, k, q, ep, consts, rec):
     # The draw-through fan heats the air after the coils (SetpointManager:MixedAir): the coils
     # aim at the supply temperature less the fan's temperature rise.
     t_coil = ts - consts[C_FAN_AIR] * fan_el / (rc * v_tot)
-    t_ret = x[10]  # return air comes back through the plenum
+    t_ret = rec[REC_T_RETURN]  # the plenum air (:func:`_return_air`)
     # Controller:OutdoorAir "ProportionalMinimum": the minimum outdoor-air fraction is the design
     # minimum over the design supply flow, whatever the current flow.
     f = min(ep[k, EP_OA] / consts[C_VDESIGN], 1.0)

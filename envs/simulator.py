@@ -28,6 +28,7 @@ from envs.thermal import (
     N_INPUTS,
     N_NODES,
     N_ZONES,
+    PLENUM,
     RHO_CP_AIR,
     U_GROUND,
     U_OUT,
@@ -73,7 +74,7 @@ class Plant:
     people_c: np.ndarray  # (3,)
     people_rad: np.ndarray  # (5,)
     area_frac: np.ndarray  # (5,)
-    mats: np.ndarray  # (12, 23) [Ad | Bq_air | Bq_mass | Bd supply air] for the kernel
+    mats: np.ndarray  # (12, 24) [Ad | Bq_air | Bq_mass | Bd supply air | Bd plenum heat]
     consts: np.ndarray  # (kernel.CONST_COLS,) for the kernel
 
 
@@ -101,15 +102,17 @@ def make_plant(building: Building) -> Plant:
         cal.get("cooling_load_scale", 1.0), sz["supply_air_temperature_min"],
         h["fan_motor_in_airstream_fraction"]]
     latent = [building.activity_w_per_person, RHO_AIR * H_FG]
+    plenum = [building.plenum["air_convection_w_per_k"], net.capacity[PLENUM]]
     consts = np.concatenate([people_c, people_rad, cap_h, cap_c, v_min, area / area.sum(),
-                             plant_scalars, v_max, latent, dx_constants(building)])
+                             plant_scalars, v_max, latent, dx_constants(building), plenum])
     assert consts.shape == (kernel.CONST_COLS,)
     return Plant(
         ad=ad, bd=bd, bq_air=bq_air, bq_mass=bq_mass,
         gq=np.ascontiguousarray(bd[AIR, U_Q_AIR:U_Q_AIR + N_ZONES]), capacity=net.capacity,
         cap_heating=cap_h, cap_cooling=cap_c, people_c=people_c, people_rad=people_rad,
         area_frac=area / area.sum(),
-        mats=np.ascontiguousarray(np.hstack([ad, bq_air, bq_mass, bd[:, U_SUPPLY:U_SUPPLY + 1]])),
+        mats=np.ascontiguousarray(np.hstack([ad, bq_air, bq_mass, bd[:, U_SUPPLY:U_SUPPLY + 1],
+                                             bd[:, U_Q_PLENUM:U_Q_PLENUM + 1]])),
         consts=consts,
     )
 
@@ -144,7 +147,7 @@ class YearInputs:
     infiltration_sched: np.ndarray  # (n,)
     heat_air: np.ndarray  # (n, 5) solar + convective internal gains, W
     heat_mass: np.ndarray  # (n, 5) radiant internal gains + solar on the mass, W
-    heat_plenum: np.ndarray  # (n,) lights' return-air share, W
+    heat_plenum: np.ndarray  # (n,) lights' return-air share (into the plenum air), W
     solair_add_wall: np.ndarray  # (n, 5) sol-air minus outdoor temperature, K
     solair_add_plenum: np.ndarray  # (n,)
     solair_add_roof: np.ndarray  # (n,)
@@ -188,19 +191,32 @@ def year_inputs(building: Building, weather: StepWeather, holidays: tuple[str, .
     summer = (cal[:, 0] >= 6) & (cal[:, 0] <= 9)
     comfort = np.where(summer[:, None], SUMMER_BAND, WINTER_BAND)
     month = cal[:, 0].astype(int) - 1
+    wind = np.asarray(weather.wind_speed, dtype=float)
+    zone_wind = np.array([z.infiltration_wind_factor for z in zones])
     return YearInputs(
         weather=weather, calendar=cal, occupants=occ, infiltration_sched=sch["infil_sch"],
         heat_air=((1 - to_mass) * (window_gain + lights * rad_l + equip * rad_e)
                   + lights * (1 - ret - rad_l) + equip * (1 - rad_e)),
         heat_mass=to_mass * (window_gain + lights * rad_l + equip * rad_e),
         heat_plenum=(lights * ret).sum(axis=1),
-        solair_add_wall=c["wall_solar_absorptance"] * c["r_se"] * sol.wall_irradiance,
-        solair_add_plenum=c["wall_solar_absorptance"] * c["r_se"] * sol.plenum_wall_irradiance,
-        solair_add_roof=(c["roof_solar_absorptance"] * c["r_se"] * sol.roof_irradiance
+        solair_add_wall=(c["wall_solar_absorptance"] * sol.wall_irradiance
+                         / outside_h(c["wall_outside_h"], wind[:, None] * zone_wind[None, :])),
+        solair_add_plenum=c["wall_solar_absorptance"] * sol.plenum_wall_irradiance / outside_h(
+            c["wall_outside_h"], wind * c["plenum_wall_wind_factor"]),
+        solair_add_roof=(c["roof_solar_absorptance"] * sol.roof_irradiance
+                         / outside_h(c["roof_outside_h"], wind * c["roof_wind_factor"])
                          - building.model["sky_temperature_correction"]),
         ground=np.asarray(building.ground_monthly)[month], comfort=comfort,
         min_oa=sch["min_oa_sched"],
     )
+
+
+def outside_h(coefficients: list[float], wind: np.ndarray) -> np.ndarray:
+    """The outside surface's combined coefficient W/(m²K) at the local wind ``wind`` m/s (any
+    shape): EnergyPlus's SimpleCombined ``D + E V + F V²``; the sol-air temperature rises
+    by ``α I / h`` over the outdoor air."""
+    d, e, f = coefficients
+    return d + e * wind + f * wind * wind
 
 
 def weather_solar(building: Building, weather: StepWeather) -> SolarGains:
@@ -258,7 +274,8 @@ def episode_arrays(building: Building, plant: Plant, year: YearInputs, index: np
     u[:, U_GROUND] = year.ground[index]
     u[:, U_Q_AIR:U_Q_AIR + N_ZONES] = year.heat_air[index]
     u[:, U_Q_MASS:U_Q_MASS + N_ZONES] = year.heat_mass[index]
-    u[:, U_Q_PLENUM] = year.heat_plenum[index]
+    # The plenum node's heat input (u[:, U_Q_PLENUM]) is the return air's, which the kernel
+    # computes from each step's flows and the lights' return-air heat (column EP_L_RETURN).
     u[:, U_SUPPLY] = building.sizing["supply_air_temperature"] + building.calibration.get(
         "supply_air_offset", 0.0)
     wind = w.wind_speed[index]
@@ -277,7 +294,8 @@ def episode_arrays(building: Building, plant: Plant, year: YearInputs, index: np
         u @ plant.bd.T, dry_bulb, g * phi, year.occupants[index], t_cond,
         h["outdoor_air_m3s"] * year.min_oa[index], year.comfort[index],
         wgt, np.full(n, LAMBDA_E), np.full(n, LAMBDA_T),
-        humidity_ratio(dry_bulb, w.rel_humidity[index], w.pressure[index]), w.pressure[index]])
+        humidity_ratio(dry_bulb, w.rel_humidity[index], w.pressure[index]), w.pressure[index],
+        year.heat_plenum[index]])
     assert table.shape[1] == kernel.EP_COLS
     return EpisodeArrays(table=np.ascontiguousarray(table, dtype=float), u=u)
 

@@ -1,8 +1,10 @@
 """The RC thermal network of the five-zone building and its exact discretisation.
 
 Nodes (n = 12): zone air 0–4, zone mass 5–9 (floor slab, the zone's half of interior walls and
-the inner layers of its exterior walls), plenum 10 (plenum air with the roof's inner wood deck
-and the plenum walls), roof 11 (the roof's outer gravel and built-up layers, outside the
+the inner layers of its exterior walls), plenum 10 (the plenum's surfaces, the roof's inner
+wood deck and the plenum walls, with the plenum air's heat capacity; the air itself, the return
+air, is a quasi-steady balance of the zones' return air and these surfaces, see
+``envs.kernel``), roof 11 (the roof's outer gravel and built-up layers, outside the
 insulation).
 
 Conductances (W/K), films per ISO 6946 as in the data file:
@@ -21,8 +23,9 @@ sol-air, 8 ground, 9–13 heat to zone air (W), 14–18 heat to zone mass (W), 1
 plenum (W), 20 the VAV supply-air temperature. The VAV terminals' constant minimum flow
 (10 % of each zone's EnergyPlus-autosized maximum, the fan runs all year) is a conductance
 ρc·V_min from each zone's air to the supply-air temperature; the thermostat's heat rate comes
-on top (reheat, or extra cold air). That air returns through the plenum, warming it:
-``ρc·V_min (T_zone − T_plenum)`` flows into the plenum node (one-way advection).
+on top (reheat, or extra cold air). The air returns through the plenum: as its flow changes
+every step, the heat it brings the plenum's surfaces is not part of this network but a heat
+input to the plenum node (input 19) that the kernel computes (``envs.kernel``, return air).
 Continuous model ``C dx/dt = -K x + G u_T + q``; discretised exactly with the
 matrix exponential (Van Loan): ``x[k+1] = Ad x[k] + Bd u[k]``. Time-varying parts (infiltration,
 the occupants' temperature-dependent sensible heat) enter as heat inputs computed from the
@@ -62,15 +65,12 @@ class RCNetwork:
             (outdoor, own-wall sol-air, plenum-wall sol-air, roof sol-air, ground, supply air);
             column 1 means "this zone's wall sol-air" (input 1 + zone index).
         ua_outdoor: ``(5,)`` each zone's conductance to outdoors (windows + walls), W/K.
-        return_air: ``(5,)`` ρc·V_min of each zone's return air, which flows through the
-            plenum: the plenum gains ``Σ_z return_air_z (T_z − T_plenum)`` (advection, one-way).
     """
 
     capacity: np.ndarray
     conductance: np.ndarray
     boundary: np.ndarray
     ua_outdoor: np.ndarray
-    return_air: np.ndarray
 
     def continuous(self) -> tuple[np.ndarray, np.ndarray]:
         """``(A, B)`` with ``dx/dt = A x + B u``: ``(n, n)`` and ``(n, m)``."""
@@ -88,8 +88,6 @@ class RCNetwork:
             b[z, U_Q_AIR + z] = 1.0
             b[5 + z, U_Q_MASS + z] = 1.0
         b[PLENUM, U_Q_PLENUM] = 1.0
-        k[PLENUM, :N_ZONES] -= self.return_air
-        k[PLENUM, PLENUM] += self.return_air.sum()
         inv_c = 1.0 / self.capacity
         return -k * inv_c[:, None], b * inv_c[:, None]
 
@@ -171,8 +169,7 @@ def build_network(b: Building) -> RCNetwork:
     if not np.allclose(g, g.T):
         raise ValueError("interior wall areas are not symmetric between zones; check the "
                          "building file's interior_walls tables")
-    return RCNetwork(capacity=cap, conductance=g, boundary=bnd, ua_outdoor=ua,
-                     return_air=bnd[:N_ZONES, 5].copy())
+    return RCNetwork(capacity=cap, conductance=g, boundary=bnd, ua_outdoor=ua)
 
 
 def radiant_to_mass_fraction(b: Building) -> float:

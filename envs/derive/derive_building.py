@@ -38,6 +38,13 @@ RHO_AIR = 1.204  # kg/m³ at 20 °C
 CP_AIR = 1006.0  # J/(kg K)
 R_SE = 0.04
 R_SI_WALL, R_SI_UP, R_SI_DOWN = 0.13, 0.10, 0.17
+# SurfaceConvectionAlgorithm:Inside Simple (EnergyPlus ConvectionCoefficients), W/(m²K)
+H_SIMPLE_VERTICAL, H_SIMPLE_ENHANCED, H_SIMPLE_REDUCED = 3.076, 4.040, 0.948
+# SurfaceConvectionAlgorithm:Outside SimpleCombined (EnergyPlus CalcASHRAESimpleExtConvCoeff):
+# h = D + E V + F V² W/(m²K) at the local wind V, per roughness; radiation included, no sky term.
+SIMPLE_COMBINED = {"VeryRough": (11.58, 5.894, 0.0), "Rough": (12.49, 4.065, 0.028),
+                   "MediumRough": (10.79, 4.192, 0.0), "MediumSmooth": (8.23, 4.0, -0.057),
+                   "Smooth": (10.22, 3.1, 0.0), "VerySmooth": (8.23, 3.33, -0.036)}
 SIGMA = 5.67e-8
 ZONES = ("SPACE1-1", "SPACE2-1", "SPACE3-1", "SPACE4-1", "SPACE5-1")
 PLENUM = "PLENUM-1"
@@ -218,7 +225,23 @@ def build_toml(ep: dict, source_name: str, source_sha: str) -> str:
     w(f"r_si_wall = {R_SI_WALL}  # ISO 6946 inside film, horizontal heat flow")
     w(f"r_si_up = {R_SI_UP}  # ISO 6946 inside film, upward heat flow")
     w(f"r_si_down = {R_SI_DOWN}  # ISO 6946 inside film, downward heat flow")
-    w(f"r_se = {R_SE}  # ISO 6946 outside film")
+    w(f"r_se = {R_SE}  # ISO 6946 outside film (conductances; sol-air uses the h below)")
+    algo = next(iter(ep["SurfaceConvectionAlgorithm:Outside"].values()))["algorithm"]
+    if algo != "SimpleCombined":
+        raise ValueError(f"SurfaceConvectionAlgorithm:Outside is {algo!r}; the outside "
+                         "coefficients are derived for 'SimpleCombined' only")
+    for c, key in (("WALL-1", "wall"), ("ROOF-1", "roof")):
+        outer = _layers(ep, c)[0]["name"]
+        rough = ep["Material"][outer]["roughness"]
+        w(f"{key}_outside_h = {list(SIMPLE_COMBINED[rough])}  # SurfaceConvectionAlgorithm:"
+          f"Outside SimpleCombined, {outer} {rough}: h = D + E V + F V² at the local wind V")
+    z_roof = max(v["vertex_z_coordinate"] for s in ep["BuildingSurface:Detailed"].values()
+                 if s["surface_type"] == "Roof" for v in s["vertices"])
+    z_wall = next(iter(ep["Zone"].values()))["ceiling_height"]
+    w(f"roof_wind_factor = {_local_wind_factor(ep, z_roof)}  # local wind at the roof "
+      f"({z_roof} m) over met-station wind")
+    w(f"plenum_wall_wind_factor = {_local_wind_factor(ep, 0.5 * (z_wall + z_roof))}  # at the "
+      "plenum walls' mid-height")
     opaque_abs = {c: ep["Material"].get(_layers(ep, c)[0]["name"], {}).get("solar_absorptance", 0.7)
                   for c in ("WALL-1", "ROOF-1")}
     w(f"wall_solar_absorptance = {opaque_abs['WALL-1']}  # Material WD01 (WALL-1 outside layer)")
@@ -229,6 +252,17 @@ def build_toml(ep: dict, source_name: str, source_sha: str) -> str:
     w(f"volume = {zone_ep[PLENUM]['volume']}  # Zone PLENUM-1 volume, m³")
     w(f"roof_area = {round(geo['plenum']['roof_area'], 3)}  # TOP-1, m²")
     w(f"wall_area = {round(geo['plenum']['wall_area'], 3)}  # WALL-1P*, m²")
+    algo = next(iter(ep["SurfaceConvectionAlgorithm:Inside"].values()))["algorithm"]
+    if algo != "Simple":
+        raise ValueError(f"SurfaceConvectionAlgorithm:Inside is {algo!r}; the plenum air's "
+                         "convection is derived for 'Simple' only")
+    # The plenum air lies between the roof's underside and the ceilings' top faces, so one of
+    # the two horizontal faces sees enhanced and the other reduced convection.
+    h_conv = (H_SIMPLE_ENHANCED + H_SIMPLE_REDUCED) * geo["plenum"]["roof_area"] + (
+        H_SIMPLE_VERTICAL * geo["plenum"]["wall_area"])
+    w(f"air_convection_w_per_k = {round(h_conv, 2)}  # plenum air to its surfaces: Simple "
+      f"inside convection, roof and ceilings {H_SIMPLE_ENHANCED} + {H_SIMPLE_REDUCED}, walls "
+      f"{H_SIMPLE_VERTICAL} W/m²K")
     w("")
     people = {p["zone_or_zonelist_or_space_or_spacelist_name"]: p for p in ep["People"].values()}
     lights = {p["zone_or_zonelist_or_space_or_spacelist_name"]: p for p in ep["Lights"].values()}
@@ -377,7 +411,8 @@ def build_toml(ep: dict, source_name: str, source_sha: str) -> str:
     w("")
     w("[model]  # RC structure choices (not in the epJSON); calibrated in issue #4")
     w("air_capacity_multiplier = 1.0  # ZoneCapacitanceMultiplier:ResearchSpecial default")
-    w("sky_temperature_correction = 3.9  # K below outdoor for horizontal surfaces (ASHRAE)")
+    w("sky_temperature_correction = 0.0  # K below outdoor for horizontal surfaces: none, as "
+      "SimpleCombined's h is to the outdoor air")
     w("fan_always_on = true  # FanAvailSched is 1 all year")
     return "\n".join(lines) + "\n"
 

@@ -54,6 +54,7 @@ def test_energy_balance_closes_every_step():
         u[9:14] += (1 - rad) * q_people + rec[kernel.REC_Q_INFIL:kernel.REC_Q_INFIL + 5]
         u[9:14] += rec[kernel.REC_Q_HVAC:kernel.REC_Q_HVAC + 5]
         u[14:19] += rad * q_people
+        u[19] += rec[kernel.REC_Q_RETURN]  # the return air's heat into the plenum node
         x1 = sim.x
         stored = float(net.capacity @ (x1 - x0))
         integral = sx @ x0 + su @ u
@@ -66,8 +67,6 @@ def test_energy_balance_closes_every_step():
                 t_b = u[1 + i] if col == 1 else temps_in[col]
                 boundary += g * (t_b * DT - integral[i])
         sources = DT * float(u[9:20].sum())
-        # Return air carries the zones' heat into the plenum (advection, not a conductance).
-        boundary += float(net.return_air @ (integral[:5] - integral[10]))
         worst = max(worst, abs(stored - boundary - sources) / max(abs(stored), 1e5))
     assert worst < 1e-8
 
