@@ -68,17 +68,28 @@ NOTES = """\
   convection, 2481 W/K), and the sol-air temperatures use SimpleCombined's coefficient at each
   step's wind. Before the refit that put the roof surface at 1.7 / 29.9 °C (January / July),
   the roof's heat at −1864 / +721 W (EnergyPlus −2064 / +699 W), and the return and mixed air
-  within 0.2 K and 0.05 K of EnergyPlus's in every month. The refit (cost 14130 -> 694, was
-  14682 -> 837) moved the factor on the DX coil's high-speed input from 0.753 to 0.945: most
-  of it had stood in for the cooler mix.
-* What is left: the refit lowers the ceiling conductance (0.72) and raises the roof's (1.36),
-  which puts Pittsburgh's winter return air 1.1 K below EnergyPlus's again (January 17.0 vs
-  18.1 °C; AHU coil +160 kWh, DX load and reheat below), balanced within the month's 5 %.
-  Under Sinergym's summer band (23–26 °C) Tucson's supply flow sits 9–11 % below
-  EnergyPlus's (July 0.83 vs 0.93 kg/s), its fan 12–15 %, its coil load 5–6 % and its reheat
-  7–9 %: July to September miss 5 % (−7.7 % in September), as before the change. Chicago
-  under the same schedule misses it in September (+5.6 %). The other 14 cases meet both
-  targets.
+  within 0.2 K and 0.05 K of EnergyPlus's in every month.
+* Terminal outdoor air and fan density (diagnosed on Tucson under Sinergym's 23–26 °C summer
+  band, where the supply flow sat 9–11 % below EnergyPlus's, the fan 12–15 %, the coil load
+  5–6 %: monthly electricity −7.7 %). The supply air is 18.00 °C in both models every hour;
+  the missing flow was at night, in zones 1, 3 and 5 while they reheat (EnergyPlus 0.096,
+  0.094, 0.177 kg/s against minimums of 0.074, 0.081, 0.079). Each epJSON VAV terminal names
+  an outdoor-air requirement (ZoneMinOARequirements: 0.00472 m³/s a person + 0.000508 m³/s
+  per m², times Min OARequirements Sched), and EnergyPlus holds the terminal's flow at least at
+  that outdoor air over the loop's outdoor-air fraction, which at night (Min OA Sched 0.02) is
+  0.003: zone 5's floor becomes 0.18 kg/s, as EnergyPlus runs it. The RC terminals now take
+  that floor (the loop's fraction from the proportional minimum or the economizer), the extra
+  air entering the zone at the supply temperature. And the fan's flow fraction now uses the
+  site's standard air density, as EnergyPlus's does (1.093 kg/m³ in Tucson at 809 m, 1.151 in
+  Pittsburgh, against 1.204 before): with EnergyPlus's own flows the fan formula then gives
+  its annual fan energy exactly in Pittsburgh (2668 kWh). The refit (cost 13829 -> 476; the
+  previous structure's fit ended at 694) moved the DX coil's high-speed factor to 0.838 and
+  the ceiling and roof conductance scales back near 1 (1.20, 1.04).
+* What is left: the hold-out cities under Sinergym's summer band run 3–5 % above
+  EnergyPlus from June to September (Chicago June +5.2 %, the one case above 5 %; Sterling
+  +4.4 %). The terminals and coils are sized once, from EnergyPlus's Pittsburgh sizing run,
+  while EnergyPlus autosizes them on each city's design days; per-city sizing is the next
+  suspect. The other 15 cases meet both targets.
 """
 HOLDOUT_CITIES = ("Chicago", "Sterling")
 SCHEDULES = ("default", "random-holdout", "sinergym-rbc")

@@ -160,6 +160,10 @@ class FiveZoneEnv(gym.Env):
       heat and convection to the plenum's surfaces (no longer the lumped plenum node at the
       minimum flows); the sol-air temperatures use the epJSON's SimpleCombined outside
       coefficient at the local wind, without a sky correction; the ``[calibration]`` refitted.
+    * v0, terminal outdoor air and fan density (same observation, action and reward): each VAV
+      terminal's flow stays at least at its zone's outdoor-air requirement over the loop's
+      outdoor-air fraction, as EnergyPlus holds it (more air at night and on weekends); the
+      fan's flow fraction uses the site's standard air density; the ``[calibration]`` refitted.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}

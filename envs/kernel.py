@@ -57,7 +57,8 @@ REC_DX_RUNTIME = 59  # DX coil runtime fraction
 REC_COIL_SENSIBLE = 60  # sensible load on the DX coil, W
 REC_T_RETURN = 61  # return air temperature (the plenum air, into the mixing box), °C
 REC_Q_RETURN = 62  # heat the return air gives the plenum node (its surfaces), W
-N_REC = 63
+REC_Q_MIN_AIR = 63  # 5 columns: heat of the terminals' outdoor-air-driven extra minimum flow, W
+N_REC = 68
 STEP_KWH_PER_W = 0.25 / 1000.0  # a 15-minute step
 STEP_SECONDS = 900.0
 DESIGN_COOLING_SETPOINT = 23.9  # °C, the zone temperature the cooling capacities are sized at
@@ -178,7 +179,9 @@ EP_COMFORT = 25  # 2 columns: comfort band
 EP_WEIGHT = 27  # 3 columns: w, λ_E, λ_T
 EP_W_OUT, EP_PRESSURE = 30, 31  # outdoor humidity ratio (kg/kg), station pressure (Pa)
 EP_L_RETURN = 32  # the lights' return-air heat (into the plenum air), W
-EP_COLS = 33
+EP_OA_ZONE = 33  # 5 columns: each VAV terminal's outdoor-air requirement, m³/s
+EP_FAN_VOLUME = 38  # fan volume per model flow: RHO_AIR / the site's standard air density
+EP_COLS = 39
 # Entries of the constant vector ``consts`` (CONST_COLS,).
 C_PEOPLE = 0  # 3: sensible polynomial c0, c1, c2
 C_RAD = 3  # 5: occupants' radiant fraction
@@ -196,7 +199,8 @@ C_ACTIVITY, C_RHO_HFG = 51, 52  # occupants' total heat W/person, ρ·h_fg of wa
 C_DX = 53  # DX_COLS: the DX coil and the moisture balance (offsets in envs.dx_coil)
 C_PLENUM_G = C_DX + DX_COLS  # plenum air to its surfaces (convection), W/K
 C_PLENUM_CAP = C_PLENUM_G + 1  # the plenum node's heat capacity, J/K
-CONST_COLS = C_PLENUM_CAP + 1
+C_AIR_CAP = C_PLENUM_CAP + 1  # 5: the zone air nodes' heat capacities, J/K
+CONST_COLS = C_AIR_CAP + N_Z
 PLENUM_NODE = 10
 LOW, HIGH = 15.0, 30.0
 
@@ -257,6 +261,17 @@ def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs, rec):
     q_air = np.empty(N_Z)
     q_mass = np.empty(N_Z)
     t_out = ep[k, EP_TOUT]
+    # The terminals' minimum flows, lifted by their outdoor-air requirement (at night) above
+    # the constant minimum that the network carries: the extra air, at the network's supply
+    # temperature, is an explicit exchange with the zone air (as infiltration).
+    v_floor = np.empty(N_Z)
+    _terminal_minimum(x, k, ep, consts, v_floor)
+    q_x = np.empty(N_Z)
+    for z in range(N_Z):
+        g = consts[C_RHOCP] * (v_floor[z] - consts[C_VMIN + z])
+        ratio = g * STEP_SECONDS / consts[C_AIR_CAP + z]
+        phi = -np.expm1(-ratio) / ratio if ratio > 1e-12 else 1.0
+        q_x[z] = g * phi * (consts[C_TS] - x[z])
     for z in range(N_Z):
         rec[REC_HSP + z] = hsp[z]
         rec[REC_CSP + z] = csp[z]
@@ -267,7 +282,7 @@ def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs, rec):
         rec[REC_Q_PEOPLE + z] = sens
         rec[REC_Q_INFIL + z] = inf
         rad = consts[C_RAD + z]
-        q_air[z] = (1.0 - rad) * sens + inf
+        q_air[z] = (1.0 - rad) * sens + inf + q_x[z]
         q_mass[z] = rad * sens
     n = x.shape[0]
     xf = np.empty(n)
@@ -288,7 +303,7 @@ def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs, rec):
         cap_c[z] = consts[C_CAPC + z] * max(csp[z] - consts[C_TS_MIN], 0.0) / (
             DESIGN_COOLING_SETPOINT - consts[C_TS_MIN])
     ideal_hvac(xf[:N_Z], gq, hsp, csp, cap_h, cap_c, q)
-    ts = _warmest_supply(xf, gq, q, consts)
+    ts = _warmest_supply(xf, gq, q, q_x, consts)
     if ts < consts[C_TS] - 1e-9:  # colder supply air: the free response and the rates change
         col = n + 2 * N_Z
         for i in range(n):
@@ -304,7 +319,7 @@ def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs, rec):
         for j in range(N_Z):
             t += gq[z, j] * q[j]
         t_end[z] = t
-    _zone_flows(t_end, q, ts, consts, v)
+    _zone_flows(t_end, q, ts, v_floor, consts, v)
     q_ret, t_ret = _return_air(t_end, x[PLENUM_NODE], v, ep[k, EP_L_RETURN], consts)
     col = n + 2 * N_Z + 1
     for i in range(n):
@@ -320,14 +335,35 @@ def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs, rec):
         x[i] = s
     for z in range(N_Z):
         rec[REC_TEMP + z] = x[z]
-    _power_and_reward(x, hum, k, q, ep, consts, rec)
+    _power_and_reward(x, hum, k, q, q_x, v_floor, ep, consts, rec)
     if obs.shape[0] > 0:
         _observation(x, k + 1, head, forecast, obs)
     return clipped
 
 
 @njit(cache=True)
-def _warmest_supply(xf, gq, q, consts):
+def _terminal_minimum(x, k, ep, consts, v_floor):
+    """Each terminal's minimum flow ``v_floor`` (5,) m³/s: its constant minimum, or more if its
+    outdoor-air requirement (``EP_OA_ZONE``) over the air loop's outdoor-air fraction asks for
+    more (EnergyPlus's VAV terminal with a DesignSpecification:OutdoorAir), up to the maximum.
+
+    The air loop's fraction is this step's estimate of :func:`_power_and_reward`'s: the
+    proportional minimum, or the economizer's (return air at the plenum node's start-of-step
+    temperature, coil target at the warmest supply air); EnergyPlus too uses the loop's fraction
+    of its previous iteration."""
+    f = min(ep[k, EP_OA] / consts[C_VDESIGN], 1.0)
+    t_out, t_ret = ep[k, EP_TOUT], x[PLENUM_NODE]
+    if consts[C_ECON_LO] <= t_out <= consts[C_ECON_HI] and t_out < t_ret - 1e-9:
+        f = min(max((t_ret - consts[C_TS]) / (t_ret - t_out), f), 1.0)
+    for z in range(N_Z):
+        v = consts[C_VMIN + z]
+        if f > 1e-9:
+            v = max(v, min(ep[k, EP_OA_ZONE + z] / f, consts[C_VMAX + z]))
+        v_floor[z] = v
+
+
+@njit(cache=True)
+def _warmest_supply(xf, gq, q, q_x, consts):
     """SetpointManager:Warmest: the warmest supply air (within [T_min, T_max]) that lets every
     cooling zone meet its load at the terminal's maximum flow.
 
@@ -343,19 +379,19 @@ def _warmest_supply(xf, gq, q, consts):
             tz = xf[z]
             for j in range(N_Z):
                 tz += gq[z, j] * q[j]
-            load = rc * consts[C_VMIN + z] * (tz - t_max) - q[z]
+            load = rc * consts[C_VMIN + z] * (tz - t_max) - q[z] - q_x[z]
             ts = min(ts, tz - load / (rc * consts[C_VMAX + z]))
     return max(ts, consts[C_TS_MIN])
 
 
 @njit(cache=True)
-def _zone_flows(t_air, q, ts, consts, v):
+def _zone_flows(t_air, q, ts, v_floor, consts, v):
     """Each terminal's supply flow ``v`` (5,) m³/s for the heat rates ``q`` (5,) W at supply
     air ``ts`` °C: the minimum flow while heating (the coil reheats it), opened by
     ``(−q) / (ρc (T_z − T_s))`` while cooling (``t_air`` (5,): the zones' temperatures)."""
     rc = consts[C_RHOCP]
     for z in range(N_Z):
-        v[z] = consts[C_VMIN + z]
+        v[z] = v_floor[z]
         if q[z] < 0.0:
             v[z] += -q[z] / (rc * max(t_air[z] - ts, 1.0))
 
@@ -429,7 +465,7 @@ def _observation(x, i, head, forecast, obs):
 
 
 @njit(cache=True)
-def _power_and_reward(x, hum, k, q, ep, consts, rec):
+def _power_and_reward(x, hum, k, q, q_x, v_floor, ep, consts, rec):
     """The VAV-reheat plant's electricity for this step's heat rates, and the reward.
 
     Terminals: a zone that heats runs at minimum flow and reheats (``q / η``); a zone that cools
@@ -452,7 +488,7 @@ def _power_and_reward(x, hum, k, q, ep, consts, rec):
     reheat = 0.0
     v_tot = 0.0
     v = np.empty(N_Z)
-    _zone_flows(x, q, ts, consts, v)
+    _zone_flows(x, q, ts, v_floor, consts, v)
     for z in range(N_Z):
         h = 0.0
         if q[z] >= 0.0:
@@ -461,7 +497,10 @@ def _power_and_reward(x, hum, k, q, ep, consts, rec):
         v_tot += v[z]
         rec[REC_ZONE_POWER + z] = h
         rec[REC_Q_HVAC + z] = q[z]
-    ff = min(max(v_tot / consts[C_VDESIGN], consts[C_FAN_MIN]), 1.0)
+        rec[REC_Q_MIN_AIR + z] = q_x[z]
+    # The model's flows are sea-level volumes (ρ = RHO_AIR); the fan moves the site's volume
+    # (EnergyPlus: mass over the standard density at the site's elevation).
+    ff = min(max(v_tot * ep[k, EP_FAN_VOLUME] / consts[C_VDESIGN], consts[C_FAN_MIN]), 1.0)
     c1, c2, c3, c4 = consts[C_FAN_C], consts[C_FAN_C + 1], consts[C_FAN_C + 2], consts[C_FAN_C + 3]
     fan_el = consts[C_FAN_W] * (c1 + c2 * ff + c3 * ff * ff + c4 * ff * ff * ff)
     # The draw-through fan heats the air after the coils (SetpointManager:MixedAir): the coils

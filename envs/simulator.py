@@ -104,7 +104,8 @@ def make_plant(building: Building) -> Plant:
     latent = [building.activity_w_per_person, RHO_AIR * H_FG]
     plenum = [building.plenum["air_convection_w_per_k"], net.capacity[PLENUM]]
     consts = np.concatenate([people_c, people_rad, cap_h, cap_c, v_min, area / area.sum(),
-                             plant_scalars, v_max, latent, dx_constants(building), plenum])
+                             plant_scalars, v_max, latent, dx_constants(building), plenum,
+                             net.capacity[:N_ZONES]])
     assert consts.shape == (kernel.CONST_COLS,)
     return Plant(
         ad=ad, bd=bd, bq_air=bq_air, bq_mass=bq_mass,
@@ -154,6 +155,7 @@ class YearInputs:
     ground: np.ndarray  # (n,)
     comfort: np.ndarray  # (n, 2)
     min_oa: np.ndarray  # (n,) Min OA Sched
+    terminal_oa: np.ndarray  # (n, 5) the VAV terminals' outdoor-air requirement, m³/s
 
 
 def _calendar(weather: StepWeather, holidays: tuple[str, ...]) -> np.ndarray:
@@ -208,7 +210,22 @@ def year_inputs(building: Building, weather: StepWeather, holidays: tuple[str, .
                          - building.model["sky_temperature_correction"]),
         ground=np.asarray(building.ground_monthly)[month], comfort=comfort,
         min_oa=sch["min_oa_sched"],
+        terminal_oa=terminal_outdoor_air(building, occ),
     )
+
+
+def terminal_outdoor_air(building: Building, occupants: np.ndarray) -> np.ndarray:
+    """Each VAV terminal's outdoor-air requirement ``(n, 5)`` m³/s for the occupants ``(n, 5)``:
+    the terminals' DesignSpecification:OutdoorAir (per person + per m² floor, times its
+    schedule). EnergyPlus keeps each terminal's flow at least at this over the air loop's
+    outdoor-air fraction, which at night (Min OA Sched 0.02) lifts the larger zones above their
+    constant minimum flow (see :func:`envs.kernel._terminal_minimum`)."""
+    h = building.hvac
+    area = np.array([z.floor_area for z in building.zones])
+    return h.get("terminal_oa_schedule", 0.0) * (
+        h.get("terminal_oa_per_person", 0.0) * occupants
+        + h.get("terminal_oa_per_area", 0.0) * area[None, :])
+
 
 
 def outside_h(coefficients: list[float], wind: np.ndarray) -> np.ndarray:
@@ -295,9 +312,17 @@ def episode_arrays(building: Building, plant: Plant, year: YearInputs, index: np
         h["outdoor_air_m3s"] * year.min_oa[index], year.comfort[index],
         wgt, np.full(n, LAMBDA_E), np.full(n, LAMBDA_T),
         humidity_ratio(dry_bulb, w.rel_humidity[index], w.pressure[index]), w.pressure[index],
-        year.heat_plenum[index]])
+        year.heat_plenum[index], year.terminal_oa[index],
+        np.full(n, RHO_AIR / standard_air_density(w.location.elevation))])
     assert table.shape[1] == kernel.EP_COLS
     return EpisodeArrays(table=np.ascontiguousarray(table, dtype=float), u=u)
+
+
+def standard_air_density(elevation: float) -> float:
+    """EnergyPlus's standard air density (kg/m³) at a site: dry air at 20 °C and the standard
+    barometric pressure of the elevation (m), ``101325 (1 − 2.25577e-5 z)^5.2559`` Pa."""
+    p = 101325.0 * (1.0 - 2.25577e-5 * float(elevation)) ** 5.2559
+    return p / (287.05 * 293.15)
 
 
 def humidity_ratio(dry_bulb: np.ndarray, rel_humidity: np.ndarray,

@@ -403,6 +403,18 @@ def build_toml(ep: dict, source_name: str, source_sha: str) -> str:
     oac = ep["Controller:OutdoorAir"]["OA Controller 1"]
     w(f"outdoor_air_m3s = {round(oa, 5)}  # DesignSpecification:OutdoorAir SZ DSOA (per person"
       " x people + per m² x floor area), x Min OA Sched")
+    term = next(iter(ep["AirTerminal:SingleDuct:VAV:Reheat"].values()))
+    tdsoa = dsoa[term["design_specification_outdoor_air_object_name"]]
+    tsched = [d["field"]
+              for d in ep["Schedule:Compact"][tdsoa["outdoor_air_schedule_name"]]["data"]]
+    assert len(tsched) == 4 and tsched[2] == "Until: 24:00", tsched  # a constant schedule
+    w(f"terminal_oa_per_person = {tdsoa['outdoor_air_flow_per_person']}  # m³/s per person, "
+      f"DesignSpecification:OutdoorAir {term['design_specification_outdoor_air_object_name']} "
+      "(the VAV terminals' own)")
+    w(f"terminal_oa_per_area = {tdsoa['outdoor_air_flow_per_zone_floor_area']}  # m³/(s m²) floor, "
+      f"{term['design_specification_outdoor_air_object_name']}")
+    w(f"terminal_oa_schedule = {tsched[3]}  # {tdsoa['outdoor_air_schedule_name']} (constant): the "
+      "terminals' minimum flow is at least this OA / the air loop's OA fraction")
     w(f"economizer_min_dry_bulb = {oac['economizer_minimum_limit_dry_bulb_temperature']}"
       "  # Controller:OutdoorAir")
     w(f"economizer_max_dry_bulb = {oac['economizer_maximum_limit_dry_bulb_temperature']}"

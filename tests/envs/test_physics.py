@@ -53,6 +53,7 @@ def test_energy_balance_closes_every_step():
         q_people = rec[kernel.REC_Q_PEOPLE:kernel.REC_Q_PEOPLE + 5]
         u[9:14] += (1 - rad) * q_people + rec[kernel.REC_Q_INFIL:kernel.REC_Q_INFIL + 5]
         u[9:14] += rec[kernel.REC_Q_HVAC:kernel.REC_Q_HVAC + 5]
+        u[9:14] += rec[kernel.REC_Q_MIN_AIR:kernel.REC_Q_MIN_AIR + 5]  # terminals' OA minimum
         u[14:19] += rad * q_people
         u[19] += rec[kernel.REC_Q_RETURN]  # the return air's heat into the plenum node
         x1 = sim.x
@@ -82,6 +83,7 @@ def _constant_input_simulator(boundary: float, x0: float, n: int) -> BuildingSim
     table[:, kernel.EP_TOUT] = boundary
     table[:, kernel.EP_T_COND] = 24.0
     table[:, kernel.EP_PRESSURE] = 101325.0
+    table[:, kernel.EP_FAN_VOLUME] = 1.0
     table[:, kernel.EP_COMFORT:kernel.EP_COMFORT + 2] = (20.0, 23.5)
     table[:, kernel.EP_WEIGHT:kernel.EP_WEIGHT + 3] = (1.0, 1e-4, 1.0)
     consts = plant.consts.copy()
