@@ -87,6 +87,17 @@ class SB3AgentInfo:
     timesteps: int = 0
     provenance: Mapping[str, Any] = field(default_factory=dict)
 
+    @classmethod
+    def from_meta(cls, meta: Mapping[str, Any]) -> SB3AgentInfo:
+        """The info recorded in an agent or policy file's ``meta`` (checked by the reader)."""
+        return cls(
+            meta["algo"],
+            meta["env_id"],
+            meta.get("env_kwargs", {}),
+            int(meta.get("timesteps", 0)),
+            meta.get("provenance", {}),
+        )
+
 
 class SB3Agent:
     """An SB3 model with its observation normalisation, answering in °C setpoints.
@@ -283,13 +294,7 @@ class SB3Agent:
                 f"{name}: its model.zip is not a loadable SB3 {meta['algo']} "
                 f"model ({type(error).__name__}: {error}); {TRAIN_HINT}"
             ) from error
-        info = SB3AgentInfo(
-            meta["algo"],
-            meta["env_id"],
-            meta.get("env_kwargs", {}),
-            int(meta.get("timesteps", 0)),
-            meta.get("provenance", {}),
-        )
+        info = SB3AgentInfo.from_meta(meta)
         try:
             return cls(model, normalizer, info)
         except AgentFileError as error:

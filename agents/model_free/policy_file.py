@@ -197,13 +197,7 @@ def load_policy(path: str | PathLike[str], device: str = "cpu") -> SB3Agent:
     meta = _meta(arrays, file)
     normalizer = _normalizer(arrays, meta, file)
     policy = _policy(arrays, meta, file, device)
-    info = SB3AgentInfo(
-        meta["algo"],
-        meta["env_id"],
-        meta.get("env_kwargs", {}),
-        int(meta.get("timesteps", 0)),
-        meta.get("provenance", {}),
-    )
+    info = SB3AgentInfo.from_meta(meta)
     try:
         return SB3Agent(policy, normalizer, info)
     except AgentFileError as error:
