@@ -81,6 +81,7 @@ class Building:
     model: dict
     sizing: dict
     calibration: dict
+    source_sha256: str = ""  # of the epJSON it was derived from (envs.sizing matches on it)
 
     @property
     def floor_area(self) -> float:
@@ -143,4 +144,5 @@ def load_building(path: str | Path | None = None) -> Building:
         model=raw["model"],
         sizing=raw["sizing"],
         calibration=raw.get("calibration", {}),
+        source_sha256=str(raw["meta"].get("source_sha256", "")),
     )

@@ -85,11 +85,23 @@ NOTES = """\
   its annual fan energy exactly in Pittsburgh (2668 kWh). The refit (cost 13829 -> 476; the
   previous structure's fit ended at 694) moved the DX coil's high-speed factor to 0.838 and
   the ceiling and roof conductance scales back near 1 (1.20, 1.04).
-* What is left: the hold-out cities under Sinergym's summer band run 3–5 % above
-  EnergyPlus from June to September (Chicago June +5.2 %, the one case above 5 %; Sterling
-  +4.4 %). The terminals and coils are sized once, from EnergyPlus's Pittsburgh sizing run,
-  while EnergyPlus autosizes them on each city's design days; per-city sizing is the next
-  suspect. The other 15 cases meet both targets.
+* Sizing at the site (diagnosed on the hold-out cities under Sinergym's summer band, 3–5 %
+  above EnergyPlus from June to September, Chicago June +5.2 %): EnergyPlus autosizes the
+  terminals, coils and fan on the epJSON's Chicago design days but at the weather file's site
+  (latitude, elevation), so its zone-1 terminal is 0.591 m³/s in New York, 0.608 in Chicago,
+  0.613 in Pittsburgh and 0.635 in Tucson, while the RC building was sized once, from the
+  Pittsburgh run, and turned every volume into mass at 1.204 kg/m³ (EnergyPlus: the site's
+  standard density, 1.093 in Tucson). The RC building now takes EnergyPlus's sizing of each
+  shipped city (`envs/buildings/site_sizing.toml`, `python -m envs.derive.derive_sizing`) and
+  converts the terminals' and outdoor air's volumes at the site's density. With the previous
+  calibration that alone brought Chicago's June to +1.9 % and Sterling's to +1.9 %, and put
+  Tucson's default schedule at −5.4 % until the refit (cost 13705 -> 528 in 15 steps, 343 s;
+  the high-speed DX factor moved to 0.96).
+* What is left: every case meets both targets; the largest monthly errors are +3.7 %
+  (Pittsburgh, Sinergym's band, June) and −3.8 % (New York, random setpoints), the largest
+  occupied-hour MAE 0.38 °C (Tucson zone 1, random setpoints: the perimeter zones' fast
+  surface response that one mass node per zone cannot follow). The DX coil's rated flows
+  stay EnergyPlus's volumes (its curves and bypass factor were fitted that way).
 """
 HOLDOUT_CITIES = ("Chicago", "Sterling")
 SCHEDULES = ("default", "random-holdout", "sinergym-rbc")

@@ -10,7 +10,7 @@ import numpy as np
 from gymnasium import spaces
 
 from envs import kernel
-from envs.building import Building
+from envs.building import Building, load_building
 from envs.layout import (
     DEFAULT_FORECAST_STEPS,
     FORECAST_VARIABLES,
@@ -24,11 +24,12 @@ from envs.simulator import (
     YEAR_STEPS,
     BuildingSimulator,
     YearInputs,
-    building_and_plant,
     episode_arrays,
     initial_state,
+    make_plant,
     year_inputs,
 )
+from envs.sizing import sized_for_site
 from envs.weather import TARGET_CITIES, load_city, ornstein_uhlenbeck, read_epw, to_steps
 
 _MONTHS = ("jan", "feb", "mar", "apr", "may", "jun", "jul", "aug", "sep", "oct", "nov", "dec")
@@ -80,9 +81,12 @@ def parse_period(period: str | tuple) -> tuple[int, int, str]:
 @lru_cache(maxsize=8)
 def _year(building_path: str | None, weather_key: str, holidays: tuple[str, ...]
           ) -> tuple[Building, object, YearInputs]:
-    building, plant = building_and_plant(building_path)
+    base = load_building(building_path)
     hourly = read_epw(weather_key) if weather_key.endswith(".epw") else load_city(weather_key)
-    return building, plant, year_inputs(building, to_steps(hourly, STEPS_PER_HOUR), holidays)
+    # EnergyPlus sizes the HVAC at the weather's site (envs.sizing).
+    building = sized_for_site(base, hourly.location.key, hourly.location.elevation)
+    return building, make_plant(building), year_inputs(building, to_steps(hourly, STEPS_PER_HOUR),
+                                                       holidays)
 
 
 class FiveZoneEnv(gym.Env):
@@ -164,6 +168,11 @@ class FiveZoneEnv(gym.Env):
       terminal's flow stays at least at its zone's outdoor-air requirement over the loop's
       outdoor-air fraction, as EnergyPlus holds it (more air at night and on weekends); the
       fan's flow fraction uses the site's standard air density; the ``[calibration]`` refitted.
+    * v0, sizing at the site (same observation, action and reward): the terminals, coils and
+      fan take EnergyPlus's autosized values at the weather's site (``envs.sizing``: one
+      row per shipped city, no longer Pittsburgh's everywhere), and the terminals' and
+      outdoor air's volumes become mass at the site's standard density, as EnergyPlus's do;
+      the ``[calibration]`` refitted.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
@@ -192,8 +201,10 @@ class FiveZoneEnv(gym.Env):
         self.layout = observation_layout(forecast_steps)
         self.forecast_steps = self.layout.forecast_steps
         self.start, self.n_steps, self.period_label = parse_period(period)
-        self.building, self.plant, self._year = _year(
-            None if building is None else str(building), key, tuple(sorted(holidays)))
+        #: the building data file given (None: the shipped building)
+        self.building_file = None if building is None else str(building)
+        self.building, self.plant, self._year = _year(self.building_file, key,
+                                                      tuple(sorted(holidays)))
         loc = self._year.weather.location
         self.city = loc.key
         self.location = loc

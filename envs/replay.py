@@ -23,6 +23,7 @@ from envs.simulator import (
     make_plant,
     year_inputs,
 )
+from envs.sizing import sized_for_site
 from envs.solar import SolarGains
 from envs.weather import StepWeather
 
@@ -58,6 +59,7 @@ def replay(building: Building, weather: StepWeather, heating: np.ndarray, coolin
     if heating.shape != (YEAR_STEPS, N_ZONES) or cooling.shape != (YEAR_STEPS, N_ZONES):
         raise ValueError(f"setpoints must be ({YEAR_STEPS}, {N_ZONES}) arrays, got "
                          f"{heating.shape} and {cooling.shape}")
+    building = sized_for_site(building, weather.location.key, weather.location.elevation)
     plant = make_plant(building)
     year = year_inputs(building, weather, (), solar=solar)
     warm = WARMUP_DAYS * 96

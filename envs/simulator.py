@@ -22,6 +22,7 @@ from envs import kernel
 from envs.building import Building, load_building
 from envs.dx_coil import DX_COLS, rated_bypass_constant
 from envs.schedules import day_type_of, default_setpoints
+from envs.sizing import standard_air_density
 from envs.solar import SolarGains, solar_gains
 from envs.thermal import (
     AIR,
@@ -29,6 +30,7 @@ from envs.thermal import (
     N_NODES,
     N_ZONES,
     PLENUM,
+    RHO_AIR,
     RHO_CP_AIR,
     U_GROUND,
     U_OUT,
@@ -44,6 +46,8 @@ from envs.thermal import (
     discretize,
     people_sensible_coefficients,
     radiant_to_mass_fraction,
+    site_flow_factor,
+    zone_max_flows,
 )
 from envs.weather import StepWeather
 
@@ -54,7 +58,6 @@ WINTER_BAND = (20.0, 23.5)
 SUMMER_BAND = (23.0, 26.0)
 LAMBDA_E = 1e-4
 LAMBDA_T = 1.0
-RHO_AIR = 1.204  # kg/m³, as RHO_CP_AIR
 H_FG = 2.45e6  # J/kg, latent heat of water near 20 °C
 INITIAL_HUMIDITY = 0.008  # kg/kg at the start of the warm-up (it forgets it within days)
 
@@ -85,7 +88,7 @@ def make_plant(building: Building) -> Plant:
     ad, bd = discretize(a, b, DT)
     cap_h, cap_c = design_capacities(building, net)
     h, sz, cal = building.hvac, building.sizing, building.calibration
-    v_max = np.asarray(sz["zone_max_flow_m3s"], dtype=float)
+    v_max = zone_max_flows(building)
     v_min = v_max * sz["zone_min_flow_fraction"]
     area = np.array([z.floor_area for z in building.zones])
     bq_air = np.ascontiguousarray(bd[:, U_Q_AIR:U_Q_AIR + N_ZONES])
@@ -306,23 +309,17 @@ def episode_arrays(building: Building, plant: Plant, year: YearInputs, index: np
     h = building.hvac
     t_cond = condenser_inlet_temperature(building, dry_bulb, w.rel_humidity[index])
     occupied = year.occupants[index].sum(axis=1) > 0
+    flow = site_flow_factor(building)  # outdoor-air volumes are EnergyPlus's, at the site
     wgt = np.where(occupied, reward_weights[0], reward_weights[1])
     table = np.column_stack([
         u @ plant.bd.T, dry_bulb, g * phi, year.occupants[index], t_cond,
-        h["outdoor_air_m3s"] * year.min_oa[index], year.comfort[index],
+        h["outdoor_air_m3s"] * flow * year.min_oa[index], year.comfort[index],
         wgt, np.full(n, LAMBDA_E), np.full(n, LAMBDA_T),
         humidity_ratio(dry_bulb, w.rel_humidity[index], w.pressure[index]), w.pressure[index],
-        year.heat_plenum[index], year.terminal_oa[index],
+        year.heat_plenum[index], year.terminal_oa[index] * flow,
         np.full(n, RHO_AIR / standard_air_density(w.location.elevation))])
     assert table.shape[1] == kernel.EP_COLS
     return EpisodeArrays(table=np.ascontiguousarray(table, dtype=float), u=u)
-
-
-def standard_air_density(elevation: float) -> float:
-    """EnergyPlus's standard air density (kg/m³) at a site: dry air at 20 °C and the standard
-    barometric pressure of the elevation (m), ``101325 (1 − 2.25577e-5 z)^5.2559`` Pa."""
-    p = 101325.0 * (1.0 - 2.25577e-5 * float(elevation)) ** 5.2559
-    return p / (287.05 * 293.15)
 
 
 def humidity_ratio(dry_bulb: np.ndarray, rel_humidity: np.ndarray,

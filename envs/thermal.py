@@ -41,7 +41,8 @@ from scipy.linalg import expm
 
 from envs.building import Building
 
-RHO_CP_AIR = 1.204 * 1006.0  # J/(m³K)
+RHO_AIR = 1.204  # kg/m³: the model's flows are volumes of air at this density
+RHO_CP_AIR = RHO_AIR * 1006.0  # J/(m³K)
 N_ZONES = 5
 N_NODES = 12
 N_INPUTS = 21
@@ -140,7 +141,7 @@ def build_network(b: Building) -> RCNetwork:
         bnd[z, 0] = win_ua * cal.get("window_ua_scale", 1.0)
         bnd[z, 1] = opaque / wall_r * cal.get("wall_ua_scale", 1.0)
         ua[z] = bnd[z, 0] + bnd[z, 1]
-        bnd[z, 5] = RHO_CP_AIR * sz["zone_max_flow_m3s"][z] * sz["zone_min_flow_fraction"]
+        bnd[z, 5] = RHO_CP_AIR * zone_max_flows(b)[z] * sz["zone_min_flow_fraction"]
         int_area = sum(zone.interior_walls.values())
         mass = slab_c * zone.floor_area + gyp_c * int_area + wall_inner_c * opaque
         cap[5 + z] = mass * cal.get("mass_capacity_scale", 1.0)
@@ -208,6 +209,18 @@ def people_sensible_coefficients(activity_w: float) -> tuple[float, float, float
     return c0, c1, c2
 
 
+def site_flow_factor(b: Building) -> float:
+    """Model volume per EnergyPlus volume: EnergyPlus sizes and meters air by volume at the
+    site's standard density (``sizing["air_density"]``, set by :func:`envs.sizing.sized_for_site`),
+    the model by volume at :data:`RHO_AIR`; 1 for a building not sized for a site."""
+    return float(b.sizing.get("air_density", RHO_AIR)) / RHO_AIR
+
+
+def zone_max_flows(b: Building) -> np.ndarray:
+    """The VAV terminals' maximum flows ``(5,)`` in model volumes (m³/s at :data:`RHO_AIR`)."""
+    return np.asarray(b.sizing["zone_max_flow_m3s"], dtype=float) * site_flow_factor(b)
+
+
 def design_capacities(b: Building, net: RCNetwork) -> tuple[np.ndarray, np.ndarray]:
     """Per-zone heating and cooling capacities (W of heat beyond the minimum-flow supply air).
 
@@ -217,7 +230,7 @@ def design_capacities(b: Building, net: RCNetwork) -> tuple[np.ndarray, np.ndarr
     step's cooling setpoint, ``envs.kernel.DESIGN_COOLING_SETPOINT``).
     """
     sz = b.sizing
-    v_max = np.asarray(sz["zone_max_flow_m3s"])
+    v_max = zone_max_flows(b)
     heating = np.asarray(sz["reheat_capacity_w"], dtype=float)
     cooling = RHO_CP_AIR * v_max * (1 - sz["zone_min_flow_fraction"]) * (
         23.9 - sz["supply_air_temperature_min"])

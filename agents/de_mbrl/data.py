@@ -34,9 +34,7 @@ def _chunk_env(env: Any, repeat: int) -> tuple[Any, dict[str, Any] | None]:
             return env, None
         kwargs = {k: v for k, v in spec.kwargs.items() if k not in ("period", "city")}
         return spec.id, {**kwargs, "weather_noise": True}
-    from envs.simulator import building_and_plant
-
-    if base.building is not building_and_plant(None)[0] or base.city not in CITIES:
+    if base.building_file is not None or base.city not in CITIES:
         raise TypeError("this env was not made by gymnasium.make and is not the shipped "
                         "building in a named city; make it with gymnasium.make so that its "
                         "id and arguments can be reused")

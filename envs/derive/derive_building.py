@@ -504,7 +504,8 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--out", type=Path, default=Path("envs/buildings/five_zone.toml"))
     p.add_argument("--eio", type=Path, required=True,
                    help="eplusout.eio of an EnergyPlus run of the epJSON (its autosized flows "
-                        "and capacities; python -m envs.energyplus.sizing writes one)")
+                        "and capacities: out/eplusout.eio of envs.energyplus.run_energyplus "
+                        "with a workdir; envs/buildings/energyplus_sizing/ holds Pittsburgh's)")
     args = p.parse_args(argv)
     raw = args.epjson.read_bytes()
     ep = json.loads(raw)

@@ -35,7 +35,7 @@ def test_energy_balance_closes_every_step():
     """Heat in over each step (boundary flows integrated exactly + sources) = heat stored."""
     env = FiveZoneEnv("Pittsburgh", period=("01-09", 2))
     env.reset(seed=0)
-    b, plant = building_and_plant()
+    b, plant = env.building, env.plant  # sized for Pittsburgh's site (envs.sizing)
     a_c, b_c = build_network(b).continuous()
     sx, su = step_integrals(a_c, b_c, DT)
     net = build_network(b)
@@ -102,8 +102,8 @@ def test_steady_state_equals_the_boundary_temperature():
 
 
 def test_free_floating_building_stays_between_outdoor_and_gain_temperatures():
-    b, plant = building_and_plant()
     env = FiveZoneEnv("Pittsburgh", period=("01-07", 7))
+    plant = env.plant
     env.reset(seed=0)
     consts = plant.consts.copy()
     consts[kernel.C_CAPH:kernel.C_CAPC + 5] = 0.0
