@@ -35,3 +35,14 @@ def test_readme_observation_table_matches_the_layout():
         if not name[-1].isdigit() and "forecast" not in name:
             assert f"| {index} | {name}" in readme, f"README row for {name} at index {index}"
     assert "| 99-198 | forecast_occupancy_z_1..20" in readme
+
+
+def test_readme_fidelity_table_is_the_reports():
+    readme = (ROOT / "README.md").read_text()
+    start, end = "<!-- fidelity-table -->\n", "<!-- /fidelity-table -->"
+    assert start in readme and end in readme, "README lacks the fidelity-table markers"
+    pasted = readme.split(start, 1)[1].split(end, 1)[0].strip().splitlines()
+    report = (ROOT / "envs" / "buildings" / "FIDELITY.md").read_text().splitlines()
+    assert pasted == [line for line in report if line.startswith("|")], (
+        "README's fidelity table differs from envs/buildings/FIDELITY.md; paste the table "
+        "that `python -m envs.fidelity` wrote")
