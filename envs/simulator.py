@@ -423,6 +423,7 @@ def initial_state() -> np.ndarray:
 
 @lru_cache(maxsize=4)
 def building_and_plant(path: str | None = None) -> tuple[Building, Plant]:
-    """The (cached per path) building and its discretised plant."""
+    """The (cached per path) building as loaded and its discretised plant: not sized for a
+    weather site (the env sizes it, :func:`envs.sizing.sized_for_site`)."""
     b = load_building(path)
     return b, make_plant(b)
