@@ -1,0 +1,122 @@
+"""The README's two result tables, from a suite's ``leaderboard.csv``.
+
+Usage::
+
+    python -m leaderboard.readme_tables            # print both tables
+    python -m leaderboard.readme_tables --write    # replace them in README.md
+
+Each table sits in README.md right after its marker line (``<!-- headline-table -->``,
+``<!-- clue-episodes -->``) and runs to the first blank line; ``--write`` replaces exactly that
+block, so the prose around it is left alone. Cells: occupied violation rate / kWh / cumulative
+reward (headline) or / fallback rate (CLUE's table), one row per city-month, means over the
+seeds the CSV holds.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER_CSV = ROOT / "leaderboard" / "results" / "paper" / "leaderboard.csv"
+README = ROOT / "README.md"
+
+#: (column title, suite label) of the headline table, in order.
+HEADLINE_AGENTS = (
+    ("CLUE (7 d)", "clue"),
+    ("CLUE w/o CB (7 d)", "clue-no-cb"),
+    ("DE-MBRL (7 d)", "de-mbrl-7d"),
+    ("oracle MPC (upper bound)", "oracle-mpc (upper bound)"),
+    ("DefaultSchedule", "default-schedule"),
+    ("SinergymRBC", "sinergym-rbc"),
+)
+MARKERS = {"headline": "<!-- headline-table -->", "clue": "<!-- clue-episodes -->"}
+
+
+def _rows(frame: pd.DataFrame) -> list[tuple[str, str, dict[str, pd.Series]]]:
+    """``(city, month, {label: row})`` per city-month, in the CSV's order."""
+    out = []
+    for (city, period), group in frame.groupby(["city", "period"], sort=False):
+        out.append((city, str(period).capitalize(), {r["label"]: r for _, r in group.iterrows()}))
+    return out
+
+
+def _cell(row: pd.Series | None, last: str) -> str:
+    if row is None:
+        return "–"
+    v, kwh = 100 * row["violation_rate_occupied_mean"], row["energy_kwh_mean"]
+    tail = {
+        "reward": f"{row['cumulative_reward_mean']:.0f}",
+        "fallback": "—"
+        if pd.isna(row["fallback_rate_mean"])
+        else f"{100 * row['fallback_rate_mean']:.1f} %",
+    }[last]
+    return f"{v:.1f} % / {kwh:.0f} / {tail}"
+
+
+def headline_table(frame: pd.DataFrame) -> str:
+    """Occupied violation rate / kWh / reward of the headline agents per city-month."""
+    lines = [
+        "| city | month | " + " | ".join(t for t, _ in HEADLINE_AGENTS) + " |",
+        "|---|---|" + "---|" * len(HEADLINE_AGENTS),
+    ]
+    for city, month, by in _rows(frame):
+        cells = [_cell(by.get(label), "reward") for _, label in HEADLINE_AGENTS]
+        lines.append(f"| {city} | {month} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def clue_table(frame: pd.DataFrame) -> str:
+    """CLUE, its ablation and the schedule per city-month, with CLUE's fallback rate."""
+    lines = [
+        "| city | month | CLUE | CLUE w/o CB | DefaultSchedule | CLUE reward (schedule's) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for city, month, by in _rows(frame):
+        clue, default = by.get("clue"), by.get("default-schedule")
+        reward = (
+            "–"
+            if clue is None or default is None
+            else (f"{clue['cumulative_reward_mean']:.0f} ({default['cumulative_reward_mean']:.0f})")
+        )
+        cells = [
+            _cell(clue, "fallback"),
+            _cell(by.get("clue-no-cb"), "fallback"),
+            _cell(default, "fallback"),
+            reward,
+        ]
+        lines.append(f"| {city} | {month} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def replace_block(text: str, marker: str, table: str) -> str:
+    """``text`` with the block after ``marker`` (up to the first blank line) set to ``table``."""
+    head, sep, rest = text.partition(marker + "\n")
+    if not sep:
+        raise ValueError(f"README has no line {marker!r}; add it where the table goes")
+    _, _, tail = rest.partition("\n\n")
+    return head + sep + table + "\n\n" + tail
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--csv", type=Path, default=PAPER_CSV, help="a suite's leaderboard.csv")
+    p.add_argument("--write", action="store_true", help=f"replace the tables in {README.name}")
+    p.add_argument("--readme", type=Path, default=README)
+    args = p.parse_args(argv)
+    frame = pd.read_csv(args.csv)
+    tables = {"headline": headline_table(frame), "clue": clue_table(frame)}
+    if not args.write:
+        print("\n\n".join(tables.values()))
+        return
+    text = args.readme.read_text()
+    for key, table in tables.items():
+        text = replace_block(text, MARKERS[key], table)
+    args.readme.write_text(text)
+    print(f"wrote both tables into {args.readme}")
+
+
+if __name__ == "__main__":
+    main()

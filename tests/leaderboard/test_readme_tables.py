@@ -1,0 +1,69 @@
+"""The README's result tables are the committed paper results, rendered by one command."""
+
+from __future__ import annotations
+
+import pandas as pd
+import pytest
+
+from leaderboard.readme_tables import (
+    MARKERS,
+    PAPER_CSV,
+    README,
+    clue_table,
+    headline_table,
+    replace_block,
+)
+
+
+def test_readme_tables_are_the_committed_paper_results():
+    frame = pd.read_csv(PAPER_CSV)
+    text = README.read_text()
+    for key, table in (("headline", headline_table(frame)), ("clue", clue_table(frame))):
+        assert replace_block(text, MARKERS[key], table) == text, (
+            f"README's {key} table is not leaderboard/results/paper/leaderboard.csv's; run "
+            "`python -m leaderboard.readme_tables --write`"
+        )
+
+
+def _row(label: str, viol: float, kwh: float, reward: float, fallback: float | None) -> dict:
+    return {
+        "city": "Tucson",
+        "period": "jul",
+        "label": label,
+        "violation_rate_occupied_mean": viol,
+        "energy_kwh_mean": kwh,
+        "cumulative_reward_mean": reward,
+        "fallback_rate_mean": fallback,
+    }
+
+
+def test_cells_from_hand_made_rows():
+    frame = pd.DataFrame(
+        [
+            _row("clue", 0.056, 1926.4, -288.2, 0.009),
+            _row("default-schedule", 0.053, 2244.0, -351.0, None),
+        ]
+    )
+    headline = headline_table(frame).splitlines()
+    assert headline[2].startswith("| Tucson | Jul | 5.6 % / 1926 / -288 | – |")
+    assert headline[2].endswith("| 5.3 % / 2244 / -351 | – |")
+    clue = clue_table(frame).splitlines()[2]
+    assert clue == ("| Tucson | Jul | 5.6 % / 1926 / 0.9 % | – | 5.3 % / 2244 / — | -288 (-351) |")
+
+
+def test_replace_block_keeps_the_prose_and_names_a_missing_marker():
+    text = "intro\n<!-- m -->\n| old |\n| row |\n\nafter\n"
+    assert replace_block(text, "<!-- m -->", "| new |") == "intro\n<!-- m -->\n| new |\n\nafter\n"
+    with pytest.raises(ValueError, match="no line '<!-- x -->'"):
+        replace_block(text, "<!-- x -->", "| new |")
+
+
+def test_leaderboard_readme_pastes_the_paper_table():
+    table = (PAPER_CSV.parent / "leaderboard.md").read_text()
+    rows = [line for line in table.splitlines() if line.startswith("|")]
+    pasted = (README.parent / "leaderboard" / "README.md").read_text()
+    missing = [line for line in rows if line not in pasted.splitlines()]
+    assert not missing, (
+        "leaderboard/README.md's Results differ from leaderboard/results/paper/leaderboard.md; "
+        f"paste the new table (first missing row: {missing[:1]})"
+    )
