@@ -78,8 +78,9 @@ class SimulatorDynamics:
         self._next_step = 0
         self._record = np.zeros(0)
 
-    def predict(self, state: torch.Tensor, action: torch.Tensor, disturbance: torch.Tensor,
-                step: int) -> tuple[torch.Tensor, torch.Tensor]:
+    def predict(
+        self, state: torch.Tensor, action: torch.Tensor, disturbance: torch.Tensor, step: int
+    ) -> tuple[torch.Tensor, torch.Tensor]:
         """``action (K, 10)`` °C at horizon step ``step`` → zone temperatures ``(K, 5)`` and
         zeros ``(K, 5)``; steps must come in order 0, 1, 2, ..."""
         k = action.shape[0]
@@ -88,8 +89,10 @@ class SimulatorDynamics:
             self._next_step = 0
             self._record = np.zeros_like(self.simulator.record)
         if step != self._next_step or len(self._copies) != k:
-            raise RuntimeError(f"SimulatorDynamics steps in order from 0 with a fixed K; got "
-                               f"step {step} (expected {self._next_step}) and K {k}")
+            raise RuntimeError(
+                f"SimulatorDynamics steps in order from 0 with a fixed K; got "
+                f"step {step} (expected {self._next_step}) and K {k}"
+            )
         actions = np.ascontiguousarray(action.detach().cpu().numpy(), dtype=np.float32)
         out = np.empty((k, N_ZONES))
         rec = self._record
@@ -110,37 +113,57 @@ class OracleMPC(PlanningAgent):
         config: the oracle's config.
     """
 
-    def __init__(self, env: Any, power: EffortPowerModel, config: OracleConfig = OracleConfig()
-                 ) -> None:
+    def __init__(
+        self, env: Any, power: EffortPowerModel, config: OracleConfig = OracleConfig()
+    ) -> None:
         base = env.unwrapped
         if not callable(getattr(base, "building_model", None)):
-            raise TypeError(f"the oracle needs a clue-gym FiveZoneEnv (building_model()), got "
-                            f"{type(base).__name__}")
+            raise TypeError(
+                f"the oracle needs a clue-gym FiveZoneEnv (building_model()), got "
+                f"{type(base).__name__}"
+            )
         self.env, self.config = env, config
         # The zero-variance model is never filtered; the planner's state stays on the CPU,
         # where the simulator runs.
-        super().__init__(None, power, None, config.mppi, base.forecast_steps,
-                         getattr(base, "reward_mode", "clue"),
-                         bool(getattr(base, "shared_setpoints", False)), config.seed, "cpu",
-                         config.comfort_margin)
+        super().__init__(
+            None,
+            power,
+            None,
+            config.mppi,
+            base.forecast_steps,
+            getattr(base, "reward_mode", "clue"),
+            bool(getattr(base, "shared_setpoints", False)),
+            config.seed,
+            "cpu",
+            config.comfort_margin,
+        )
 
     def decision_model(self, observation: np.ndarray) -> SimulatorDynamics:
         """A fresh snapshot of the env's simulator (the only place any agent reads it)."""
         return SimulatorDynamics(self.env.unwrapped.building_model())
 
     @classmethod
-    def for_env(cls, env: Any, config: OracleConfig = OracleConfig(), progress: bool = False
-                ) -> Self:
+    def for_env(
+        cls, env: Any, config: OracleConfig = OracleConfig(), progress: bool = False
+    ) -> Self:
         """Fit the power model on ``config.days`` of history before ``env``'s period."""
         from agents.data import collect, env_period
 
-        data = collect(env, days=config.days, before=env_period(env), seed=config.seed,
-                       perturb=config.perturb, progress=progress)
+        data = collect(
+            env,
+            days=config.days,
+            before=env_period(env),
+            seed=config.seed,
+            perturb=config.perturb,
+            progress=progress,
+        )
         layout = observation_layout(data.forecast_steps)
-        power = EffortPowerModel.fit(layout.get(data.observations, "zone_temperature"),
-                                     data.actions,
-                                     layout.get(data.observations, "outdoor_temperature"),
-                                     data.power_w)
+        power = EffortPowerModel.fit(
+            layout.get(data.observations, "zone_temperature"),
+            data.actions,
+            layout.get(data.observations, "outdoor_temperature"),
+            data.power_w,
+        )
         return cls(env, power, config)
 
     def __repr__(self) -> str:

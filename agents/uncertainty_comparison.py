@@ -40,8 +40,13 @@ from agents.clue.features import transitions
 from agents.data import Dataset, collect
 from envs import N_ZONES, parse_period
 
-__all__ = ["MODELS", "ComparisonConfig", "flag_scores", "uncertainty_comparison",
-           "uncertainty_runs"]
+__all__ = [
+    "MODELS",
+    "ComparisonConfig",
+    "flag_scores",
+    "uncertainty_comparison",
+    "uncertainty_runs",
+]
 
 MODELS = ("DE", "GP", "GP-M")
 _STEPS_PER_DAY = 96
@@ -84,15 +89,17 @@ class ComparisonConfig:
         if bad:
             raise ValueError(f"unknown models {bad}; choose from {MODELS}")
         if self.train_steps < 2 * _STEPS_PER_DAY or self.folds < 2 or self.eval_days < 1:
-            raise ValueError("need train_steps >= 192 (two days to hold one out), folds >= 2 "
-                             "and eval_days >= 1")
+            raise ValueError(
+                "need train_steps >= 192 (two days to hold one out), folds >= 2 and eval_days >= 1"
+            )
         object.__setattr__(self, "seeds", tuple(int(s) for s in self.seeds))
         object.__setattr__(self, "models", tuple(self.models))
         object.__setattr__(self, "hidden", tuple(int(h) for h in self.hidden))
 
 
-def flag_scores(sigma: np.ndarray, abs_error: np.ndarray, epsilon: np.ndarray,
-                e_star: float) -> dict[str, float]:
+def flag_scores(
+    sigma: np.ndarray, abs_error: np.ndarray, epsilon: np.ndarray, e_star: float
+) -> dict[str, float]:
     """MAE and the flag ``σ > ε`` as a detector of ``|error| > e*``.
 
     Args:
@@ -108,16 +115,20 @@ def flag_scores(sigma: np.ndarray, abs_error: np.ndarray, epsilon: np.ndarray,
     flag = sigma > np.asarray(epsilon)[:, None]
     large = abs_error > e_star
     tp = int((flag & large).sum())
-    return {"mae": float(abs_error.mean()), "accuracy": float((flag == large).mean()),
-            "precision": tp / int(flag.sum()) if flag.any() else math.nan,
-            "recall": tp / int(large.sum()) if large.any() else math.nan}
+    return {
+        "mae": float(abs_error.mean()),
+        "accuracy": float((flag == large).mean()),
+        "precision": tp / int(flag.sum()) if flag.any() else math.nan,
+        "recall": tp / int(large.sum()) if large.any() else math.nan,
+    }
 
 
 def _epsilon(sigma: np.ndarray, abs_error: np.ndarray, e_star: float) -> np.ndarray:
     from agents.clue.threshold import translate_threshold
 
-    return np.array([translate_threshold(sigma[z], abs_error[z], e_star).epsilon
-                     for z in range(N_ZONES)])
+    return np.array(
+        [translate_threshold(sigma[z], abs_error[z], e_star).epsilon for z in range(N_ZONES)]
+    )
 
 
 def _gp(name: str, x: torch.Tensor, y: torch.Tensor, config: ComparisonConfig, seed: int):
@@ -127,8 +138,11 @@ def _gp(name: str, x: torch.Tensor, y: torch.Tensor, config: ComparisonConfig, s
     from agents.clue.meta_kernel import load_prior
 
     if name == "GP":
-        hyper, standardizer, iterations = KernelHyperparameters(full=True), None, \
-            config.scratch_iterations
+        hyper, standardizer, iterations = (
+            KernelHyperparameters(full=True),
+            None,
+            config.scratch_iterations,
+        )
     else:
         (hyper, standardizer), iterations = load_prior(), config.finetune_iterations
     gp = GPDynamics(x, y, hyper, standardizer)
@@ -146,8 +160,7 @@ def _de(x: torch.Tensor, y: torch.Tensor, config: ComparisonConfig, seed: int):
     """(heldout σ, heldout |error|, predict(x) -> (mean, σ)) of the deep ensemble."""
     from agents.de_mbrl.agent import DEMBRLConfig, fit_ensemble
 
-    de = DEMBRLConfig(members=config.members, hidden=config.hidden, epochs=config.epochs,
-                      seed=seed)
+    de = DEMBRLConfig(members=config.members, hidden=config.hidden, epochs=config.epochs, seed=seed)
     n = x.shape[1]
     days = np.arange(n) // _STEPS_PER_DAY
     fold_of = days * config.folds // (days[-1] + 1)  # contiguous blocks of whole days
@@ -167,8 +180,9 @@ def _de(x: torch.Tensor, y: torch.Tensor, config: ComparisonConfig, seed: int):
     return sigma, error, predict
 
 
-def _histories(city: str, month: str, config: ComparisonConfig, seed: int
-               ) -> tuple[Dataset, Dataset]:
+def _histories(
+    city: str, month: str, config: ComparisonConfig, seed: int
+) -> tuple[Dataset, Dataset]:
     """(the ``train_steps`` before the month, the ``eval_days`` from its first day)."""
     days = math.ceil(config.train_steps / _STEPS_PER_DAY)
     train = collect(city, days=days, before=month, seed=seed)
@@ -176,14 +190,21 @@ def _histories(city: str, month: str, config: ComparisonConfig, seed: int
     after = (start_day + config.eval_days) % 365 + 1  # the day after the evaluated days
     test = collect(city, days=config.eval_days, before=(after, 1), seed=1000 + seed)
     keep = slice(len(train) - config.train_steps, None)
-    train = Dataset(train.observations[keep], train.actions[keep],
-                    train.next_zone_temperature[keep], train.power_w[keep], train.reward[keep],
-                    train.forecast_steps, train.provenance)
+    train = Dataset(
+        train.observations[keep],
+        train.actions[keep],
+        train.next_zone_temperature[keep],
+        train.power_w[keep],
+        train.reward[keep],
+        train.forecast_steps,
+        train.provenance,
+    )
     return train, test
 
 
-def uncertainty_runs(city: str, month: str, config: ComparisonConfig = ComparisonConfig(),
-                     progress: bool = False) -> pd.DataFrame:
+def uncertainty_runs(
+    city: str, month: str, config: ComparisonConfig = ComparisonConfig(), progress: bool = False
+) -> pd.DataFrame:
     """One row per (seed, model): ``city, month, seed, model, epsilon_mean, mae, accuracy,
     precision, recall, n``."""
     from tqdm.auto import tqdm
@@ -192,24 +213,36 @@ def uncertainty_runs(city: str, month: str, config: ComparisonConfig = Compariso
     for seed in tqdm(config.seeds, desc="uncertainty comparison", disable=not progress):
         torch.manual_seed(seed)
         train, test = _histories(city, month, config, seed)
-        x, y = transitions(train.observations, train.actions, train.next_zone_temperature,
-                           train.forecast_steps)
-        x_test, y_test = transitions(test.observations, test.actions,
-                                     test.next_zone_temperature, test.forecast_steps)
+        x, y = transitions(
+            train.observations, train.actions, train.next_zone_temperature, train.forecast_steps
+        )
+        x_test, y_test = transitions(
+            test.observations, test.actions, test.next_zone_temperature, test.forecast_steps
+        )
         for name in config.models:
-            held_sigma, held_error, predict = (_de(x, y, config, seed) if name == "DE" else
-                                               _gp(name, x, y, config, seed))
+            held_sigma, held_error, predict = (
+                _de(x, y, config, seed) if name == "DE" else _gp(name, x, y, config, seed)
+            )
             eps = _epsilon(held_sigma, held_error, config.error_threshold)
             mean, sigma = predict(x_test)
-            scores = flag_scores(sigma, np.abs(mean - y_test.numpy()), eps,
-                                 config.error_threshold)
-            rows.append({"city": city, "month": month, "seed": seed, "model": name,
-                         "epsilon_mean": float(eps.mean()), **scores, "n": int(sigma.size)})
+            scores = flag_scores(sigma, np.abs(mean - y_test.numpy()), eps, config.error_threshold)
+            rows.append(
+                {
+                    "city": city,
+                    "month": month,
+                    "seed": seed,
+                    "model": name,
+                    "epsilon_mean": float(eps.mean()),
+                    **scores,
+                    "n": int(sigma.size),
+                }
+            )
     return pd.DataFrame(rows)
 
 
-def uncertainty_comparison(city: str, month: str, config: ComparisonConfig = ComparisonConfig(),
-                           progress: bool = False) -> pd.DataFrame:
+def uncertainty_comparison(
+    city: str, month: str, config: ComparisonConfig = ComparisonConfig(), progress: bool = False
+) -> pd.DataFrame:
     """The paper's Table 2 for one city-month: mean ± std over seeds, one row per model.
 
     Args:
@@ -252,9 +285,11 @@ def main(argv: list[str] | None = None) -> None:
     t0 = time.perf_counter()
     frame = uncertainty_comparison(args.city, args.month, config, progress=True)
     elapsed = time.perf_counter() - t0
-    print(f"Table 2, {args.city} {args.month}: {config.train_steps} training steps, "
-          f"{config.eval_days} evaluation days, e* = {config.error_threshold} °C, "
-          f"{len(config.seeds)} seeds, {elapsed:.0f} s on {args.threads} thread(s)")
+    print(
+        f"Table 2, {args.city} {args.month}: {config.train_steps} training steps, "
+        f"{config.eval_days} evaluation days, e* = {config.error_threshold} °C, "
+        f"{len(config.seeds)} seeds, {elapsed:.0f} s on {args.threads} thread(s)"
+    )
     print(frame.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
     if args.out:
         frame.to_csv(args.out, index=False)

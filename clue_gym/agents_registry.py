@@ -210,8 +210,7 @@ def _make_clue_no_cb(env: gym.Env, config: Any) -> Agent:
     return CLUEAgent.for_env(env, config)
 
 
-_CLUE_SMOKE = {"days": 2, "finetune_iterations": 5, "samples": 32, "horizon": 4,
-               "inducing": 16}
+_CLUE_SMOKE = {"days": 2, "finetune_iterations": 5, "samples": 32, "horizon": 4, "inducing": 16}
 register_agent(
     "clue",
     _make_clue,

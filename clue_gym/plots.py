@@ -119,8 +119,15 @@ def _zone_panel(
         label="comfort band",
     )
     for kind, color in (("heating", "tab:red"), ("cooling", "tab:blue")):
-        ax.step(start, rows[f"{kind}_setpoint_{z}"].to_numpy(float), where="post", color=color,
-                ls="--", lw=1, label=f"{kind} setpoint")
+        ax.step(
+            start,
+            rows[f"{kind}_setpoint_{z}"].to_numpy(float),
+            where="post",
+            color=color,
+            ls="--",
+            lw=1,
+            label=f"{kind} setpoint",
+        )
     ax.plot(
         end,
         rows[f"zone_temperature_{z}"].to_numpy(float),

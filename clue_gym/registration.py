@@ -25,5 +25,10 @@ def register_envs() -> None:
     """Register every id (idempotent). Episodes end by the env's own truncation."""
     for env_id, city in CITY_OF_ID.items():
         if env_id not in gym.registry:
-            gym.register(id=env_id, entry_point=ENTRY_POINT, kwargs={"city": city},
-                         vector_entry_point=VECTOR_ENTRY_POINT, disable_env_checker=False)
+            gym.register(
+                id=env_id,
+                entry_point=ENTRY_POINT,
+                kwargs={"city": city},
+                vector_entry_point=VECTOR_ENTRY_POINT,
+                disable_env_checker=False,
+            )

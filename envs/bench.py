@@ -38,8 +38,7 @@ def bench_single(years: int) -> tuple[float, float]:
 
 def bench_vector(num_envs: int, mode: str, days: int) -> tuple[float, float]:
     """(env-steps/s, s per simulated env-year) for make_vec with ``num_envs`` envs."""
-    venv = gym.make_vec(ENV_ID, num_envs=num_envs, vectorization_mode=mode,
-                        period=("01-01", days))
+    venv = gym.make_vec(ENV_ID, num_envs=num_envs, vectorization_mode=mode, period=("01-01", days))
     venv.reset(seed=0)
     action = np.tile(np.array([21.1] * 5 + [23.9] * 5, dtype=np.float32), (num_envs, 1))
     venv.step(action)
@@ -61,12 +60,15 @@ def main(argv: list[str] | None = None) -> None:
     args = p.parse_args(argv)
     print(f"clue-gym envs.bench on {os.cpu_count()} CPUs ({ENV_ID}, constant action)")
     rate, year = bench_single(args.years)
-    print(f"gymnasium.make (default wrappers): {rate:,.0f} steps/s, {year:.3f} s per simulated "
-          "year")
+    print(
+        f"gymnasium.make (default wrappers): {rate:,.0f} steps/s, {year:.3f} s per simulated year"
+    )
     for mode in ("vector_entry_point", "sync", "async"):
         rate, year = bench_vector(args.num_envs, mode, args.vector_days)
-        print(f"make_vec {args.num_envs} envs ({mode}): {rate:,.0f} env-steps/s, {year:.3f} s "
-              "per simulated env-year")
+        print(
+            f"make_vec {args.num_envs} envs ({mode}): {rate:,.0f} env-steps/s, {year:.3f} s "
+            "per simulated env-year"
+        )
 
 
 if __name__ == "__main__":

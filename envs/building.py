@@ -95,13 +95,19 @@ class Building:
 
 def _zone(d: dict) -> Zone:
     walls = tuple(
-        Wall(azimuth=float(w["azimuth"]), opaque_area=float(w["opaque_area"]),
-             windows=tuple(Window(**win) for win in w.get("windows", [])))
+        Wall(
+            azimuth=float(w["azimuth"]),
+            opaque_area=float(w["opaque_area"]),
+            windows=tuple(Window(**win) for win in w.get("windows", [])),
+        )
         for w in d.get("walls", [])
     )
     fields = {k: v for k, v in d.items() if k not in ("walls", "interior_walls")}
-    return Zone(**fields, interior_walls={int(k): float(v) for k, v in d["interior_walls"].items()},
-                walls=walls)
+    return Zone(
+        **fields,
+        interior_walls={int(k): float(v) for k, v in d["interior_walls"].items()},
+        walls=walls,
+    )
 
 
 @lru_cache(maxsize=8)
@@ -122,11 +128,22 @@ def load_building(path: str | Path | None = None) -> Building:
             f"({DEFAULT_BUILDING}) or derive one with `python -m envs.derive.derive_building`"
         )
     raw = tomllib.loads(p.read_text())
-    for section in ("meta", "zones", "constructions", "plenum", "schedules", "ground", "hvac",
-                    "model", "sizing"):
+    for section in (
+        "meta",
+        "zones",
+        "constructions",
+        "plenum",
+        "schedules",
+        "ground",
+        "hvac",
+        "model",
+        "sizing",
+    ):
         if section not in raw:
-            raise ValueError(f"building file {p} lacks the [{section}] section; regenerate it "
-                             "with `python -m envs.derive.derive_building`")
+            raise ValueError(
+                f"building file {p} lacks the [{section}] section; regenerate it "
+                "with `python -m envs.derive.derive_building`"
+            )
     sch = raw["schedules"]
     schedules = {k: schedule_from_dict(k, v) for k, v in sch.items() if isinstance(v, dict)}
     return Building(

@@ -92,10 +92,17 @@ def reference(city: str, schedule: str, directory: Path = REFERENCE_DIR) -> dict
         "zone_temperature": _hourly(temps).astype(np.float32),
         "hvac_kwh": _hourly(df["hvac_energy_kwh"].to_numpy() * 4).astype(np.float32),
         "occupied": _hourly(occ) > 0,
-        "provenance": np.array(json.dumps({
-            "energyplus": energyplus_version(), "epw": epw.name,
-            "epw_sha256": hashlib.sha256(epw.read_bytes()).hexdigest(),
-            "schedule": schedule, "command": "python -m envs.calibrate --refresh"})),
+        "provenance": np.array(
+            json.dumps(
+                {
+                    "energyplus": energyplus_version(),
+                    "epw": epw.name,
+                    "epw_sha256": hashlib.sha256(epw.read_bytes()).hexdigest(),
+                    "schedule": schedule,
+                    "command": "python -m envs.calibrate --refresh",
+                }
+            )
+        ),
     }
     directory.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(path, **out)
@@ -121,10 +128,13 @@ class Case:
         self.month = month
 
     def simulate(self, building: Building) -> dict[str, np.ndarray]:
-        r = replay(building, self.weather, self.setpoints.heating, self.setpoints.cooling,
-                   solar=self.solar)
-        return {"zone_temperature": _hourly(r.zone_temperature),
-                "hvac_kwh": _hourly(r.power_w) / 1000.0}
+        r = replay(
+            building, self.weather, self.setpoints.heating, self.setpoints.cooling, solar=self.solar
+        )
+        return {
+            "zone_temperature": _hourly(r.zone_temperature),
+            "hvac_kwh": _hourly(r.power_w) / 1000.0,
+        }
 
     def monthly(self, hourly_kwh: np.ndarray) -> np.ndarray:
         return np.bincount(self.month - 1, weights=hourly_kwh, minlength=12)
@@ -141,8 +151,9 @@ class Case:
 def _unpack(theta: np.ndarray) -> dict[str, float]:
     out = {}
     for (name, (lo, hi)), v in zip(PARAMETERS.items(), theta, strict=True):
-        out[name] = float(np.clip(v, lo, hi) if name.endswith("_offset") else np.clip(
-            np.exp(v), lo, hi))
+        out[name] = float(
+            np.clip(v, lo, hi) if name.endswith("_offset") else np.clip(np.exp(v), lo, hi)
+        )
     return out
 
 
@@ -152,10 +163,8 @@ def fit(base: Building, cases: list[Case], max_nfev: int = 60) -> tuple[dict[str
 
     names = list(PARAMETERS)
     x0 = np.zeros(len(names))
-    lo = np.array([b[0] if n.endswith("_offset") else np.log(b[0])
-                   for n, b in PARAMETERS.items()])
-    hi = np.array([b[1] if n.endswith("_offset") else np.log(b[1])
-                   for n, b in PARAMETERS.items()])
+    lo = np.array([b[0] if n.endswith("_offset") else np.log(b[0]) for n, b in PARAMETERS.items()])
+    hi = np.array([b[1] if n.endswith("_offset") else np.log(b[1]) for n, b in PARAMETERS.items()])
     bar = tqdm(desc="calibration evaluations", unit="eval")
 
     def residuals(theta: np.ndarray) -> np.ndarray:
@@ -172,11 +181,16 @@ def fit(base: Building, cases: list[Case], max_nfev: int = 60) -> tuple[dict[str
     # the fit then hardly moves (the earlier calibration's symptom). Log-scales are O(1)
     # (x_scale 1); a 5 % finite-difference step stays clear of the thermostat's active-set
     # switching noise, which a smaller step would differentiate.
-    res = least_squares(residuals, x0, bounds=(lo, hi), x_scale=1.0, diff_step=0.05,
-                        max_nfev=max_nfev, method="trf")
+    res = least_squares(
+        residuals, x0, bounds=(lo, hi), x_scale=1.0, diff_step=0.05, max_nfev=max_nfev, method="trf"
+    )
     bar.close()
-    return _unpack(res.x), {"cost_start": float(0.5 * start @ start), "cost_end": float(res.cost),
-                            "nfev": int(res.nfev), "status": res.message}
+    return _unpack(res.x), {
+        "cost_start": float(0.5 * start @ start),
+        "cost_end": float(res.cost),
+        "nfev": int(res.nfev),
+        "status": res.message,
+    }
 
 
 def case_errors(building: Building, case: Case) -> dict[str, float]:
@@ -185,31 +199,50 @@ def case_errors(building: Building, case: Case) -> dict[str, float]:
     err = np.abs(sim["zone_temperature"] - case.ref["zone_temperature"])
     e_ref = case.monthly(case.ref["hvac_kwh"])
     rel = (case.monthly(sim["hvac_kwh"]) - e_ref) / e_ref
-    return {"mae": float(err.mean()), "mae_occupied": float(err[case.ref["occupied"]].mean()),
-            "max_month_energy_error": float(np.abs(rel).max()),
-            "year_energy_error": float(sim["hvac_kwh"].sum() / case.ref["hvac_kwh"].sum() - 1)}
+    return {
+        "mae": float(err.mean()),
+        "mae_occupied": float(err[case.ref["occupied"]].mean()),
+        "max_month_energy_error": float(np.abs(rel).max()),
+        "year_energy_error": float(sim["hvac_kwh"].sum() / case.ref["hvac_kwh"].sum() - 1),
+    }
 
 
-def write_calibration(values: dict[str, float], report: dict, path: Path, seconds: float,
-                      command: str = "python -m envs.calibrate") -> None:
+def write_calibration(
+    values: dict[str, float],
+    report: dict,
+    path: Path,
+    seconds: float,
+    command: str = "python -m envs.calibrate",
+) -> None:
     """Replace the ``[calibration]`` table of the building file."""
     text = path.read_text()
     text = re.sub(r"\n\[calibration\].*\Z", "\n", text, flags=re.S).rstrip("\n") + "\n"
-    lines = ["", f"[calibration]  # fitted to EnergyPlus 25.2 by `{command}` "
-             f"({seconds:.0f} s; cost {report['cost_start']:.0f} -> {report['cost_end']:.0f}, "
-             f"{report['nfev']} steps; "
-             "cases: " + ", ".join(f"{c}/{s}" for c, s in CALIBRATION_CASES) + ")"]
+    lines = [
+        "",
+        f"[calibration]  # fitted to EnergyPlus 25.2 by `{command}` "
+        f"({seconds:.0f} s; cost {report['cost_start']:.0f} -> {report['cost_end']:.0f}, "
+        f"{report['nfev']} steps; "
+        "cases: " + ", ".join(f"{c}/{s}" for c, s in CALIBRATION_CASES) + ")",
+    ]
     lines += [f"{k} = {v:.5g}" for k, v in values.items()]
     path.write_text(text + "\n".join(lines) + "\n")
 
 
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description="Calibrate the RC building against EnergyPlus.")
-    p.add_argument("--building", type=Path, default=DEFAULT_BUILDING,
-                   help="building data file to calibrate (its [calibration] table is replaced)")
-    p.add_argument("--max-evals", type=int, default=30,
-                   help="least-squares steps (each also costs one evaluation per parameter "
-                        "for the finite-difference Jacobian)")
+    p.add_argument(
+        "--building",
+        type=Path,
+        default=DEFAULT_BUILDING,
+        help="building data file to calibrate (its [calibration] table is replaced)",
+    )
+    p.add_argument(
+        "--max-evals",
+        type=int,
+        default=30,
+        help="least-squares steps (each also costs one evaluation per parameter "
+        "for the finite-difference Jacobian)",
+    )
     p.add_argument("--dry-run", action="store_true", help="fit and print, write nothing")
     args = p.parse_args(argv)
     t0 = time.perf_counter()
@@ -223,9 +256,11 @@ def main(argv: list[str] | None = None) -> None:
     for c in cases:
         key = f"{c.city}/{c.schedule}"
         a, b = before[key], case_errors(calibrated, c)
-        print(f"{key:28s} MAE {a['mae']:.2f} -> {b['mae']:.2f} °C, occupied "
-              f"{a['mae_occupied']:.2f} -> {b['mae_occupied']:.2f} °C, worst month energy "
-              f"{a['max_month_energy_error']:+.1%} -> {b['max_month_energy_error']:+.1%}")
+        print(
+            f"{key:28s} MAE {a['mae']:.2f} -> {b['mae']:.2f} °C, occupied "
+            f"{a['mae_occupied']:.2f} -> {b['mae_occupied']:.2f} °C, worst month energy "
+            f"{a['max_month_energy_error']:+.1%} -> {b['max_month_energy_error']:+.1%}"
+        )
     if not args.dry_run:
         cmd = " ".join(["python -m envs.calibrate", *(argv if argv is not None else sys.argv[1:])])
         write_calibration(values, report, args.building, seconds, cmd)

@@ -109,12 +109,20 @@ def dx_coil(t_in, w_in, v, q_sens, t_cond, pressure, dx):
     x = min(max(x, dx[D_X_RANGE]), dx[D_X_RANGE + 1])
     y = min(max(t_cond, dx[D_Y_RANGE]), dx[D_Y_RANGE + 1])
     ff = min(max(v / dx[D_V_RATED], dx[D_FF_RANGE]), dx[D_FF_RANGE + 1])
-    cap_ls = dx[D_CAP_LS] * _biquadratic(dx[D_CAPFT_LS:D_CAPFT_LS + 6], x, y)
-    cap_hs = (dx[D_CAP_HS] * _biquadratic(dx[D_CAPFT_HS:D_CAPFT_HS + 6], x, y)
-              * _cubic(dx[D_CAPFF:D_CAPFF + 4], ff))
-    p_ls = cap_ls * _biquadratic(dx[D_EIRFT_LS:D_EIRFT_LS + 6], x, y) / dx[D_COP_LS]
-    p_hs = (cap_hs * _biquadratic(dx[D_EIRFT_HS:D_EIRFT_HS + 6], x, y)
-            * _cubic(dx[D_EIRFF:D_EIRFF + 4], ff) / dx[D_COP_HS] * dx[D_HS_SCALE])
+    cap_ls = dx[D_CAP_LS] * _biquadratic(dx[D_CAPFT_LS : D_CAPFT_LS + 6], x, y)
+    cap_hs = (
+        dx[D_CAP_HS]
+        * _biquadratic(dx[D_CAPFT_HS : D_CAPFT_HS + 6], x, y)
+        * _cubic(dx[D_CAPFF : D_CAPFF + 4], ff)
+    )
+    p_ls = cap_ls * _biquadratic(dx[D_EIRFT_LS : D_EIRFT_LS + 6], x, y) / dx[D_COP_LS]
+    p_hs = (
+        cap_hs
+        * _biquadratic(dx[D_EIRFT_HS : D_EIRFT_HS + 6], x, y)
+        * _cubic(dx[D_EIRFF : D_EIRFF + 4], ff)
+        / dx[D_COP_HS]
+        * dx[D_HS_SCALE]
+    )
     sens_ls = cap_ls * sensible_heat_ratio(t_in, w_in, m_dot, cap_ls, dx[D_A0_LS], pressure)
     if q_sens <= sens_ls:
         plr = q_sens / sens_ls
@@ -135,7 +143,8 @@ def rated_bypass_constant(capacity_w: float, shr: float, flow_m3s: float) -> flo
     p, t_in, t_wb = 101325.0, 26.6667, 19.4444
     w_s = w_saturation(t_wb, p)
     w_in = ((2501.0 - 2.326 * t_wb) * w_s - 1.006 * (t_in - t_wb)) / (
-        2501.0 + 1.86 * t_in - 4.186 * t_wb)
+        2501.0 + 1.86 * t_in - 4.186 * t_wb
+    )
     rho = p / (287.042 * (t_in + 273.15) * (1.0 + 1.607858 * w_in))
     m_dot = rho * flow_m3s
     h_in = enthalpy(t_in, w_in)
@@ -143,6 +152,7 @@ def rated_bypass_constant(capacity_w: float, shr: float, flow_m3s: float) -> flo
     w_out = (h_in - (1.0 - shr) * dh - CP_DRY * t_in) / (H_VAPOUR + CP_VAPOUR * t_in)
     h_out = h_in - dh
     t_out = (h_out - H_VAPOUR * w_out) / (CP_DRY + CP_VAPOUR * w_out)
+
     # The ADP on the inlet-outlet line extended, t = t_in + s (t_out - t_in): the first s > 1
     # where the line meets saturation (further on it leaves the chart again).
     def supersaturated(s: float) -> bool:
@@ -152,8 +162,10 @@ def rated_bypass_constant(capacity_w: float, shr: float, flow_m3s: float) -> flo
     while not supersaturated(hi):
         hi += 0.01
         if hi > 100.0:
-            raise ValueError("rated SHR and capacity give no apparatus dew point; check the "
-                             "building's dx_rated_shr and dx_capacity_w")
+            raise ValueError(
+                "rated SHR and capacity give no apparatus dew point; check the "
+                "building's dx_rated_shr and dx_capacity_w"
+            )
     lo = hi - 0.01
     for _ in range(40):
         s = 0.5 * (lo + hi)

@@ -55,8 +55,10 @@ def parse_period(period: str | tuple) -> tuple[int, int, str]:
             m = _MONTHS.index(key)
             start_day = sum(_MONTH_DAYS[:m])
             return start_day * 96, _MONTH_DAYS[m] * 96, key
-        raise ValueError(f"unknown period {period!r}: use 'year', a month ({', '.join(_MONTHS)}) "
-                         "or (start, days) with start 'MM-DD' or a day of the year")
+        raise ValueError(
+            f"unknown period {period!r}: use 'year', a month ({', '.join(_MONTHS)}) "
+            "or (start, days) with start 'MM-DD' or a day of the year"
+        )
     if isinstance(period, tuple | list) and len(period) == 2:
         start, days = period
         if isinstance(start, str):
@@ -65,9 +67,10 @@ def parse_period(period: str | tuple) -> tuple[int, int, str]:
                 if not (1 <= month <= 12 and 1 <= day <= _MONTH_DAYS[month - 1]):
                     raise ValueError
             except ValueError:
-                raise ValueError(f"period start {start!r} is not a valid 'MM-DD' date of a "
-                                 "non-leap year") from None
-            doy = sum(_MONTH_DAYS[:month - 1]) + day
+                raise ValueError(
+                    f"period start {start!r} is not a valid 'MM-DD' date of a non-leap year"
+                ) from None
+            doy = sum(_MONTH_DAYS[: month - 1]) + day
         else:
             doy = int(start)
         if not 1 <= doy <= 365:
@@ -79,14 +82,18 @@ def parse_period(period: str | tuple) -> tuple[int, int, str]:
 
 
 @lru_cache(maxsize=8)
-def _year(building_path: str | None, weather_key: str, holidays: tuple[str, ...]
-          ) -> tuple[Building, object, YearInputs]:
+def _year(
+    building_path: str | None, weather_key: str, holidays: tuple[str, ...]
+) -> tuple[Building, object, YearInputs]:
     base = load_building(building_path)
     hourly = read_epw(weather_key) if weather_key.endswith(".epw") else load_city(weather_key)
     # EnergyPlus sizes the HVAC at the weather's site (envs.sizing).
     building = sized_for_site(base, hourly.location.key, hourly.location.elevation)
-    return building, make_plant(building), year_inputs(building, to_steps(hourly, STEPS_PER_HOUR),
-                                                       holidays)
+    return (
+        building,
+        make_plant(building),
+        year_inputs(building, to_steps(hourly, STEPS_PER_HOUR), holidays),
+    )
 
 
 class FiveZoneEnv(gym.Env):
@@ -177,12 +184,22 @@ class FiveZoneEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
-    def __init__(self, city: str = "Pittsburgh", *, weather: str | Path | None = None,
-                 period: str | tuple = "year", forecast_steps: int = DEFAULT_FORECAST_STEPS,
-                 forecast_noise: bool = False, weather_noise: bool = False,
-                 shared_setpoints: bool = False, reward: str = "clue", warmup_days: int = 7,
-                 holidays: tuple[str, ...] = (), building: str | Path | None = None,
-                 render_mode: str | None = None) -> None:
+    def __init__(
+        self,
+        city: str = "Pittsburgh",
+        *,
+        weather: str | Path | None = None,
+        period: str | tuple = "year",
+        forecast_steps: int = DEFAULT_FORECAST_STEPS,
+        forecast_noise: bool = False,
+        weather_noise: bool = False,
+        shared_setpoints: bool = False,
+        reward: str = "clue",
+        warmup_days: int = 7,
+        holidays: tuple[str, ...] = (),
+        building: str | Path | None = None,
+        render_mode: str | None = None,
+    ) -> None:
         if reward not in REWARD_WEIGHTS:
             raise ValueError(f"reward must be one of {sorted(REWARD_WEIGHTS)}, got {reward!r}")
         if render_mode not in (None, "rgb_array"):
@@ -203,8 +220,9 @@ class FiveZoneEnv(gym.Env):
         self.start, self.n_steps, self.period_label = parse_period(period)
         #: the building data file given (None: the shipped building)
         self.building_file = None if building is None else str(building)
-        self.building, self.plant, self._year = _year(self.building_file, key,
-                                                      tuple(sorted(holidays)))
+        self.building, self.plant, self._year = _year(
+            self.building_file, key, tuple(sorted(holidays))
+        )
         loc = self._year.weather.location
         self.city = loc.key
         self.location = loc
@@ -240,15 +258,24 @@ class FiveZoneEnv(gym.Env):
             (lo, hi), mu_h, tau_h = WEATHER_NOISE["rel_humidity"]
             n = len(self._index)
             dry = dry + ornstein_uhlenbeck(rng, n, s_t, mu_t, tau_t, self.step_hours)
-            rh = np.clip(rh + ornstein_uhlenbeck(rng, n, rng.uniform(lo, hi), mu_h, tau_h,
-                                                 self.step_hours), 0.0, 100.0)
+            rh = np.clip(
+                rh + ornstein_uhlenbeck(rng, n, rng.uniform(lo, hi), mu_h, tau_h, self.step_hours),
+                0.0,
+                100.0,
+            )
         return dry, rh
 
     def _build_episode(self) -> None:
         dry, rh = self._disturbances()
         if self.weather_noise or self._clean_arrays is None:
-            arrays = episode_arrays(self.building, self.plant, self._year, self._index, dry,
-                                    REWARD_WEIGHTS[self.reward_mode])
+            arrays = episode_arrays(
+                self.building,
+                self.plant,
+                self._year,
+                self._index,
+                dry,
+                REWARD_WEIGHTS[self.reward_mode],
+            )
             if not self.weather_noise:
                 self._clean_arrays = arrays
         else:
@@ -257,14 +284,16 @@ class FiveZoneEnv(gym.Env):
         self._arrays = arrays
         dist = np.column_stack([dry, rh, w.wind_speed[idx], w.ghi[idx], y.occupants[idx]])
         self._head = np.ascontiguousarray(
-            np.column_stack([y.calendar[idx], dist]), dtype=np.float32)
+            np.column_stack([y.calendar[idx], dist]), dtype=np.float32
+        )
         self._forecast = np.ascontiguousarray(dist.T, dtype=np.float32)  # (9, span)
         self._timestamps = w.times[idx].to_numpy()
         self._occupied = y.occupants[idx] > 0
 
     # -- Gymnasium API --------------------------------------------------------------------
-    def reset(self, *, seed: int | None = None, options: dict | None = None
-              ) -> tuple[np.ndarray, dict]:
+    def reset(
+        self, *, seed: int | None = None, options: dict | None = None
+    ) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
         self._build_episode()
         sim = BuildingSimulator(self.plant, self._arrays, initial_state())
@@ -273,8 +302,11 @@ class FiveZoneEnv(gym.Env):
         self._t = 0
         self._records = np.zeros((self.n_steps, kernel.N_REC))
         self._clipped_total = 0
-        return self._observation(), {"timestamp": self._timestamps[self.warmup_steps],
-                                     "step": 0, "zone_temperature": sim.x[:N_ZONES].copy()}
+        return self._observation(), {
+            "timestamp": self._timestamps[self.warmup_steps],
+            "step": 0,
+            "zone_temperature": sim.x[:N_ZONES].copy(),
+        }
 
     def _observation(self) -> np.ndarray:
         i = self.warmup_steps + self._t
@@ -283,7 +315,7 @@ class FiveZoneEnv(gym.Env):
         obs[:14] = self._head[i, :14]
         obs[14:19] = self._sim.x[:N_ZONES]
         if f:
-            obs[19:].reshape(len(FORECAST_VARIABLES), f)[:] = self._forecast[:, i + 1:i + 1 + f]
+            obs[19:].reshape(len(FORECAST_VARIABLES), f)[:] = self._forecast[:, i + 1 : i + 1 + f]
             if self.forecast_noise:
                 obs[19:] = self._noisy_forecast(obs[19:])
         return obs
@@ -315,12 +347,24 @@ class FiveZoneEnv(gym.Env):
         sim, t = self._sim, self._t
         rec = self._records[t]
         obs = np.empty(self.layout.dim, dtype=np.float32)
-        clipped = kernel.step_kernel(sim.x, sim.humidity, sim.k, a, self.plant.mats,
-                                     self._arrays.table, self.plant.consts, self._head,
-                                     self._forecast, obs, rec)
+        clipped = kernel.step_kernel(
+            sim.x,
+            sim.humidity,
+            sim.k,
+            a,
+            self.plant.mats,
+            self._arrays.table,
+            self.plant.consts,
+            self._head,
+            self._forecast,
+            obs,
+            rec,
+        )
         if clipped < 0:
-            raise ValueError(f"action contains NaN or infinity: {a.tolist()}; setpoints must "
-                             f"be finite °C in [{SETPOINT_LOW}, {SETPOINT_HIGH}] (state unchanged)")
+            raise ValueError(
+                f"action contains NaN or infinity: {a.tolist()}; setpoints must "
+                f"be finite °C in [{SETPOINT_LOW}, {SETPOINT_HIGH}] (state unchanged)"
+            )
         sim.k += 1
         self._t = t + 1
         self._clipped_total += clipped
@@ -331,12 +375,16 @@ class FiveZoneEnv(gym.Env):
     def _bad_action(self, a: np.ndarray) -> str:
         want = self.action_space.shape
         if a.dtype.kind not in "fiu":
-            return (f"action dtype {a.dtype} is not numeric; pass a float32 array of shape "
-                    f"{want} (°C setpoints)")
+            return (
+                f"action dtype {a.dtype} is not numeric; pass a float32 array of shape "
+                f"{want} (°C setpoints)"
+            )
         hint = ""
         if a.shape == (2,) and want == (10,):
-            hint = ("; for one (heating, cooling) pair for all zones make the env with "
-                    "shared_setpoints=True")
+            hint = (
+                "; for one (heating, cooling) pair for all zones make the env with "
+                "shared_setpoints=True"
+            )
         elif a.shape == (10,) and want == (2,):
             hint = "; this env has shared_setpoints=True (2 values); drop it for per-zone actions"
         return f"action has shape {a.shape}, expected {want}{hint}"
@@ -349,23 +397,30 @@ class FiveZoneEnv(gym.Env):
         k = kernel
         z = N_ZONES
         return {
-            "timestamp": self._timestamps[i], "step": t,
-            "zone_temperature": rec[k.REC_TEMP:k.REC_TEMP + z],
+            "timestamp": self._timestamps[i],
+            "step": t,
+            "zone_temperature": rec[k.REC_TEMP : k.REC_TEMP + z],
             "outdoor_temperature": ep[k.EP_TOUT],
-            "heating_setpoint": rec[k.REC_HSP:k.REC_HSP + z],
-            "cooling_setpoint": rec[k.REC_CSP:k.REC_CSP + z],
-            "power_w": rec[k.REC_POWER], "energy_kwh": rec[k.REC_ENERGY],
-            "zone_power_w": rec[k.REC_ZONE_POWER:k.REC_ZONE_POWER + z],
-            "zone_energy_kwh": rec[k.REC_ZONE_ENERGY:k.REC_ZONE_ENERGY + z],
-            "heating_power_w": rec[k.REC_HEAT], "cooling_power_w": rec[k.REC_COOL],
-            "ahu_heating_power_w": rec[k.REC_AHU_HEAT], "fan_power_w": rec[k.REC_FAN],
-            "zone_hvac_heat_w": rec[k.REC_Q_HVAC:k.REC_Q_HVAC + z],
-            "comfort_violation": rec[k.REC_VIOLATION:k.REC_VIOLATION + z],
+            "heating_setpoint": rec[k.REC_HSP : k.REC_HSP + z],
+            "cooling_setpoint": rec[k.REC_CSP : k.REC_CSP + z],
+            "power_w": rec[k.REC_POWER],
+            "energy_kwh": rec[k.REC_ENERGY],
+            "zone_power_w": rec[k.REC_ZONE_POWER : k.REC_ZONE_POWER + z],
+            "zone_energy_kwh": rec[k.REC_ZONE_ENERGY : k.REC_ZONE_ENERGY + z],
+            "heating_power_w": rec[k.REC_HEAT],
+            "cooling_power_w": rec[k.REC_COOL],
+            "ahu_heating_power_w": rec[k.REC_AHU_HEAT],
+            "fan_power_w": rec[k.REC_FAN],
+            "zone_hvac_heat_w": rec[k.REC_Q_HVAC : k.REC_Q_HVAC + z],
+            "comfort_violation": rec[k.REC_VIOLATION : k.REC_VIOLATION + z],
             "occupied": self._occupied[i],
-            "comfort_low": ep[k.EP_COMFORT], "comfort_high": ep[k.EP_COMFORT + 1],
+            "comfort_low": ep[k.EP_COMFORT],
+            "comfort_high": ep[k.EP_COMFORT + 1],
             "energy_weight": ep[k.EP_WEIGHT],
-            "energy_term": rec[k.REC_ENERGY_TERM], "comfort_term": rec[k.REC_COMFORT_TERM],
-            "clipped_actions": clipped, "clipped_actions_total": self._clipped_total,
+            "energy_term": rec[k.REC_ENERGY_TERM],
+            "comfort_term": rec[k.REC_COMFORT_TERM],
+            "clipped_actions": clipped,
+            "clipped_actions_total": self._clipped_total,
             "setpoint_conflicts": int(rec[k.REC_CONFLICTS]),
         }
 
@@ -388,4 +443,3 @@ class FiveZoneEnv(gym.Env):
     def current_index(self) -> int:
         """Index of the current step into the episode arrays (warm-up included)."""
         return self.warmup_steps + self._t
-

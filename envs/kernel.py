@@ -276,8 +276,9 @@ def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs, rec):
         rec[REC_HSP + z] = hsp[z]
         rec[REC_CSP + z] = csp[z]
         ta = x[z]
-        sens = ep[k, EP_OCC + z] * (consts[C_PEOPLE] + consts[C_PEOPLE + 1] * ta
-                                    + consts[C_PEOPLE + 2] * ta * ta)
+        sens = ep[k, EP_OCC + z] * (
+            consts[C_PEOPLE] + consts[C_PEOPLE + 1] * ta + consts[C_PEOPLE + 2] * ta * ta
+        )
         inf = ep[k, EP_GINF + z] * (t_out - ta)
         rec[REC_Q_PEOPLE + z] = sens
         rec[REC_Q_INFIL + z] = inf
@@ -294,14 +295,17 @@ def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs, rec):
             s += mats[i, n + z] * q_air[z] + mats[i, n + N_Z + z] * q_mass[z]
         xf[i] = s
     q = np.zeros(N_Z)
-    gq = mats[:N_Z, n:n + N_Z]
-    cap_h = consts[C_CAPH:C_CAPH + N_Z]
+    gq = mats[:N_Z, n : n + N_Z]
+    cap_h = consts[C_CAPH : C_CAPH + N_Z]
     # The terminal's extra cold air can pull the zone only towards the coldest supply air: the
     # design capacity (zone at the design cooling setpoint) scales with csp − T_s,min.
     cap_c = np.empty(N_Z)
     for z in range(N_Z):
-        cap_c[z] = consts[C_CAPC + z] * max(csp[z] - consts[C_TS_MIN], 0.0) / (
-            DESIGN_COOLING_SETPOINT - consts[C_TS_MIN])
+        cap_c[z] = (
+            consts[C_CAPC + z]
+            * max(csp[z] - consts[C_TS_MIN], 0.0)
+            / (DESIGN_COOLING_SETPOINT - consts[C_TS_MIN])
+        )
     ideal_hvac(xf[:N_Z], gq, hsp, csp, cap_h, cap_c, q)
     ts = _warmest_supply(xf, gq, q, q_x, consts)
     if ts < consts[C_TS] - 1e-9:  # colder supply air: the free response and the rates change
@@ -436,7 +440,7 @@ def _moisture_step(hum, k, ep, consts, rec, f, v_tot, latent):
         occ += ep[k, EP_OCC + z]
         sens += rec[REC_Q_PEOPLE + z]
         m_inf += ep[k, EP_GINF + z]
-    dx = consts[C_DX:C_DX + DX_COLS]
+    dx = consts[C_DX : C_DX + DX_COLS]
     h_fg = consts[C_RHO_HFG] / dx[D_RHO]
     people = max(occ * consts[C_ACTIVITY] - sens, 0.0)
     m_inf *= dx[D_RHO] / consts[C_RHOCP]
@@ -515,8 +519,15 @@ def _power_and_reward(x, hum, k, q, q_x, v_floor, ep, consts, rec):
     t_mix = f * t_out + (1.0 - f) * t_ret
     w_mix = f * ep[k, EP_W_OUT] + (1.0 - f) * hum[0]
     sensible = rc * v_tot * max(t_mix - t_coil, 0.0)
-    p_dx, total, rtf = dx_coil(t_mix, w_mix, v_tot, sensible, ep[k, EP_T_COND],
-                               ep[k, EP_PRESSURE], consts[C_DX:C_DX + DX_COLS])
+    p_dx, total, rtf = dx_coil(
+        t_mix,
+        w_mix,
+        v_tot,
+        sensible,
+        ep[k, EP_T_COND],
+        ep[k, EP_PRESSURE],
+        consts[C_DX : C_DX + DX_COLS],
+    )
     latent = max(total - sensible, 0.0)
     rec[REC_COIL_SENSIBLE] = sensible
     rec[REC_LATENT] = latent

@@ -58,9 +58,7 @@ _WEATHER = (
 )
 # The occupant-count bound is generous (the building has 11/5/11/5/20 design occupants).
 _OCCUPANCY = tuple((f"occupancy_{z + 1}", "people", 0.0, 100.0) for z in range(N_ZONES))
-_ZONE_TEMPERATURE = tuple(
-    (f"zone_temperature_{z + 1}", "°C", -60.0, 80.0) for z in range(N_ZONES)
-)
+_ZONE_TEMPERATURE = tuple((f"zone_temperature_{z + 1}", "°C", -60.0, 80.0) for z in range(N_ZONES))
 #: The disturbances that the forecast covers, in forecast order.
 FORECAST_VARIABLES: tuple[str, ...] = tuple(f[0] for f in _WEATHER + _OCCUPANCY)
 
@@ -124,12 +122,20 @@ class ObservationLayout:
         rows = []
         head = self.groups["forecast"].start
         for i in range(head):
-            rows.append((str(i), self.names[i], self.units[i], float(self.low[i]),
-                         float(self.high[i])))
+            rows.append(
+                (str(i), self.names[i], self.units[i], float(self.low[i]), float(self.high[i]))
+            )
         for var in FORECAST_VARIABLES if self.forecast_steps else ():
             s = self.groups[f"forecast_{var}"]
-            rows.append((f"{s.start}-{s.stop - 1}", f"forecast_{var}_1..{self.forecast_steps}",
-                         self.units[s.start], float(self.low[s.start]), float(self.high[s.start])))
+            rows.append(
+                (
+                    f"{s.start}-{s.stop - 1}",
+                    f"forecast_{var}_1..{self.forecast_steps}",
+                    self.units[s.start],
+                    float(self.low[s.start]),
+                    float(self.high[s.start]),
+                )
+            )
         return rows
 
 
@@ -146,8 +152,12 @@ def observation_layout(forecast_steps: int = DEFAULT_FORECAST_STEPS) -> Observat
     fields = list(head)
     groups: dict[str, slice] = {}
     start = 0
-    for group, members in (("calendar", _CALENDAR), ("weather", _WEATHER),
-                           ("occupancy", _OCCUPANCY), ("zone_temperature", _ZONE_TEMPERATURE)):
+    for group, members in (
+        ("calendar", _CALENDAR),
+        ("weather", _WEATHER),
+        ("occupancy", _OCCUPANCY),
+        ("zone_temperature", _ZONE_TEMPERATURE),
+    ):
         groups[group] = slice(start, start + len(members))
         start += len(members)
     by_name = {f[0]: f for f in head}

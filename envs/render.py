@@ -31,14 +31,27 @@ def render_trajectory(env: FiveZoneEnv, window: int = WINDOW_STEPS) -> np.ndarra
     if t > 0:
         idx = env.warmup_steps + np.arange(lo, t)
         band = env._arrays.comfort[idx]
-        ax.fill_between(steps, band[:, 0], band[:, 1], color="tab:green", alpha=0.15,
-                        label="comfort band")
+        ax.fill_between(
+            steps, band[:, 0], band[:, 1], color="tab:green", alpha=0.15, label="comfort band"
+        )
         for z in range(5):
             ax.plot(steps, rec[:, kernel.REC_TEMP + z], lw=1.2, label=f"zone {z + 1}")
-        ax.step(steps, rec[:, kernel.REC_HSP:kernel.REC_HSP + 5].mean(axis=1), "r--", lw=1,
-                where="post", label="heating sp (mean)")
-        ax.step(steps, rec[:, kernel.REC_CSP:kernel.REC_CSP + 5].mean(axis=1), "b--", lw=1,
-                where="post", label="cooling sp (mean)")
+        ax.step(
+            steps,
+            rec[:, kernel.REC_HSP : kernel.REC_HSP + 5].mean(axis=1),
+            "r--",
+            lw=1,
+            where="post",
+            label="heating sp (mean)",
+        )
+        ax.step(
+            steps,
+            rec[:, kernel.REC_CSP : kernel.REC_CSP + 5].mean(axis=1),
+            "b--",
+            lw=1,
+            where="post",
+            label="cooling sp (mean)",
+        )
         ax2 = ax.twinx()
         ax2.plot(steps, env._arrays.t_out[idx], color="gray", lw=1, label="outdoor")
         ax2.set_ylabel("outdoor °C")

@@ -46,8 +46,13 @@ class Replay:
     fan_w: np.ndarray
 
 
-def replay(building: Building, weather: StepWeather, heating: np.ndarray, cooling: np.ndarray,
-           solar: SolarGains | None = None) -> Replay:
+def replay(
+    building: Building,
+    weather: StepWeather,
+    heating: np.ndarray,
+    cooling: np.ndarray,
+    solar: SolarGains | None = None,
+) -> Replay:
     """Run the RC building through a year of setpoints.
 
     Args:
@@ -57,8 +62,10 @@ def replay(building: Building, weather: StepWeather, heating: np.ndarray, coolin
     The state is warmed up over the schedule's own last week (the year wraps around).
     """
     if heating.shape != (YEAR_STEPS, N_ZONES) or cooling.shape != (YEAR_STEPS, N_ZONES):
-        raise ValueError(f"setpoints must be ({YEAR_STEPS}, {N_ZONES}) arrays, got "
-                         f"{heating.shape} and {cooling.shape}")
+        raise ValueError(
+            f"setpoints must be ({YEAR_STEPS}, {N_ZONES}) arrays, got "
+            f"{heating.shape} and {cooling.shape}"
+        )
     building = sized_for_site(building, weather.location.key, weather.location.elevation)
     plant = make_plant(building)
     year = year_inputs(building, weather, (), solar=solar)
@@ -73,9 +80,12 @@ def replay(building: Building, weather: StepWeather, heating: np.ndarray, coolin
     for t in range(YEAR_STEPS):
         sim.step(actions[warm + t], rec[t])
     return Replay(
-        zone_temperature=rec[:, kernel.REC_TEMP:kernel.REC_TEMP + N_ZONES].copy(),
-        power_w=rec[:, kernel.REC_POWER].copy(), heating_w=rec[:, kernel.REC_HEAT].copy(),
-        cooling_w=rec[:, kernel.REC_COOL].copy(), fan_w=rec[:, kernel.REC_FAN].copy())
+        zone_temperature=rec[:, kernel.REC_TEMP : kernel.REC_TEMP + N_ZONES].copy(),
+        power_w=rec[:, kernel.REC_POWER].copy(),
+        heating_w=rec[:, kernel.REC_HEAT].copy(),
+        cooling_w=rec[:, kernel.REC_COOL].copy(),
+        fan_w=rec[:, kernel.REC_FAN].copy(),
+    )
 
 
 def random_hourly_schedule(seed: int) -> SetpointSchedule:
@@ -84,17 +94,20 @@ def random_hourly_schedule(seed: int) -> SetpointSchedule:
     rng = np.random.default_rng(seed)
     h = rng.uniform(15.0, 24.0, (8760, N_ZONES))
     c = np.minimum(h + rng.uniform(1.0, 6.0, (8760, N_ZONES)), SETPOINT_HIGH)
-    return SetpointSchedule(np.repeat(h, 4, axis=0), np.repeat(c, 4, axis=0),
-                            label=f"random hourly (seed {seed})")
+    return SetpointSchedule(
+        np.repeat(h, 4, axis=0), np.repeat(c, 4, axis=0), label=f"random hourly (seed {seed})"
+    )
 
 
 def sinergym_schedule() -> SetpointSchedule:
     """Sinergym's RBC5Zone: (23, 26) °C Jun 1–Sep 30, (20, 23.5) °C otherwise."""
     month = calendar_1991()[0]
     summer = ((month >= 6) & (month <= 9))[:, None]
-    return SetpointSchedule(np.repeat(np.where(summer, 23.0, 20.0), N_ZONES, 1),
-                            np.repeat(np.where(summer, 26.0, 23.5), N_ZONES, 1),
-                            label="Sinergym RBC5Zone")
+    return SetpointSchedule(
+        np.repeat(np.where(summer, 23.0, 20.0), N_ZONES, 1),
+        np.repeat(np.where(summer, 26.0, 23.5), N_ZONES, 1),
+        label="Sinergym RBC5Zone",
+    )
 
 
 #: Schedules used to calibrate, and the ones held out for the fidelity report.
@@ -103,5 +116,7 @@ CALIBRATION_SCHEDULES = {
     "constant": lambda: SetpointSchedule.constant(20.0, 25.0),
     "random": lambda: random_hourly_schedule(0),
 }
-HOLDOUT_SCHEDULES = {"sinergym-rbc": sinergym_schedule,
-                     "random-holdout": lambda: random_hourly_schedule(1)}
+HOLDOUT_SCHEDULES = {
+    "sinergym-rbc": sinergym_schedule,
+    "random-holdout": lambda: random_hourly_schedule(1),
+}

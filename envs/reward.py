@@ -14,8 +14,7 @@ import numpy as np
 from envs.five_zone_env import REWARD_WEIGHTS
 from envs.simulator import LAMBDA_E, LAMBDA_T, SUMMER_BAND, WINTER_BAND
 
-__all__ = ["LAMBDA_E", "LAMBDA_T", "REWARD_WEIGHTS", "SUMMER_BAND", "WINTER_BAND",
-           "comfort_band"]
+__all__ = ["LAMBDA_E", "LAMBDA_T", "REWARD_WEIGHTS", "SUMMER_BAND", "WINTER_BAND", "comfort_band"]
 
 
 def comfort_band(month: np.ndarray | int) -> tuple[np.ndarray, np.ndarray]:
@@ -25,5 +24,7 @@ def comfort_band(month: np.ndarray | int) -> tuple[np.ndarray, np.ndarray]:
         month: 1..12, scalar or array.
     """
     summer = (np.asarray(month) >= 6) & (np.asarray(month) <= 9)
-    return (np.where(summer, SUMMER_BAND[0], WINTER_BAND[0]),
-            np.where(summer, SUMMER_BAND[1], WINTER_BAND[1]))
+    return (
+        np.where(summer, SUMMER_BAND[0], WINTER_BAND[0]),
+        np.where(summer, SUMMER_BAND[1], WINTER_BAND[1]),
+    )

@@ -67,8 +67,9 @@ class Schedule:
     through: tuple[int, ...]
     days: tuple[dict[str, DayProfile], ...]
 
-    def evaluate(self, day_of_year: np.ndarray, hour: np.ndarray, day_type: np.ndarray
-                 ) -> np.ndarray:
+    def evaluate(
+        self, day_of_year: np.ndarray, hour: np.ndarray, day_type: np.ndarray
+    ) -> np.ndarray:
         """Schedule value per step.
 
         Args:
@@ -215,8 +216,12 @@ def schedule_to_dict(s: Schedule) -> dict:
 def schedule_from_dict(name: str, d: dict) -> Schedule:
     """Inverse of :func:`schedule_to_dict`."""
     days = tuple(
-        {t: DayProfile(tuple(float(x) for x in p[t]["until"]),
-                       tuple(float(x) for x in p[t]["values"])) for t in DAY_TYPES}
+        {
+            t: DayProfile(
+                tuple(float(x) for x in p[t]["until"]), tuple(float(x) for x in p[t]["values"])
+            )
+            for t in DAY_TYPES
+        }
         for p in d["periods"]
     )
     return Schedule(name=name, through=tuple(int(x) for x in d["through"]), days=days)

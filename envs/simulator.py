@@ -91,32 +91,70 @@ def make_plant(building: Building) -> Plant:
     v_max = zone_max_flows(building)
     v_min = v_max * sz["zone_min_flow_fraction"]
     area = np.array([z.floor_area for z in building.zones])
-    bq_air = np.ascontiguousarray(bd[:, U_Q_AIR:U_Q_AIR + N_ZONES])
-    bq_mass = np.ascontiguousarray(bd[:, U_Q_MASS:U_Q_MASS + N_ZONES])
+    bq_air = np.ascontiguousarray(bd[:, U_Q_AIR : U_Q_AIR + N_ZONES])
+    bq_mass = np.ascontiguousarray(bd[:, U_Q_MASS : U_Q_MASS + N_ZONES])
     people_c = np.array(people_sensible_coefficients(building.activity_w_per_person))
     to_mass = radiant_to_mass_fraction(building)
     people_rad = np.array([z.people_radiant_fraction for z in building.zones]) * to_mass
     plant_scalars = [
-        sz["supply_air_temperature"] + cal.get("supply_air_offset", 0.0), RHO_CP_AIR,
-        h["economizer_min_dry_bulb"], h["economizer_max_dry_bulb"],
-        sz["fan_design_w"] * cal.get("fan_scale", 1.0), sz["design_flow_m3s"],
-        *h["fan_power_coefficients"], h["fan_minimum_flow_fraction"], h["heating_efficiency"],
-        sz["main_heating_efficiency"], sz["basin_heater_w"], sz["basin_heater_setpoint"],
-        cal.get("cooling_load_scale", 1.0), sz["supply_air_temperature_min"],
-        h["fan_motor_in_airstream_fraction"]]
+        sz["supply_air_temperature"] + cal.get("supply_air_offset", 0.0),
+        RHO_CP_AIR,
+        h["economizer_min_dry_bulb"],
+        h["economizer_max_dry_bulb"],
+        sz["fan_design_w"] * cal.get("fan_scale", 1.0),
+        sz["design_flow_m3s"],
+        *h["fan_power_coefficients"],
+        h["fan_minimum_flow_fraction"],
+        h["heating_efficiency"],
+        sz["main_heating_efficiency"],
+        sz["basin_heater_w"],
+        sz["basin_heater_setpoint"],
+        cal.get("cooling_load_scale", 1.0),
+        sz["supply_air_temperature_min"],
+        h["fan_motor_in_airstream_fraction"],
+    ]
     latent = [building.activity_w_per_person, RHO_AIR * H_FG]
     plenum = [building.plenum["air_convection_w_per_k"], net.capacity[PLENUM]]
-    consts = np.concatenate([people_c, people_rad, cap_h, cap_c, v_min, area / area.sum(),
-                             plant_scalars, v_max, latent, dx_constants(building), plenum,
-                             net.capacity[:N_ZONES]])
+    consts = np.concatenate(
+        [
+            people_c,
+            people_rad,
+            cap_h,
+            cap_c,
+            v_min,
+            area / area.sum(),
+            plant_scalars,
+            v_max,
+            latent,
+            dx_constants(building),
+            plenum,
+            net.capacity[:N_ZONES],
+        ]
+    )
     assert consts.shape == (kernel.CONST_COLS,)
     return Plant(
-        ad=ad, bd=bd, bq_air=bq_air, bq_mass=bq_mass,
-        gq=np.ascontiguousarray(bd[AIR, U_Q_AIR:U_Q_AIR + N_ZONES]), capacity=net.capacity,
-        cap_heating=cap_h, cap_cooling=cap_c, people_c=people_c, people_rad=people_rad,
+        ad=ad,
+        bd=bd,
+        bq_air=bq_air,
+        bq_mass=bq_mass,
+        gq=np.ascontiguousarray(bd[AIR, U_Q_AIR : U_Q_AIR + N_ZONES]),
+        capacity=net.capacity,
+        cap_heating=cap_h,
+        cap_cooling=cap_c,
+        people_c=people_c,
+        people_rad=people_rad,
         area_frac=area / area.sum(),
-        mats=np.ascontiguousarray(np.hstack([ad, bq_air, bq_mass, bd[:, U_SUPPLY:U_SUPPLY + 1],
-                                             bd[:, U_Q_PLENUM:U_Q_PLENUM + 1]])),
+        mats=np.ascontiguousarray(
+            np.hstack(
+                [
+                    ad,
+                    bq_air,
+                    bq_mass,
+                    bd[:, U_SUPPLY : U_SUPPLY + 1],
+                    bd[:, U_Q_PLENUM : U_Q_PLENUM + 1],
+                ]
+            )
+        ),
         consts=consts,
     )
 
@@ -126,17 +164,36 @@ def dx_constants(building: Building) -> np.ndarray:
     :mod:`envs.dx_coil`): rated capacities, COPs, bypass constants, curves, the moisture mass."""
     h, sz = building.hvac, building.sizing
     volume = sum(z.volume for z in building.zones) + building.plenum["volume"]
-    out = np.concatenate([
-        [sz["dx_capacity_w"], sz["dx_capacity_low_speed_w"], h["cooling_cop"],
-         h["cooling_cop_low_speed"], sz["dx_rated_flow_m3s"],
-         rated_bypass_constant(sz["dx_capacity_w"], sz["dx_rated_shr"], sz["dx_rated_flow_m3s"]),
-         rated_bypass_constant(sz["dx_capacity_low_speed_w"], sz["dx_rated_shr_low_speed"],
-                               sz["dx_rated_flow_low_speed_m3s"])],
-        h["cooling_cap_ft"], h["cooling_cap_ft_low_speed"], h["cooling_eir_ft"],
-        h["cooling_eir_ft_low_speed"], h["cooling_ft_x_range"], h["cooling_eir_ft_y_range"],
-        h["cooling_cap_fflow"], h["cooling_eir_fflow"], h["cooling_fflow_range"],
-        h["cooling_plf"], [RHO_AIR * volume, RHO_AIR,
-                           building.calibration.get("dx_high_speed_eir_scale", 1.0)]])
+    out = np.concatenate(
+        [
+            [
+                sz["dx_capacity_w"],
+                sz["dx_capacity_low_speed_w"],
+                h["cooling_cop"],
+                h["cooling_cop_low_speed"],
+                sz["dx_rated_flow_m3s"],
+                rated_bypass_constant(
+                    sz["dx_capacity_w"], sz["dx_rated_shr"], sz["dx_rated_flow_m3s"]
+                ),
+                rated_bypass_constant(
+                    sz["dx_capacity_low_speed_w"],
+                    sz["dx_rated_shr_low_speed"],
+                    sz["dx_rated_flow_low_speed_m3s"],
+                ),
+            ],
+            h["cooling_cap_ft"],
+            h["cooling_cap_ft_low_speed"],
+            h["cooling_eir_ft"],
+            h["cooling_eir_ft_low_speed"],
+            h["cooling_ft_x_range"],
+            h["cooling_eir_ft_y_range"],
+            h["cooling_cap_fflow"],
+            h["cooling_eir_fflow"],
+            h["cooling_fflow_range"],
+            h["cooling_plf"],
+            [RHO_AIR * volume, RHO_AIR, building.calibration.get("dx_high_speed_eir_scale", 1.0)],
+        ]
+    )
     assert out.shape == (DX_COLS,)
     return out
 
@@ -165,12 +222,17 @@ def _calendar(weather: StepWeather, holidays: tuple[str, ...]) -> np.ndarray:
     t = weather.times
     mmdd = np.array([f"{m:02d}-{d:02d}" for m, d in zip(t.month, t.day, strict=True)])
     hol = np.isin(mmdd, np.array(holidays, dtype=str)) if holidays else np.zeros(len(t), bool)
-    return np.column_stack([t.month, t.day, t.hour + t.minute / 60.0, t.day_of_week,
-                            hol.astype(float)]).astype(float)
+    return np.column_stack(
+        [t.month, t.day, t.hour + t.minute / 60.0, t.day_of_week, hol.astype(float)]
+    ).astype(float)
 
 
-def year_inputs(building: Building, weather: StepWeather, holidays: tuple[str, ...],
-                solar: SolarGains | None = None) -> YearInputs:
+def year_inputs(
+    building: Building,
+    weather: StepWeather,
+    holidays: tuple[str, ...],
+    solar: SolarGains | None = None,
+) -> YearInputs:
     """Fold a weather year and the building's schedules into per-step arrays.
 
     Args:
@@ -199,19 +261,33 @@ def year_inputs(building: Building, weather: StepWeather, holidays: tuple[str, .
     wind = np.asarray(weather.wind_speed, dtype=float)
     zone_wind = np.array([z.infiltration_wind_factor for z in zones])
     return YearInputs(
-        weather=weather, calendar=cal, occupants=occ, infiltration_sched=sch["infil_sch"],
-        heat_air=((1 - to_mass) * (window_gain + lights * rad_l + equip * rad_e)
-                  + lights * (1 - ret - rad_l) + equip * (1 - rad_e)),
+        weather=weather,
+        calendar=cal,
+        occupants=occ,
+        infiltration_sched=sch["infil_sch"],
+        heat_air=(
+            (1 - to_mass) * (window_gain + lights * rad_l + equip * rad_e)
+            + lights * (1 - ret - rad_l)
+            + equip * (1 - rad_e)
+        ),
         heat_mass=to_mass * (window_gain + lights * rad_l + equip * rad_e),
         heat_plenum=(lights * ret).sum(axis=1),
-        solair_add_wall=(c["wall_solar_absorptance"] * sol.wall_irradiance
-                         / outside_h(c["wall_outside_h"], wind[:, None] * zone_wind[None, :])),
-        solair_add_plenum=c["wall_solar_absorptance"] * sol.plenum_wall_irradiance / outside_h(
-            c["wall_outside_h"], wind * c["plenum_wall_wind_factor"]),
-        solair_add_roof=(c["roof_solar_absorptance"] * sol.roof_irradiance
-                         / outside_h(c["roof_outside_h"], wind * c["roof_wind_factor"])
-                         - building.model["sky_temperature_correction"]),
-        ground=np.asarray(building.ground_monthly)[month], comfort=comfort,
+        solair_add_wall=(
+            c["wall_solar_absorptance"]
+            * sol.wall_irradiance
+            / outside_h(c["wall_outside_h"], wind[:, None] * zone_wind[None, :])
+        ),
+        solair_add_plenum=c["wall_solar_absorptance"]
+        * sol.plenum_wall_irradiance
+        / outside_h(c["wall_outside_h"], wind * c["plenum_wall_wind_factor"]),
+        solair_add_roof=(
+            c["roof_solar_absorptance"]
+            * sol.roof_irradiance
+            / outside_h(c["roof_outside_h"], wind * c["roof_wind_factor"])
+            - building.model["sky_temperature_correction"]
+        ),
+        ground=np.asarray(building.ground_monthly)[month],
+        comfort=comfort,
         min_oa=sch["min_oa_sched"],
         terminal_oa=terminal_outdoor_air(building, occ),
     )
@@ -227,8 +303,8 @@ def terminal_outdoor_air(building: Building, occupants: np.ndarray) -> np.ndarra
     area = np.array([z.floor_area for z in building.zones])
     return h.get("terminal_oa_schedule", 0.0) * (
         h.get("terminal_oa_per_person", 0.0) * occupants
-        + h.get("terminal_oa_per_area", 0.0) * area[None, :])
-
+        + h.get("terminal_oa_per_area", 0.0) * area[None, :]
+    )
 
 
 def outside_h(coefficients: list[float], wind: np.ndarray) -> np.ndarray:
@@ -242,8 +318,17 @@ def outside_h(coefficients: list[float], wind: np.ndarray) -> np.ndarray:
 def weather_solar(building: Building, weather: StepWeather) -> SolarGains:
     """Solar gains of the building's windows and facades for a weather year (pvlib)."""
     loc = weather.location
-    return solar_gains(building, weather.midpoints, loc.latitude, loc.longitude, loc.tz_hours,
-                       loc.elevation, weather.dni, weather.dhi, weather.ghi)
+    return solar_gains(
+        building,
+        weather.midpoints,
+        loc.latitude,
+        loc.longitude,
+        loc.tz_hours,
+        loc.elevation,
+        weather.dni,
+        weather.dhi,
+        weather.ghi,
+    )
 
 
 @dataclass
@@ -264,19 +349,25 @@ class EpisodeArrays:
 
     @property
     def comfort(self) -> np.ndarray:
-        return self.table[:, kernel.EP_COMFORT:kernel.EP_COMFORT + 2]
+        return self.table[:, kernel.EP_COMFORT : kernel.EP_COMFORT + 2]
 
     @property
     def weight(self) -> np.ndarray:
-        return self.table[:, kernel.EP_WEIGHT:kernel.EP_WEIGHT + 3]
+        return self.table[:, kernel.EP_WEIGHT : kernel.EP_WEIGHT + 3]
 
     @property
     def occ(self) -> np.ndarray:
-        return self.table[:, kernel.EP_OCC:kernel.EP_OCC + N_ZONES]
+        return self.table[:, kernel.EP_OCC : kernel.EP_OCC + N_ZONES]
 
 
-def episode_arrays(building: Building, plant: Plant, year: YearInputs, index: np.ndarray,
-                   dry_bulb: np.ndarray, reward_weights: tuple[float, float]) -> EpisodeArrays:
+def episode_arrays(
+    building: Building,
+    plant: Plant,
+    year: YearInputs,
+    index: np.ndarray,
+    dry_bulb: np.ndarray,
+    reward_weights: tuple[float, float],
+) -> EpisodeArrays:
     """Kernel inputs for the steps ``index`` (year indices) with outdoor temperature ``dry_bulb``.
 
     Args:
@@ -288,20 +379,29 @@ def episode_arrays(building: Building, plant: Plant, year: YearInputs, index: np
     n = len(index)
     u = np.zeros((n, N_INPUTS))
     u[:, U_OUT] = dry_bulb
-    u[:, U_SOLAIR_WALL:U_SOLAIR_WALL + N_ZONES] = dry_bulb[:, None] + year.solair_add_wall[index]
+    u[:, U_SOLAIR_WALL : U_SOLAIR_WALL + N_ZONES] = dry_bulb[:, None] + year.solair_add_wall[index]
     u[:, U_SOLAIR_PLENUM] = dry_bulb + year.solair_add_plenum[index]
     u[:, U_SOLAIR_ROOF] = dry_bulb + year.solair_add_roof[index]
     u[:, U_GROUND] = year.ground[index]
-    u[:, U_Q_AIR:U_Q_AIR + N_ZONES] = year.heat_air[index]
-    u[:, U_Q_MASS:U_Q_MASS + N_ZONES] = year.heat_mass[index]
+    u[:, U_Q_AIR : U_Q_AIR + N_ZONES] = year.heat_air[index]
+    u[:, U_Q_MASS : U_Q_MASS + N_ZONES] = year.heat_mass[index]
     # The plenum node's heat input (u[:, U_Q_PLENUM]) is the return air's, which the kernel
     # computes from each step's flows and the lights' return-air heat (column EP_L_RETURN).
     u[:, U_SUPPLY] = building.sizing["supply_air_temperature"] + building.calibration.get(
-        "supply_air_offset", 0.0)
+        "supply_air_offset", 0.0
+    )
     wind = w.wind_speed[index]
-    g = np.column_stack([RHO_CP_AIR * z.infiltration_m3s * z.infiltration_wind_coefficient
-                         * z.infiltration_wind_factor * wind * year.infiltration_sched[index]
-                         for z in building.zones])
+    g = np.column_stack(
+        [
+            RHO_CP_AIR
+            * z.infiltration_m3s
+            * z.infiltration_wind_coefficient
+            * z.infiltration_wind_factor
+            * wind
+            * year.infiltration_sched[index]
+            for z in building.zones
+        ]
+    )
     g = g * building.calibration.get("infiltration_scale", 1.0)
     air_c = plant.capacity[:N_ZONES]
     ratio = g * DT / air_c
@@ -311,19 +411,32 @@ def episode_arrays(building: Building, plant: Plant, year: YearInputs, index: np
     occupied = year.occupants[index].sum(axis=1) > 0
     flow = site_flow_factor(building)  # outdoor-air volumes are EnergyPlus's, at the site
     wgt = np.where(occupied, reward_weights[0], reward_weights[1])
-    table = np.column_stack([
-        u @ plant.bd.T, dry_bulb, g * phi, year.occupants[index], t_cond,
-        h["outdoor_air_m3s"] * flow * year.min_oa[index], year.comfort[index],
-        wgt, np.full(n, LAMBDA_E), np.full(n, LAMBDA_T),
-        humidity_ratio(dry_bulb, w.rel_humidity[index], w.pressure[index]), w.pressure[index],
-        year.heat_plenum[index], year.terminal_oa[index] * flow,
-        np.full(n, RHO_AIR / standard_air_density(w.location.elevation))])
+    table = np.column_stack(
+        [
+            u @ plant.bd.T,
+            dry_bulb,
+            g * phi,
+            year.occupants[index],
+            t_cond,
+            h["outdoor_air_m3s"] * flow * year.min_oa[index],
+            year.comfort[index],
+            wgt,
+            np.full(n, LAMBDA_E),
+            np.full(n, LAMBDA_T),
+            humidity_ratio(dry_bulb, w.rel_humidity[index], w.pressure[index]),
+            w.pressure[index],
+            year.heat_plenum[index],
+            year.terminal_oa[index] * flow,
+            np.full(n, RHO_AIR / standard_air_density(w.location.elevation)),
+        ]
+    )
     assert table.shape[1] == kernel.EP_COLS
     return EpisodeArrays(table=np.ascontiguousarray(table, dtype=float), u=u)
 
 
-def humidity_ratio(dry_bulb: np.ndarray, rel_humidity: np.ndarray,
-                   pressure: np.ndarray) -> np.ndarray:
+def humidity_ratio(
+    dry_bulb: np.ndarray, rel_humidity: np.ndarray, pressure: np.ndarray
+) -> np.ndarray:
     """Humidity ratio (kg/kg) from °C, % RH and Pa (Magnus saturation pressure)."""
     t = np.asarray(dry_bulb, dtype=float)
     p_w = np.clip(rel_humidity, 0.0, 100.0) / 100.0 * 610.94 * np.exp(17.625 * t / (t + 243.04))
@@ -333,13 +446,18 @@ def humidity_ratio(dry_bulb: np.ndarray, rel_humidity: np.ndarray,
 def wet_bulb(dry_bulb: np.ndarray, rel_humidity: np.ndarray) -> np.ndarray:
     """Psychrometric wet-bulb temperature (°C) near sea level, Stull (2011) eq. 1 (±0.3 K)."""
     t, rh = np.asarray(dry_bulb, dtype=float), np.clip(rel_humidity, 5.0, 99.0)
-    return (t * np.arctan(0.151977 * np.sqrt(rh + 8.313659)) + np.arctan(t + rh)
-            - np.arctan(rh - 1.676331) + 0.00391838 * rh**1.5 * np.arctan(0.023101 * rh)
-            - 4.686035)
+    return (
+        t * np.arctan(0.151977 * np.sqrt(rh + 8.313659))
+        + np.arctan(t + rh)
+        - np.arctan(rh - 1.676331)
+        + 0.00391838 * rh**1.5 * np.arctan(0.023101 * rh)
+        - 4.686035
+    )
 
 
-def condenser_inlet_temperature(building: Building, dry_bulb: np.ndarray,
-                                rel_humidity: np.ndarray) -> np.ndarray:
+def condenser_inlet_temperature(
+    building: Building, dry_bulb: np.ndarray, rel_humidity: np.ndarray
+) -> np.ndarray:
     """The DX coil's condenser inlet temperature ``(n,)`` °C from the outdoor ``(n,)`` °C and
     % RH: for the building's evaporatively cooled condenser the outdoor wet bulb plus
     (1 − effectiveness) of the wet-bulb depression (EnergyPlus ``DXCoils``), else the dry bulb.
@@ -392,9 +510,19 @@ class BuildingSimulator:
         rec = self.record if record is None else record
         if self.k + 1 >= self.n_steps:  # the compiled kernel does no bounds checks
             raise IndexError(f"step {self.k} is past the {self.n_steps} steps of these arrays")
-        status = kernel.step_kernel(self.x, self.humidity, self.k, action, self.plant.mats,
-                                    self.arrays.table, self.plant.consts, _NO_HEAD, _NO_FORECAST,
-                                    _NO_OBS, rec)
+        status = kernel.step_kernel(
+            self.x,
+            self.humidity,
+            self.k,
+            action,
+            self.plant.mats,
+            self.arrays.table,
+            self.plant.consts,
+            _NO_HEAD,
+            _NO_FORECAST,
+            _NO_OBS,
+            rec,
+        )
         if status < 0:
             raise ValueError(f"action contains NaN or infinity: {np.asarray(action).tolist()}")
         self.k += 1
@@ -405,8 +533,9 @@ class BuildingSimulator:
         warm-up does) so that the thermal mass is settled; ``calendar``: ``(steps, 5)``."""
         heat, cool = default_setpoints(*calendar[:steps].T)
         # float32, as agents send: the warm-up then also loads the kernel's float32 version.
-        actions = np.ascontiguousarray(np.repeat(np.column_stack([heat, cool]), N_ZONES, axis=1),
-                                       dtype=np.float32)
+        actions = np.ascontiguousarray(
+            np.repeat(np.column_stack([heat, cool]), N_ZONES, axis=1), dtype=np.float32
+        )
         for i in range(steps):
             self.step(actions[i])
 

@@ -89,8 +89,18 @@ def solar_gains(
     def plane(azimuth: float) -> dict:
         if azimuth not in cache:
             poa = pvlib.irradiance.get_total_irradiance(
-                90.0, azimuth, zenith, sun_az, dni, ghi, dhi, dni_extra=dni_extra,
-                airmass=airmass, albedo=albedo, model="perez")
+                90.0,
+                azimuth,
+                zenith,
+                sun_az,
+                dni,
+                ghi,
+                dhi,
+                dni_extra=dni_extra,
+                airmass=airmass,
+                albedo=albedo,
+                model="perez",
+            )
             cache[azimuth] = {k: np.nan_to_num(np.asarray(v, dtype=float)) for k, v in poa.items()}
             cache[azimuth]["aoi"] = pvlib.irradiance.aoi(90.0, azimuth, zenith, sun_az)
         return cache[azimuth]
@@ -113,8 +123,10 @@ def solar_gains(
             for win in wall.windows:
                 beam_iam = np.nan_to_num(pvlib.iam.physical(aoi)) ** win.n_panes
                 beam = p["poa_direct"] * beam_iam * _sunlit_fraction(win, elev, rel)
-                diffuse = (p["poa_sky_diffuse"] * sky_iam ** win.n_panes
-                           + p["poa_ground_diffuse"] * ground_iam ** win.n_panes)
+                diffuse = (
+                    p["poa_sky_diffuse"] * sky_iam**win.n_panes
+                    + p["poa_ground_diffuse"] * ground_iam**win.n_panes
+                )
                 window_gain[:, z] += win.shgc * win.area * (beam + diffuse)
         if opaque > 0:
             wall_irr[:, z] /= opaque

@@ -110,10 +110,10 @@ def step_integrals(a: np.ndarray, b: np.ndarray, dt: float) -> tuple[np.ndarray,
     """
     n, m = b.shape
     big = np.zeros((2 * n + m, 2 * n + m))
-    big[:n, :n], big[:n, n:n + m] = a, b
-    big[n + m:, :n] = np.eye(n)
+    big[:n, :n], big[:n, n : n + m] = a, b
+    big[n + m :, :n] = np.eye(n)
     e = expm(big * dt)
-    return e[n + m:, :n], e[n + m:, n:n + m]
+    return e[n + m :, :n], e[n + m :, n : n + m]
 
 
 def build_network(b: Building) -> RCNetwork:
@@ -134,8 +134,12 @@ def build_network(b: Building) -> RCNetwork:
     r_si_floor = 0.5 * (c["r_si_up"] + c["r_si_down"])
     ua = np.zeros(N_ZONES)
     for z, zone in enumerate(b.zones):
-        cap[z] = RHO_CP_AIR * zone.volume * b.model["air_capacity_multiplier"] * cal.get(
-            "air_capacity_scale", 1.0)
+        cap[z] = (
+            RHO_CP_AIR
+            * zone.volume
+            * b.model["air_capacity_multiplier"]
+            * cal.get("air_capacity_scale", 1.0)
+        )
         win_ua = sum(w.u * w.area for wall in zone.walls for w in wall.windows)
         opaque = sum(wall.opaque_area for wall in zone.walls)
         bnd[z, 0] = win_ua * cal.get("window_ua_scale", 1.0)
@@ -145,8 +149,9 @@ def build_network(b: Building) -> RCNetwork:
         int_area = sum(zone.interior_walls.values())
         mass = slab_c * zone.floor_area + gyp_c * int_area + wall_inner_c * opaque
         cap[5 + z] = mass * cal.get("mass_capacity_scale", 1.0)
-        g_mass = zone.floor_area / (0.5 * r_conc + r_carpet + r_si_floor) + int_area / c[
-            "r_si_wall"]
+        g_mass = (
+            zone.floor_area / (0.5 * r_conc + r_carpet + r_si_floor) + int_area / c["r_si_wall"]
+        )
         # The mass node lumps the slab with the interior walls, so half the concrete to the
         # ground would also drain the walls' heat into it: the ground link is chosen so that
         # air -> mass -> ground in series conducts what the slab does (EnergyPlus puts the
@@ -160,16 +165,19 @@ def build_network(b: Building) -> RCNetwork:
         g[z, PLENUM] = g[PLENUM, z] = zone.ceiling_area / r_ceiling * cal.get("ceiling_scale", 1.0)
     p = b.plenum
     roof_r, roof_c = c["roof_1_r"], c["roof_1_c"]
-    cap[PLENUM] = (RHO_CP_AIR * p["volume"] + roof_c[3] * p["roof_area"]
-                   + sum(c["wall_1_c"]) * p["wall_area"])
+    cap[PLENUM] = (
+        RHO_CP_AIR * p["volume"] + roof_c[3] * p["roof_area"] + sum(c["wall_1_c"]) * p["wall_area"]
+    )
     cap[ROOF] = (roof_c[0] + roof_c[1]) * p["roof_area"]
     bnd[PLENUM, 2] = p["wall_area"] / wall_r
     bnd[ROOF, 3] = p["roof_area"] / (c["r_se"] + roof_r[0] + 0.5 * roof_r[1])
     g_roof = p["roof_area"] / (0.5 * roof_r[1] + roof_r[2] + roof_r[3] + c["r_si_wall"])
     g[PLENUM, ROOF] = g[ROOF, PLENUM] = g_roof * cal.get("roof_scale", 1.0)
     if not np.allclose(g, g.T):
-        raise ValueError("interior wall areas are not symmetric between zones; check the "
-                         "building file's interior_walls tables")
+        raise ValueError(
+            "interior wall areas are not symmetric between zones; check the "
+            "building file's interior_walls tables"
+        )
     return RCNetwork(capacity=cap, conductance=g, boundary=bnd, ua_outdoor=ua)
 
 
@@ -195,9 +203,17 @@ def people_sensible_w(activity_w: float, zone_temp: np.ndarray) -> np.ndarray:
     gain as a polynomial of the activity level M (W/person) and the zone air temperature T.
     """
     m, t = activity_w, np.asarray(zone_temp, dtype=float)
-    return (6.461927 + 0.946892 * m + 0.0000255737 * m**2 + 7.139322 * t - 0.0627909 * m * t
-            + 0.0000589172 * m**2 * t - 0.198550 * t**2 + 0.000940018 * m * t**2
-            - 0.00000149532 * m**2 * t**2)
+    return (
+        6.461927
+        + 0.946892 * m
+        + 0.0000255737 * m**2
+        + 7.139322 * t
+        - 0.0627909 * m * t
+        + 0.0000589172 * m**2 * t
+        - 0.198550 * t**2
+        + 0.000940018 * m * t**2
+        - 0.00000149532 * m**2 * t**2
+    )
 
 
 def people_sensible_coefficients(activity_w: float) -> tuple[float, float, float]:
@@ -232,7 +248,12 @@ def design_capacities(b: Building, net: RCNetwork) -> tuple[np.ndarray, np.ndarr
     sz = b.sizing
     v_max = zone_max_flows(b)
     heating = np.asarray(sz["reheat_capacity_w"], dtype=float)
-    cooling = RHO_CP_AIR * v_max * (1 - sz["zone_min_flow_fraction"]) * (
-        23.9 - sz["supply_air_temperature_min"])
+    cooling = (
+        RHO_CP_AIR
+        * v_max
+        * (1 - sz["zone_min_flow_fraction"])
+        * (23.9 - sz["supply_air_temperature_min"])
+    )
     return heating * b.calibration.get("heating_capacity_scale", 1.0), cooling * b.calibration.get(
-        "cooling_capacity_scale", 1.0)
+        "cooling_capacity_scale", 1.0
+    )

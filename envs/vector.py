@@ -19,13 +19,20 @@ from envs.five_zone_env import FiveZoneEnv
 
 # info key → (first record column, width); width 0 means a scalar.
 _REC_INFO = {
-    "zone_temperature": (kernel.REC_TEMP, 5), "heating_setpoint": (kernel.REC_HSP, 5),
-    "cooling_setpoint": (kernel.REC_CSP, 5), "power_w": (kernel.REC_POWER, 0),
-    "energy_kwh": (kernel.REC_ENERGY, 0), "zone_power_w": (kernel.REC_ZONE_POWER, 5),
-    "zone_energy_kwh": (kernel.REC_ZONE_ENERGY, 5), "heating_power_w": (kernel.REC_HEAT, 0),
-    "cooling_power_w": (kernel.REC_COOL, 0), "ahu_heating_power_w": (kernel.REC_AHU_HEAT, 0),
-    "fan_power_w": (kernel.REC_FAN, 0), "zone_hvac_heat_w": (kernel.REC_Q_HVAC, 5),
-    "comfort_violation": (kernel.REC_VIOLATION, 5), "energy_term": (kernel.REC_ENERGY_TERM, 0),
+    "zone_temperature": (kernel.REC_TEMP, 5),
+    "heating_setpoint": (kernel.REC_HSP, 5),
+    "cooling_setpoint": (kernel.REC_CSP, 5),
+    "power_w": (kernel.REC_POWER, 0),
+    "energy_kwh": (kernel.REC_ENERGY, 0),
+    "zone_power_w": (kernel.REC_ZONE_POWER, 5),
+    "zone_energy_kwh": (kernel.REC_ZONE_ENERGY, 5),
+    "heating_power_w": (kernel.REC_HEAT, 0),
+    "cooling_power_w": (kernel.REC_COOL, 0),
+    "ahu_heating_power_w": (kernel.REC_AHU_HEAT, 0),
+    "fan_power_w": (kernel.REC_FAN, 0),
+    "zone_hvac_heat_w": (kernel.REC_Q_HVAC, 5),
+    "comfort_violation": (kernel.REC_VIOLATION, 5),
+    "energy_term": (kernel.REC_ENERGY_TERM, 0),
     "comfort_term": (kernel.REC_COMFORT_TERM, 0),
 }
 
@@ -39,8 +46,10 @@ class FiveZoneVectorEnv(VectorEnv):
         if not isinstance(num_envs, int) or num_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
         if env_kwargs.get("render_mode") is not None:
-            raise ValueError("the native vector env does not render; use "
-                             "vectorization_mode='sync' to render sub-envs")
+            raise ValueError(
+                "the native vector env does not render; use "
+                "vectorization_mode='sync' to render sub-envs"
+            )
         self.envs = [FiveZoneEnv(**env_kwargs) for _ in range(num_envs)]
         self.num_envs = num_envs
         first = self.envs[0]
@@ -51,22 +60,29 @@ class FiveZoneVectorEnv(VectorEnv):
         self._autoreset = np.zeros(num_envs, dtype=bool)
         self._obs = np.zeros((num_envs, first.layout.dim), dtype=np.float32)
 
-    def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None
-              ) -> tuple[np.ndarray, dict]:
-        seeds = (seed if isinstance(seed, list) else
-                 [None if seed is None else seed + i for i in range(self.num_envs)])
+    def reset(
+        self, *, seed: int | list[int] | None = None, options: dict | None = None
+    ) -> tuple[np.ndarray, dict]:
+        seeds = (
+            seed
+            if isinstance(seed, list)
+            else [None if seed is None else seed + i for i in range(self.num_envs)]
+        )
         for i, (env, s) in enumerate(zip(self.envs, seeds, strict=True)):
             self._obs[i], _ = env.reset(seed=s, options=options)
         self._autoreset[:] = False
         return self._obs.copy(), {}
 
-    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
-                                                 np.ndarray, dict]:
+    def step(
+        self, actions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
         actions = np.asarray(actions)
         n = self.num_envs
         if actions.shape != (n, *self.single_action_space.shape):
-            raise ValueError(f"actions have shape {actions.shape}, expected "
-                             f"{(n, *self.single_action_space.shape)}")
+            raise ValueError(
+                f"actions have shape {actions.shape}, expected "
+                f"{(n, *self.single_action_space.shape)}"
+            )
         rewards = np.zeros(n)
         truncated = np.zeros(n, dtype=bool)
         recs = np.zeros((n, kernel.N_REC))
@@ -84,8 +100,9 @@ class FiveZoneVectorEnv(VectorEnv):
             rewards[i] = rec[kernel.REC_REWARD]
             truncated[i] = env._t >= env.n_steps
         self._autoreset = truncated.copy()
-        info: dict = {key: recs[:, c] if w == 0 else recs[:, c:c + w]
-                      for key, (c, w) in _REC_INFO.items()}
+        info: dict = {
+            key: recs[:, c] if w == 0 else recs[:, c : c + w] for key, (c, w) in _REC_INFO.items()
+        }
         info["clipped_actions"] = clipped
         info["setpoint_conflicts"] = recs[:, kernel.REC_CONFLICTS].astype(np.int64)
         for key in list(info):

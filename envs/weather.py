@@ -40,8 +40,19 @@ import pandas as pd
 
 TARGET_CITIES: tuple[str, ...] = ("Pittsburgh", "Tucson", "NewYork")
 REFERENCE_CITIES: tuple[str, ...] = (
-    "Chicago", "Aurora", "Golden", "Sterling", "PortAngeles", "Sydney", "Bogota", "Granada",
-    "Helsinki", "Tokyo", "Antananarivo", "Lisboa", "Stockholm",
+    "Chicago",
+    "Aurora",
+    "Golden",
+    "Sterling",
+    "PortAngeles",
+    "Sydney",
+    "Bogota",
+    "Granada",
+    "Helsinki",
+    "Tokyo",
+    "Antananarivo",
+    "Lisboa",
+    "Stockholm",
 )
 CITIES: tuple[str, ...] = TARGET_CITIES + REFERENCE_CITIES
 
@@ -51,18 +62,35 @@ DATA_DIR = Path(__file__).resolve().parent / "data" / "weather"
 
 #: WMO station id -> city key of the shipped EPW files.
 WMO_KEYS: dict[str, str] = {
-    "725205": "Pittsburgh", "722745": "Tucson", "744860": "NewYork", "725300": "Chicago",
-    "724695": "Aurora", "724666": "Golden", "724030": "Sterling", "727885": "PortAngeles",
-    "947670": "Sydney", "802220": "Bogota", "084190": "Granada", "029740": "Helsinki",
-    "477150": "Tokyo", "670830": "Antananarivo", "085360": "Lisboa", "024600": "Stockholm",
+    "725205": "Pittsburgh",
+    "722745": "Tucson",
+    "744860": "NewYork",
+    "725300": "Chicago",
+    "724695": "Aurora",
+    "724666": "Golden",
+    "724030": "Sterling",
+    "727885": "PortAngeles",
+    "947670": "Sydney",
+    "802220": "Bogota",
+    "084190": "Granada",
+    "029740": "Helsinki",
+    "477150": "Tokyo",
+    "670830": "Antananarivo",
+    "085360": "Lisboa",
+    "024600": "Stockholm",
 }
 
 #: HourlyWeather field -> (pvlib read_epw column, EPW "missing" code: values >= it are missing).
 HOURLY_FIELDS: dict[str, tuple[str, float]] = {
-    "dry_bulb": ("temp_air", 99.9), "dew_point": ("temp_dew", 99.9),
-    "rel_humidity": ("relative_humidity", 999.0), "pressure": ("atmospheric_pressure", 999999.0),
-    "wind_speed": ("wind_speed", 999.0), "wind_direction": ("wind_direction", 999.0),
-    "ghi": ("ghi", 9999.0), "dni": ("dni", 9999.0), "dhi": ("dhi", 9999.0),
+    "dry_bulb": ("temp_air", 99.9),
+    "dew_point": ("temp_dew", 99.9),
+    "rel_humidity": ("relative_humidity", 999.0),
+    "pressure": ("atmospheric_pressure", 999999.0),
+    "wind_speed": ("wind_speed", 999.0),
+    "wind_direction": ("wind_direction", 999.0),
+    "ghi": ("ghi", 9999.0),
+    "dni": ("dni", 9999.0),
+    "dhi": ("dhi", 9999.0),
     "horizontal_ir": ("ghi_infrared", 9999.0),
 }
 STATE_FIELDS = ("dry_bulb", "rel_humidity", "wind_speed", "pressure", "horizontal_ir")
@@ -218,29 +246,40 @@ def read_epw(path: str | os.PathLike[str]) -> HourlyWeather:
         raise ValueError(f"could not parse EPW file {path}: {exc}") from exc
     data = data[~((data["month"] == 2) & (data["day"] == 29))]
     if len(data) != HOURS_PER_YEAR:
-        raise ValueError(f"EPW file {path} has {len(data)} hourly rows (without Feb 29), "
-                         f"expected {HOURS_PER_YEAR}: truncated, sub-hourly or not one year")
+        raise ValueError(
+            f"EPW file {path} has {len(data)} hourly rows (without Feb 29), "
+            f"expected {HOURS_PER_YEAR}: truncated, sub-hourly or not one year"
+        )
     start = pd.date_range(f"{YEAR}-01-01", periods=HOURS_PER_YEAR, freq="h")
     want = np.column_stack([start.month, start.day, start.hour + 1])
     wrong = np.flatnonzero((data[["month", "day", "hour"]].to_numpy() != want).any(axis=1))
     if wrong.size:
-        raise ValueError(f"EPW file {path}: data row {wrong[0] + 1} is not month/day/hour "
-                         f"{tuple(want[wrong[0]].tolist())}; rows must run Jan 1 hour 1 .. Dec 31 "
-                         "hour 24 in order")
+        raise ValueError(
+            f"EPW file {path}: data row {wrong[0] + 1} is not month/day/hour "
+            f"{tuple(want[wrong[0]].tolist())}; rows must run Jan 1 hour 1 .. Dec 31 "
+            "hour 24 in order"
+        )
     arrays = {}
     for name, (column, missing) in HOURLY_FIELDS.items():
         values = pd.to_numeric(data[column], errors="coerce").to_numpy(dtype=np.float64)
         n_bad = int(np.count_nonzero(~np.isfinite(values) | (values >= missing)))
         if n_bad:
-            raise ValueError(f"EPW file {path}: {n_bad} missing or non-numeric values of "
-                             f"{column!r} (EPW missing code {missing:g})")
+            raise ValueError(
+                f"EPW file {path}: {n_bad} missing or non-numeric values of "
+                f"{column!r} (EPW missing code {missing:g})"
+            )
         arrays[name] = values
     wmo = _clean(str(meta.get("WMO_code", "")))
     parts = [_clean(str(meta.get(k, ""))) for k in ("city", "state-prov", "country")]
     location = Location(
-        key=WMO_KEYS.get(wmo, path.stem), station=", ".join(p for p in parts if p.strip("-")),
-        wmo=wmo, latitude=float(meta["latitude"]), longitude=float(meta["longitude"]),
-        tz_hours=float(meta["TZ"]), elevation=float(meta["altitude"]), source=path.name,
+        key=WMO_KEYS.get(wmo, path.stem),
+        station=", ".join(p for p in parts if p.strip("-")),
+        wmo=wmo,
+        latitude=float(meta["latitude"]),
+        longitude=float(meta["longitude"]),
+        tz_hours=float(meta["TZ"]),
+        elevation=float(meta["altitude"]),
+        source=path.name,
     )
     return HourlyWeather(location=location, **arrays)
 
@@ -253,8 +292,10 @@ def _normalise(key: str) -> str:
 def _load_npz(key: str) -> HourlyWeather:
     path = DATA_DIR / f"{key}.npz"
     if not path.is_file():
-        raise FileNotFoundError(f"shipped weather file {path} is missing; regenerate it with "
-                                "python -m envs.derive.derive_weather")
+        raise FileNotFoundError(
+            f"shipped weather file {path} is missing; regenerate it with "
+            "python -m envs.derive.derive_weather"
+        )
     with np.load(path, allow_pickle=False) as npz:
         arrays = {name: np.round(npz[name].astype(np.float64), 2) for name in HOURLY_FIELDS}
         meta = {f.name: npz[f.name].item() for f in fields(Location)}
@@ -306,8 +347,12 @@ def to_steps(weather: HourlyWeather, steps_per_hour: int = 4) -> StepWeather:
     Raises:
         ValueError: ``steps_per_hour`` is not a positive divisor of 60.
     """
-    if isinstance(steps_per_hour, bool) or not isinstance(steps_per_hour, int | np.integer) \
-            or steps_per_hour < 1 or 60 % steps_per_hour:
+    if (
+        isinstance(steps_per_hour, bool)
+        or not isinstance(steps_per_hour, int | np.integer)
+        or steps_per_hour < 1
+        or 60 % steps_per_hour
+    ):
         raise ValueError(f"steps_per_hour must be a positive divisor of 60, got {steps_per_hour!r}")
     s = int(steps_per_hour)
     n = HOURS_PER_YEAR
@@ -320,8 +365,9 @@ def to_steps(weather: HourlyWeather, steps_per_hour: int = 4) -> StepWeather:
     return StepWeather(location=weather.location, steps_per_hour=s, times=times, **values)
 
 
-def ornstein_uhlenbeck(rng: np.random.Generator, n: int, sigma: float, mu: float,
-                       tau_hours: float, dt_hours: float) -> np.ndarray:
+def ornstein_uhlenbeck(
+    rng: np.random.Generator, n: int, sigma: float, mu: float, tau_hours: float, dt_hours: float
+) -> np.ndarray:
     """Sinergym-style Ornstein-Uhlenbeck noise, e.g. to perturb the outdoor temperature.
 
     ``x[0] = 0``, ``x[i+1] = x[i] + dt * (-(x[i] - mu) / tau) + sigma * sqrt(2 / tau) * sqrt(dt)
@@ -343,8 +389,10 @@ def ornstein_uhlenbeck(rng: np.random.Generator, n: int, sigma: float, mu: float
         ValueError: Invalid ``n``, ``sigma``, ``tau_hours`` or ``dt_hours``.
     """
     if n < 1 or sigma < 0 or tau_hours <= 0 or not 0 < dt_hours < 2 * tau_hours:
-        raise ValueError(f"need n >= 1, sigma >= 0, tau_hours > 0, 0 < dt_hours < 2 tau_hours; "
-                         f"got n={n}, sigma={sigma}, tau_hours={tau_hours}, dt_hours={dt_hours}")
+        raise ValueError(
+            f"need n >= 1, sigma >= 0, tau_hours > 0, 0 < dt_hours < 2 tau_hours; "
+            f"got n={n}, sigma={sigma}, tau_hours={tau_hours}, dt_hours={dt_hours}"
+        )
     from scipy.signal import lfilter  # lazy: scipy.signal takes ~0.7 s to import
 
     x = np.zeros(int(n))
@@ -353,4 +401,3 @@ def ornstein_uhlenbeck(rng: np.random.Generator, n: int, sigma: float, mu: float
         # x[i+1] = (1 - dt/tau) x[i] + dt mu/tau + noise[i], as a linear recursive filter
         x[1:] = lfilter([1.0], [1.0, dt_hours / tau_hours - 1.0], dt_hours * mu / tau_hours + noise)
     return x
-

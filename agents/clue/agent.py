@@ -90,25 +90,30 @@ class CLUEConfig(PlannerFields):
         if self.e_star <= 0:
             raise ValueError(f"e_star must be > 0 °C, got {self.e_star}")
         if self.days < 2:
-            raise ValueError(f"days must be >= 2 (threshold translation holds out days), "
-                             f"got {self.days}")
+            raise ValueError(
+                f"days must be >= 2 (threshold translation holds out days), got {self.days}"
+            )
 
 
-def heldout_day_predictions(gp: GPDynamics, steps_per_day: int = 96
-                            ) -> tuple[torch.Tensor, torch.Tensor]:
+def heldout_day_predictions(
+    gp: GPDynamics, steps_per_day: int = 96
+) -> tuple[torch.Tensor, torch.Tensor]:
     """Each day of the history predicted by the GP conditioned on the other days.
 
     Returns:
         ``abs_error (5, n)`` °C and ``sigma (5, n)`` latent std °C.
     """
     n = gp.n
-    errors, sigmas = torch.empty(N_ZONES, n, dtype=torch.float64), torch.empty(
-        N_ZONES, n, dtype=torch.float64)
+    errors, sigmas = (
+        torch.empty(N_ZONES, n, dtype=torch.float64),
+        torch.empty(N_ZONES, n, dtype=torch.float64),
+    )
     for start in range(0, n, steps_per_day):
         test = torch.zeros(n, dtype=torch.bool)
-        test[start:start + steps_per_day] = True
-        fold = GPDynamics(gp.x_raw[:, ~test], gp.y_raw[:, ~test], gp.hyper, gp.standardizer,
-                          gp.target)
+        test[start : start + steps_per_day] = True
+        fold = GPDynamics(
+            gp.x_raw[:, ~test], gp.y_raw[:, ~test], gp.hyper, gp.standardizer, gp.target
+        )
         mean, var = fold.predict_exact(gp.x_raw[:, test])
         errors[:, test] = (mean - gp.y_raw[:, test]).abs()
         sigmas[:, test] = var.sqrt()
@@ -118,15 +123,16 @@ def heldout_day_predictions(gp: GPDynamics, steps_per_day: int = 96
 def _initial_hyper(config: CLUEConfig) -> tuple[KernelHyperparameters, Any, int]:
     """(hyperparameters, standardizer or None, iterations) for the configured prior."""
     if config.prior == "scratch":
-        return KernelHyperparameters(full=config.kernel == "full"), None, \
-            config.scratch_iterations
+        return KernelHyperparameters(full=config.kernel == "full"), None, config.scratch_iterations
     from agents.clue.meta_kernel import load_prior
 
     hyper, standardizer = load_prior(None if config.prior == "meta" else Path(config.prior))
     if hyper.full != (config.kernel == "full"):
-        raise ValueError(f"the prior {config.prior!r} has a {'full' if hyper.full else 'ard'} "
-                         f"kernel but the config asks for {config.kernel!r}; set kernel= to "
-                         "match or regenerate the prior")
+        raise ValueError(
+            f"the prior {config.prior!r} has a {'full' if hyper.full else 'ard'} "
+            f"kernel but the config asks for {config.kernel!r}; set kernel= to "
+            "match or regenerate the prior"
+        )
     return hyper, standardizer, config.finetune_iterations
 
 
@@ -142,53 +148,94 @@ class CLUEAgent(PlanningAgent):
         reward_mode: the env's reward mode.
     """
 
-    def __init__(self, gp: GPDynamics, power: EffortPowerModel, epsilon: float | np.ndarray,
-                 config: CLUEConfig, forecast_steps: int = 20, reward_mode: str = "clue",
-                 shared_setpoints: bool = False) -> None:
+    def __init__(
+        self,
+        gp: GPDynamics,
+        power: EffortPowerModel,
+        epsilon: float | np.ndarray,
+        config: CLUEConfig,
+        forecast_steps: int = 20,
+        reward_mode: str = "clue",
+        shared_setpoints: bool = False,
+    ) -> None:
         self.gp, self.config = gp, config
         self.epsilon = np.broadcast_to(np.asarray(epsilon, dtype=np.float64), (N_ZONES,)).copy()
         self.posterior = PlanningPosterior(gp, inducing=config.inducing, device=config.device)
         if config.confidence:  # the filter's decisions stay exact, most rows skip the K·n² term
-            self.posterior.certify = torch.as_tensor(self.epsilon, dtype=self.posterior.dtype,
-                                                     device=self.posterior.device)
-        super().__init__(self.posterior, power, self.epsilon if config.confidence else None,
-                         config.mppi, forecast_steps, reward_mode, shared_setpoints,
-                         config.seed, config.device, config.comfort_margin)
+            self.posterior.certify = torch.as_tensor(
+                self.epsilon, dtype=self.posterior.dtype, device=self.posterior.device
+            )
+        super().__init__(
+            self.posterior,
+            power,
+            self.epsilon if config.confidence else None,
+            config.mppi,
+            forecast_steps,
+            reward_mode,
+            shared_setpoints,
+            config.seed,
+            config.device,
+            config.comfort_margin,
+        )
 
     # -- construction -------------------------------------------------------------------
     @classmethod
-    def from_dataset(cls, data: Any, config: CLUEConfig = CLUEConfig(),
-                     reward_mode: str = "clue", shared_setpoints: bool = False,
-                     progress: bool = False) -> Self:
+    def from_dataset(
+        cls,
+        data: Any,
+        config: CLUEConfig = CLUEConfig(),
+        reward_mode: str = "clue",
+        shared_setpoints: bool = False,
+        progress: bool = False,
+    ) -> Self:
         """Fit a CLUE agent on a :class:`agents.data.Dataset` (the target building's history)."""
-        x, y = transitions(data.observations, data.actions, data.next_zone_temperature,
-                           data.forecast_steps)
+        x, y = transitions(
+            data.observations, data.actions, data.next_zone_temperature, data.forecast_steps
+        )
         hyper, standardizer, iterations = _initial_hyper(config)
         gp = GPDynamics(x, y, hyper, standardizer)
-        gp.learn_kernel(iterations, lr=config.learning_rate, loss=config.loss, seed=config.seed,
-                        progress=progress)
+        gp.learn_kernel(
+            iterations,
+            lr=config.learning_rate,
+            loss=config.loss,
+            seed=config.seed,
+            progress=progress,
+        )
         errors, sigmas = heldout_day_predictions(gp)
-        epsilon = np.array([translate_threshold(sigmas[z].numpy(), errors[z].numpy(),
-                                                config.e_star).epsilon for z in range(N_ZONES)])
-        temps = observation_layout(data.forecast_steps).get(data.observations,
-                                                           "zone_temperature")
-        outdoor = observation_layout(data.forecast_steps).get(data.observations,
-                                                             "outdoor_temperature")
+        epsilon = np.array(
+            [
+                translate_threshold(sigmas[z].numpy(), errors[z].numpy(), config.e_star).epsilon
+                for z in range(N_ZONES)
+            ]
+        )
+        temps = observation_layout(data.forecast_steps).get(data.observations, "zone_temperature")
+        outdoor = observation_layout(data.forecast_steps).get(
+            data.observations, "outdoor_temperature"
+        )
         power = EffortPowerModel.fit(temps, data.actions, outdoor, data.power_w)
-        return cls(gp, power, epsilon, config, data.forecast_steps, reward_mode,
-                   shared_setpoints)
+        return cls(gp, power, epsilon, config, data.forecast_steps, reward_mode, shared_setpoints)
 
     @classmethod
-    def for_env(cls, env: Any, config: CLUEConfig = CLUEConfig(), progress: bool = False
-                ) -> Self:
+    def for_env(cls, env: Any, config: CLUEConfig = CLUEConfig(), progress: bool = False) -> Self:
         """Collect ``config.days`` of history before ``env``'s period and fit the agent."""
         from agents.data import collect, env_period
 
         base = env.unwrapped
-        data = collect(env, days=config.days, before=env_period(env), seed=config.seed,
-                       perturb=config.perturb, progress=progress)
-        return cls.from_dataset(data, config, getattr(base, "reward_mode", "clue"),
-                                bool(getattr(base, "shared_setpoints", False)), progress)
+        data = collect(
+            env,
+            days=config.days,
+            before=env_period(env),
+            seed=config.seed,
+            perturb=config.perturb,
+            progress=progress,
+        )
+        return cls.from_dataset(
+            data,
+            config,
+            getattr(base, "reward_mode", "clue"),
+            bool(getattr(base, "shared_setpoints", False)),
+            progress,
+        )
 
     def threshold_table(self, e_stars: tuple[float, ...] = PAPER_E_STARS) -> Any:
         """The paper's Table 3 for this agent's history: e* → ε, accuracy, precision, recall
@@ -199,15 +246,22 @@ class CLUEAgent(PlanningAgent):
     # -- persistence --------------------------------------------------------------------
     def save(self, path: str | PathLike[str]) -> None:
         """Write the fitted agent (tensors and JSON config; loads with ``weights_only``)."""
-        torch.save({
-            "format": FORMAT,
-            "config": json.dumps(dataclasses.asdict(self.config)),
-            "reward_mode": self.reward_mode, "forecast_steps": self.forecast_steps,
-            "shared_setpoints": self.shared_setpoints,
-            "epsilon": torch.as_tensor(self.epsilon),
-            "hyper": self.gp.hyper.state_dict(), "standardizer": self.gp.standardizer.state_dict(),
-            "x": self.gp.x_raw, "y": self.gp.y_raw, "power": self.power.state_dict(),
-        }, Path(path))
+        torch.save(
+            {
+                "format": FORMAT,
+                "config": json.dumps(dataclasses.asdict(self.config)),
+                "reward_mode": self.reward_mode,
+                "forecast_steps": self.forecast_steps,
+                "shared_setpoints": self.shared_setpoints,
+                "epsilon": torch.as_tensor(self.epsilon),
+                "hyper": self.gp.hyper.state_dict(),
+                "standardizer": self.gp.standardizer.state_dict(),
+                "x": self.gp.x_raw,
+                "y": self.gp.y_raw,
+                "power": self.power.state_dict(),
+            },
+            Path(path),
+        )
 
     @classmethod
     def load(cls, path: str | PathLike[str]) -> Self:
@@ -218,12 +272,21 @@ class CLUEAgent(PlanningAgent):
         config = CLUEConfig(**json.loads(blob["config"]))
         hyper = KernelHyperparameters(full=config.kernel == "full").double()
         hyper.load_state_dict(blob["hyper"])
-        gp = GPDynamics(blob["x"], blob["y"], hyper,
-                        Standardizer.from_state_dict(blob["standardizer"]))
-        return cls(gp, EffortPowerModel.from_state_dict(blob["power"]), blob["epsilon"].numpy(),
-                   config,
-                   blob["forecast_steps"], blob["reward_mode"], blob["shared_setpoints"])
+        gp = GPDynamics(
+            blob["x"], blob["y"], hyper, Standardizer.from_state_dict(blob["standardizer"])
+        )
+        return cls(
+            gp,
+            EffortPowerModel.from_state_dict(blob["power"]),
+            blob["epsilon"].numpy(),
+            config,
+            blob["forecast_steps"],
+            blob["reward_mode"],
+            blob["shared_setpoints"],
+        )
 
     def __repr__(self) -> str:
-        return (f"CLUEAgent(confidence={self.config.confidence}, epsilon={self.epsilon.round(3)}, "
-                f"n={self.gp.n}, prior={self.config.prior!r})")
+        return (
+            f"CLUEAgent(confidence={self.config.confidence}, epsilon={self.epsilon.round(3)}, "
+            f"n={self.gp.n}, prior={self.config.prior!r})"
+        )

@@ -91,8 +91,9 @@ def speed(threads: int, decisions: int, baseline_decisions: int) -> None:
     from agents.data import collect
 
     data = collect(CITY, days=7, before="jan", seed=0)
-    x, y = transitions(data.observations, data.actions, data.next_zone_temperature,
-                       data.forecast_steps)
+    x, y = transitions(
+        data.observations, data.actions, data.next_zone_temperature, data.forecast_steps
+    )
     hyper, standardizer = load_prior()
     gp = GPDynamics(x, y, hyper, standardizer)
     t0 = time.perf_counter()
@@ -101,28 +102,36 @@ def speed(threads: int, decisions: int, baseline_decisions: int) -> None:
     meta = prior_metadata()
     print(f"training points per zone: {gp.n}")
     print(f"fine-tuning (200 Adam steps, loss {CLUEConfig.loss}): {finetune:.1f} s")
-    print(f"meta-training (recorded with the shipped prior): {meta['meta_learning_seconds']} s "
-          f"over {meta['tasks']} tasks + {meta['data_seconds']} s data, "
-          f"{meta['torch_threads']} thread(s)")
+    print(
+        f"meta-training (recorded with the shipped prior): {meta['meta_learning_seconds']} s "
+        f"over {meta['tasks']} tasks + {meta['data_seconds']} s data, "
+        f"{meta['torch_threads']} thread(s)"
+    )
     agent = CLUEAgent.from_dataset(data, CLUEConfig())
     obs = _day_observations(28 + decisions)[28:]  # from 07:00
     fast = _decisions(agent, obs)
-    print(f"decision, full config (K=1000, H=20, 5 zones, {gp.n} points): median "
-          f"{statistics.median(fast):.1f} ms, p90 {np.percentile(fast, 90):.1f} ms over "
-          f"{len(fast)} decisions, {threads} thread(s)")
+    print(
+        f"decision, full config (K=1000, H=20, 5 zones, {gp.n} points): median "
+        f"{statistics.median(fast):.1f} ms, p90 {np.percentile(fast, 90):.1f} ms over "
+        f"{len(fast)} decisions, {threads} thread(s)"
+    )
     slow_agent = CLUEAgent.from_dataset(data, CLUEConfig())
     slow_agent.model = GPyTorchModel(slow_agent.gp)
     slow = _decisions(slow_agent, obs[:baseline_decisions])
-    print(f"decision, straightforward GPyTorch model(x) per step: median "
-          f"{statistics.median(slow):.0f} ms over {len(slow)} decisions")
+    print(
+        f"decision, straightforward GPyTorch model(x) per step: median "
+        f"{statistics.median(slow):.0f} ms over {len(slow)} decisions"
+    )
     print("threshold translation on held-out days of the history (Eq. 11, Table 3):")
     print(agent.threshold_table().to_string(index=False, float_format=lambda v: f"{v:.3f}"))
     probe = ErrorProbe(agent.posterior, PlanningPosterior(agent.gp, exact_steps=10**6))
     agent.model = probe
     _decisions(agent, obs[:10])
-    print(f"sparse posterior after step 1 (m={agent.posterior.n_inducing}) vs exact, along the "
-          f"rollouts: mean |Δμ| {np.mean(probe.mean_err):.4f} °C, mean |Δσ| "
-          f"{np.mean(probe.sigma_err):.4f} °C")
+    print(
+        f"sparse posterior after step 1 (m={agent.posterior.n_inducing}) vs exact, along the "
+        f"rollouts: mean |Δμ| {np.mean(probe.mean_err):.4f} °C, mean |Δσ| "
+        f"{np.mean(probe.sigma_err):.4f} °C"
+    )
 
 
 def accuracy() -> None:
@@ -132,18 +141,27 @@ def accuracy() -> None:
     test = collect(CITY, days=30, before=(32, 1), seed=1)
     print("one-step MAE (°C) on Jan 1–30, trained on Dec 25–31 (672 points per zone):")
     for target in ("change", "next"):
-        x, y = transitions(train.observations, train.actions, train.next_zone_temperature,
-                           train.forecast_steps, target)
-        xt, yt = transitions(test.observations, test.actions, test.next_zone_temperature,
-                             test.forecast_steps, target)
+        x, y = transitions(
+            train.observations,
+            train.actions,
+            train.next_zone_temperature,
+            train.forecast_steps,
+            target,
+        )
+        xt, yt = transitions(
+            test.observations, test.actions, test.next_zone_temperature, test.forecast_steps, target
+        )
         temp_t = torch.as_tensor(test.zone_temperature, dtype=torch.float64).T
         truth = yt if target == "change" else yt - temp_t
         if target == "change":
             print(f"  persistence (no change): {float(truth.abs().mean()):.3f}")
         runs = [("GP scratch, mse, 800 steps", None, 800, "mse")]
         if target == "change":
-            runs += [("GP-M zero-shot", "meta", 0, "mse"), ("GP-M + 200 mse", "meta", 200, "mse"),
-                     ("GP-M + 200 mll", "meta", 200, "mll")]
+            runs += [
+                ("GP-M zero-shot", "meta", 0, "mse"),
+                ("GP-M + 200 mse", "meta", 200, "mse"),
+                ("GP-M + 200 mll", "meta", 200, "mll"),
+            ]
         for name, prior, iters, loss in runs:
             hyper, std = load_prior() if prior else (KernelHyperparameters(), None)
             gp = GPDynamics(x, y, hyper, std, target)
@@ -161,8 +179,9 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--accuracy", action="store_true", help="also the one-step accuracy table")
     args = p.parse_args(argv)
     torch.set_num_threads(args.threads)
-    print(f"clue-gym agents.clue.bench, {CITY}, torch {torch.__version__}, "
-          f"{args.threads} thread(s)")
+    print(
+        f"clue-gym agents.clue.bench, {CITY}, torch {torch.__version__}, {args.threads} thread(s)"
+    )
     speed(args.threads, args.decisions, args.baseline_decisions)
     if args.accuracy:
         accuracy()

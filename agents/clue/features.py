@@ -36,8 +36,14 @@ from envs import FORECAST_VARIABLES, N_ZONES, observation_layout
 
 N_FEATURES = 8
 FEATURE_NAMES = (
-    "outdoor_temperature", "outdoor_humidity", "wind_speed", "solar_radiation",
-    "occupancy", "zone_temperature", "heating_setpoint", "cooling_setpoint",
+    "outdoor_temperature",
+    "outdoor_humidity",
+    "wind_speed",
+    "solar_radiation",
+    "occupancy",
+    "zone_temperature",
+    "heating_setpoint",
+    "cooling_setpoint",
 )
 WEATHER = 4  # the first four disturbances are weather, then the five occupant counts
 assert FORECAST_VARIABLES[:WEATHER] == FEATURE_NAMES[:WEATHER]
@@ -54,8 +60,9 @@ def disturbances_now(observations: np.ndarray, forecast_steps: int) -> np.ndarra
         ``(..., 9)``: outdoor temperature, humidity, wind, solar, occupancy 1..5.
     """
     layout = observation_layout(forecast_steps)
-    return np.concatenate([layout.get(observations, "weather"),
-                           layout.get(observations, "occupancy")], axis=-1)
+    return np.concatenate(
+        [layout.get(observations, "weather"), layout.get(observations, "occupancy")], axis=-1
+    )
 
 
 def disturbance_horizon(observation: np.ndarray, forecast_steps: int, horizon: int) -> np.ndarray:
@@ -70,18 +77,22 @@ def disturbance_horizon(observation: np.ndarray, forecast_steps: int, horizon: i
         ``(H, 9)``.
     """
     if forecast_steps < horizon - 1:
-        raise ValueError(f"planning horizon {horizon} needs forecast_steps >= {horizon - 1}, "
-                         f"the env has {forecast_steps}; make the env with forecast_steps="
-                         f"{horizon - 1} or more, or shorten the horizon")
+        raise ValueError(
+            f"planning horizon {horizon} needs forecast_steps >= {horizon - 1}, "
+            f"the env has {forecast_steps}; make the env with forecast_steps="
+            f"{horizon - 1} or more, or shorten the horizon"
+        )
     layout = observation_layout(forecast_steps)
     now = disturbances_now(observation, forecast_steps)
-    future = np.stack([layout.get(observation, f"forecast_{v}") for v in FORECAST_VARIABLES],
-                      axis=-1)
+    future = np.stack(
+        [layout.get(observation, f"forecast_{v}") for v in FORECAST_VARIABLES], axis=-1
+    )
     return np.concatenate([now[None, :], future[: horizon - 1]], axis=0)
 
 
-def zone_inputs(disturbance: torch.Tensor, temperature: torch.Tensor,
-                action: torch.Tensor) -> torch.Tensor:
+def zone_inputs(
+    disturbance: torch.Tensor, temperature: torch.Tensor, action: torch.Tensor
+) -> torch.Tensor:
     """Stack the per-zone GP inputs (Table 1).
 
     Args:
@@ -121,8 +132,12 @@ class Standardizer:
         """Statistics of inputs ``(5, n, 8)`` and targets ``(5, n)``; constant columns get 1."""
         x_std = x.std(dim=1)
         y_std = y.std(dim=1)
-        return cls(x.mean(dim=1), torch.where(x_std > 1e-6, x_std, torch.ones_like(x_std)),
-                   y.mean(dim=1), torch.where(y_std > 1e-6, y_std, torch.ones_like(y_std)))
+        return cls(
+            x.mean(dim=1),
+            torch.where(x_std > 1e-6, x_std, torch.ones_like(x_std)),
+            y.mean(dim=1),
+            torch.where(y_std > 1e-6, y_std, torch.ones_like(y_std)),
+        )
 
     def inputs(self, x: torch.Tensor) -> torch.Tensor:
         """Standardise ``(5, ..., 8)`` inputs."""
@@ -135,23 +150,36 @@ class Standardizer:
         return (y - self.y_mean.view(shape)) / self.y_std.view(shape)
 
     def state_dict(self) -> dict[str, torch.Tensor]:
-        return {"x_mean": self.x_mean, "x_std": self.x_std, "y_mean": self.y_mean,
-                "y_std": self.y_std}
+        return {
+            "x_mean": self.x_mean,
+            "x_std": self.x_std,
+            "y_mean": self.y_mean,
+            "y_std": self.y_std,
+        }
 
     @classmethod
     def from_state_dict(cls, state: dict[str, torch.Tensor]) -> Standardizer:
         return cls(*(state[k].to(torch.float64) for k in ("x_mean", "x_std", "y_mean", "y_std")))
 
     def to(self, device: torch.device | str, dtype: torch.dtype) -> Standardizer:
-        return Standardizer(*(t.to(device=device, dtype=dtype) for t in
-                              (self.x_mean, self.x_std, self.y_mean, self.y_std)))
+        return Standardizer(
+            *(
+                t.to(device=device, dtype=dtype)
+                for t in (self.x_mean, self.x_std, self.y_mean, self.y_std)
+            )
+        )
 
 
 TARGETS = ("change", "next")
 
 
-def transitions(observations: np.ndarray, actions: np.ndarray, next_temperature: np.ndarray,
-                forecast_steps: int, target: str = "change") -> tuple[torch.Tensor, torch.Tensor]:
+def transitions(
+    observations: np.ndarray,
+    actions: np.ndarray,
+    next_temperature: np.ndarray,
+    forecast_steps: int,
+    target: str = "change",
+) -> tuple[torch.Tensor, torch.Tensor]:
     """GP training pairs from recorded transitions.
 
     Args:
@@ -167,11 +195,12 @@ def transitions(observations: np.ndarray, actions: np.ndarray, next_temperature:
     if target not in TARGETS:
         raise ValueError(f"target must be one of {TARGETS}, got {target!r}")
     layout = observation_layout(forecast_steps)
-    temperature = torch.as_tensor(layout.get(observations, "zone_temperature"),
-                                  dtype=torch.float64)
-    x = zone_inputs(torch.as_tensor(disturbances_now(observations, forecast_steps),
-                                    dtype=torch.float64),
-                    temperature, torch.as_tensor(actions, dtype=torch.float64))
+    temperature = torch.as_tensor(layout.get(observations, "zone_temperature"), dtype=torch.float64)
+    x = zone_inputs(
+        torch.as_tensor(disturbances_now(observations, forecast_steps), dtype=torch.float64),
+        temperature,
+        torch.as_tensor(actions, dtype=torch.float64),
+    )
     y = torch.as_tensor(next_temperature, dtype=torch.float64)
     if target == "change":
         y = y - temperature

@@ -53,18 +53,21 @@ class MahalanobisRBFKernel(gpytorch.kernels.Kernel):
 
     has_lengthscale = False
 
-    def __init__(self, dims: int = N_FEATURES, full: bool = True,
-                 batch_shape: torch.Size | None = None) -> None:
+    def __init__(
+        self, dims: int = N_FEATURES, full: bool = True, batch_shape: torch.Size | None = None
+    ) -> None:
         batch_shape = torch.Size() if batch_shape is None else batch_shape
         super().__init__(batch_shape=batch_shape)
         self.dims, self.full = dims, full
         # softplus(raw) = 1/lengthscale; start from lengthscale ≈ 2 standard deviations.
         diag0 = math.log(math.expm1(0.5))
-        self.register_parameter("raw_diagonal",
-                                nn.Parameter(torch.full((*batch_shape, dims), diag0)))
+        self.register_parameter(
+            "raw_diagonal", nn.Parameter(torch.full((*batch_shape, dims), diag0))
+        )
         if full:
-            self.register_parameter("raw_lower",
-                                    nn.Parameter(torch.zeros(*batch_shape, dims, dims)))
+            self.register_parameter(
+                "raw_lower", nn.Parameter(torch.zeros(*batch_shape, dims, dims))
+            )
 
     @property
     def factor(self) -> torch.Tensor:
@@ -80,8 +83,9 @@ class MahalanobisRBFKernel(gpytorch.kernels.Kernel):
         f = self.factor
         return f @ f.transpose(-1, -2)
 
-    def forward(self, x1: torch.Tensor, x2: torch.Tensor, diag: bool = False,
-                **params: object) -> torch.Tensor:
+    def forward(
+        self, x1: torch.Tensor, x2: torch.Tensor, diag: bool = False, **params: object
+    ) -> torch.Tensor:
         # (x − x')ᵀ L Lᵀ (x − x') = ‖(x − x')ᵀ L‖²: an ordinary RBF on inputs mapped by L.
         f = self.factor
         z1, z2 = x1 @ f, x2 @ f
@@ -103,9 +107,11 @@ class KernelHyperparameters(nn.Module):
         self.full = full
         self.mean_module = gpytorch.means.ConstantMean(batch_shape=batch)
         self.covar_module = gpytorch.kernels.ScaleKernel(
-            MahalanobisRBFKernel(N_FEATURES, full=full, batch_shape=batch), batch_shape=batch)
+            MahalanobisRBFKernel(N_FEATURES, full=full, batch_shape=batch), batch_shape=batch
+        )
         self.likelihood = gpytorch.likelihoods.GaussianLikelihood(
-            batch_shape=batch, noise_constraint=GreaterThan(NOISE_FLOOR))
+            batch_shape=batch, noise_constraint=GreaterThan(NOISE_FLOOR)
+        )
         self.likelihood.noise = 1e-2
 
     @property
@@ -126,8 +132,9 @@ class KernelHyperparameters(nn.Module):
         """k(x1, x2) dense, ``(zones, n1, n2)`` for ``x1 (zones, n1, d)``, ``x2 (zones, n2, d)``."""
         return self.covar_module(x1, x2).to_dense()
 
-    def forward(self, x: torch.Tensor, y: torch.Tensor, holdout: torch.Tensor | None,
-                loss: str) -> torch.Tensor:
+    def forward(
+        self, x: torch.Tensor, y: torch.Tensor, holdout: torch.Tensor | None, loss: str
+    ) -> torch.Tensor:
         """The kernel-learning loss on one task (used through ``functional_call``).
 
         Args:
@@ -142,8 +149,9 @@ class KernelHyperparameters(nn.Module):
         raise ValueError(f"loss must be 'mse' or 'mll', got {loss!r}")
 
 
-def heldout_mse(hyper: KernelHyperparameters, x: torch.Tensor, y: torch.Tensor,
-                holdout: torch.Tensor) -> torch.Tensor:
+def heldout_mse(
+    hyper: KernelHyperparameters, x: torch.Tensor, y: torch.Tensor, holdout: torch.Tensor
+) -> torch.Tensor:
     """Eq. 9: MSE of the posterior mean (Eq. 4) on held-out points given the others.
 
     Args:
@@ -170,8 +178,12 @@ def negative_mll(hyper: KernelHyperparameters, x: torch.Tensor, y: torch.Tensor)
     return -(dist.log_prob(y).sum() / y.shape[1])
 
 
-def holdout_blocks(n: int, generator: torch.Generator, block: int = HOLDOUT_BLOCK,
-                   fraction: float = HOLDOUT_FRACTION) -> torch.Tensor:
+def holdout_blocks(
+    n: int,
+    generator: torch.Generator,
+    block: int = HOLDOUT_BLOCK,
+    fraction: float = HOLDOUT_FRACTION,
+) -> torch.Tensor:
     """A random ``(n,)`` mask holding out contiguous blocks, about ``fraction`` of the points."""
     n_blocks = max(1, math.ceil(n / block))
     pick = torch.rand(n_blocks, generator=generator) < fraction
@@ -182,8 +194,9 @@ def holdout_blocks(n: int, generator: torch.Generator, block: int = HOLDOUT_BLOC
     return pick.repeat_interleave(block)[:n]
 
 
-def minibatch(x: torch.Tensor, y: torch.Tensor, points: int,
-              generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
+def minibatch(
+    x: torch.Tensor, y: torch.Tensor, points: int, generator: torch.Generator
+) -> tuple[torch.Tensor, torch.Tensor]:
     """About ``points`` points of ``x (zones, n, d)``, ``y (zones, n)`` in random contiguous
     4-hour blocks, in time order (all points when ``n <= points``)."""
     n = x.shape[1]
@@ -219,8 +232,14 @@ class GPDynamics:
         target: what ``y`` is: ``"change"`` of the zone temperature or the ``"next"`` one.
     """
 
-    def __init__(self, x: torch.Tensor, y: torch.Tensor, hyper: KernelHyperparameters,
-                 standardizer: Standardizer | None = None, target: str = "change") -> None:
+    def __init__(
+        self,
+        x: torch.Tensor,
+        y: torch.Tensor,
+        hyper: KernelHyperparameters,
+        standardizer: Standardizer | None = None,
+        target: str = "change",
+    ) -> None:
         if target not in ("change", "next"):
             raise ValueError(f"target must be 'change' or 'next', got {target!r}")
         self.target = target
@@ -240,9 +259,15 @@ class GPDynamics:
     def n(self) -> int:
         return self.x.shape[1]
 
-    def learn_kernel(self, iterations: int, lr: float = 1e-2, loss: str = "mse",
-                     seed: int = 0, batch_points: int = BATCH_POINTS,
-                     progress: bool = False) -> list[float]:
+    def learn_kernel(
+        self,
+        iterations: int,
+        lr: float = 1e-2,
+        loss: str = "mse",
+        seed: int = 0,
+        batch_points: int = BATCH_POINTS,
+        progress: bool = False,
+    ) -> list[float]:
         """Kernel learning with Adam (paper: 800 iterations from scratch, 200 to fine-tune).
 
         Each iteration evaluates the loss on ``batch_points`` points (random 4-hour blocks):
@@ -282,8 +307,7 @@ class GPDynamics:
             f = model(self.standardizer.inputs(x_raw.double()))
             mean, var = f.mean, f.variance
         s = self.standardizer
-        return (mean * s.y_std[:, None] + s.y_mean[:, None],
-                var * s.y_std[:, None] ** 2)
+        return (mean * s.y_std[:, None] + s.y_mean[:, None], var * s.y_std[:, None] ** 2)
 
     def gpytorch_model(self) -> _BatchedExactGP:
         """The same GP as a GPyTorch ``ExactGP`` in eval mode (the straightforward path)."""

@@ -48,8 +48,16 @@ FORMAT = "clue-gym/kernel-prior/1"
 class MetaConfig:
     """Meta kernel learning settings."""
 
-    cities: tuple[str, ...] = ("Chicago", "Aurora", "Golden", "Sterling", "PortAngeles",
-                               "Helsinki", "Stockholm", "Granada")
+    cities: tuple[str, ...] = (
+        "Chicago",
+        "Aurora",
+        "Golden",
+        "Sterling",
+        "PortAngeles",
+        "Helsinki",
+        "Stockholm",
+        "Granada",
+    )
     """Reference cities (must exclude the target cities)."""
     variants_per_city: int = 2
     """Reference buildings per city."""
@@ -75,8 +83,9 @@ class MetaConfig:
     """Seeds tasks and optimisation."""
 
 
-def make_tasks(config: MetaConfig, progress: bool = False
-               ) -> list[tuple[torch.Tensor, torch.Tensor]]:
+def make_tasks(
+    config: MetaConfig, progress: bool = False
+) -> list[tuple[torch.Tensor, torch.Tensor]]:
     """The raw ``(x (5, n, 8), y (5, n))`` of every task."""
     from tqdm.auto import tqdm
 
@@ -86,29 +95,45 @@ def make_tasks(config: MetaConfig, progress: bool = False
 
     leaked = set(config.cities) & set(TARGET_CITIES)
     if leaked:
-        raise ValueError(f"meta-training cities {sorted(leaked)} are evaluation cities; "
-                         "meta learning must not see the target city's weather")
+        raise ValueError(
+            f"meta-training cities {sorted(leaked)} are evaluation cities; "
+            "meta learning must not see the target city's weather"
+        )
     rng = np.random.default_rng(config.seed)
-    specs = [(c, v, w) for c in config.cities for v in range(config.variants_per_city)
-             for w in range(config.windows_per_variant)]
+    specs = [
+        (c, v, w)
+        for c in config.cities
+        for v in range(config.variants_per_city)
+        for w in range(config.windows_per_variant)
+    ]
     tasks = []
     for i, (city, v, _) in enumerate(tqdm(specs, desc="reference tasks", disable=not progress)):
         building = building_variant(seed=1000 * config.seed + 97 * config.cities.index(city) + v)
         start = int(rng.integers(1, 366))
-        data = collect(city, days=config.window_days, before=(start, 1), seed=config.seed + i,
-                       env_kwargs={"building": str(building)})
-        tasks.append(transitions(data.observations, data.actions, data.next_zone_temperature,
-                                 data.forecast_steps))
+        data = collect(
+            city,
+            days=config.window_days,
+            before=(start, 1),
+            seed=config.seed + i,
+            env_kwargs={"building": str(building)},
+        )
+        tasks.append(
+            transitions(
+                data.observations, data.actions, data.next_zone_temperature, data.forecast_steps
+            )
+        )
     return tasks
 
 
-def meta_learn(tasks: list[tuple[torch.Tensor, torch.Tensor]], config: MetaConfig,
-               progress: bool = False) -> tuple[KernelHyperparameters, Standardizer, list[float]]:
+def meta_learn(
+    tasks: list[tuple[torch.Tensor, torch.Tensor]], config: MetaConfig, progress: bool = False
+) -> tuple[KernelHyperparameters, Standardizer, list[float]]:
     """Algorithm 1 over ``tasks``; returns (θ, the standardiser, outer-loss history)."""
     from tqdm.auto import tqdm
 
-    standardizer = Standardizer.fit(torch.cat([x for x, _ in tasks], dim=1),
-                                    torch.cat([y for _, y in tasks], dim=1))
+    standardizer = Standardizer.fit(
+        torch.cat([x for x, _ in tasks], dim=1), torch.cat([y for _, y in tasks], dim=1)
+    )
     data = [(standardizer.inputs(x), standardizer.targets(y)) for x, y in tasks]
     hyper = KernelHyperparameters(full=config.kernel == "full").double()
     names = [n for n, _ in hyper.named_parameters()]
@@ -116,8 +141,7 @@ def meta_learn(tasks: list[tuple[torch.Tensor, torch.Tensor]], config: MetaConfi
     gen = torch.Generator().manual_seed(config.seed)
     history = []
 
-    def loss_at(params: dict[str, torch.Tensor], x: torch.Tensor, y: torch.Tensor
-                ) -> torch.Tensor:
+    def loss_at(params: dict[str, torch.Tensor], x: torch.Tensor, y: torch.Tensor) -> torch.Tensor:
         xb, yb = minibatch(x, y, config.batch_points, gen)
         return functional_call(hyper, params, (xb, yb, holdout_blocks(xb.shape[1], gen), "mse"))
 
@@ -129,11 +153,13 @@ def meta_learn(tasks: list[tuple[torch.Tensor, torch.Tensor]], config: MetaConfi
         for t in picks.tolist():
             x, y = data[t]
             inner = loss_at(theta, x, y)
-            grads = torch.autograd.grad(inner, [theta[n] for n in names],
-                                        create_graph=config.second_order)
-            adapted = {n: theta[n] - config.inner_lr * (g if config.second_order else
-                                                        g.detach())
-                       for n, g in zip(names, grads, strict=True)}
+            grads = torch.autograd.grad(
+                inner, [theta[n] for n in names], create_graph=config.second_order
+            )
+            adapted = {
+                n: theta[n] - config.inner_lr * (g if config.second_order else g.detach())
+                for n, g in zip(names, grads, strict=True)
+            }
             outer = loss_at(adapted, x, y)
             outer.backward()
             total += float(outer.detach())
@@ -142,25 +168,37 @@ def meta_learn(tasks: list[tuple[torch.Tensor, torch.Tensor]], config: MetaConfi
     return hyper, standardizer, history
 
 
-def save_prior(path: Path, hyper: KernelHyperparameters, standardizer: Standardizer,
-               meta: dict) -> None:
+def save_prior(
+    path: Path, hyper: KernelHyperparameters, standardizer: Standardizer, meta: dict
+) -> None:
     """Write a prior: tensors plus a JSON metadata string (loads with ``weights_only``)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    torch.save({"format": FORMAT, "full": hyper.full,
-                "hyper": {k: v.detach() for k, v in hyper.state_dict().items()},
-                "standardizer": standardizer.state_dict(), "meta": json.dumps(meta)}, path)
+    torch.save(
+        {
+            "format": FORMAT,
+            "full": hyper.full,
+            "hyper": {k: v.detach() for k, v in hyper.state_dict().items()},
+            "standardizer": standardizer.state_dict(),
+            "meta": json.dumps(meta),
+        },
+        path,
+    )
 
 
 def load_prior(path: Path | None = None) -> tuple[KernelHyperparameters, Standardizer]:
     """The shipped prior (``path=None``) or one written by :func:`save_prior`."""
     p = PRIOR_PATH if path is None else Path(path)
     if not p.is_file():
-        raise FileNotFoundError(f"no kernel prior at {p}; regenerate the shipped one with "
-                                "`python -m agents.clue.meta_kernel` or use prior='scratch'")
+        raise FileNotFoundError(
+            f"no kernel prior at {p}; regenerate the shipped one with "
+            "`python -m agents.clue.meta_kernel` or use prior='scratch'"
+        )
     blob = torch.load(p, weights_only=True)
     if not isinstance(blob, dict) or blob.get("format") != FORMAT:
-        raise ValueError(f"{p} is not a kernel prior (format {FORMAT!r}); write one with "
-                         "`python -m agents.clue.meta_kernel --out PATH`")
+        raise ValueError(
+            f"{p} is not a kernel prior (format {FORMAT!r}); write one with "
+            "`python -m agents.clue.meta_kernel --out PATH`"
+        )
     hyper = KernelHyperparameters(full=bool(blob["full"])).double()
     hyper.load_state_dict(blob["hyper"])
     return hyper, Standardizer.from_state_dict(blob["standardizer"])
@@ -187,15 +225,22 @@ def main(argv: list[str] | None = None) -> None:
     t1 = time.perf_counter()
     hyper, standardizer, history = meta_learn(tasks, config, progress=True)
     t2 = time.perf_counter()
-    meta = {"command": "python -m agents.clue.meta_kernel " + " ".join(argv or []),
-            "config": asdict(config), "tasks": len(tasks),
-            "points_per_task": int(tasks[0][0].shape[1]),
-            "data_seconds": round(t1 - t0, 1), "meta_learning_seconds": round(t2 - t1, 1),
-            "torch_threads": args.threads, "outer_loss": [round(v, 5) for v in history]}
+    meta = {
+        "command": "python -m agents.clue.meta_kernel " + " ".join(argv or []),
+        "config": asdict(config),
+        "tasks": len(tasks),
+        "points_per_task": int(tasks[0][0].shape[1]),
+        "data_seconds": round(t1 - t0, 1),
+        "meta_learning_seconds": round(t2 - t1, 1),
+        "torch_threads": args.threads,
+        "outer_loss": [round(v, 5) for v in history],
+    }
     save_prior(args.out, hyper, standardizer, meta)
     print(json.dumps({k: v for k, v in meta.items() if k != "outer_loss"}, indent=1))
-    print(f"outer loss: first 20 mean {np.mean(history[:20]):.4f}, last 20 mean "
-          f"{np.mean(history[-20:]):.4f}; wrote {args.out}")
+    print(
+        f"outer loss: first 20 mean {np.mean(history[:20]):.4f}, last 20 mean "
+        f"{np.mean(history[-20:]):.4f}; wrote {args.out}"
+    )
 
 
 if __name__ == "__main__":

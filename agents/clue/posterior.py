@@ -85,7 +85,8 @@ def _reduction(k: torch.Tensor, chol_t: torch.Tensor) -> torch.Tensor:
     """``k (K + σ_n²I)⁻¹ kᵀ = ‖k L⁻ᵀ‖²`` per row (the exact Eq. 5 term), for kernel rows
     ``k (..., K, n)`` and the upper factor ``chol_t = Lᵀ (..., n, n)``."""
     return torch.linalg.vector_norm(
-        torch.linalg.solve_triangular(chol_t, k, upper=True, left=False), dim=-1).square()
+        torch.linalg.solve_triangular(chol_t, k, upper=True, left=False), dim=-1
+    ).square()
 
 
 class PlanningPosterior:
@@ -99,9 +100,15 @@ class PlanningPosterior:
         device, dtype: where and in what precision planning runs.
     """
 
-    def __init__(self, gp: GPDynamics, inducing: int = DEFAULT_INDUCING,
-                 variance_inducing: int = DEFAULT_VARIANCE_INDUCING, exact_steps: int = 1,
-                 device: torch.device | str = "cpu", dtype: torch.dtype = torch.float32) -> None:
+    def __init__(
+        self,
+        gp: GPDynamics,
+        inducing: int = DEFAULT_INDUCING,
+        variance_inducing: int = DEFAULT_VARIANCE_INDUCING,
+        exact_steps: int = 1,
+        device: torch.device | str = "cpu",
+        dtype: torch.dtype = torch.float32,
+    ) -> None:
         self.exact_steps = exact_steps
         self.device, self.dtype = torch.device(device), dtype
         with torch.no_grad():
@@ -148,8 +155,8 @@ class PlanningPosterior:
         # log₂e folded in: the kernel is exp2 of one product (exp2 runs 4x faster than exp
         # in this torch build, at the same accuracy).
         z_aug = math.log2(math.e) * torch.cat(
-            [z, torch.ones_like(z[..., :1]), -0.5 * (z**2).sum(-1, keepdim=True)],
-            dim=-1).transpose(-1, -2)  # (5, d + 2, n)
+            [z, torch.ones_like(z[..., :1]), -0.5 * (z**2).sum(-1, keepdim=True)], dim=-1
+        ).transpose(-1, -2)  # (5, d + 2, n)
         self.z_aug = z_aug.contiguous().to(**to)
         self.zu_aug = z_aug[..., :m].contiguous().to(**to)
         self.scale, self.alpha = scale.to(**to), (scale[:, None] * alpha).to(**to)
@@ -176,13 +183,19 @@ class PlanningPosterior:
         ``σ ≤ threshold`` is decided exactly, and the reported σ is exact wherever it exceeds
         the threshold and an upper bound elsewhere.
         """
-        bound = self.scale[:, None] - torch.linalg.vector_norm(
-            k[..., :self.n_certify] @ self.subset_chol_inv_t, dim=-1).square()
+        bound = (
+            self.scale[:, None]
+            - torch.linalg.vector_norm(
+                k[..., : self.n_certify] @ self.subset_chol_inv_t, dim=-1
+            ).square()
+        )
         uncleared = bound > threshold[:, None] ** 2
         for zi in torch.nonzero(uncleared.any(dim=-1)).squeeze(-1).tolist():
             rows = torch.nonzero(uncleared[zi]).squeeze(-1)
-            exact = self.scale[zi] - torch.linalg.vector_norm(
-                k[zi, rows] @ self.chol_inv_t[zi], dim=-1).square()
+            exact = (
+                self.scale[zi]
+                - torch.linalg.vector_norm(k[zi, rows] @ self.chol_inv_t[zi], dim=-1).square()
+            )
             bound[zi, rows] = exact
         return bound
 
@@ -192,8 +205,9 @@ class PlanningPosterior:
         m = k_uf.shape[-2]
         k_uu = k_uf[..., :m] + 1e-8 * scale[:, None, None] * torch.eye(m, dtype=k_uf.dtype)
         # Cholesky inverses: batched LU inverse is broken in this MKL build (DLASWP errors).
-        sigma = torch.cholesky_inverse(torch.linalg.cholesky(
-            k_uu + k_uf @ k_uf.transpose(-1, -2) / noise[:, None, None]))
+        sigma = torch.cholesky_inverse(
+            torch.linalg.cholesky(k_uu + k_uf @ k_uf.transpose(-1, -2) / noise[:, None, None])
+        )
         return sigma, k_uu
 
     def _dtc_mean(self, k_uf, resid, noise, scale):
@@ -208,20 +222,25 @@ class PlanningPosterior:
         evals, evecs = torch.linalg.eigh(a)
         return evecs * evals.clamp_min(0.0).sqrt().unsqueeze(-2)
 
-    def _mapped(self, disturbance: torch.Tensor, state: torch.Tensor,
-                action: torch.Tensor) -> torch.Tensor:
+    def _mapped(
+        self, disturbance: torch.Tensor, state: torch.Tensor, action: torch.Tensor
+    ) -> torch.Tensor:
         """``[z, −½‖z‖², 1]`` ``(5, K, d + 2)`` with ``z = x W + b`` the mapped inputs.
 
         The weather and occupancy (inputs 0–4, :func:`~agents.clue.features.zone_inputs`'
         order) are the same for every sequence, so they enter a per-zone offset; only the
         zone temperature and the two setpoints (inputs 5–7) vary over the K rows.
         """
-        base = self.b + disturbance[:WEATHER] @ self.w[:, :WEATHER] + \
-            disturbance[WEATHER:, None] * self.w[:, WEATHER]  # (5, d)
+        base = (
+            self.b
+            + disturbance[:WEATHER] @ self.w[:, :WEATHER]
+            + disturbance[WEATHER:, None] * self.w[:, WEATHER]
+        )  # (5, d)
         varying = torch.stack([state.T, action[:, :N_ZONES].T, action[:, N_ZONES:].T], -1)
-        z = torch.baddbmm(base.unsqueeze(1), varying, self.w[:, WEATHER + 1:])  # (5, K, d)
-        return torch.cat([z, -0.5 * (z * z).sum(-1, keepdim=True), torch.ones_like(z[..., :1])],
-                         dim=-1)
+        z = torch.baddbmm(base.unsqueeze(1), varying, self.w[:, WEATHER + 1 :])  # (5, K, d)
+        return torch.cat(
+            [z, -0.5 * (z * z).sum(-1, keepdim=True), torch.ones_like(z[..., :1])], dim=-1
+        )
 
     @staticmethod
     def _kernel(zx: torch.Tensor, zt: torch.Tensor) -> torch.Tensor:
@@ -231,8 +250,9 @@ class PlanningPosterior:
         rounding can leave the exponent a few ulps above 0 at a training input (harmless)."""
         return torch.bmm(zx, zt).exp2_()
 
-    def predict(self, state: torch.Tensor, action: torch.Tensor, disturbance: torch.Tensor,
-                step: int) -> tuple[torch.Tensor, torch.Tensor]:
+    def predict(
+        self, state: torch.Tensor, action: torch.Tensor, disturbance: torch.Tensor, step: int
+    ) -> tuple[torch.Tensor, torch.Tensor]:
         """Next zone temperatures and their latent variance.
 
         Args:
@@ -257,7 +277,7 @@ class PlanningPosterior:
         else:
             k = self._kernel(zx, self.zu_aug)  # (5, K, m)
             mean = (k * self.beta.unsqueeze(1)).sum(-1)
-            v = k[..., :self.n_variance_inducing] @ self.var_root
+            v = k[..., : self.n_variance_inducing] @ self.var_root
             var = self.scale[:, None] - torch.linalg.vector_norm(v, dim=-1).square()
         mean = mean + self.prior_mean[:, None]
         out = (mean * self.y_std[:, None] + self.y_mean[:, None]).T

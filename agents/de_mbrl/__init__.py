@@ -3,5 +3,11 @@
 from agents.de_mbrl.agent import DEMBRLAgent, DEMBRLConfig, fit_ensemble
 from agents.de_mbrl.ensemble import DeepEnsemble, EnsembleDynamics, TrainingConfig
 
-__all__ = ["DEMBRLAgent", "DEMBRLConfig", "DeepEnsemble", "EnsembleDynamics", "TrainingConfig",
-           "fit_ensemble"]
+__all__ = [
+    "DEMBRLAgent",
+    "DEMBRLConfig",
+    "DeepEnsemble",
+    "EnsembleDynamics",
+    "TrainingConfig",
+    "fit_ensemble",
+]

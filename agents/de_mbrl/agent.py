@@ -86,19 +86,25 @@ class DEMBRLConfig(PlannerFields):
 
     @property
     def training(self) -> TrainingConfig:
-        return TrainingConfig(epochs=self.epochs, learning_rate=self.learning_rate,
-                              weight_decay=self.weight_decay, batch_size=self.batch_size)
+        return TrainingConfig(
+            epochs=self.epochs,
+            learning_rate=self.learning_rate,
+            weight_decay=self.weight_decay,
+            batch_size=self.batch_size,
+        )
 
 
 def _network(config: DEMBRLConfig, seed: int = 0) -> DeepEnsemble:
     if config.joint:
-        return DeepEnsemble(config.members, config.hidden, zones=1,
-                            inputs=N_FEATURES + N_ZONES, seed=seed)
+        return DeepEnsemble(
+            config.members, config.hidden, zones=1, inputs=N_FEATURES + N_ZONES, seed=seed
+        )
     return DeepEnsemble(config.members, config.hidden, seed=seed)
 
 
-def fit_ensemble(x: torch.Tensor, y: torch.Tensor, config: DEMBRLConfig = DEMBRLConfig(),
-                 progress: bool = False) -> EnsembleDynamics:
+def fit_ensemble(
+    x: torch.Tensor, y: torch.Tensor, config: DEMBRLConfig = DEMBRLConfig(), progress: bool = False
+) -> EnsembleDynamics:
     """Standardise and train an ensemble on transitions.
 
     Args:
@@ -114,8 +120,13 @@ def fit_ensemble(x: torch.Tensor, y: torch.Tensor, config: DEMBRLConfig = DEMBRL
     s32 = standardizer.to(config.device, torch.float32)
     xs = network_inputs(s32.inputs(x.to(config.device, torch.float32)), config.joint)
     ys = s32.targets(y.to(config.device, torch.float32))
-    ensemble.fit(xs, ys.reshape(1, -1) if config.joint else ys, config.training,
-                 seed=config.seed, progress=progress)
+    ensemble.fit(
+        xs,
+        ys.reshape(1, -1) if config.joint else ys,
+        config.training,
+        seed=config.seed,
+        progress=progress,
+    )
     return EnsembleDynamics(ensemble, standardizer, config.device)
 
 
@@ -131,53 +142,90 @@ class DEMBRLAgent(PlanningAgent):
         shared_setpoints: act with 2 values.
     """
 
-    def __init__(self, model: EnsembleDynamics, power: EffortPowerModel, config: DEMBRLConfig,
-                 forecast_steps: int = 20, reward_mode: str = "clue",
-                 shared_setpoints: bool = False) -> None:
+    def __init__(
+        self,
+        model: EnsembleDynamics,
+        power: EffortPowerModel,
+        config: DEMBRLConfig,
+        forecast_steps: int = 20,
+        reward_mode: str = "clue",
+        shared_setpoints: bool = False,
+    ) -> None:
         self.config = config
-        super().__init__(model, power, None, config.mppi, forecast_steps, reward_mode,
-                         shared_setpoints, config.seed, config.device, config.comfort_margin)
+        super().__init__(
+            model,
+            power,
+            None,
+            config.mppi,
+            forecast_steps,
+            reward_mode,
+            shared_setpoints,
+            config.seed,
+            config.device,
+            config.comfort_margin,
+        )
 
     @classmethod
-    def from_dataset(cls, data: Any, config: DEMBRLConfig = DEMBRLConfig(),
-                     reward_mode: str = "clue", shared_setpoints: bool = False,
-                     progress: bool = False) -> Self:
+    def from_dataset(
+        cls,
+        data: Any,
+        config: DEMBRLConfig = DEMBRLConfig(),
+        reward_mode: str = "clue",
+        shared_setpoints: bool = False,
+        progress: bool = False,
+    ) -> Self:
         """Train a DE-MBRL agent on a :class:`agents.data.Dataset`."""
-        x, y = transitions(data.observations, data.actions, data.next_zone_temperature,
-                           data.forecast_steps)
+        x, y = transitions(
+            data.observations, data.actions, data.next_zone_temperature, data.forecast_steps
+        )
         model = fit_ensemble(x, y, config, progress)
         layout = observation_layout(data.forecast_steps)
-        power = EffortPowerModel.fit(layout.get(data.observations, "zone_temperature"),
-                                     data.actions,
-                                     layout.get(data.observations, "outdoor_temperature"),
-                                     data.power_w)
+        power = EffortPowerModel.fit(
+            layout.get(data.observations, "zone_temperature"),
+            data.actions,
+            layout.get(data.observations, "outdoor_temperature"),
+            data.power_w,
+        )
         return cls(model, power, config, data.forecast_steps, reward_mode, shared_setpoints)
 
     @classmethod
-    def for_env(cls, env: Any, config: DEMBRLConfig = DEMBRLConfig(), progress: bool = False
-                ) -> Self:
+    def for_env(
+        cls, env: Any, config: DEMBRLConfig = DEMBRLConfig(), progress: bool = False
+    ) -> Self:
         """Collect ``config.days`` of history before ``env``'s period and train the agent."""
         from agents.de_mbrl.data import collect_history
 
         base = env.unwrapped
-        data = collect_history(env, config.days, seed=config.seed, perturb=config.perturb,
-                               progress=progress)
-        return cls.from_dataset(data, config, getattr(base, "reward_mode", "clue"),
-                                bool(getattr(base, "shared_setpoints", False)), progress)
+        data = collect_history(
+            env, config.days, seed=config.seed, perturb=config.perturb, progress=progress
+        )
+        return cls.from_dataset(
+            data,
+            config,
+            getattr(base, "reward_mode", "clue"),
+            bool(getattr(base, "shared_setpoints", False)),
+            progress,
+        )
 
     # -- persistence --------------------------------------------------------------------
     def save(self, path: str | PathLike[str]) -> None:
         """Write the trained agent (tensors and JSON config; loads with ``weights_only``)."""
         weights = {k: v.detach().cpu() for k, v in self.model.ensemble.state_dict().items()}
-        torch.save({
-            "format": FORMAT,
-            "config": json.dumps(dataclasses.asdict(self.config)),
-            "reward_mode": self.reward_mode, "forecast_steps": self.forecast_steps,
-            "shared_setpoints": self.shared_setpoints, "ensemble": weights,
-            "standardizer": {k: v.cpu() for k, v in
-                             self.model.standardizer.state_dict().items()},
-            "power": self.power.state_dict(),
-        }, Path(path))
+        torch.save(
+            {
+                "format": FORMAT,
+                "config": json.dumps(dataclasses.asdict(self.config)),
+                "reward_mode": self.reward_mode,
+                "forecast_steps": self.forecast_steps,
+                "shared_setpoints": self.shared_setpoints,
+                "ensemble": weights,
+                "standardizer": {
+                    k: v.cpu() for k, v in self.model.standardizer.state_dict().items()
+                },
+                "power": self.power.state_dict(),
+            },
+            Path(path),
+        )
 
     @classmethod
     def load(cls, path: str | PathLike[str]) -> Self:
@@ -188,9 +236,17 @@ class DEMBRLAgent(PlanningAgent):
         ensemble.load_state_dict(blob["ensemble"])
         standardizer = Standardizer.from_state_dict(blob["standardizer"])
         model = EnsembleDynamics(ensemble, standardizer, config.device)
-        return cls(model, EffortPowerModel.from_state_dict(blob["power"]), config,
-                   blob["forecast_steps"], blob["reward_mode"], blob["shared_setpoints"])
+        return cls(
+            model,
+            EffortPowerModel.from_state_dict(blob["power"]),
+            config,
+            blob["forecast_steps"],
+            blob["reward_mode"],
+            blob["shared_setpoints"],
+        )
 
     def __repr__(self) -> str:
-        return (f"DEMBRLAgent(members={self.config.members}, hidden={self.config.hidden}, "
-                f"days={self.config.days})")
+        return (
+            f"DEMBRLAgent(members={self.config.members}, hidden={self.config.hidden}, "
+            f"days={self.config.days})"
+        )

@@ -34,29 +34,37 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--device", default="cpu")
     args = p.parse_args(argv)
     torch.set_num_threads(args.threads)
-    config = dataclasses.replace(DEMBRLConfig(), days=args.days, epochs=args.epochs,
-                                 device=args.device)
+    config = dataclasses.replace(
+        DEMBRLConfig(), days=args.days, epochs=args.epochs, device=args.device
+    )
     env = FiveZoneEnv(city=CITY, period="jan")
     t0 = time.perf_counter()
     data = collect_history(env, args.days, seed=config.seed, progress=True)
     t1 = time.perf_counter()
     agent = DEMBRLAgent.from_dataset(data, config, progress=True)
     t2 = time.perf_counter()
-    print(f"{CITY}, {len(data)} steps ({args.days} days): collect {t1 - t0:.1f} s, train "
-          f"{args.epochs} epochs {t2 - t1:.1f} s on {args.device}, {args.threads} thread(s)")
+    print(
+        f"{CITY}, {len(data)} steps ({args.days} days): collect {t1 - t0:.1f} s, train "
+        f"{args.epochs} epochs {t2 - t1:.1f} s on {args.device}, {args.threads} thread(s)"
+    )
     test = collect(CITY, days=7, before=(8, 1), seed=1000)
-    x, y = transitions(test.observations, test.actions, test.next_zone_temperature,
-                       test.forecast_steps)
+    x, y = transitions(
+        test.observations, test.actions, test.next_zone_temperature, test.forecast_steps
+    )
     mean, var = agent.model.predict_change(x)
-    print(f"one-step MAE Jan 1-7: {float((mean.cpu().double() - y).abs().mean()):.3f} °C, "
-          f"mean σ {float(var.sqrt().mean()):.3f} °C")
+    print(
+        f"one-step MAE Jan 1-7: {float((mean.cpu().double() - y).abs().mean()):.3f} °C, "
+        f"mean σ {float(var.sqrt().mean()):.3f} °C"
+    )
     times, state = [], None
     for i, obs in enumerate(test.observations[: args.decisions]):
         start = time.perf_counter()
         _, state = agent.predict(obs, state, np.array([i == 0]))
         times.append(time.perf_counter() - start)
-    print(f"decision (K={config.samples}, H={config.horizon}): median "
-          f"{1e3 * statistics.median(times):.0f} ms over {len(times)}")
+    print(
+        f"decision (K={config.samples}, H={config.horizon}): median "
+        f"{1e3 * statistics.median(times):.0f} ms over {len(times)}"
+    )
 
 
 if __name__ == "__main__":

@@ -35,17 +35,23 @@ def _chunk_env(env: Any, repeat: int) -> tuple[Any, dict[str, Any] | None]:
         kwargs = {k: v for k, v in spec.kwargs.items() if k not in ("period", "city")}
         return spec.id, {**kwargs, "weather_noise": True}
     if base.building_file is not None or base.city not in CITIES:
-        raise TypeError("this env was not made by gymnasium.make and is not the shipped "
-                        "building in a named city; make it with gymnasium.make so that its "
-                        "id and arguments can be reused")
-    return base.city, {"forecast_steps": base.forecast_steps, "reward": base.reward_mode,
-                       "shared_setpoints": base.shared_setpoints,
-                       "forecast_noise": base.forecast_noise,
-                       "weather_noise": bool(repeat) or base.weather_noise}
+        raise TypeError(
+            "this env was not made by gymnasium.make and is not the shipped "
+            "building in a named city; make it with gymnasium.make so that its "
+            "id and arguments can be reused"
+        )
+    return base.city, {
+        "forecast_steps": base.forecast_steps,
+        "reward": base.reward_mode,
+        "shared_setpoints": base.shared_setpoints,
+        "forecast_noise": base.forecast_noise,
+        "weather_noise": bool(repeat) or base.weather_noise,
+    }
 
 
-def collect_history(env: Any, days: int, seed: int = 0, perturb: bool = True,
-                    progress: bool = False) -> Dataset:
+def collect_history(
+    env: Any, days: int, seed: int = 0, perturb: bool = True, progress: bool = False
+) -> Dataset:
     """``days`` days of transitions ending just before ``env``'s period (any number of days).
 
     Args:
@@ -66,13 +72,27 @@ def collect_history(env: Any, days: int, seed: int = 0, perturb: bool = True,
     while left > 0:
         n = min(left, YEAR_DAYS)
         source, kwargs = _chunk_env(env, repeat)
-        chunks.append(collect(source, days=n, before=before, seed=seed + repeat,
-                              perturb=perturb, env_kwargs=kwargs, progress=progress))
+        chunks.append(
+            collect(
+                source,
+                days=n,
+                before=before,
+                seed=seed + repeat,
+                perturb=perturb,
+                env_kwargs=kwargs,
+                progress=progress,
+            )
+        )
         left, repeat = left - n, repeat + 1
     if len(chunks) == 1:
         return chunks[0]
     chunks.reverse()  # oldest first
-    arrays = {name: np.concatenate([getattr(c, name) for c in chunks]) for name in
-              ("observations", "actions", "next_zone_temperature", "power_w", "reward")}
-    return Dataset(**arrays, forecast_steps=chunks[0].forecast_steps,
-                   provenance={"days": int(days), "chunks": [c.provenance for c in chunks]})
+    arrays = {
+        name: np.concatenate([getattr(c, name) for c in chunks])
+        for name in ("observations", "actions", "next_zone_temperature", "power_w", "reward")
+    }
+    return Dataset(
+        **arrays,
+        forecast_steps=chunks[0].forecast_steps,
+        provenance={"days": int(days), "chunks": [c.provenance for c in chunks]},
+    )

@@ -54,8 +54,9 @@ class TrainingConfig:
 
     def __post_init__(self) -> None:
         if self.epochs < 1 or self.batch_size < 1:
-            raise ValueError(f"epochs and batch_size must be >= 1, got {self.epochs}, "
-                             f"{self.batch_size}")
+            raise ValueError(
+                f"epochs and batch_size must be >= 1, got {self.epochs}, {self.batch_size}"
+            )
         if self.learning_rate <= 0 or self.weight_decay < 0:
             raise ValueError("learning_rate must be > 0 and weight_decay >= 0")
 
@@ -81,12 +82,17 @@ class DeepEnsemble(nn.Module):
         seed: seeds the initialisation (PyTorch's ``nn.Linear`` uniform rule).
     """
 
-    def __init__(self, members: int = 5, hidden: tuple[int, ...] = (64, 64),
-                 zones: int = N_ZONES, inputs: int = N_FEATURES, seed: int = 0) -> None:
+    def __init__(
+        self,
+        members: int = 5,
+        hidden: tuple[int, ...] = (64, 64),
+        zones: int = N_ZONES,
+        inputs: int = N_FEATURES,
+        seed: int = 0,
+    ) -> None:
         super().__init__()
         if members < 1 or not hidden or min(hidden) < 1:
-            raise ValueError(f"need members >= 1 and hidden widths >= 1, got {members}, "
-                             f"{hidden}")
+            raise ValueError(f"need members >= 1 and hidden widths >= 1, got {members}, {hidden}")
         self.members, self.zones, self.hidden = int(members), int(zones), tuple(hidden)
         gen = torch.Generator().manual_seed(int(seed))
         widths = (inputs, *hidden, 1)
@@ -129,13 +135,23 @@ class DeepEnsemble(nn.Module):
         """The reusable planning output of ``layer`` (made anew when the shape changes)."""
         buffers = self.__dict__.setdefault("_buffers_out", {})
         buf = buffers.get(layer)
-        if buf is None or buf.shape != shape or buf.dtype != like.dtype or \
-                buf.device != like.device:
+        if (
+            buf is None
+            or buf.shape != shape
+            or buf.dtype != like.dtype
+            or buf.device != like.device
+        ):
             buf = buffers[layer] = torch.empty(shape, dtype=like.dtype, device=like.device)
         return buf
 
-    def fit(self, x: torch.Tensor, y: torch.Tensor, config: TrainingConfig = TrainingConfig(),
-            seed: int = 0, progress: bool = False) -> list[float]:
+    def fit(
+        self,
+        x: torch.Tensor,
+        y: torch.Tensor,
+        config: TrainingConfig = TrainingConfig(),
+        seed: int = 0,
+        progress: bool = False,
+    ) -> list[float]:
         """Train every member on its bootstrap sample (standardised data).
 
         Args:
@@ -153,20 +169,25 @@ class DeepEnsemble(nn.Module):
         n = x.shape[1]
         gen = torch.Generator().manual_seed(int(seed))
         m = self.members
-        rows = (torch.randint(n, (m, n), generator=gen) if config.bootstrap
-                else torch.arange(n).expand(m, n))
-        opt = torch.optim.Adam(self.parameters(), lr=config.learning_rate,
-                               weight_decay=config.weight_decay)
+        rows = (
+            torch.randint(n, (m, n), generator=gen)
+            if config.bootstrap
+            else torch.arange(n).expand(m, n)
+        )
+        opt = torch.optim.Adam(
+            self.parameters(), lr=config.learning_rate, weight_decay=config.weight_decay
+        )
         x, y = x.to(self.weights[0]), y.to(self.weights[0])
         history = []
-        bar = tqdm(range(config.epochs), desc="ensemble training", unit="epoch",
-                   disable=not progress)
+        bar = tqdm(
+            range(config.epochs), desc="ensemble training", unit="epoch", disable=not progress
+        )
         for _ in bar:
             order = torch.argsort(torch.rand(m, n, generator=gen), dim=1)
             epoch = rows.gather(1, order)  # (M, n) each member's shuffled bootstrap
             total = 0.0
             for start in range(0, n, config.batch_size):
-                idx = epoch[:, start:start + config.batch_size]  # (M, B)
+                idx = epoch[:, start : start + config.batch_size]  # (M, B)
                 xb = x[:, idx].movedim(1, 0)  # (M, 5, B, d)
                 yb = y[:, idx].movedim(1, 0)  # (M, 5, B)
                 loss = (self(xb) - yb).square().mean()
@@ -188,8 +209,9 @@ class EnsembleDynamics:
         device: where planning runs.
     """
 
-    def __init__(self, ensemble: DeepEnsemble, standardizer: Standardizer,
-                 device: torch.device | str = "cpu") -> None:
+    def __init__(
+        self, ensemble: DeepEnsemble, standardizer: Standardizer, device: torch.device | str = "cpu"
+    ) -> None:
         self.joint = ensemble.zones == 1
         self.device = torch.device(device)
         self.ensemble = ensemble.to(self.device).eval()
@@ -216,8 +238,9 @@ class EnsembleDynamics:
         d = members - members[:1]
         return mean, (d.square().mean(0) - d.mean(0).square()).clamp_min(0.0)
 
-    def predict(self, state: torch.Tensor, action: torch.Tensor, disturbance: torch.Tensor,
-                step: int) -> tuple[torch.Tensor, torch.Tensor]:
+    def predict(
+        self, state: torch.Tensor, action: torch.Tensor, disturbance: torch.Tensor, step: int
+    ) -> tuple[torch.Tensor, torch.Tensor]:
         """``state (K, 5)`` °C, ``action (K, 10)`` °C, ``disturbance (9,)`` → next zone
         temperatures ``(K, 5)`` and their ensemble variance ``(K, 5)``."""
         x = zone_inputs(disturbance.to(state), state, action)  # (5, K, 8)

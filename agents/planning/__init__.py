@@ -3,5 +3,11 @@
 from agents.planning.mppi import DynamicsModel, MPPIConfig, MPPIPlanner, Plan
 from agents.planning.reward import EffortPowerModel, PlanningReward
 
-__all__ = ["DynamicsModel", "EffortPowerModel", "MPPIConfig", "MPPIPlanner", "Plan",
-           "PlanningReward"]
+__all__ = [
+    "DynamicsModel",
+    "EffortPowerModel",
+    "MPPIConfig",
+    "MPPIPlanner",
+    "Plan",
+    "PlanningReward",
+]

@@ -64,8 +64,9 @@ def load_checkpoint(path: Any, file_format: str, what: str, saver: str) -> dict[
     except Exception as exc:  # noqa: BLE001 - any unreadable file gets the same advice
         raise ValueError(f"{p} is not a {what} file ({exc}); write one with {saver}") from exc
     if not isinstance(blob, dict) or blob.get("format") != file_format:
-        raise ValueError(f"{p} is not a {what} file (format {file_format!r} expected); write "
-                         f"one with {saver}")
+        raise ValueError(
+            f"{p} is not a {what} file (format {file_format!r} expected); write one with {saver}"
+        )
     return blob
 
 
@@ -75,8 +76,9 @@ class SharedSetpoints:
     def __init__(self, model: DynamicsModel) -> None:
         self.inner = model
 
-    def predict(self, state: torch.Tensor, action: torch.Tensor, disturbance: torch.Tensor,
-                step: int) -> tuple[torch.Tensor, torch.Tensor]:
+    def predict(
+        self, state: torch.Tensor, action: torch.Tensor, disturbance: torch.Tensor, step: int
+    ) -> tuple[torch.Tensor, torch.Tensor]:
         full = action.repeat_interleave(N_ZONES, dim=-1)  # (K, 10): heating ×5, cooling ×5
         return self.inner.predict(state, full, disturbance, step)
 
@@ -85,8 +87,9 @@ def summed_reward(reward: RewardFn) -> RewardFn:
     """A per-zone planning reward ``(K, 5)`` summed into one group ``(K, 1)`` with the shared
     action expanded like :class:`SharedSetpoints`."""
 
-    def total(step: int, state: torch.Tensor, next_state: torch.Tensor,
-              action: torch.Tensor) -> torch.Tensor:
+    def total(
+        step: int, state: torch.Tensor, next_state: torch.Tensor, action: torch.Tensor
+    ) -> torch.Tensor:
         full = action.repeat_interleave(N_ZONES, dim=-1)
         return reward(step, state, next_state, full).sum(-1, keepdim=True)
 
@@ -110,23 +113,37 @@ class PlanningAgent:
         comfort_margin: °C the planning reward narrows the comfort band by on each side.
     """
 
-    def __init__(self, model: DynamicsModel, power: EffortPowerModel,
-                 threshold: float | np.ndarray | None, mppi: MPPIConfig,
-                 forecast_steps: int = 20, reward_mode: str = "clue",
-                 shared_setpoints: bool = False, seed: int = 0,
-                 device: str | torch.device = "cpu", comfort_margin: float = 0.0) -> None:
+    def __init__(
+        self,
+        model: DynamicsModel,
+        power: EffortPowerModel,
+        threshold: float | np.ndarray | None,
+        mppi: MPPIConfig,
+        forecast_steps: int = 20,
+        reward_mode: str = "clue",
+        shared_setpoints: bool = False,
+        seed: int = 0,
+        device: str | torch.device = "cpu",
+        comfort_margin: float = 0.0,
+    ) -> None:
         if forecast_steps < mppi.horizon - 1:
-            raise ValueError(f"horizon {mppi.horizon} needs forecast_steps >= "
-                             f"{mppi.horizon - 1}, got {forecast_steps}")
+            raise ValueError(
+                f"horizon {mppi.horizon} needs forecast_steps >= "
+                f"{mppi.horizon - 1}, got {forecast_steps}"
+            )
         self.model, self.power, self.mppi = model, power, mppi
-        self.threshold = None if threshold is None else np.broadcast_to(
-            np.asarray(threshold, dtype=np.float64), (N_ZONES,)).copy()
+        self.threshold = (
+            None
+            if threshold is None
+            else np.broadcast_to(np.asarray(threshold, dtype=np.float64), (N_ZONES,)).copy()
+        )
         self.forecast_steps, self.reward_mode = int(forecast_steps), reward_mode
         self.layout = observation_layout(forecast_steps)
         self.shared_setpoints = bool(shared_setpoints)
         self.seed = int(seed)
-        self.fallback = DefaultSchedule(forecast_steps=forecast_steps,
-                                        shared_setpoints=shared_setpoints)
+        self.fallback = DefaultSchedule(
+            forecast_steps=forecast_steps, shared_setpoints=shared_setpoints
+        )
         self.reward = PlanningReward(power, reward_mode, comfort_margin)
         self.planner = self._make_planner(torch.device(device))
         self._last: dict[str, Any] | None = None
@@ -136,13 +153,23 @@ class PlanningAgent:
         group over the two values."""
         c, zones = self.mppi, np.arange(N_ZONES)
         if self.shared_setpoints:
-            return MPPIPlanner(c, np.full(2, SETPOINT_LOW), np.full(2, SETPOINT_HIGH),
-                               state_groups=np.zeros(N_ZONES, int),
-                               conflict_pairs=np.array([[0, 1]]), device=device)
+            return MPPIPlanner(
+                c,
+                np.full(2, SETPOINT_LOW),
+                np.full(2, SETPOINT_HIGH),
+                state_groups=np.zeros(N_ZONES, int),
+                conflict_pairs=np.array([[0, 1]]),
+                device=device,
+            )
         return MPPIPlanner(
-            c, np.full(2 * N_ZONES, SETPOINT_LOW), np.full(2 * N_ZONES, SETPOINT_HIGH),
-            groups=np.concatenate([zones, zones]), state_groups=zones,
-            conflict_pairs=np.stack([zones, zones + N_ZONES], 1), device=device)
+            c,
+            np.full(2 * N_ZONES, SETPOINT_LOW),
+            np.full(2 * N_ZONES, SETPOINT_HIGH),
+            groups=np.concatenate([zones, zones]),
+            state_groups=zones,
+            conflict_pairs=np.stack([zones, zones + N_ZONES], 1),
+            device=device,
+        )
 
     def decision_model(self, observation: np.ndarray) -> DynamicsModel:
         """The per-zone model one decision plans with (default :attr:`model`).
@@ -164,9 +191,13 @@ class PlanningAgent:
     def action_dim(self) -> int:
         return 2 if self.shared_setpoints else 2 * N_ZONES
 
-    def predict(self, observation: np.ndarray, state: tuple[np.ndarray, ...] | None = None,
-                episode_start: np.ndarray | None = None, deterministic: bool = True
-                ) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
         """Setpoints for one observation ``(obs_dim,)`` or a batch ``(n_envs, obs_dim)``.
 
         The MPPI warm start travels as SB3 recurrent state: ``state = (plans,)`` with ``plans
@@ -176,12 +207,17 @@ class PlanningAgent:
         """
         obs = np.asarray(observation, dtype=np.float64)
         if obs.ndim not in (1, 2) or obs.shape[-1] != self.layout.dim:
-            raise ValueError(f"observation must be (obs_dim,) or (n_envs, obs_dim) with obs_dim "
-                             f"{self.layout.dim}, got shape {obs.shape}")
+            raise ValueError(
+                f"observation must be (obs_dim,) or (n_envs, obs_dim) with obs_dim "
+                f"{self.layout.dim}, got shape {obs.shape}"
+            )
         batch = np.atleast_2d(obs)
         n = len(batch)
-        starts = np.ones(n, bool) if state is None or episode_start is None else np.broadcast_to(
-            np.asarray(episode_start, bool).reshape(-1), (n,))
+        starts = (
+            np.ones(n, bool)
+            if state is None or episode_start is None
+            else np.broadcast_to(np.asarray(episode_start, bool).reshape(-1), (n,))
+        )
         plans = None if state is None else np.asarray(state[0], dtype=np.float32)
         if plans is not None and plans.shape != (n, self.mppi.horizon, self.action_dim):
             plans, starts = None, np.ones(n, bool)
@@ -207,13 +243,19 @@ class PlanningAgent:
     def _generator(self, obs: np.ndarray) -> torch.Generator:
         key = zlib.crc32(np.ascontiguousarray(obs, dtype=np.float32).tobytes())
         return torch.Generator(device=self.planner.device).manual_seed(
-            (self.seed * 1_000_003 + key) % 2**63)
+            (self.seed * 1_000_003 + key) % 2**63
+        )
 
-    def _decide(self, obs: np.ndarray, nominal: np.ndarray | None
-                ) -> tuple[np.ndarray, dict[str, Any], np.ndarray]:
+    def _decide(
+        self, obs: np.ndarray, nominal: np.ndarray | None
+    ) -> tuple[np.ndarray, dict[str, Any], np.ndarray]:
         safe, _ = self.fallback.predict(obs)
-        fallback = {"fallback": True, "fallback_zones": N_ZONES, "n_trajectories": 0,
-                    "sigma": float("nan")}
+        fallback = {
+            "fallback": True,
+            "fallback_zones": N_ZONES,
+            "n_trajectories": 0,
+            "sigma": float("nan"),
+        }
         start = self.planner.initial_nominal(safe)
         if not np.all(np.isfinite(obs)):
             return safe, fallback, start
@@ -225,8 +267,14 @@ class PlanningAgent:
             if self.shared_setpoints:
                 reward, model = summed_reward(reward), SharedSetpoints(model)
             plan = self.planner.plan(
-                model, self.layout.get(obs, "zone_temperature"), dist, reward, self.threshold,
-                start if nominal is None else nominal, self._generator(obs))
+                model,
+                self.layout.get(obs, "zone_temperature"),
+                dist,
+                reward,
+                self.threshold,
+                start if nominal is None else nominal,
+                self._generator(obs),
+            )
         except Exception:  # noqa: BLE001 - the control loop must never raise: act safely
             return safe, fallback, start
         action = plan.action.astype(np.float64)
@@ -238,7 +286,13 @@ class PlanningAgent:
         if not np.all(np.isfinite(action)):
             return safe, fallback, start
         zones = N_ZONES if self.shared_setpoints and len(groups) else len(groups)
-        return np.clip(action, SETPOINT_LOW, SETPOINT_HIGH), {
-            "fallback": bool(len(groups)), "fallback_zones": int(zones),
-            "n_trajectories": int(plan.kept.min()),
-            "sigma": float(plan.first_sigma.min())}, plan.next_nominal
+        return (
+            np.clip(action, SETPOINT_LOW, SETPOINT_HIGH),
+            {
+                "fallback": bool(len(groups)),
+                "fallback_zones": int(zones),
+                "n_trajectories": int(plan.kept.min()),
+                "sigma": float(plan.first_sigma.min()),
+            },
+            plan.next_nominal,
+        )

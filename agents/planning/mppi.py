@@ -37,8 +37,9 @@ import torch
 class DynamicsModel(Protocol):
     """A one-step model of the controlled state with its uncertainty."""
 
-    def predict(self, state: torch.Tensor, action: torch.Tensor, disturbance: torch.Tensor,
-                step: int) -> tuple[torch.Tensor, torch.Tensor]:
+    def predict(
+        self, state: torch.Tensor, action: torch.Tensor, disturbance: torch.Tensor, step: int
+    ) -> tuple[torch.Tensor, torch.Tensor]:
         """``state (K, S)``, ``action (K, A)``, ``disturbance (D,)``, 0-based horizon step →
         next-state mean ``(K, S)`` and variance ``(K, S)`` (zeros for an exact model)."""
         ...
@@ -67,8 +68,9 @@ class MPPIConfig:
 
     def __post_init__(self) -> None:
         if self.samples < 1 or self.horizon < 1:
-            raise ValueError(f"samples and horizon must be >= 1, got {self.samples}, "
-                             f"{self.horizon}")
+            raise ValueError(
+                f"samples and horizon must be >= 1, got {self.samples}, {self.horizon}"
+            )
         if self.temperature <= 0 or self.noise_std <= 0:
             raise ValueError("temperature and noise_std must be > 0")
         if not 0 < self.gamma <= 1:
@@ -102,9 +104,14 @@ class PlannerFields:
     @property
     def mppi(self) -> MPPIConfig:
         """The planner's config from these fields."""
-        return MPPIConfig(samples=self.samples, horizon=self.horizon,
-                          temperature=self.temperature, gamma=self.gamma,
-                          noise_std=self.noise_std, uncertainty_weight=self.uncertainty_weight)
+        return MPPIConfig(
+            samples=self.samples,
+            horizon=self.horizon,
+            temperature=self.temperature,
+            gamma=self.gamma,
+            noise_std=self.noise_std,
+            uncertainty_weight=self.uncertainty_weight,
+        )
 
 
 @dataclass(frozen=True)
@@ -146,35 +153,50 @@ class MPPIPlanner:
     decision is a pure function of its inputs (agents carry the plan as SB3 recurrent state).
     """
 
-    def __init__(self, config: MPPIConfig, low: np.ndarray, high: np.ndarray,
-                 groups: np.ndarray | None = None, state_groups: np.ndarray | None = None,
-                 conflict_pairs: np.ndarray | None = None,
-                 device: torch.device | str = "cpu") -> None:
+    def __init__(
+        self,
+        config: MPPIConfig,
+        low: np.ndarray,
+        high: np.ndarray,
+        groups: np.ndarray | None = None,
+        state_groups: np.ndarray | None = None,
+        conflict_pairs: np.ndarray | None = None,
+        device: torch.device | str = "cpu",
+    ) -> None:
         self.config = config
         self.device = torch.device(device)
         self.low = torch.as_tensor(low, dtype=torch.float32, device=self.device)
         self.high = torch.as_tensor(high, dtype=torch.float32, device=self.device)
         a = self.low.shape[0]
-        self.groups = torch.as_tensor(np.zeros(a, int) if groups is None else groups,
-                                      device=self.device)
+        self.groups = torch.as_tensor(
+            np.zeros(a, int) if groups is None else groups, device=self.device
+        )
         self.n_groups = int(self.groups.max()) + 1
-        self.state_groups = None if state_groups is None else torch.as_tensor(
-            state_groups, device=self.device)
-        self.pairs = None if conflict_pairs is None else torch.as_tensor(
-            conflict_pairs, device=self.device)
+        self.state_groups = (
+            None if state_groups is None else torch.as_tensor(state_groups, device=self.device)
+        )
+        self.pairs = (
+            None if conflict_pairs is None else torch.as_tensor(conflict_pairs, device=self.device)
+        )
         h = config.horizon
-        self.discount = config.gamma ** torch.arange(1, h + 1, dtype=torch.float32,
-                                                     device=self.device)
+        self.discount = config.gamma ** torch.arange(
+            1, h + 1, dtype=torch.float32, device=self.device
+        )
 
     def initial_nominal(self, action: np.ndarray) -> np.ndarray:
         """A nominal plan ``(H, A)`` holding ``action (A,)`` over the horizon."""
         return np.repeat(np.asarray(action, dtype=np.float32)[None], self.config.horizon, 0)
 
-    def _sample(self, mu: torch.Tensor, generator: torch.Generator
-                ) -> tuple[torch.Tensor, torch.Tensor]:
+    def _sample(
+        self, mu: torch.Tensor, generator: torch.Generator
+    ) -> tuple[torch.Tensor, torch.Tensor]:
         c = self.config
-        noise = torch.randn((c.samples, c.horizon, mu.shape[1]), generator=generator,
-                            device=self.device) * c.noise_std
+        noise = (
+            torch.randn(
+                (c.samples, c.horizon, mu.shape[1]), generator=generator, device=self.device
+            )
+            * c.noise_std
+        )
         actions = torch.minimum(torch.maximum(mu + noise, self.low), self.high)
         if self.pairs is not None:
             h, k = self.pairs[:, 0], self.pairs[:, 1]
@@ -189,15 +211,22 @@ class MPPIPlanner:
         """Largest value per group, ``(K, S)`` → ``(K, G)``."""
         if self.state_groups is None:
             return values.amax(dim=-1, keepdim=True)
-        out = torch.zeros(values.shape[0], self.n_groups, device=self.device,
-                          dtype=values.dtype)
-        return out.scatter_reduce(1, self.state_groups.expand_as(values), values, "amax",
-                                  include_self=False)
+        out = torch.zeros(values.shape[0], self.n_groups, device=self.device, dtype=values.dtype)
+        return out.scatter_reduce(
+            1, self.state_groups.expand_as(values), values, "amax", include_self=False
+        )
 
     @torch.no_grad()
-    def plan(self, model: DynamicsModel, state: np.ndarray, disturbances: np.ndarray,
-             reward: RewardFn, epsilon: float | np.ndarray | None, nominal: np.ndarray,
-             generator: torch.Generator) -> Plan:
+    def plan(
+        self,
+        model: DynamicsModel,
+        state: np.ndarray,
+        disturbances: np.ndarray,
+        reward: RewardFn,
+        epsilon: float | np.ndarray | None,
+        nominal: np.ndarray,
+        generator: torch.Generator,
+    ) -> Plan:
         """One MPPI decision.
 
         Args:
@@ -218,16 +247,20 @@ class MPPIPlanner:
         c = self.config
         mu = torch.as_tensor(nominal, dtype=torch.float32, device=self.device)
         if mu.shape != (c.horizon, self.low.shape[0]):
-            raise ValueError(f"nominal must be (H, A) = ({c.horizon}, {self.low.shape[0]}), "
-                             f"got {tuple(mu.shape)}")
+            raise ValueError(
+                f"nominal must be (H, A) = ({c.horizon}, {self.low.shape[0]}), "
+                f"got {tuple(mu.shape)}"
+            )
         actions, delta = self._sample(mu, generator)
-        x = torch.as_tensor(state, dtype=torch.float32, device=self.device).expand(
-            c.samples, -1)
+        x = torch.as_tensor(state, dtype=torch.float32, device=self.device).expand(c.samples, -1)
         dist = torch.as_tensor(disturbances, dtype=torch.float32, device=self.device)
         score = torch.zeros(c.samples, self.n_groups, device=self.device)
         first_sigma = exceed = None
-        eps = None if epsilon is None else torch.as_tensor(
-            epsilon, dtype=torch.float32, device=self.device)
+        eps = (
+            None
+            if epsilon is None
+            else torch.as_tensor(epsilon, dtype=torch.float32, device=self.device)
+        )
         for t in range(c.horizon):
             x_next, var = model.predict(x, actions[:, t], dist[t], t)
             raw = var.clamp_min(0.0).sqrt()
@@ -245,14 +278,19 @@ class MPPIPlanner:
         best = masked.amax(dim=0)
         kept = keep.sum(dim=0)
         ok = kept > 0
-        weights = torch.where(keep, torch.exp((masked - torch.where(ok, best, 0.0)) /
-                                              c.temperature), 0.0)
+        weights = torch.where(
+            keep, torch.exp((masked - torch.where(ok, best, 0.0)) / c.temperature), 0.0
+        )
         weights = weights / weights.sum(dim=0).clamp_min(1e-30)
         w_elem = weights[:, self.groups]  # (K, A)
         update = torch.einsum("ka,kha->ha", w_elem, delta)
         ok_elem = ok[self.groups]
         mu = mu + torch.where(ok_elem, update, 0.0)
-        return Plan(action=mu[0].cpu().numpy(), kept=kept.cpu().numpy(),
-                    fallback=(~ok).cpu().numpy(), first_sigma=first_sigma.cpu().numpy(),
-                    best_score=best.cpu().numpy(),
-                    next_nominal=torch.cat([mu[1:], mu[-1:]], dim=0).cpu().numpy())
+        return Plan(
+            action=mu[0].cpu().numpy(),
+            kept=kept.cpu().numpy(),
+            fallback=(~ok).cpu().numpy(),
+            first_sigma=first_sigma.cpu().numpy(),
+            best_score=best.cpu().numpy(),
+            next_nominal=torch.cat([mu[1:], mu[-1:]], dim=0).cpu().numpy(),
+        )

@@ -61,8 +61,9 @@ class EffortPowerModel:
     base: np.ndarray
 
     @classmethod
-    def fit(cls, temperature: np.ndarray, action: np.ndarray, outdoor: np.ndarray,
-            power_w: np.ndarray) -> EffortPowerModel:
+    def fit(
+        cls, temperature: np.ndarray, action: np.ndarray, outdoor: np.ndarray, power_w: np.ndarray
+    ) -> EffortPowerModel:
         """Non-negative least squares on transitions.
 
         Args:
@@ -79,8 +80,9 @@ class EffortPowerModel:
         cold, hot = np.maximum(18.0 - t_out, 0.0), np.maximum(t_out - 18.0, 0.0)
         design = np.column_stack([heat, cool, np.ones_like(t_out), cold, hot])
         coef, _ = nnls(design, np.asarray(power_w, float))
-        return cls(heating=coef[:N_ZONES], cooling=coef[N_ZONES:2 * N_ZONES],
-                   base=coef[2 * N_ZONES:])
+        return cls(
+            heating=coef[:N_ZONES], cooling=coef[N_ZONES : 2 * N_ZONES], base=coef[2 * N_ZONES :]
+        )
 
     def zone_power(self, temperature: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """The action-dependent power per zone, ``(K, 5)`` W, for ``(K, 5)`` and ``(K, 10)``."""
@@ -90,8 +92,11 @@ class EffortPowerModel:
         return heat * h + cool * c
 
     def state_dict(self) -> dict[str, torch.Tensor]:
-        return {"heating": torch.as_tensor(self.heating), "cooling": torch.as_tensor(self.cooling),
-                "base": torch.as_tensor(self.base)}
+        return {
+            "heating": torch.as_tensor(self.heating),
+            "cooling": torch.as_tensor(self.cooling),
+            "base": torch.as_tensor(self.base),
+        }
 
     @classmethod
     def from_state_dict(cls, state: dict[str, torch.Tensor]) -> EffortPowerModel:
@@ -114,8 +119,9 @@ class PlanningReward:
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.margin < 1.0:
-            raise ValueError(f"comfort margin must be in [0, 1) °C (the bands are 3 °C wide), "
-                             f"got {self.margin}")
+            raise ValueError(
+                f"comfort margin must be in [0, 1) °C (the bands are 3 °C wide), got {self.margin}"
+            )
 
     def for_decision(self, month: int, occupants: np.ndarray, device: torch.device):
         """The reward function over a horizon.
@@ -132,11 +138,11 @@ class PlanningReward:
         low, high = low + self.margin, high - self.margin
         w_occ, w_free = REWARD_WEIGHTS[self.mode]
         occupied = np.asarray(occupants).sum(axis=-1) > 0
-        w = torch.as_tensor(np.where(occupied, w_occ, w_free), dtype=torch.float32,
-                            device=device)
+        w = torch.as_tensor(np.where(occupied, w_occ, w_free), dtype=torch.float32, device=device)
 
-        def reward(step: int, state: torch.Tensor, next_state: torch.Tensor,
-                   action: torch.Tensor) -> torch.Tensor:
+        def reward(
+            step: int, state: torch.Tensor, next_state: torch.Tensor, action: torch.Tensor
+        ) -> torch.Tensor:
             violation = (low - next_state).clamp_min(0.0) + (next_state - high).clamp_min(0.0)
             energy = self.power.zone_power(state, action)
             return -w[step] * LAMBDA_E * energy - (1.0 - w[step]) * LAMBDA_T * violation / N_ZONES

@@ -42,9 +42,14 @@ R_SI_WALL, R_SI_UP, R_SI_DOWN = 0.13, 0.10, 0.17
 H_SIMPLE_VERTICAL, H_SIMPLE_ENHANCED, H_SIMPLE_REDUCED = 3.076, 4.040, 0.948
 # SurfaceConvectionAlgorithm:Outside SimpleCombined (EnergyPlus CalcASHRAESimpleExtConvCoeff):
 # h = D + E V + F V² W/(m²K) at the local wind V, per roughness; radiation included, no sky term.
-SIMPLE_COMBINED = {"VeryRough": (11.58, 5.894, 0.0), "Rough": (12.49, 4.065, 0.028),
-                   "MediumRough": (10.79, 4.192, 0.0), "MediumSmooth": (8.23, 4.0, -0.057),
-                   "Smooth": (10.22, 3.1, 0.0), "VerySmooth": (8.23, 3.33, -0.036)}
+SIMPLE_COMBINED = {
+    "VeryRough": (11.58, 5.894, 0.0),
+    "Rough": (12.49, 4.065, 0.028),
+    "MediumRough": (10.79, 4.192, 0.0),
+    "MediumSmooth": (8.23, 4.0, -0.057),
+    "Smooth": (10.22, 3.1, 0.0),
+    "VerySmooth": (8.23, 3.33, -0.036),
+}
 SIGMA = 5.67e-8
 ZONES = ("SPACE1-1", "SPACE2-1", "SPACE3-1", "SPACE4-1", "SPACE5-1")
 PLENUM = "PLENUM-1"
@@ -53,8 +58,10 @@ SCHEDULES = ("OCCUPY-1", "LIGHTS-1", "EQUIP-1", "INFIL-SCH", "Min OA Sched")
 
 def _polygon(surface: dict) -> list[tuple[float, float, float]]:
     if "vertices" in surface:
-        return [(v["vertex_x_coordinate"], v["vertex_y_coordinate"], v["vertex_z_coordinate"])
-                for v in surface["vertices"]]
+        return [
+            (v["vertex_x_coordinate"], v["vertex_y_coordinate"], v["vertex_z_coordinate"])
+            for v in surface["vertices"]
+        ]
     n = surface["number_of_vertices"]
     return [tuple(surface[f"vertex_{i}_{a}_coordinate"] for a in "xyz") for i in range(1, n + 1)]
 
@@ -86,8 +93,13 @@ def _layers(ep: dict, construction: str) -> list[dict]:
             if n in ep.get(kind, {}):
                 m = ep[kind][n]
                 if kind == "Material":
-                    out.append({"name": n, "R": m["thickness"] / m["conductivity"],
-                                "C": m["density"] * m["specific_heat"] * m["thickness"]})
+                    out.append(
+                        {
+                            "name": n,
+                            "R": m["thickness"] / m["conductivity"],
+                            "C": m["density"] * m["specific_heat"] * m["thickness"],
+                        }
+                    )
                 else:
                     out.append({"name": n, "R": m["thermal_resistance"], "C": 0.0})
     return out
@@ -109,8 +121,10 @@ def _glazing(ep: dict, construction: str) -> dict:
     tau = glass[0]["solar_transmittance_at_normal_incidence"]
     absorbed = [1 - tau - glass[0]["front_side_solar_reflectance_at_normal_incidence"]]
     for g in glass[1:]:
-        t2, r2 = g["solar_transmittance_at_normal_incidence"], g[
-            "front_side_solar_reflectance_at_normal_incidence"]
+        t2, r2 = (
+            g["solar_transmittance_at_normal_incidence"],
+            g["front_side_solar_reflectance_at_normal_incidence"],
+        )
         r1b = glass[0]["back_side_solar_reflectance_at_normal_incidence"]
         arriving = tau / (1 - r1b * r2)
         absorbed.append(arriving * (1 - t2 - r2))
@@ -121,8 +135,12 @@ def _glazing(ep: dict, construction: str) -> dict:
     for a in absorbed:
         inward += a * r_out / r
         r_out += r_gap
-    return {"u": round(1.0 / r, 3), "shgc": round(tau + inward, 3), "tau": round(tau, 3),
-            "n_panes": len(glass)}
+    return {
+        "u": round(1.0 / r, 3),
+        "shgc": round(tau + inward, 3),
+        "tau": round(tau, 3),
+        "n_panes": len(glass),
+    }
 
 
 def derive(ep: dict) -> dict:
@@ -130,8 +148,10 @@ def derive(ep: dict) -> dict:
     north = ep["Building"]["Building"]["north_axis"]
     surfaces = ep["BuildingSurface:Detailed"]
     fen = ep["FenestrationSurface:Detailed"]
-    zones: dict[str, dict] = {z: {"name": z, "walls": [], "interior": {}, "floor_area": 0.0,
-                                  "ceiling_area": 0.0} for z in ZONES}
+    zones: dict[str, dict] = {
+        z: {"name": z, "walls": [], "interior": {}, "floor_area": 0.0, "ceiling_area": 0.0}
+        for z in ZONES
+    }
     plenum = {"roof_area": 0.0, "wall_area": 0.0}
     for name, s in surfaces.items():
         area, normal = _area_normal(_polygon(s))
@@ -147,12 +167,26 @@ def derive(ep: dict) -> dict:
         elif kind == "Ceiling":
             zones[z]["ceiling_area"] += area
         elif kind == "Wall" and bc == "Outdoors":
-            windows = [dict(name=f, area=_area_normal(_polygon(w))[0], construction=w[
-                "construction_name"], type=w["surface_type"], z_top=max(p[2] for p in _polygon(
-                    w)), z_bottom=min(p[2] for p in _polygon(w))) for f, w in fen.items()
-                if w["building_surface_name"] == name]
-            zones[z]["walls"].append({"surface": name, "gross_area": area,
-                                      "azimuth": _azimuth(normal, north), "windows": windows})
+            windows = [
+                dict(
+                    name=f,
+                    area=_area_normal(_polygon(w))[0],
+                    construction=w["construction_name"],
+                    type=w["surface_type"],
+                    z_top=max(p[2] for p in _polygon(w)),
+                    z_bottom=min(p[2] for p in _polygon(w)),
+                )
+                for f, w in fen.items()
+                if w["building_surface_name"] == name
+            ]
+            zones[z]["walls"].append(
+                {
+                    "surface": name,
+                    "gross_area": area,
+                    "azimuth": _azimuth(normal, north),
+                    "windows": windows,
+                }
+            )
         elif kind == "Wall" and bc == "Surface":
             other = surfaces[s["outside_boundary_condition_object"]]["zone_name"]
             zones[z]["interior"][other] = zones[z]["interior"].get(other, 0.0) + area
@@ -161,8 +195,13 @@ def derive(ep: dict) -> dict:
 
 # EnergyPlus's wind-speed profile: exponent and boundary-layer thickness per terrain, and the
 # weather station's defaults (10 m, "Country" terrain: 0.14, 270 m).
-_TERRAIN = {"Country": (0.14, 270.0), "Suburbs": (0.22, 370.0), "City": (0.33, 460.0),
-            "Ocean": (0.10, 210.0), "Urban": (0.22, 370.0)}
+_TERRAIN = {
+    "Country": (0.14, 270.0),
+    "Suburbs": (0.22, 370.0),
+    "City": (0.33, 460.0),
+    "Ocean": (0.10, 210.0),
+    "Urban": (0.22, 370.0),
+}
 
 
 def _local_wind_factor(ep: dict, height: float) -> float:
@@ -202,8 +241,10 @@ def build_toml(ep: dict, source_name: str, source_sha: str) -> str:
     w = lines.append
     w(f"# Five-zone RC building parameters, derived from {source_name}")
     w(f"# (sha256 {source_sha}) by `python -m envs.derive.derive_building`.")
-    w("# Each number's source is given beside it; calibrated values (issue #4) go in"
-      " [calibration].")
+    w(
+        "# Each number's source is given beside it; calibrated values (issue #4) go in"
+        " [calibration]."
+    )
     w("")
     w("[meta]")
     w(f'source = "{source_name}"')
@@ -212,8 +253,9 @@ def build_toml(ep: dict, source_name: str, source_sha: str) -> str:
     w("year = 1991  # RunPeriod.begin_year; Jan 1 1991 is a Tuesday (day_of_week_for_start_day)")
     w("holidays = []  # no RunPeriodControl:SpecialDays; EPW HOLIDAYS line is 'No,0,0,0'")
     w("")
-    layers = {c: _layers(ep, c) for c in ("WALL-1", "ROOF-1", "FLOOR-SLAB-1", "INT-WALL-1",
-                                           "CLNG-1")}
+    layers = {
+        c: _layers(ep, c) for c in ("WALL-1", "ROOF-1", "FLOOR-SLAB-1", "INT-WALL-1", "CLNG-1")
+    }
     w("[constructions]  # R in m²K/W (layers only, films added by the model), C in J/(m²K)")
     for c, ls in layers.items():
         key = c.lower().replace("-", "_")
@@ -228,22 +270,36 @@ def build_toml(ep: dict, source_name: str, source_sha: str) -> str:
     w(f"r_se = {R_SE}  # ISO 6946 outside film (conductances; sol-air uses the h below)")
     algo = next(iter(ep["SurfaceConvectionAlgorithm:Outside"].values()))["algorithm"]
     if algo != "SimpleCombined":
-        raise ValueError(f"SurfaceConvectionAlgorithm:Outside is {algo!r}; the outside "
-                         "coefficients are derived for 'SimpleCombined' only")
+        raise ValueError(
+            f"SurfaceConvectionAlgorithm:Outside is {algo!r}; the outside "
+            "coefficients are derived for 'SimpleCombined' only"
+        )
     for c, key in (("WALL-1", "wall"), ("ROOF-1", "roof")):
         outer = _layers(ep, c)[0]["name"]
         rough = ep["Material"][outer]["roughness"]
-        w(f"{key}_outside_h = {list(SIMPLE_COMBINED[rough])}  # SurfaceConvectionAlgorithm:"
-          f"Outside SimpleCombined, {outer} {rough}: h = D + E V + F V² at the local wind V")
-    z_roof = max(v["vertex_z_coordinate"] for s in ep["BuildingSurface:Detailed"].values()
-                 if s["surface_type"] == "Roof" for v in s["vertices"])
+        w(
+            f"{key}_outside_h = {list(SIMPLE_COMBINED[rough])}  # SurfaceConvectionAlgorithm:"
+            f"Outside SimpleCombined, {outer} {rough}: h = D + E V + F V² at the local wind V"
+        )
+    z_roof = max(
+        v["vertex_z_coordinate"]
+        for s in ep["BuildingSurface:Detailed"].values()
+        if s["surface_type"] == "Roof"
+        for v in s["vertices"]
+    )
     z_wall = next(iter(ep["Zone"].values()))["ceiling_height"]
-    w(f"roof_wind_factor = {_local_wind_factor(ep, z_roof)}  # local wind at the roof "
-      f"({z_roof} m) over met-station wind")
-    w(f"plenum_wall_wind_factor = {_local_wind_factor(ep, 0.5 * (z_wall + z_roof))}  # at the "
-      "plenum walls' mid-height")
-    opaque_abs = {c: ep["Material"].get(_layers(ep, c)[0]["name"], {}).get("solar_absorptance", 0.7)
-                  for c in ("WALL-1", "ROOF-1")}
+    w(
+        f"roof_wind_factor = {_local_wind_factor(ep, z_roof)}  # local wind at the roof "
+        f"({z_roof} m) over met-station wind"
+    )
+    w(
+        f"plenum_wall_wind_factor = {_local_wind_factor(ep, 0.5 * (z_wall + z_roof))}  # at the "
+        "plenum walls' mid-height"
+    )
+    opaque_abs = {
+        c: ep["Material"].get(_layers(ep, c)[0]["name"], {}).get("solar_absorptance", 0.7)
+        for c in ("WALL-1", "ROOF-1")
+    }
     w(f"wall_solar_absorptance = {opaque_abs['WALL-1']}  # Material WD01 (WALL-1 outside layer)")
     w(f"roof_solar_absorptance = {opaque_abs['ROOF-1']}  # Material RG01 (ROOF-1 outside layer)")
     w("")
@@ -254,22 +310,31 @@ def build_toml(ep: dict, source_name: str, source_sha: str) -> str:
     w(f"wall_area = {round(geo['plenum']['wall_area'], 3)}  # WALL-1P*, m²")
     algo = next(iter(ep["SurfaceConvectionAlgorithm:Inside"].values()))["algorithm"]
     if algo != "Simple":
-        raise ValueError(f"SurfaceConvectionAlgorithm:Inside is {algo!r}; the plenum air's "
-                         "convection is derived for 'Simple' only")
+        raise ValueError(
+            f"SurfaceConvectionAlgorithm:Inside is {algo!r}; the plenum air's "
+            "convection is derived for 'Simple' only"
+        )
     # The plenum air lies between the roof's underside and the ceilings' top faces, so one of
     # the two horizontal faces sees enhanced and the other reduced convection.
     h_conv = (H_SIMPLE_ENHANCED + H_SIMPLE_REDUCED) * geo["plenum"]["roof_area"] + (
-        H_SIMPLE_VERTICAL * geo["plenum"]["wall_area"])
-    w(f"air_convection_w_per_k = {round(h_conv, 2)}  # plenum air to its surfaces: Simple "
-      f"inside convection, roof and ceilings {H_SIMPLE_ENHANCED} + {H_SIMPLE_REDUCED}, walls "
-      f"{H_SIMPLE_VERTICAL} W/m²K")
+        H_SIMPLE_VERTICAL * geo["plenum"]["wall_area"]
+    )
+    w(
+        f"air_convection_w_per_k = {round(h_conv, 2)}  # plenum air to its surfaces: Simple "
+        f"inside convection, roof and ceilings {H_SIMPLE_ENHANCED} + {H_SIMPLE_REDUCED}, walls "
+        f"{H_SIMPLE_VERTICAL} W/m²K"
+    )
     w("")
     people = {p["zone_or_zonelist_or_space_or_spacelist_name"]: p for p in ep["People"].values()}
     lights = {p["zone_or_zonelist_or_space_or_spacelist_name"]: p for p in ep["Lights"].values()}
-    equip = {p["zone_or_zonelist_or_space_or_spacelist_name"]: p
-             for p in ep["ElectricEquipment"].values()}
-    infil = {p["zone_or_zonelist_or_space_or_spacelist_name"]: p
-             for p in ep["ZoneInfiltration:DesignFlowRate"].values()}
+    equip = {
+        p["zone_or_zonelist_or_space_or_spacelist_name"]: p
+        for p in ep["ElectricEquipment"].values()
+    }
+    infil = {
+        p["zone_or_zonelist_or_space_or_spacelist_name"]: p
+        for p in ep["ZoneInfiltration:DesignFlowRate"].values()
+    }
     for z in ZONES:
         g = geo["zones"][z]
         w(f"[[zones]]  # Zone {z}")
@@ -286,14 +351,20 @@ def build_toml(ep: dict, source_name: str, source_sha: str) -> str:
         w(f"equipment_w = {equip[z]['design_level']}  # ElectricEquipment.design_level (EQUIP-1)")
         w(f"equipment_radiant_fraction = {equip[z]['fraction_radiant']}  # fraction_radiant")
         w(f"infiltration_m3s = {infil[z]['design_flow_rate']}  # design_flow_rate (INFIL-SCH)")
-        w(f"infiltration_wind_coefficient = {infil[z]['velocity_term_coefficient']}"
-          "  # velocity_term_coefficient (constant, temperature, velocity² terms are 0)")
-        w(f"infiltration_wind_factor = {_local_wind_factor(ep, zone_ep[z]['ceiling_height'] / 2)}"
-          "  # EnergyPlus local wind at the zone's centroid height over met-station wind "
-          "(Building.terrain, weather-station defaults)")
+        w(
+            f"infiltration_wind_coefficient = {infil[z]['velocity_term_coefficient']}"
+            "  # velocity_term_coefficient (constant, temperature, velocity² terms are 0)"
+        )
+        w(
+            f"infiltration_wind_factor = {_local_wind_factor(ep, zone_ep[z]['ceiling_height'] / 2)}"
+            "  # EnergyPlus local wind at the zone's centroid height over met-station wind "
+            "(Building.terrain, weather-station defaults)"
+        )
         ints = {ZONES.index(o) + 1: round(a, 3) for o, a in g["interior"].items()}
-        w(f"interior_walls = {_toml({str(k): v for k, v in ints.items()})}"
-          "  # INT-WALL-1 area to zone n, m²")
+        w(
+            f"interior_walls = {_toml({str(k): v for k, v in ints.items()})}"
+            "  # INT-WALL-1 area to zone n, m²"
+        )
         w(f"ceiling_area = {round(g['ceiling_area'], 3)}  # CLNG-1 to the plenum, m²")
         for wall in g["walls"]:
             glazed = sum(x["area"] for x in wall["windows"])
@@ -314,19 +385,34 @@ def build_toml(ep: dict, source_name: str, source_sha: str) -> str:
         w("")
     w("[schedules]  # Schedule:Compact, as (until hour, value) per day type and date range")
     for name in SCHEDULES:
-        s = schedule_to_dict(parse_compact(name, [x["field"] for x in ep["Schedule:Compact"][
-            name]["data"]]))
+        s = schedule_to_dict(
+            parse_compact(name, [x["field"] for x in ep["Schedule:Compact"][name]["data"]])
+        )
         key = name.lower().replace("-", "_").replace(" ", "_")
         w(f"{key} = {_toml(s)}")
     act = ep["Schedule:Compact"]["ActSchd"]["data"][-1]["field"]
     w(f"activity_w_per_person = {act}  # ActSchd")
     w("")
     gt = ep["Site:GroundTemperature:BuildingSurface"]["Site:GroundTemperature:BuildingSurface 1"]
-    months = ["january", "february", "march", "april", "may", "june", "july", "august",
-              "september", "october", "november", "december"]
+    months = [
+        "january",
+        "february",
+        "march",
+        "april",
+        "may",
+        "june",
+        "july",
+        "august",
+        "september",
+        "october",
+        "november",
+        "december",
+    ]
     w("[ground]")
-    w(f"monthly_temperature = {[gt[f'{m}_ground_temperature'] for m in months]}"
-      "  # Site:GroundTemperature:BuildingSurface, °C")
+    w(
+        f"monthly_temperature = {[gt[f'{m}_ground_temperature'] for m in months]}"
+        "  # Site:GroundTemperature:BuildingSurface, °C"
+    )
     w("")
     dx = ep["Coil:Cooling:DX:TwoSpeed"]["Main Cooling Coil 1"]
     eir = ep["Curve:Biquadratic"][dx["energy_input_ratio_function_of_temperature_curve_name"]]
@@ -335,96 +421,191 @@ def build_toml(ep: dict, source_name: str, source_sha: str) -> str:
     sizing = ep["Sizing:Parameters"]["Sizing:Parameters 1"]
     dd = {d["day_type"]: d for d in ep["SizingPeriod:DesignDay"].values()}
     w("[hvac]")
-    w(f"cooling_cop = {dx['high_speed_gross_rated_cooling_cop']}"
-      "  # Coil:Cooling:DX:TwoSpeed high-speed gross rated COP")
-    w("cooling_eir_ft = " + json.dumps([eir[k] for k in (
-        "coefficient1_constant", "coefficient2_x", "coefficient3_x_2", "coefficient4_y",
-        "coefficient5_y_2", "coefficient6_x_y")]) + "  # Curve:Biquadratic "
-      + dx["energy_input_ratio_function_of_temperature_curve_name"]
-      + " (x: entering wet bulb, y: outdoor temperature)")
+    w(
+        f"cooling_cop = {dx['high_speed_gross_rated_cooling_cop']}"
+        "  # Coil:Cooling:DX:TwoSpeed high-speed gross rated COP"
+    )
+    w(
+        "cooling_eir_ft = "
+        + json.dumps(
+            [
+                eir[k]
+                for k in (
+                    "coefficient1_constant",
+                    "coefficient2_x",
+                    "coefficient3_x_2",
+                    "coefficient4_y",
+                    "coefficient5_y_2",
+                    "coefficient6_x_y",
+                )
+            ]
+        )
+        + "  # Curve:Biquadratic "
+        + dx["energy_input_ratio_function_of_temperature_curve_name"]
+        + " (x: entering wet bulb, y: outdoor temperature)"
+    )
     w(f"cooling_eir_ft_y_range = [{eir['minimum_value_of_y']}, {eir['maximum_value_of_y']}]")
     w("entering_wet_bulb = 19.4  # rating condition (AHRI), °C: the curve is evaluated there")
     ls_name = dx["low_speed_energy_input_ratio_function_of_temperature_curve_name"]
     ls = ep["Curve:Biquadratic"][ls_name]
-    w(f"cooling_cop_low_speed = {dx['low_speed_gross_rated_cooling_cop']}"
-      "  # Coil:Cooling:DX:TwoSpeed low-speed gross rated COP (part load runs at low speed)")
-    w("cooling_eir_ft_low_speed = " + json.dumps([ls[k] for k in (
-        "coefficient1_constant", "coefficient2_x", "coefficient3_x_2", "coefficient4_y",
-        "coefficient5_y_2", "coefficient6_x_y")]) + "  # Curve:Biquadratic "
-      + ls_name)
+    w(
+        f"cooling_cop_low_speed = {dx['low_speed_gross_rated_cooling_cop']}"
+        "  # Coil:Cooling:DX:TwoSpeed low-speed gross rated COP (part load runs at low speed)"
+    )
+    w(
+        "cooling_eir_ft_low_speed = "
+        + json.dumps(
+            [
+                ls[k]
+                for k in (
+                    "coefficient1_constant",
+                    "coefficient2_x",
+                    "coefficient3_x_2",
+                    "coefficient4_y",
+                    "coefficient5_y_2",
+                    "coefficient6_x_y",
+                )
+            ]
+        )
+        + "  # Curve:Biquadratic "
+        + ls_name
+    )
     curves = ep["Curve:Biquadratic"]
     cap_ft = "total_cooling_capacity_function_of_temperature_curve_name"
-    for key, field in (("cooling_cap_ft", cap_ft), ("cooling_cap_ft_low_speed",
-                                                    "low_speed_" + cap_ft)):
+    for key, field in (
+        ("cooling_cap_ft", cap_ft),
+        ("cooling_cap_ft_low_speed", "low_speed_" + cap_ft),
+    ):
         cap = curves[dx[field]]
-        w(f"{key} = " + json.dumps([cap[k] for k in (
-            "coefficient1_constant", "coefficient2_x", "coefficient3_x_2", "coefficient4_y",
-            "coefficient5_y_2", "coefficient6_x_y")]) + f"  # Curve:Biquadratic {dx[field]}")
-    w(f"cooling_ft_x_range = [{eir['minimum_value_of_x']}, {eir['maximum_value_of_x']}]"
-      "  # entering wet bulb range of the four curves")
+        w(
+            f"{key} = "
+            + json.dumps(
+                [
+                    cap[k]
+                    for k in (
+                        "coefficient1_constant",
+                        "coefficient2_x",
+                        "coefficient3_x_2",
+                        "coefficient4_y",
+                        "coefficient5_y_2",
+                        "coefficient6_x_y",
+                    )
+                ]
+            )
+            + f"  # Curve:Biquadratic {dx[field]}"
+        )
+    w(
+        f"cooling_ft_x_range = [{eir['minimum_value_of_x']}, {eir['maximum_value_of_x']}]"
+        "  # entering wet bulb range of the four curves"
+    )
     cubic = ep["Curve:Cubic"]
     for key, field in (
-            ("cooling_cap_fflow", "total_cooling_capacity_function_of_flow_fraction_curve_name"),
-            ("cooling_eir_fflow", "energy_input_ratio_function_of_flow_fraction_curve_name")):
+        ("cooling_cap_fflow", "total_cooling_capacity_function_of_flow_fraction_curve_name"),
+        ("cooling_eir_fflow", "energy_input_ratio_function_of_flow_fraction_curve_name"),
+    ):
         c = cubic[dx[field]]
-        w(f"{key} = " + json.dumps([c[k] for k in (
-            "coefficient1_constant", "coefficient2_x", "coefficient3_x_2", "coefficient4_x_3")])
-          + f"  # Curve:Cubic {dx[field]} (high speed)")
+        w(
+            f"{key} = "
+            + json.dumps(
+                [
+                    c[k]
+                    for k in (
+                        "coefficient1_constant",
+                        "coefficient2_x",
+                        "coefficient3_x_2",
+                        "coefficient4_x_3",
+                    )
+                ]
+            )
+            + f"  # Curve:Cubic {dx[field]} (high speed)"
+        )
     fflow = cubic[dx["total_cooling_capacity_function_of_flow_fraction_curve_name"]]
     w(f"cooling_fflow_range = [{fflow['minimum_value_of_x']}, {fflow['maximum_value_of_x']}]")
     plf_name = dx["part_load_fraction_correlation_curve_name"]
     plf = ep["Curve:Quadratic"][plf_name]
-    w("cooling_plf = " + json.dumps([plf[k] for k in (
-        "coefficient1_constant", "coefficient2_x", "coefficient3_x_2")])
-      + f"  # Curve:Quadratic {plf_name} (low-speed cycling)")
-    w(f"condenser_type = \"{dx['condenser_type']}\"  # the curves' y is the condenser inlet")
-    w(f"evaporative_condenser_effectiveness = "
-      f"{dx.get('low_speed_evaporative_condenser_effectiveness', 0.9)}  # field default")
+    w(
+        "cooling_plf = "
+        + json.dumps(
+            [plf[k] for k in ("coefficient1_constant", "coefficient2_x", "coefficient3_x_2")]
+        )
+        + f"  # Curve:Quadratic {plf_name} (low-speed cycling)"
+    )
+    w(f'condenser_type = "{dx["condenser_type"]}"  # the curves\' y is the condenser inlet')
+    w(
+        f"evaporative_condenser_effectiveness = "
+        f"{dx.get('low_speed_evaporative_condenser_effectiveness', 0.9)}  # field default"
+    )
     w(f"heating_efficiency = {reheat}  # Coil:Heating:Electric efficiency (zone reheat coils)")
     w(f"fan_pressure_rise = {fan['pressure_rise']}  # Pa")
     w(f"fan_total_efficiency = {fan['fan_total_efficiency']}")
-    w("fan_power_coefficients = " + json.dumps([fan[f"fan_power_coefficient_{i}"]
-                                                for i in range(1, 5)]))
+    w(
+        "fan_power_coefficients = "
+        + json.dumps([fan[f"fan_power_coefficient_{i}"] for i in range(1, 5)])
+    )
     w(f"fan_minimum_flow_fraction = {fan['fan_power_minimum_flow_fraction']}")
-    w(f"fan_motor_in_airstream_fraction = {fan['motor_in_airstream_fraction']}"
-      "  # fan heat into the supply air (after the coils)")
+    w(
+        f"fan_motor_in_airstream_fraction = {fan['motor_in_airstream_fraction']}"
+        "  # fan heat into the supply air (after the coils)"
+    )
     w("supply_air_delta_t = 11.0  # K, zone 23.9 °C vs 12.8 °C supply: sizes the design flow")
     w(f"sizing_factor_heating = {sizing['heating_sizing_factor']}  # Sizing:Parameters")
     w(f"sizing_factor_cooling = {sizing['cooling_sizing_factor']}  # Sizing:Parameters")
-    w(f"heating_design_dry_bulb = {dd['WinterDesignDay']['maximum_dry_bulb_temperature']}"
-      "  # SizingPeriod:DesignDay heating 99 %")
-    w(f"cooling_design_dry_bulb = {dd['SummerDesignDay']['maximum_dry_bulb_temperature']}"
-      "  # SizingPeriod:DesignDay cooling 1 %")
+    w(
+        f"heating_design_dry_bulb = {dd['WinterDesignDay']['maximum_dry_bulb_temperature']}"
+        "  # SizingPeriod:DesignDay heating 99 %"
+    )
+    w(
+        f"cooling_design_dry_bulb = {dd['SummerDesignDay']['maximum_dry_bulb_temperature']}"
+        "  # SizingPeriod:DesignDay cooling 1 %"
+    )
     w(f"heating_design_wind = {dd['WinterDesignDay']['wind_speed']}  # m/s")
     dsoa = ep["DesignSpecification:OutdoorAir"]
-    oa = sum(dsoa[f"SZ DSOA {z}"]["outdoor_air_flow_per_person"] * people[z]["number_of_people"]
-             + dsoa[f"SZ DSOA {z}"]["outdoor_air_flow_per_zone_floor_area"]
-             * geo["zones"][z]["floor_area"] for z in ZONES)
+    oa = sum(
+        dsoa[f"SZ DSOA {z}"]["outdoor_air_flow_per_person"] * people[z]["number_of_people"]
+        + dsoa[f"SZ DSOA {z}"]["outdoor_air_flow_per_zone_floor_area"]
+        * geo["zones"][z]["floor_area"]
+        for z in ZONES
+    )
     oac = ep["Controller:OutdoorAir"]["OA Controller 1"]
-    w(f"outdoor_air_m3s = {round(oa, 5)}  # DesignSpecification:OutdoorAir SZ DSOA (per person"
-      " x people + per m² x floor area), x Min OA Sched")
+    w(
+        f"outdoor_air_m3s = {round(oa, 5)}  # DesignSpecification:OutdoorAir SZ DSOA (per person"
+        " x people + per m² x floor area), x Min OA Sched"
+    )
     term = next(iter(ep["AirTerminal:SingleDuct:VAV:Reheat"].values()))
     tdsoa = dsoa[term["design_specification_outdoor_air_object_name"]]
-    tsched = [d["field"]
-              for d in ep["Schedule:Compact"][tdsoa["outdoor_air_schedule_name"]]["data"]]
+    tsched = [
+        d["field"] for d in ep["Schedule:Compact"][tdsoa["outdoor_air_schedule_name"]]["data"]
+    ]
     assert len(tsched) == 4 and tsched[2] == "Until: 24:00", tsched  # a constant schedule
-    w(f"terminal_oa_per_person = {tdsoa['outdoor_air_flow_per_person']}  # m³/s per person, "
-      f"DesignSpecification:OutdoorAir {term['design_specification_outdoor_air_object_name']} "
-      "(the VAV terminals' own)")
-    w(f"terminal_oa_per_area = {tdsoa['outdoor_air_flow_per_zone_floor_area']}  # m³/(s m²) floor, "
-      f"{term['design_specification_outdoor_air_object_name']}")
-    w(f"terminal_oa_schedule = {tsched[3]}  # {tdsoa['outdoor_air_schedule_name']} (constant): the "
-      "terminals' minimum flow is at least this OA / the air loop's OA fraction")
-    w(f"economizer_min_dry_bulb = {oac['economizer_minimum_limit_dry_bulb_temperature']}"
-      "  # Controller:OutdoorAir")
-    w(f"economizer_max_dry_bulb = {oac['economizer_maximum_limit_dry_bulb_temperature']}"
-      "  # Controller:OutdoorAir")
+    w(
+        f"terminal_oa_per_person = {tdsoa['outdoor_air_flow_per_person']}  # m³/s per person, "
+        f"DesignSpecification:OutdoorAir {term['design_specification_outdoor_air_object_name']} "
+        "(the VAV terminals' own)"
+    )
+    w(
+        f"terminal_oa_per_area = {tdsoa['outdoor_air_flow_per_zone_floor_area']}  # m³/(s m²) floor, "
+        f"{term['design_specification_outdoor_air_object_name']}"
+    )
+    w(
+        f"terminal_oa_schedule = {tsched[3]}  # {tdsoa['outdoor_air_schedule_name']} (constant): the "
+        "terminals' minimum flow is at least this OA / the air loop's OA fraction"
+    )
+    w(
+        f"economizer_min_dry_bulb = {oac['economizer_minimum_limit_dry_bulb_temperature']}"
+        "  # Controller:OutdoorAir"
+    )
+    w(
+        f"economizer_max_dry_bulb = {oac['economizer_maximum_limit_dry_bulb_temperature']}"
+        "  # Controller:OutdoorAir"
+    )
     w("design_peak_irradiance = 600.0  # W/m² on every window for cooling sizing (our choice)")
     w("")
     w("[model]  # RC structure choices (not in the epJSON); calibrated in issue #4")
     w("air_capacity_multiplier = 1.0  # ZoneCapacitanceMultiplier:ResearchSpecial default")
-    w("sky_temperature_correction = 0.0  # K below outdoor for horizontal surfaces: none, as "
-      "SimpleCombined's h is to the outdoor air")
+    w(
+        "sky_temperature_correction = 0.0  # K below outdoor for horizontal surfaces: none, as "
+        "SimpleCombined's h is to the outdoor air"
+    )
     w("fan_always_on = true  # FanAvailSched is 1 all year")
     return "\n".join(lines) + "\n"
 
@@ -439,25 +620,34 @@ def read_eio_sizing(eio: str) -> dict:
         found[(parts[2].upper(), parts[3])] = float(parts[4])
     try:
         return {
-            "zone_max_flow_m3s": [found[(f"{z} VAV REHEAT", "Design Size Maximum Air Flow Rate "
-                                         "[m3/s]")] for z in ZONES],
-            "reheat_capacity_w": [found[(f"{z} ZONE COIL", "Design Size nominal_capacity [W]")]
-                                  for z in ZONES],
+            "zone_max_flow_m3s": [
+                found[(f"{z} VAV REHEAT", "Design Size Maximum Air Flow Rate [m3/s]")]
+                for z in ZONES
+            ],
+            "reheat_capacity_w": [
+                found[(f"{z} ZONE COIL", "Design Size nominal_capacity [W]")] for z in ZONES
+            ],
             "design_flow_m3s": found[("SUPPLY FAN 1", "Design Size maximum_flow_rate [m3/s]")],
             "fan_design_w": found[("SUPPLY FAN 1", "Design Electric Power Consumption [W]")],
-            "main_heating_capacity_w": found[("MAIN HEATING COIL 1",
-                                              "Design Size nominal_capacity [W]")],
-            **{key: found[("MAIN COOLING COIL 1", f"Design Size {field}")] for key, field in (
-                ("dx_capacity_w", "high_speed_gross_rated_total_cooling_capacity [W]"),
-                ("dx_rated_flow_m3s", "high_speed_rated_air_flow_rate [m3/s]"),
-                ("dx_rated_shr", "high_speed_rated_sensible_heat_ratio"),
-                ("dx_capacity_low_speed_w", "low_speed_gross_rated_total_cooling_capacity [W]"),
-                ("dx_rated_flow_low_speed_m3s", "low_speed_rated_air_flow_rate [m3/s]"),
-                ("dx_rated_shr_low_speed", "low_speed_gross_rated_sensible_heat_ratio"))},
+            "main_heating_capacity_w": found[
+                ("MAIN HEATING COIL 1", "Design Size nominal_capacity [W]")
+            ],
+            **{
+                key: found[("MAIN COOLING COIL 1", f"Design Size {field}")]
+                for key, field in (
+                    ("dx_capacity_w", "high_speed_gross_rated_total_cooling_capacity [W]"),
+                    ("dx_rated_flow_m3s", "high_speed_rated_air_flow_rate [m3/s]"),
+                    ("dx_rated_shr", "high_speed_rated_sensible_heat_ratio"),
+                    ("dx_capacity_low_speed_w", "low_speed_gross_rated_total_cooling_capacity [W]"),
+                    ("dx_rated_flow_low_speed_m3s", "low_speed_rated_air_flow_rate [m3/s]"),
+                    ("dx_rated_shr_low_speed", "low_speed_gross_rated_sensible_heat_ratio"),
+                )
+            },
         }
     except KeyError as missing:
-        raise ValueError(f"eplusout.eio lacks the sizing line {missing}; pass the .eio of a run "
-                         "of this building") from None
+        raise ValueError(
+            f"eplusout.eio lacks the sizing line {missing}; pass the .eio of a run of this building"
+        ) from None
 
 
 def sizing_toml(ep: dict, sizing: dict, eio_name: str) -> str:
@@ -502,10 +692,14 @@ def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("epjson", type=Path)
     p.add_argument("--out", type=Path, default=Path("envs/buildings/five_zone.toml"))
-    p.add_argument("--eio", type=Path, required=True,
-                   help="eplusout.eio of an EnergyPlus run of the epJSON (its autosized flows "
-                        "and capacities: out/eplusout.eio of envs.energyplus.run_energyplus "
-                        "with a workdir; envs/buildings/energyplus_sizing/ holds Pittsburgh's)")
+    p.add_argument(
+        "--eio",
+        type=Path,
+        required=True,
+        help="eplusout.eio of an EnergyPlus run of the epJSON (its autosized flows "
+        "and capacities: out/eplusout.eio of envs.energyplus.run_energyplus "
+        "with a workdir; envs/buildings/energyplus_sizing/ holds Pittsburgh's)",
+    )
     args = p.parse_args(argv)
     raw = args.epjson.read_bytes()
     ep = json.loads(raw)

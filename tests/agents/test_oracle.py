@@ -29,8 +29,9 @@ def test_one_step_prediction_is_the_env_step_exactly(env) -> None:
     actions = rng.uniform(15, 30, (3, 4, 10)).astype(np.float32)  # (steps, K, 10)
     model = SimulatorDynamics(env.unwrapped.building_model())
     state = torch.zeros(4, 5)
-    predicted = [model.predict(state, torch.as_tensor(a), torch.zeros(9), t)
-                 for t, a in enumerate(actions)]
+    predicted = [
+        model.predict(state, torch.as_tensor(a), torch.zeros(9), t) for t, a in enumerate(actions)
+    ]
     for k in range(4):
         twin = gym.make("CLUE-5Zone-Pittsburgh-v0", period=("01-09", 1))
         twin.reset(seed=0)
@@ -39,8 +40,9 @@ def test_one_step_prediction_is_the_env_step_exactly(env) -> None:
         for t in range(3):
             *_, info = twin.step(actions[t, k])
             mean, var = predicted[t]
-            np.testing.assert_array_equal(mean[k].numpy(),
-                                          info["zone_temperature"].astype(np.float32))
+            np.testing.assert_array_equal(
+                mean[k].numpy(), info["zone_temperature"].astype(np.float32)
+            )
             assert float(var.abs().max()) == 0.0
         twin.close()
 

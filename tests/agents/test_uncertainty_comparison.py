@@ -13,8 +13,16 @@ from agents.uncertainty_comparison import (
     uncertainty_comparison,
 )
 
-TINY = ComparisonConfig(train_steps=200, eval_days=1, seeds=(0, 1), scratch_iterations=3,
-                        finetune_iterations=2, hidden=(8,), epochs=2, folds=2)
+TINY = ComparisonConfig(
+    train_steps=200,
+    eval_days=1,
+    seeds=(0, 1),
+    scratch_iterations=3,
+    finetune_iterations=2,
+    hidden=(8,),
+    epochs=2,
+    folds=2,
+)
 
 
 def test_flag_scores_count_the_confusion_matrix() -> None:

@@ -11,7 +11,8 @@ from envs.replay import replay
 
 pytestmark = pytest.mark.skipif(
     not (REFERENCE_DIR / "Pittsburgh__default.npz").is_file(),
-    reason="EnergyPlus reference runs not shipped (run python -m envs.calibrate)")
+    reason="EnergyPlus reference runs not shipped (run python -m envs.calibrate)",
+)
 
 
 def test_calibration_on_one_case_reduces_the_error():
@@ -31,8 +32,9 @@ def test_replay_of_the_default_schedule_matches_the_env():
 
     building = load_building()
     case = Case(building, "Tucson", "default")
-    r = replay(building, case.weather, case.setpoints.heating, case.setpoints.cooling,
-               solar=case.solar)
+    r = replay(
+        building, case.weather, case.setpoints.heating, case.setpoints.cooling, solar=case.solar
+    )
     env = FiveZoneEnv("Tucson", period=("01-08", 2), forecast_steps=0)
     obs, _ = env.reset(seed=0)
     agent = DefaultSchedule(forecast_steps=0)
@@ -42,5 +44,6 @@ def test_replay_of_the_default_schedule_matches_the_env():
         obs, *_, info = env.step(a)
         temps.append(info["zone_temperature"].copy())
     # Different warm-up histories (the env warms up on Jan 1-7 only), same dynamics after days.
-    np.testing.assert_allclose(np.array(temps)[96:], r.zone_temperature[7 * 96 + 96:9 * 96],
-                               atol=0.05)
+    np.testing.assert_allclose(
+        np.array(temps)[96:], r.zone_temperature[7 * 96 + 96 : 9 * 96], atol=0.05
+    )

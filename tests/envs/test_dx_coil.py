@@ -30,7 +30,8 @@ T_RATED, WB_RATED = 26.6667, 19.4444
 def _rated_inlet() -> float:
     w_s = w_saturation(WB_RATED, P_STD)
     return ((2501.0 - 2.326 * WB_RATED) * w_s - 1.006 * (T_RATED - WB_RATED)) / (
-        2501.0 + 1.86 * T_RATED - 4.186 * WB_RATED)
+        2501.0 + 1.86 * T_RATED - 4.186 * WB_RATED
+    )
 
 
 def test_saturation_temperature_inverts_the_saturated_enthalpy():
@@ -45,13 +46,19 @@ def test_rated_bypass_factor_reproduces_the_rated_sensible_heat_ratio():
     sz = load_building().sizing
     w_in = _rated_inlet()
     rho = P_STD / (287.042 * (T_RATED + 273.15) * (1.0 + 1.607858 * w_in))
-    for cap, shr, flow in ((sz["dx_capacity_w"], sz["dx_rated_shr"], sz["dx_rated_flow_m3s"]),
-                           (sz["dx_capacity_low_speed_w"], sz["dx_rated_shr_low_speed"],
-                            sz["dx_rated_flow_low_speed_m3s"])):
+    for cap, shr, flow in (
+        (sz["dx_capacity_w"], sz["dx_rated_shr"], sz["dx_rated_flow_m3s"]),
+        (
+            sz["dx_capacity_low_speed_w"],
+            sz["dx_rated_shr_low_speed"],
+            sz["dx_rated_flow_low_speed_m3s"],
+        ),
+    ):
         a0 = rated_bypass_constant(cap, shr, flow)
         assert 0.0 < np.exp(-a0 / (rho * flow)) < 0.5  # a plausible bypass factor
         assert sensible_heat_ratio(T_RATED, w_in, rho * flow, cap, a0, P_STD) == pytest.approx(
-            shr, abs=0.01)
+            shr, abs=0.01
+        )
 
 
 def test_low_speed_at_the_rating_point_runs_at_its_rated_cop():

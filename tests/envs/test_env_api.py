@@ -62,8 +62,9 @@ def test_make_with_module_prefix_and_vector_modes():
     env = gym.make("clue_gym:CLUE-5Zone-NewYork-v0", period=SHORT)
     assert env.unwrapped.city == "NewYork"
     for mode in ("sync", "async"):
-        venv = gym.make_vec("CLUE-5Zone-Pittsburgh-v0", num_envs=2, vectorization_mode=mode,
-                            period=SHORT)
+        venv = gym.make_vec(
+            "CLUE-5Zone-Pittsburgh-v0", num_envs=2, vectorization_mode=mode, period=SHORT
+        )
         obs, _ = venv.reset(seed=0)
         assert obs.shape == (2, env.observation_space.shape[0])
         obs, r, term, trunc, info = venv.step(venv.action_space.sample())
@@ -81,13 +82,15 @@ def test_observation_layout_matches_the_env(short_env):
     futures = []
     for _ in range(21):
         obs2, _, _, _, info = short_env.step(short_env.action_space.sample())
-        np.testing.assert_allclose(layout.get(obs2, "zone_temperature"),
-                                   info["zone_temperature"], rtol=1e-6)
+        np.testing.assert_allclose(
+            layout.get(obs2, "zone_temperature"), info["zone_temperature"], rtol=1e-6
+        )
         futures.append(layout.get(obs2, "outdoor_temperature"))
         first = obs if first is None else first
     # A perfect forecast: step k ahead equals what the observation shows k steps later.
-    np.testing.assert_allclose(layout.get(first, "forecast_outdoor_temperature"),
-                               futures[:20], rtol=1e-6)
+    np.testing.assert_allclose(
+        layout.get(first, "forecast_outdoor_temperature"), futures[:20], rtol=1e-6
+    )
     assert len(FORECAST_VARIABLES) * 20 == layout.groups["forecast"].stop - 19
 
 
@@ -193,8 +196,9 @@ def test_render_rgb_array():
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.lists(st.floats(-100, 100, allow_nan=False, allow_infinity=False), min_size=10,
-                max_size=10))
+@given(
+    st.lists(st.floats(-100, 100, allow_nan=False, allow_infinity=False), min_size=10, max_size=10)
+)
 def test_random_actions_give_finite_results_within_bounds(values):
     env = _HYP_ENV
     if env._t >= env.n_steps - 1:

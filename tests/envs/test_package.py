@@ -29,8 +29,13 @@ def test_readme_observation_table_matches_the_layout():
     for index, name, _unit, _low, _high in layout.table():
         if name.startswith("forecast_occupancy"):
             continue  # folded into one README row
-        base = name.split("_1..")[0] if "forecast" in name else name.rsplit("_", 1)[0] \
-            if name[-1].isdigit() else name
+        base = (
+            name.split("_1..")[0]
+            if "forecast" in name
+            else name.rsplit("_", 1)[0]
+            if name[-1].isdigit()
+            else name
+        )
         assert base in readme, f"README lacks observation field {name}"
         if not name[-1].isdigit() and "forecast" not in name:
             assert f"| {index} | {name}" in readme, f"README row for {name} at index {index}"
@@ -45,4 +50,5 @@ def test_readme_fidelity_table_is_the_reports():
     report = (ROOT / "envs" / "buildings" / "FIDELITY.md").read_text().splitlines()
     assert pasted == [line for line in report if line.startswith("|")], (
         "README's fidelity table differs from envs/buildings/FIDELITY.md; paste the table "
-        "that `python -m envs.fidelity` wrote")
+        "that `python -m envs.fidelity` wrote"
+    )

@@ -50,10 +50,10 @@ def test_energy_balance_closes_every_step():
         u = env._arrays.u[k].copy()
         u[20] = rec[kernel.REC_SUPPLY]  # the Warmest manager's supply temperature this step
         rad = plant.people_rad
-        q_people = rec[kernel.REC_Q_PEOPLE:kernel.REC_Q_PEOPLE + 5]
-        u[9:14] += (1 - rad) * q_people + rec[kernel.REC_Q_INFIL:kernel.REC_Q_INFIL + 5]
-        u[9:14] += rec[kernel.REC_Q_HVAC:kernel.REC_Q_HVAC + 5]
-        u[9:14] += rec[kernel.REC_Q_MIN_AIR:kernel.REC_Q_MIN_AIR + 5]  # terminals' OA minimum
+        q_people = rec[kernel.REC_Q_PEOPLE : kernel.REC_Q_PEOPLE + 5]
+        u[9:14] += (1 - rad) * q_people + rec[kernel.REC_Q_INFIL : kernel.REC_Q_INFIL + 5]
+        u[9:14] += rec[kernel.REC_Q_HVAC : kernel.REC_Q_HVAC + 5]
+        u[9:14] += rec[kernel.REC_Q_MIN_AIR : kernel.REC_Q_MIN_AIR + 5]  # terminals' OA minimum
         u[14:19] += rad * q_people
         u[19] += rec[kernel.REC_Q_RETURN]  # the return air's heat into the plenum node
         x1 = sim.x
@@ -79,17 +79,18 @@ def _constant_input_simulator(boundary: float, x0: float, n: int) -> BuildingSim
     u[:, :9] = boundary
     u[:, 20] = boundary  # supply air
     table = np.zeros((n, kernel.EP_COLS))
-    table[:, kernel.EP_W:kernel.EP_W + 12] = u @ plant.bd.T
+    table[:, kernel.EP_W : kernel.EP_W + 12] = u @ plant.bd.T
     table[:, kernel.EP_TOUT] = boundary
     table[:, kernel.EP_T_COND] = 24.0
     table[:, kernel.EP_PRESSURE] = 101325.0
     table[:, kernel.EP_FAN_VOLUME] = 1.0
-    table[:, kernel.EP_COMFORT:kernel.EP_COMFORT + 2] = (20.0, 23.5)
-    table[:, kernel.EP_WEIGHT:kernel.EP_WEIGHT + 3] = (1.0, 1e-4, 1.0)
+    table[:, kernel.EP_COMFORT : kernel.EP_COMFORT + 2] = (20.0, 23.5)
+    table[:, kernel.EP_WEIGHT : kernel.EP_WEIGHT + 3] = (1.0, 1e-4, 1.0)
     consts = plant.consts.copy()
-    consts[kernel.C_CAPH:kernel.C_CAPC + 5] = 0.0  # HVAC off
-    return BuildingSimulator(dataclasses.replace(plant, consts=consts),
-                             EpisodeArrays(table=table, u=u), np.full(12, x0))
+    consts[kernel.C_CAPH : kernel.C_CAPC + 5] = 0.0  # HVAC off
+    return BuildingSimulator(
+        dataclasses.replace(plant, consts=consts), EpisodeArrays(table=table, u=u), np.full(12, x0)
+    )
 
 
 def test_steady_state_equals_the_boundary_temperature():
@@ -106,7 +107,7 @@ def test_free_floating_building_stays_between_outdoor_and_gain_temperatures():
     plant = env.plant
     env.reset(seed=0)
     consts = plant.consts.copy()
-    consts[kernel.C_CAPH:kernel.C_CAPC + 5] = 0.0
+    consts[kernel.C_CAPH : kernel.C_CAPC + 5] = 0.0
     sim = env._sim
     sim.plant = dataclasses.replace(plant, consts=consts)
     t_out = env._arrays.t_out
@@ -151,8 +152,17 @@ def test_south_zone_gains_more_winter_noon_sun_than_north_zone():
     w = to_steps(load_city("Pittsburgh"))
     loc = w.location
     jan = slice(0, 31 * 96)
-    sol = solar_gains(b, w.midpoints[jan], loc.latitude, loc.longitude, loc.tz_hours,
-                      loc.elevation, w.dni[jan], w.dhi[jan], w.ghi[jan])
+    sol = solar_gains(
+        b,
+        w.midpoints[jan],
+        loc.latitude,
+        loc.longitude,
+        loc.tz_hours,
+        loc.elevation,
+        w.dni[jan],
+        w.dhi[jan],
+        w.ghi[jan],
+    )
     hour = w.times[jan].hour
     noon = (hour >= 11) & (hour < 13)
     south, north = sol.window_gain[noon, 0].sum(), sol.window_gain[noon, 2].sum()
@@ -172,6 +182,6 @@ def test_ten_years_without_drift_or_non_finite_values(city):
             temps[t] = info["zone_temperature"]
             if not (np.isfinite(obs).all() and np.isfinite(r)):
                 raise AssertionError(f"non-finite value in year {year}, step {t}")
-        jan_means.append(temps[:31 * 96].mean())
+        jan_means.append(temps[: 31 * 96].mean())
     assert np.ptp(jan_means[1:]) < 0.01
     assert abs(jan_means[0] - jan_means[-1]) < 0.1

@@ -71,8 +71,10 @@ def _uncalibrated(tmp_path, extra: str = ""):
 def test_scales_multiply_the_base_calibration(tmp_path) -> None:
     """A base file with a [calibration] table: the variant scales its values, table replaced."""
     base = _uncalibrated(
-        tmp_path, "\n\n[calibration]  # fitted\nwall_ua_scale = 1.2\nmass_capacity_scale = 2.0"
-        "\ncooling_load_scale = 1.7\nsupply_air_offset = -1.0\n")
+        tmp_path,
+        "\n\n[calibration]  # fitted\nwall_ua_scale = 1.2\nmass_capacity_scale = 2.0"
+        "\ncooling_load_scale = 1.7\nsupply_air_offset = -1.0\n",
+    )
     plain = variant_calibration(8, base=_uncalibrated(tmp_path))
     path = building_variant(8, directory=tmp_path / "v", base=base)
     table = load_building(path).calibration

@@ -36,10 +36,16 @@ def write_epw(path: Path, year: int = 1991, n_rows: int | None = None) -> Hourly
     t = np.arange(len(start), dtype=np.float64)
     dry = np.round(10 + 8 * np.sin(2 * np.pi * t / 24), 1)
     ghi = np.maximum(0.0, np.round(500 * np.sin(2 * np.pi * (t - 6) / 24)))
-    header = ["LOCATION,Testville,-,XXX,TEST,999999,40.00,-80.00,-5.0,300.0",
-              "DESIGN CONDITIONS,0", "TYPICAL/EXTREME PERIODS,0", "GROUND TEMPERATURES,0",
-              "HOLIDAYS/DAYLIGHT SAVINGS,No,0,0,0", "COMMENTS 1,synthetic", "COMMENTS 2,",
-              "DATA PERIODS,1,1,Data,Tuesday, 1/ 1,12/31"]
+    header = [
+        "LOCATION,Testville,-,XXX,TEST,999999,40.00,-80.00,-5.0,300.0",
+        "DESIGN CONDITIONS,0",
+        "TYPICAL/EXTREME PERIODS,0",
+        "GROUND TEMPERATURES,0",
+        "HOLIDAYS/DAYLIGHT SAVINGS,No,0,0,0",
+        "COMMENTS 1,synthetic",
+        "COMMENTS 2,",
+        "DATA PERIODS,1,1,Data,Tuesday, 1/ 1,12/31",
+    ]
     rows = [
         f"{year},{d.month},{d.day},{d.hour + 1},60,?,{dry[i]},5.0,70,100000,0,0,300,"
         f"{ghi[i]:.0f},{ghi[i] / 2:.0f},{ghi[i] / 2:.0f},0,0,0,0,180,3.5,5,5,20,7000,9,"
@@ -50,11 +56,19 @@ def write_epw(path: Path, year: int = 1991, n_rows: int | None = None) -> Hourly
     keep = ~((start.month == 2) & (start.day == 29))
     zeros = np.zeros(keep.sum())
     return HourlyWeather(
-        location=W.Location(path.stem, "Testville, XXX", "999999", 40.0, -80.0, -5.0, 300.0,
-                            path.name),
-        dry_bulb=dry[keep], dew_point=zeros + 5, rel_humidity=zeros + 70, pressure=zeros + 1e5,
-        wind_speed=zeros + 3.5, wind_direction=zeros + 180, ghi=ghi[keep],
-        dni=np.round(ghi[keep] / 2), dhi=np.round(ghi[keep] / 2), horizontal_ir=zeros + 300,
+        location=W.Location(
+            path.stem, "Testville, XXX", "999999", 40.0, -80.0, -5.0, 300.0, path.name
+        ),
+        dry_bulb=dry[keep],
+        dew_point=zeros + 5,
+        rel_humidity=zeros + 70,
+        pressure=zeros + 1e5,
+        wind_speed=zeros + 3.5,
+        wind_direction=zeros + 180,
+        ghi=ghi[keep],
+        dni=np.round(ghi[keep] / 2),
+        dhi=np.round(ghi[keep] / 2),
+        horizontal_ir=zeros + 300,
     )
 
 
@@ -164,8 +178,9 @@ def test_step_times(pittsburgh: tuple[HourlyWeather, W.StepWeather]) -> None:
 
 
 @pytest.mark.parametrize("name", W.RADIATION_FIELDS)
-def test_radiation_energy_conserving(pittsburgh: tuple[HourlyWeather, W.StepWeather],
-                                     name: str) -> None:
+def test_radiation_energy_conserving(
+    pittsburgh: tuple[HourlyWeather, W.StepWeather], name: str
+) -> None:
     hourly, steps = pittsburgh
     epw, stepped = getattr(hourly, name), getattr(steps, name).reshape(8760, 4)
     np.testing.assert_allclose(stepped.mean(axis=1), epw, rtol=1e-6, atol=1e-9)

@@ -70,8 +70,9 @@ def test_zero_threshold_falls_back_everywhere_and_no_confidence_never(agent, obs
     action, _ = strict.predict(observations[30])
     np.testing.assert_array_equal(action, _schedule(observations[30]))
     assert strict.last_decision["fallback_zones"] == 5
-    blind = CLUEAgent(agent.gp, agent.power, 0.0, dataclasses.replace(agent.config,
-                                                                       confidence=False))
+    blind = CLUEAgent(
+        agent.gp, agent.power, 0.0, dataclasses.replace(agent.config, confidence=False)
+    )
     blind.predict(observations[30])
     assert not blind.last_decision["fallback"]
     assert blind.last_decision["n_trajectories"] == SMALL.samples

@@ -13,8 +13,12 @@ from agents.clue.posterior import PlanningPosterior
 
 def _identity_standardizer() -> Standardizer:
     z = torch.zeros(5, 8, dtype=torch.float64)
-    return Standardizer(z, torch.ones_like(z), torch.zeros(5, dtype=torch.float64),
-                        torch.ones(5, dtype=torch.float64))
+    return Standardizer(
+        z,
+        torch.ones_like(z),
+        torch.zeros(5, dtype=torch.float64),
+        torch.ones(5, dtype=torch.float64),
+    )
 
 
 def _random_hyper(seed: int) -> KernelHyperparameters:
@@ -24,8 +28,9 @@ def _random_hyper(seed: int) -> KernelHyperparameters:
         k = hyper.covar_module.base_kernel
         k.raw_diagonal.copy_(torch.randn_like(k.raw_diagonal) * 0.3 - 1.0)
         k.raw_lower.copy_(torch.randn_like(k.raw_lower) * 0.1)
-        hyper.covar_module.outputscale = torch.tensor([0.5, 1.0, 1.5, 2.0, 2.5],
-                                                      dtype=torch.float64)
+        hyper.covar_module.outputscale = torch.tensor(
+            [0.5, 1.0, 1.5, 2.0, 2.5], dtype=torch.float64
+        )
         hyper.likelihood.noise = torch.full((5, 1), 0.05, dtype=torch.float64)
         hyper.mean_module.constant.copy_(torch.linspace(-0.2, 0.2, 5))
     return hyper
@@ -72,25 +77,36 @@ def test_full_kernel_with_diagonal_theta_equals_ard_rbf() -> None:
     ard = gpytorch.kernels.RBFKernel(ard_num_dims=8).double()
     ard.lengthscale = 1.0 / torch.nn.functional.softplus(ours.raw_diagonal.detach())
     a, b = torch.randn(7, 8, dtype=torch.float64), torch.randn(5, 8, dtype=torch.float64)
-    np.testing.assert_allclose(ours(a, b).to_dense().detach().numpy(),
-                               ard(a, b).to_dense().detach().numpy(), rtol=1e-10)
+    np.testing.assert_allclose(
+        ours(a, b).to_dense().detach().numpy(), ard(a, b).to_dense().detach().numpy(), rtol=1e-10
+    )
     # The off-diagonal factor matters: the full kernel then differs from every ARD kernel.
     with torch.no_grad():
         ours.raw_lower.fill_(0.5)
-    assert not np.allclose(ours(a, b).to_dense().detach().numpy(),
-                           ard(a, b).to_dense().detach().numpy())
+    assert not np.allclose(
+        ours(a, b).to_dense().detach().numpy(), ard(a, b).to_dense().detach().numpy()
+    )
 
 
 def _planning_case(seed: int = 0):
     rng = np.random.default_rng(seed)
     n = 60
-    dist = np.column_stack([rng.normal(5, 5, n), rng.uniform(30, 90, n), rng.uniform(0, 8, n),
-                            rng.uniform(0, 500, n), rng.integers(0, 10, (n, 5))])
+    dist = np.column_stack(
+        [
+            rng.normal(5, 5, n),
+            rng.uniform(30, 90, n),
+            rng.uniform(0, 8, n),
+            rng.uniform(0, 500, n),
+            rng.integers(0, 10, (n, 5)),
+        ]
+    )
     temp = rng.normal(21, 2, (n, 5))
     action = np.column_stack([rng.uniform(15, 22, (n, 5)), rng.uniform(23, 30, (n, 5))])
     x = zone_inputs(torch.as_tensor(dist), torch.as_tensor(temp), torch.as_tensor(action))
-    y = 0.1 * (torch.as_tensor(action[:, :5]) - torch.as_tensor(temp)).clamp_min(0).T + \
-        0.02 * (torch.as_tensor(dist[:, :1]) - torch.as_tensor(temp)).T
+    y = (
+        0.1 * (torch.as_tensor(action[:, :5]) - torch.as_tensor(temp)).clamp_min(0).T
+        + 0.02 * (torch.as_tensor(dist[:, :1]) - torch.as_tensor(temp)).T
+    )
     return dist, temp, action, x, y
 
 
@@ -119,9 +135,11 @@ def test_variance_grows_away_from_the_data() -> None:
     far_temp = torch.full((1, 5), 60.0, dtype=torch.float64)
     far = post.predict(far_temp, torch.as_tensor(action[:1]), d, 0)[1]
     assert (far > near).all()
-    np.testing.assert_allclose(far.numpy()[0], (gp.hyper.outputscale *
-                                                gp.standardizer.y_std**2).detach().numpy(),
-                               rtol=1e-6)
+    np.testing.assert_allclose(
+        far.numpy()[0],
+        (gp.hyper.outputscale * gp.standardizer.y_std**2).detach().numpy(),
+        rtol=1e-6,
+    )
 
 
 def test_kernel_learning_reduces_heldout_error() -> None:

@@ -15,14 +15,16 @@ from agents.de_mbrl.ensemble import (
 
 
 def _identity_standardizer(zones: int = 5, d: int = 8) -> Standardizer:
-    return Standardizer(torch.zeros(zones, d), torch.ones(zones, d), torch.zeros(zones),
-                        torch.ones(zones))
+    return Standardizer(
+        torch.zeros(zones, d), torch.ones(zones, d), torch.zeros(zones), torch.ones(zones)
+    )
 
 
 @pytest.mark.parametrize("joint", [False, True], ids=["per-zone", "joint"])
 def test_variance_is_the_papers_formula_and_zero_when_members_agree(joint: bool) -> None:
-    ensemble = DeepEnsemble(members=5, hidden=(4,), zones=1 if joint else 5,
-                            inputs=13 if joint else 8, seed=0)
+    ensemble = DeepEnsemble(
+        members=5, hidden=(4,), zones=1 if joint else 5, inputs=13 if joint else 8, seed=0
+    )
     model = EnsembleDynamics(ensemble, _identity_standardizer())
     x = torch.randn(5, 7, 8)
     members = ensemble(network_inputs(x, joint)).reshape(5, 5, 7)  # (M, 5, n)

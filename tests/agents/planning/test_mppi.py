@@ -24,12 +24,18 @@ class Linear1D:
 def _reward(target: float):
     def reward(step, state, next_state, action):
         return -((next_state - target) ** 2)
+
     return reward
 
 
 def test_drives_a_linear_system_to_the_optimal_setpoint() -> None:
-    planner = MPPIPlanner(MPPIConfig(samples=400, horizon=10, temperature=0.05, noise_std=2.0,
-                                     uncertainty_weight=0.0), np.array([0.0]), np.array([10.0]))
+    planner = MPPIPlanner(
+        MPPIConfig(
+            samples=400, horizon=10, temperature=0.05, noise_std=2.0, uncertainty_weight=0.0
+        ),
+        np.array([0.0]),
+        np.array([10.0]),
+    )
     model, x = Linear1D(), np.array([0.0])
     nominal = planner.initial_nominal(np.array([0.0]))
     gen = torch.Generator().manual_seed(0)
@@ -44,11 +50,19 @@ def test_drives_a_linear_system_to_the_optimal_setpoint() -> None:
 
 
 def test_filter_drops_exactly_the_sequences_above_epsilon() -> None:
-    planner = MPPIPlanner(MPPIConfig(samples=300, horizon=3, noise_std=3.0),
-                          np.array([0.0]), np.array([10.0]))
+    planner = MPPIPlanner(
+        MPPIConfig(samples=300, horizon=3, noise_std=3.0), np.array([0.0]), np.array([10.0])
+    )
     nominal = planner.initial_nominal(np.array([5.0]))
-    plan = planner.plan(Linear1D(), np.array([0.0]), np.zeros((3, 1)), _reward(7.0), 0.1,
-                        nominal, torch.Generator().manual_seed(1))
+    plan = planner.plan(
+        Linear1D(),
+        np.array([0.0]),
+        np.zeros((3, 1)),
+        _reward(7.0),
+        0.1,
+        nominal,
+        torch.Generator().manual_seed(1),
+    )
     expected = int((plan.first_sigma[:, 0] <= 0.1).sum())
     assert 0 < expected < 300 and plan.kept[0] == expected and not plan.fallback[0]
     # The chosen first action is a weighted mean of kept first actions: within σ ≤ 0.1.
@@ -56,11 +70,19 @@ def test_filter_drops_exactly_the_sequences_above_epsilon() -> None:
 
 
 def test_falls_back_when_every_sequence_is_too_uncertain() -> None:
-    planner = MPPIPlanner(MPPIConfig(samples=100, horizon=3, noise_std=3.0),
-                          np.array([0.0]), np.array([10.0]))
+    planner = MPPIPlanner(
+        MPPIConfig(samples=100, horizon=3, noise_std=3.0), np.array([0.0]), np.array([10.0])
+    )
     nominal = planner.initial_nominal(np.array([9.0]))
-    plan = planner.plan(Linear1D(), np.array([0.0]), np.zeros((3, 1)), _reward(7.0), 1e-9,
-                        nominal, torch.Generator().manual_seed(2))
+    plan = planner.plan(
+        Linear1D(),
+        np.array([0.0]),
+        np.zeros((3, 1)),
+        _reward(7.0),
+        1e-9,
+        nominal,
+        torch.Generator().manual_seed(2),
+    )
     assert plan.fallback[0] and plan.kept[0] == 0
     np.testing.assert_allclose(plan.action, [9.0])  # the nominal, unchanged
 
@@ -70,32 +92,48 @@ class TwoZones:
 
     def predict(self, state, action, disturbance, step):
         mean = 0.8 * state + 0.2 * action
-        var = torch.stack([torch.zeros_like(action[:, 0]), ((action[:, 1] - 5.0) / 10.0) ** 2],
-                          dim=-1)
+        var = torch.stack(
+            [torch.zeros_like(action[:, 0]), ((action[:, 1] - 5.0) / 10.0) ** 2], dim=-1
+        )
         return mean, var
 
 
 def test_groups_filter_and_fall_back_independently() -> None:
-    planner = MPPIPlanner(MPPIConfig(samples=200, horizon=3, noise_std=3.0),
-                          np.zeros(2), np.full(2, 10.0), groups=np.array([0, 1]),
-                          state_groups=np.array([0, 1]))
+    planner = MPPIPlanner(
+        MPPIConfig(samples=200, horizon=3, noise_std=3.0),
+        np.zeros(2),
+        np.full(2, 10.0),
+        groups=np.array([0, 1]),
+        state_groups=np.array([0, 1]),
+    )
 
     def reward(step, state, next_state, action):
         return -((next_state - 7.0) ** 2)
 
-    plan = planner.plan(TwoZones(), np.zeros(2), np.zeros((3, 1)), reward, 1e-9,
-                        planner.initial_nominal(np.array([5.0, 8.0])),
-                        torch.Generator().manual_seed(3))
+    plan = planner.plan(
+        TwoZones(),
+        np.zeros(2),
+        np.zeros((3, 1)),
+        reward,
+        1e-9,
+        planner.initial_nominal(np.array([5.0, 8.0])),
+        torch.Generator().manual_seed(3),
+    )
     assert not plan.fallback[0] and plan.fallback[1]
     assert plan.kept[0] == 200 and plan.kept[1] == 0
     assert plan.action[1] == pytest.approx(8.0)
 
 
 def test_actions_respect_bounds_and_heating_below_cooling() -> None:
-    planner = MPPIPlanner(MPPIConfig(samples=500, horizon=4, noise_std=10.0),
-                          np.array([15.0, 15.0]), np.array([30.0, 30.0]),
-                          conflict_pairs=np.array([[0, 1]]))
-    actions, _ = planner._sample(torch.tensor(planner.initial_nominal(np.array([22.0, 23.0]))),
-                                 torch.Generator().manual_seed(4))
+    planner = MPPIPlanner(
+        MPPIConfig(samples=500, horizon=4, noise_std=10.0),
+        np.array([15.0, 15.0]),
+        np.array([30.0, 30.0]),
+        conflict_pairs=np.array([[0, 1]]),
+    )
+    actions, _ = planner._sample(
+        torch.tensor(planner.initial_nominal(np.array([22.0, 23.0]))),
+        torch.Generator().manual_seed(4),
+    )
     assert (actions >= 15).all() and (actions <= 30).all()
     assert (actions[..., 0] <= actions[..., 1]).all()

@@ -44,8 +44,9 @@ POWER = EffortPowerModel(np.ones(5), np.ones(5), np.zeros(2))
 
 
 def test_de_mbrl_is_clue_without_cb_with_another_model(data) -> None:
-    clue = CLUEAgent.from_dataset(data, CLUEConfig(days=2, finetune_iterations=3, inducing=16,
-                                                   confidence=False, **MPPI))
+    clue = CLUEAgent.from_dataset(
+        data, CLUEConfig(days=2, finetune_iterations=3, inducing=16, confidence=False, **MPPI)
+    )
     de = DEMBRLAgent.from_dataset(data, DEMBRLConfig(days=2, epochs=2, hidden=(8,), **MPPI))
     assert de.mppi == clue.mppi and de.threshold is None and clue.threshold is None
     np.testing.assert_array_equal(de.power.heating, clue.power.heating)  # the same reward
@@ -62,8 +63,9 @@ def test_one_planner_module() -> None:
         assert issubclass(cls, PlanningAgent)
         assert cls.predict is PlanningAgent.predict and cls._decide is PlanningAgent._decide
     root = Path(agents.__file__).parent
-    users = sorted(str(p.relative_to(root)) for p in root.rglob("*.py")
-                   if "MPPIPlanner(" in p.read_text())
+    users = sorted(
+        str(p.relative_to(root)) for p in root.rglob("*.py") if "MPPIPlanner(" in p.read_text()
+    )
     assert users == ["planning/agent.py"], users
 
 
@@ -93,8 +95,13 @@ def test_shared_setpoints_expand_to_every_zone(data) -> None:
 
 def test_decisions_are_seeded_by_seed_and_observation(data) -> None:
     obs = data.observations[40:43]
-    make = lambda seed: PlanningAgent(Flat([0.1] * 5), POWER, None, MPPIConfig(**MPPI),  # noqa: E731
-                                      seed=seed)
+    make = lambda seed: PlanningAgent(
+        Flat([0.1] * 5),
+        POWER,
+        None,
+        MPPIConfig(**MPPI),  # noqa: E731
+        seed=seed,
+    )
     first, again, other = make(0).predict(obs)[0], make(0).predict(obs)[0], make(1).predict(obs)[0]
     np.testing.assert_array_equal(first, again)
     assert not np.array_equal(first, other)

@@ -14,7 +14,8 @@ ZERO_POWER = EffortPowerModel(np.zeros(5), np.zeros(5), np.zeros(2))
 
 def _comfort_term(margin: float, temperature: float, month: int = 7) -> float:
     reward = PlanningReward(ZERO_POWER, "clue", margin).for_decision(
-        month, np.ones((1, 5)), torch.device("cpu"))
+        month, np.ones((1, 5)), torch.device("cpu")
+    )
     state = torch.full((1, 5), temperature)
     return float(reward(0, state, state, torch.full((1, 10), 24.0)).sum())
 
