@@ -1,13 +1,13 @@
 """clue-gym: the benchmark and reference implementation of CLUE for building HVAC control.
 
-``import clue_gym`` registers ``CLUE-5Zone-<City>-v0`` for Pittsburgh, Tucson and NewYork
-(``gymnasium.make("clue_gym:CLUE-5Zone-Pittsburgh-v0")`` imports it for you).
+``import clue_gym`` registers ``CLUE-5Zone-<City>-v0`` for Pittsburgh, Tucson and NewYork: it
+imports :mod:`envs`, whose import registers them (:mod:`envs.registration`, re-exported here and
+by :mod:`clue_gym.registration`). ``gymnasium.make("clue_gym:CLUE-5Zone-Pittsburgh-v0")`` and
+``gymnasium.make("envs:CLUE-5Zone-Pittsburgh-v0")`` import the package for you.
 """
 
 from clue_gym.registration import CITY_OF_ID, ENV_IDS, PERIODS, register_envs
 
 __version__ = "0.1.0"
-
-register_envs()
 
 __all__ = ["CITY_OF_ID", "ENV_IDS", "PERIODS", "__version__", "register_envs"]

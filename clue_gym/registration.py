@@ -1,34 +1,25 @@
-"""The table of contents of clue-gym's environments: every id, registered in one place.
+"""The environment ids, re-exported from :mod:`envs.registration`, where they are registered.
 
-Any change to dynamics, observation or reward bumps the version and adds a line to the
-``FiveZoneEnv`` docstring's Version History.
+``envs`` holds the envs, so it holds their table of contents too (``import envs`` registers
+every id); this module keeps ``clue_gym.registration`` and ``import clue_gym`` working.
 """
 
 from __future__ import annotations
 
-import gymnasium as gym
+from envs.registration import (
+    CITY_OF_ID,
+    ENTRY_POINT,
+    ENV_IDS,
+    PERIODS,
+    VECTOR_ENTRY_POINT,
+    register_envs,
+)
 
-ENTRY_POINT = "envs.five_zone_env:FiveZoneEnv"
-VECTOR_ENTRY_POINT = "envs.vector:FiveZoneVectorEnv"
-#: Registered id → weather city key.
-CITY_OF_ID: dict[str, str] = {
-    "CLUE-5Zone-Pittsburgh-v0": "Pittsburgh",
-    "CLUE-5Zone-Tucson-v0": "Tucson",
-    "CLUE-5Zone-NewYork-v0": "NewYork",
-}
-ENV_IDS: tuple[str, ...] = tuple(CITY_OF_ID)
-#: Named periods every id accepts (plus ``(start "MM-DD", days)``).
-PERIODS: tuple[str, ...] = ("year", "jan", "jul")
-
-
-def register_envs() -> None:
-    """Register every id (idempotent). Episodes end by the env's own truncation."""
-    for env_id, city in CITY_OF_ID.items():
-        if env_id not in gym.registry:
-            gym.register(
-                id=env_id,
-                entry_point=ENTRY_POINT,
-                kwargs={"city": city},
-                vector_entry_point=VECTOR_ENTRY_POINT,
-                disable_env_checker=False,
-            )
+__all__ = [
+    "CITY_OF_ID",
+    "ENTRY_POINT",
+    "ENV_IDS",
+    "PERIODS",
+    "VECTOR_ENTRY_POINT",
+    "register_envs",
+]

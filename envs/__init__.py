@@ -5,10 +5,13 @@ Public names: :class:`FiveZoneEnv`, the observation/action layout (:func:`observ
 building's own thermostat schedule (:func:`default_setpoints`), the weather cities, the reward's
 published comfort band (:func:`comfort_band`, :mod:`envs.reward`) and reference-building variants
 for meta-learning (:func:`building_variant`).
-``envs`` imports neither ``agents`` nor ``clue_gym``; ``import clue_gym`` registers the ids.
+
+``import envs`` registers the ids ``CLUE-5Zone-<City>-v0`` (:mod:`envs.registration`, the table of
+contents: :data:`ENV_IDS`, :data:`CITY_OF_ID`). ``envs`` imports none of ``agents``,
+``clue_gym`` and ``leaderboard`` (``tests/test_layering.py``).
 """
 
-from envs.building import Building, load_building
+from envs.building import DEFAULT_BUILDING, Building, load_building
 from envs.five_zone_env import FiveZoneEnv, parse_period
 from envs.layout import (
     DEFAULT_FORECAST_STEPS,
@@ -23,16 +26,23 @@ from envs.layout import (
     observation_layout,
     split_action,
 )
+from envs.registration import CITY_OF_ID, ENV_IDS, PERIODS, register_envs
 from envs.reward import comfort_band
 from envs.schedules import default_setpoints
 from envs.variants import building_variant
 from envs.weather import CITIES, REFERENCE_CITIES, TARGET_CITIES
 
+register_envs()
+
 __all__ = [
     "CITIES",
+    "CITY_OF_ID",
+    "DEFAULT_BUILDING",
     "DEFAULT_FORECAST_STEPS",
+    "ENV_IDS",
     "FORECAST_VARIABLES",
     "N_ZONES",
+    "PERIODS",
     "REFERENCE_CITIES",
     "SETPOINT_HIGH",
     "SETPOINT_LOW",
@@ -49,5 +59,6 @@ __all__ = [
     "load_building",
     "observation_layout",
     "parse_period",
+    "register_envs",
     "split_action",
 ]

@@ -16,9 +16,8 @@ import time
 import gymnasium as gym
 import numpy as np
 
-# "module:id" makes gymnasium import clue_gym (which registers the ids); envs itself never
-# imports clue_gym.
-ENV_ID = "clue_gym:CLUE-5Zone-Pittsburgh-v0"
+# Registered by ``import envs`` (this module's package).
+ENV_ID = "CLUE-5Zone-Pittsburgh-v0"
 YEAR = 35040
 
 

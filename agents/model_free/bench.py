@@ -76,7 +76,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--env", default="CLUE-5Zone-Pittsburgh-v0")
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
-    import clue_gym  # noqa: F401  (registers the env ids)
+    import envs  # noqa: F401  (registers the env ids)
 
     print(f"training throughput on {args.env}, one torch thread, 1-day episodes")
     print(

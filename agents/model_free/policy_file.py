@@ -406,7 +406,7 @@ def _observations(info: SB3AgentInfo, n: int, seed: int) -> np.ndarray:
     """``(n, obs_dim)`` raw observations of ``info``'s env under random actions."""
     import gymnasium as gym
 
-    import clue_gym  # noqa: F401  (registers the env ids)
+    import envs  # noqa: F401  (registers the env ids)
 
     env = gym.make(info.env_id, **dict(info.env_kwargs))
     env.action_space.seed(seed)
