@@ -2,8 +2,7 @@
 
 ::
 
-    import clue_gym  # registers the env ids
-    from agents.data import Dataset, collect
+    from agents.data import Dataset, collect  # imports envs, which registers the env ids
 
     data = collect("CLUE-5Zone-Pittsburgh-v0", days=7, before="jan", seed=0)  # Dec 25–31
     data.save("pittsburgh_dec.npz")
@@ -55,19 +54,21 @@ import numpy as np
 
 from agents.provenance import git_revision, jsonable
 from agents.rule_based import DefaultSchedule
-from envs import CITIES, FiveZoneEnv, parse_period
-from envs.building import DEFAULT_BUILDING
-from envs.layout import (
+from envs import (
+    CITIES,
+    DEFAULT_BUILDING,
     DEFAULT_FORECAST_STEPS,
     N_ZONES,
     SETPOINT_HIGH,
     SETPOINT_LOW,
+    FiveZoneEnv,
     observation_layout,
+    parse_period,
     split_action,
 )
 
 if TYPE_CHECKING:
-    from clue_gym.agent import Agent
+    from agents.protocol import Agent
 
 __all__ = [
     "DEFAULT_PERTURBATION",
@@ -461,7 +462,7 @@ def collect(
     """Record ``days`` days of transitions just before the period ``before``.
 
     Args:
-        env_id: a registered id (``"CLUE-5Zone-Pittsburgh-v0"``; ``import clue_gym`` registers
+        env_id: a registered id (``"CLUE-5Zone-Pittsburgh-v0"``; ``import envs`` registers
             them), a weather city key of ``envs.CITIES`` (``"Chicago"``: a ``FiveZoneEnv`` of
             that city), or an env made by ``gymnasium.make`` (its construction arguments are
             reused with the training period; the instance itself is not stepped).
@@ -581,7 +582,7 @@ def _make_named(name: str, period: tuple[int, int], kwargs: dict[str, Any]) -> g
     ids = [i for i in gym.registry if i.startswith("CLUE-")]
     raise ValueError(
         f"unknown env id or city {name!r}; registered clue-gym ids: "
-        f"{ids or 'none (import clue_gym to register them)'}; cities: {', '.join(CITIES)}"
+        f"{ids or 'none (import envs to register them)'}; cities: {', '.join(CITIES)}"
     )
 
 

@@ -15,6 +15,10 @@ Optional capabilities are small Protocols of their own, checked with ``isinstanc
 
 ``isinstance`` on a runtime-checkable Protocol checks only that the members exist, not their
 signatures; the conformance suite (``tests/agents/test_conformance.py``) checks behaviour.
+
+The contract lives in ``agents`` so that the agents and their data tools can name it without
+importing ``clue_gym`` (the arrows run ``clue_gym → agents``); :mod:`clue_gym.agent` re-exports it
+under the same names.
 """
 
 from __future__ import annotations
