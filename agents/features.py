@@ -1,5 +1,9 @@
 """GP inputs and targets per zone, from the public observation layout (paper Table 1).
 
+Shared by the planning layer (:mod:`agents.planning`: the disturbance horizon it plans over),
+CLUE (:mod:`agents.clue`) and DE-MBRL (:mod:`agents.de_mbrl`), which learn on the same inputs;
+so it lives beside them, not inside one agent's folder.
+
 Per zone z the GP sees the paper's eight state-action variables:
 
 =====  ======================  ====================================================

@@ -167,7 +167,7 @@ class DefaultSchedule(_CalendarController):
     """
 
     def _setpoints(self, **calendar: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        from envs.schedules import default_setpoints
+        from envs import default_setpoints
 
         heating, cooling = default_setpoints(
             calendar["month"],

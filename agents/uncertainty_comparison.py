@@ -36,8 +36,8 @@ import numpy as np
 import pandas as pd
 import torch
 
-from agents.clue.features import transitions
 from agents.data import Dataset, collect
+from agents.features import transitions
 from envs import N_ZONES, parse_period
 
 __all__ = [

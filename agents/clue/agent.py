@@ -37,10 +37,10 @@ from typing import Any, Self
 import numpy as np
 import torch
 
-from agents.clue.features import transitions
 from agents.clue.gp import GPDynamics, KernelHyperparameters
 from agents.clue.posterior import DEFAULT_INDUCING, PlanningPosterior
 from agents.clue.threshold import PAPER_E_STARS, threshold_table, translate_threshold
+from agents.features import transitions
 from agents.planning.agent import PlanningAgent, load_checkpoint
 from agents.planning.mppi import PlannerFields
 from agents.planning.reward import EffortPowerModel
@@ -266,7 +266,7 @@ class CLUEAgent(PlanningAgent):
     @classmethod
     def load(cls, path: str | PathLike[str]) -> Self:
         """Read an agent written by :meth:`save`."""
-        from agents.clue.features import Standardizer
+        from agents.features import Standardizer
 
         blob = load_checkpoint(path, FORMAT, "CLUE agent", "CLUEAgent.save(path)")
         config = CLUEConfig(**json.loads(blob["config"]))

@@ -23,10 +23,10 @@ import numpy as np
 import torch
 
 from agents.clue.agent import CLUEAgent, CLUEConfig
-from agents.clue.features import transitions, zone_inputs
 from agents.clue.gp import GPDynamics, KernelHyperparameters
 from agents.clue.meta_kernel import load_prior, prior_metadata
 from agents.clue.posterior import PlanningPosterior
+from agents.features import transitions, zone_inputs
 from envs import FiveZoneEnv
 
 CITY = "Pittsburgh"  # agents import envs only: the env by city, not by registered id

@@ -33,7 +33,7 @@ import torch
 from gpytorch.constraints import GreaterThan
 from torch import nn
 
-from agents.clue.features import N_FEATURES, Standardizer
+from agents.features import N_FEATURES, Standardizer
 
 N_ZONES = 5
 NOISE_FLOOR = 1e-4
@@ -225,7 +225,7 @@ class GPDynamics:
     """Five zone GPs conditioned on a building's transitions (standardised inside).
 
     Args:
-        x: ``(5, n, 8)`` raw inputs (:func:`agents.clue.features.transitions`).
+        x: ``(5, n, 8)`` raw inputs (:func:`agents.features.transitions`).
         y: ``(5, n)`` raw targets (temperature change, °C).
         hyper: the kernel hyperparameters (a prior to fine-tune, or fresh).
         standardizer: input/target statistics; None fits them on ``(x, y)``.

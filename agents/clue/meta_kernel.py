@@ -37,8 +37,8 @@ import numpy as np
 import torch
 from torch.func import functional_call
 
-from agents.clue.features import Standardizer, transitions
 from agents.clue.gp import KernelHyperparameters, holdout_blocks, minibatch
+from agents.features import Standardizer, transitions
 
 PRIOR_PATH = Path(__file__).parent / "priors" / "five_zone_meta.pt"
 FORMAT = "clue-gym/kernel-prior/1"
@@ -90,8 +90,7 @@ def make_tasks(
     from tqdm.auto import tqdm
 
     from agents.data import collect
-    from envs import TARGET_CITIES
-    from envs.variants import building_variant
+    from envs import TARGET_CITIES, building_variant
 
     leaked = set(config.cities) & set(TARGET_CITIES)
     if leaked:

@@ -37,8 +37,8 @@ import math
 
 import torch
 
-from agents.clue.features import WEATHER
 from agents.clue.gp import GPDynamics
+from agents.features import WEATHER
 from envs import N_ZONES
 
 DEFAULT_INDUCING = 128
@@ -227,7 +227,7 @@ class PlanningPosterior:
     ) -> torch.Tensor:
         """``[z, −½‖z‖², 1]`` ``(5, K, d + 2)`` with ``z = x W + b`` the mapped inputs.
 
-        The weather and occupancy (inputs 0–4, :func:`~agents.clue.features.zone_inputs`'
+        The weather and occupancy (inputs 0–4, :func:`~agents.features.zone_inputs`'
         order) are the same for every sequence, so they enter a per-zone offset; only the
         zone temperature and the two setpoints (inputs 5–7) vary over the K rows.
         """

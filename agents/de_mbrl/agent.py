@@ -29,13 +29,13 @@ from typing import Any, Self
 
 import torch
 
-from agents.clue.features import N_FEATURES, Standardizer, transitions
 from agents.de_mbrl.ensemble import (
     DeepEnsemble,
     EnsembleDynamics,
     TrainingConfig,
     network_inputs,
 )
+from agents.features import N_FEATURES, Standardizer, transitions
 from agents.planning.agent import PlanningAgent, load_checkpoint
 from agents.planning.mppi import PlannerFields
 from agents.planning.reward import EffortPowerModel
@@ -108,7 +108,7 @@ def fit_ensemble(
     """Standardise and train an ensemble on transitions.
 
     Args:
-        x: ``(5, n, 8)`` raw inputs (:func:`agents.clue.features.transitions`).
+        x: ``(5, n, 8)`` raw inputs (:func:`agents.features.transitions`).
         y: ``(5, n)`` temperature changes, °C.
         config: members, widths, training settings, seed and device.
         progress: show the training bar.

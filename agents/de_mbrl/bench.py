@@ -16,10 +16,10 @@ import time
 import numpy as np
 import torch
 
-from agents.clue.features import transitions
 from agents.data import collect
 from agents.de_mbrl.agent import DEMBRLAgent, DEMBRLConfig
 from agents.de_mbrl.data import collect_history
+from agents.features import transitions
 from envs import FiveZoneEnv
 
 CITY = "Pittsburgh"

@@ -1,8 +1,8 @@
 """The deep ensemble dynamics model of DE-MBRL (MB²C, Ding et al. 2020; paper baselines).
 
-M = 5 multilayer perceptrons with CLUE's GP inputs and target (:mod:`agents.clue.features`:
+M = 5 multilayer perceptrons with CLUE's GP inputs and target (:mod:`agents.features`:
 the eight per-zone variables of Table 1 → the zone's temperature change over the step),
-standardised per zone by the same :class:`~agents.clue.features.Standardizer`. Two layouts:
+standardised per zone by the same :class:`~agents.features.Standardizer`. Two layouts:
 
 * **joint** (default): one network per member over all zones, the zone as a one-hot input
   (8 + 5 inputs), trained on the five zones' rows together;
@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import torch
 from torch import nn
 
-from agents.clue.features import N_FEATURES, Standardizer, zone_inputs
+from agents.features import N_FEATURES, Standardizer, zone_inputs
 from envs import N_ZONES
 
 __all__ = ["DeepEnsemble", "EnsembleDynamics", "TrainingConfig", "network_inputs"]
@@ -222,7 +222,7 @@ class EnsembleDynamics:
         """Mean and ensemble variance of the temperature change, °C and °C².
 
         Args:
-            x_raw: ``(5, n, 8)`` raw inputs (:func:`agents.clue.features.transitions`).
+            x_raw: ``(5, n, 8)`` raw inputs (:func:`agents.features.transitions`).
 
         Returns:
             ``mean (5, n)`` and ``variance (5, n)``.

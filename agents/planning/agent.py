@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from agents.clue.features import disturbance_horizon
+from agents.features import disturbance_horizon
 from agents.planning.mppi import DynamicsModel, MPPIConfig, MPPIPlanner, RewardFn
 from agents.planning.reward import EffortPowerModel, PlanningReward
 from agents.rule_based import DefaultSchedule

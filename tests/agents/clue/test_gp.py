@@ -6,9 +6,9 @@ import gpytorch
 import numpy as np
 import torch
 
-from agents.clue.features import Standardizer, zone_inputs
 from agents.clue.gp import GPDynamics, KernelHyperparameters, MahalanobisRBFKernel
 from agents.clue.posterior import PlanningPosterior
+from agents.features import Standardizer, zone_inputs
 
 
 def _identity_standardizer() -> Standardizer:

@@ -5,13 +5,13 @@ from __future__ import annotations
 import pytest
 import torch
 
-from agents.clue.features import Standardizer
 from agents.de_mbrl.ensemble import (
     DeepEnsemble,
     EnsembleDynamics,
     TrainingConfig,
     network_inputs,
 )
+from agents.features import Standardizer
 
 
 def _identity_standardizer(zones: int = 5, d: int = 8) -> Standardizer:
