@@ -1,26 +1,12 @@
-"""The package's one-way arrows and the README tables stay true to the code."""
+"""The README tables stay true to the code (the one-way arrows: ``tests/test_layering.py``)."""
 
 from __future__ import annotations
 
-import ast
 from pathlib import Path
 
 from envs import observation_layout
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def test_envs_imports_neither_agents_nor_clue_gym():
-    for path in (ROOT / "envs").rglob("*.py"):
-        tree = ast.parse(path.read_text())
-        for node in ast.walk(tree):
-            names = []
-            if isinstance(node, ast.Import):
-                names = [a.name for a in node.names]
-            elif isinstance(node, ast.ImportFrom) and node.module:
-                names = [node.module]
-            for name in names:
-                assert name.split(".")[0] not in ("agents", "clue_gym"), f"{path}: {name}"
 
 
 def test_readme_observation_table_matches_the_layout():
