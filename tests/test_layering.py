@@ -63,7 +63,8 @@ EXCEPTIONS: frozenset[tuple[str, str]] = frozenset(
         ("clue_gym.cli", "leaderboard.cli"),
     }
 )
-MODULE_ATTR = re.compile(r"([A-Za-z_]\w*(?:\.[A-Za-z_]\w*)*):[A-Za-z_][\w.\-]*")
+#: ``"module:attr"``; the attr may be empty where an f-string goes on (``f"envs:{env_id}"``).
+MODULE_ATTR = re.compile(r"([A-Za-z_]\w*(?:\.[A-Za-z_]\w*)*):(?:[A-Za-z_][\w.\-]*)?")
 
 
 @dataclass(frozen=True)
@@ -122,7 +123,7 @@ def imports_of(root: Path, path: Path) -> list[Import]:
     rel = path.relative_to(root).as_posix()
     found: list[Import] = []
 
-    def add(node: ast.AST, imported: str) -> None:
+    def add(node: ast.stmt | ast.expr, imported: str) -> None:
         text = ast.get_source_segment(source, node) or ast.unparse(node)
         found.append(Import(rel, node.lineno, " ".join(text.split()), importer, imported))
 
@@ -248,6 +249,12 @@ PLANTED = {
         'ID = "clue_gym:CLUE-5Zone-Pittsburgh-v0"\n',
         2,
         '"clue_gym:CLUE-5Zone-Pittsburgh-v0"',
+    ),
+    "gymnasium module:id in an f-string": (
+        "envs/layout.py",
+        'def f(city):\n    return f"clue_gym:CLUE-5Zone-{city}-v0"\n',
+        3,
+        'f"clue_gym:CLUE-5Zone-{city}-v0"',
     ),
     "clue_gym to leaderboard": (
         "clue_gym/__init__.py",
