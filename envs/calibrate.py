@@ -27,13 +27,15 @@ import json
 import re
 import sys
 import time
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
 from tqdm.auto import tqdm
 
-from envs.building import DEFAULT_BUILDING, Building, load_building
+from envs.building import DEFAULT_BUILDING, Building, Calibration, load_building, params_from
 from envs.replay import CALIBRATION_SCHEDULES, HOLDOUT_SCHEDULES, replay
+from envs.rules import STEPS_PER_HOUR, YEAR_STEPS
 from envs.simulator import weather_solar
 from envs.weather import TARGET_CITIES, load_city, to_steps
 
@@ -70,7 +72,7 @@ def schedule_of(name: str):
 
 
 def _hourly(x: np.ndarray) -> np.ndarray:
-    return x.reshape(8760, 4, *x.shape[1:]).mean(axis=1)
+    return x.reshape(YEAR_STEPS // STEPS_PER_HOUR, STEPS_PER_HOUR, *x.shape[1:]).mean(axis=1)
 
 
 def reference(city: str, schedule: str, directory: Path = REFERENCE_DIR) -> dict[str, np.ndarray]:
@@ -90,7 +92,7 @@ def reference(city: str, schedule: str, directory: Path = REFERENCE_DIR) -> dict
     occ = df[[f"occupancy_{z + 1}" for z in range(5)]].to_numpy().sum(axis=1)
     out = {
         "zone_temperature": _hourly(temps).astype(np.float32),
-        "hvac_kwh": _hourly(df["hvac_energy_kwh"].to_numpy() * 4).astype(np.float32),
+        "hvac_kwh": _hourly(df["hvac_energy_kwh"].to_numpy() * STEPS_PER_HOUR).astype(np.float32),
         "occupied": _hourly(occ) > 0,
         "provenance": np.array(
             json.dumps(
@@ -110,9 +112,15 @@ def reference(city: str, schedule: str, directory: Path = REFERENCE_DIR) -> dict
 
 
 # -- the fit --------------------------------------------------------------------------------
-def with_calibration(building: Building, values: dict[str, float]) -> Building:
-    """The building with a ``[calibration]`` table replaced."""
-    return dataclasses.replace(building, calibration=dict(values))
+def with_calibration(building: Building, values: Mapping[str, float]) -> Building:
+    """A new building with its ``[calibration]`` table replaced by ``values`` (missing names
+    take their defaults, :class:`envs.building.Calibration`); ``building`` is unchanged.
+
+    Raises:
+        ValueError: a name :class:`~envs.building.Calibration` does not know.
+    """
+    calibration = params_from(Calibration, values, "calibration", "envs.calibrate.with_calibration")
+    return dataclasses.replace(building, calibration=calibration)
 
 
 class Case:
@@ -124,7 +132,7 @@ class Case:
         self.solar = weather_solar(building, self.weather)
         self.setpoints = schedule_of(schedule)
         self.ref = reference(city, schedule)
-        month = self.weather.times.month.to_numpy()[::4]
+        month = self.weather.times.month.to_numpy()[::STEPS_PER_HOUR]
         self.month = month
 
     def simulate(self, building: Building) -> dict[str, np.ndarray]:

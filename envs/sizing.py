@@ -29,7 +29,7 @@ import tomllib
 from functools import lru_cache
 from pathlib import Path
 
-from envs.building import DEFAULT_BUILDING, Building
+from envs.building import DEFAULT_BUILDING, Building, replace_params
 
 __all__ = ["SITE_SIZING", "site_sizing_table", "sized_for_site", "standard_air_density"]
 
@@ -63,15 +63,16 @@ def sized_for_site(building: Building, site: str, elevation: float) -> Building:
     """The building with its HVAC sized as EnergyPlus sizes it at ``site``.
 
     Args:
-        building: a building not yet sized for a site (``sizing`` has no ``"site"``).
+        building: a building not yet sized for a site (``sizing["site"]`` is ``""``).
         site: the weather's city key (``envs.weather.Location.key``).
         elevation: the site's elevation, m (sets ``sizing["air_density"]``).
 
     Raises:
-        ValueError: the building is already sized for another site.
+        ValueError: the building is already sized for another site, or the site's row of
+            :data:`SITE_SIZING` has a key the building's ``[sizing]`` does not know.
     """
-    current = building.sizing.get("site")
-    if current is not None:
+    current = building.sizing["site"]
+    if current:
         if current == site:
             return building
         raise ValueError(
@@ -80,10 +81,9 @@ def sized_for_site(building: Building, site: str, elevation: float) -> Building:
         )
     sha, table = site_sizing_table()
     row = table.get(site, {}) if sha and sha == building.source_sha256 else {}
-    sizing = {
-        **building.sizing,
-        **row,
-        "site": site,
-        "air_density": standard_air_density(elevation),
-    }
+    sizing = replace_params(
+        building.sizing,
+        {**row, "site": site, "air_density": standard_air_density(elevation)},
+        source=f"{SITE_SIZING} [{site}]",
+    )
     return dataclasses.replace(building, sizing=sizing)

@@ -39,9 +39,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
-from envs.building import Building
+from envs.building import RHO_AIR, Building
 
-RHO_AIR = 1.204  # kg/m³: the model's flows are volumes of air at this density
 RHO_CP_AIR = RHO_AIR * 1006.0  # J/(m³K)
 N_ZONES = 5
 N_NODES = 12
@@ -138,17 +137,17 @@ def build_network(b: Building) -> RCNetwork:
             RHO_CP_AIR
             * zone.volume
             * b.model["air_capacity_multiplier"]
-            * cal.get("air_capacity_scale", 1.0)
+            * cal["air_capacity_scale"]
         )
         win_ua = sum(w.u * w.area for wall in zone.walls for w in wall.windows)
         opaque = sum(wall.opaque_area for wall in zone.walls)
-        bnd[z, 0] = win_ua * cal.get("window_ua_scale", 1.0)
-        bnd[z, 1] = opaque / wall_r * cal.get("wall_ua_scale", 1.0)
+        bnd[z, 0] = win_ua * cal["window_ua_scale"]
+        bnd[z, 1] = opaque / wall_r * cal["wall_ua_scale"]
         ua[z] = bnd[z, 0] + bnd[z, 1]
         bnd[z, 5] = RHO_CP_AIR * zone_max_flows(b)[z] * sz["zone_min_flow_fraction"]
         int_area = sum(zone.interior_walls.values())
         mass = slab_c * zone.floor_area + gyp_c * int_area + wall_inner_c * opaque
-        cap[5 + z] = mass * cal.get("mass_capacity_scale", 1.0)
+        cap[5 + z] = mass * cal["mass_capacity_scale"]
         g_mass = (
             zone.floor_area / (0.5 * r_conc + r_carpet + r_si_floor) + int_area / c["r_si_wall"]
         )
@@ -157,12 +156,12 @@ def build_network(b: Building) -> RCNetwork:
         # air -> mass -> ground in series conducts what the slab does (EnergyPlus puts the
         # ground temperature at the concrete's outer face).
         floor_ua = zone.floor_area / (r_conc + r_carpet + r_si_floor)
-        bnd[5 + z, 4] = cal.get("ground_scale", 1.0) / (1.0 / floor_ua - 1.0 / g_mass)
-        g_mass *= cal.get("mass_coupling_scale", 1.0)
+        bnd[5 + z, 4] = cal["ground_scale"] / (1.0 / floor_ua - 1.0 / g_mass)
+        g_mass *= cal["mass_coupling_scale"]
         g[z, 5 + z] = g[5 + z, z] = g_mass
         for other, area in zone.interior_walls.items():
-            g[z, other - 1] = area / r_int * cal.get("interior_scale", 1.0)
-        g[z, PLENUM] = g[PLENUM, z] = zone.ceiling_area / r_ceiling * cal.get("ceiling_scale", 1.0)
+            g[z, other - 1] = area / r_int * cal["interior_scale"]
+        g[z, PLENUM] = g[PLENUM, z] = zone.ceiling_area / r_ceiling * cal["ceiling_scale"]
     p = b.plenum
     roof_r, roof_c = c["roof_1_r"], c["roof_1_c"]
     cap[PLENUM] = (
@@ -172,7 +171,7 @@ def build_network(b: Building) -> RCNetwork:
     bnd[PLENUM, 2] = p["wall_area"] / wall_r
     bnd[ROOF, 3] = p["roof_area"] / (c["r_se"] + roof_r[0] + 0.5 * roof_r[1])
     g_roof = p["roof_area"] / (0.5 * roof_r[1] + roof_r[2] + roof_r[3] + c["r_si_wall"])
-    g[PLENUM, ROOF] = g[ROOF, PLENUM] = g_roof * cal.get("roof_scale", 1.0)
+    g[PLENUM, ROOF] = g[ROOF, PLENUM] = g_roof * cal["roof_scale"]
     if not np.allclose(g, g.T):
         raise ValueError(
             "interior wall areas are not symmetric between zones; check the "
@@ -193,7 +192,7 @@ def radiant_to_mass_fraction(b: Building) -> float:
     r_conc, r_carpet = c["floor_slab_1_r"]
     g_air = 2.0 / (c["r_si_up"] + c["r_si_down"])
     g_slab = 1.0 / (0.5 * r_conc + r_carpet)
-    return g_slab / (g_air + g_slab) * b.calibration.get("radiant_mass_scale", 1.0)
+    return g_slab / (g_air + g_slab) * b.calibration["radiant_mass_scale"]
 
 
 def people_sensible_w(activity_w: float, zone_temp: np.ndarray) -> np.ndarray:
@@ -229,7 +228,7 @@ def site_flow_factor(b: Building) -> float:
     """Model volume per EnergyPlus volume: EnergyPlus sizes and meters air by volume at the
     site's standard density (``sizing["air_density"]``, set by :func:`envs.sizing.sized_for_site`),
     the model by volume at :data:`RHO_AIR`; 1 for a building not sized for a site."""
-    return float(b.sizing.get("air_density", RHO_AIR)) / RHO_AIR
+    return b.sizing["air_density"] / RHO_AIR
 
 
 def zone_max_flows(b: Building) -> np.ndarray:
@@ -254,6 +253,6 @@ def design_capacities(b: Building, net: RCNetwork) -> tuple[np.ndarray, np.ndarr
         * (1 - sz["zone_min_flow_fraction"])
         * (23.9 - sz["supply_air_temperature_min"])
     )
-    return heating * b.calibration.get("heating_capacity_scale", 1.0), cooling * b.calibration.get(
-        "cooling_capacity_scale", 1.0
-    )
+    return heating * b.calibration["heating_capacity_scale"], cooling * b.calibration[
+        "cooling_capacity_scale"
+    ]

@@ -29,6 +29,7 @@ a hash of its content, so asking twice returns the same path without rewriting i
 
 from __future__ import annotations
 
+import dataclasses
 import getpass
 import hashlib
 import os
@@ -38,13 +39,14 @@ from pathlib import Path
 
 import numpy as np
 
-from envs.building import DEFAULT_BUILDING, load_building
+from envs.building import DEFAULT_BUILDING, Building, load_building, replace_params
 
 __all__ = [
     "OFFSET_SPREAD_K",
     "VARIED_PARAMETERS",
     "building_variant",
     "default_variant_directory",
+    "variant_building",
     "variant_calibration",
 ]
 
@@ -90,23 +92,41 @@ def variant_calibration(
         base: the building data file to vary.
 
     Returns:
-        name → value: the base calibration with :data:`VARIED_PARAMETERS` replaced.
+        name → value, every name of :class:`envs.building.Calibration`: the base calibration
+        with :data:`VARIED_PARAMETERS` replaced.
     """
     from envs.calibrate import PARAMETERS  # cheap, but keeps `import envs` free of it
 
     _check(seed, spread)
-    calibration = dict(load_building(Path(base)).calibration)
+    base_calibration = load_building(Path(base)).calibration
     draws = np.random.default_rng(int(seed)).uniform(-1.0, 1.0, len(VARIED_PARAMETERS))
+    varied: dict[str, float] = {}
     for name, u in zip(VARIED_PARAMETERS, draws, strict=True):
         if name not in PARAMETERS:
             continue
         low, high = PARAMETERS[name]
         if name.endswith("_offset"):
-            value = float(calibration.get(name, 0.0)) + u * spread * OFFSET_SPREAD_K
+            value = base_calibration[name] + u * spread * OFFSET_SPREAD_K
         else:
-            value = float(calibration.get(name, 1.0)) * (1.0 + spread) ** u
-        calibration[name] = float(np.clip(value, low, high))
-    return calibration
+            value = base_calibration[name] * (1.0 + spread) ** u
+        varied[name] = float(np.clip(value, low, high))
+    return dict(replace_params(base_calibration, varied, source=f"variant {seed} of {base}"))
+
+
+def variant_building(
+    seed: int, spread: float = 0.25, base: str | Path = DEFAULT_BUILDING
+) -> Building:
+    """Variant ``seed`` as a :class:`~envs.building.Building` (a new one; the cached base
+    building is unchanged), without writing a file.
+
+    Args:
+        seed, spread, base: as for :func:`building_variant`.
+    """
+    building = load_building(Path(base))
+    calibration = replace_params(
+        building.calibration, variant_calibration(seed, spread, base), source=f"variant {seed}"
+    )
+    return dataclasses.replace(building, calibration=calibration)
 
 
 def default_variant_directory() -> Path:

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from envs.building import DEFAULT_BUILDING, load_building
+from envs.building import DEFAULT_BUILDING, load_building, replace_params
 from envs.derive.derive_building import read_eio_sizing
 from envs.derive.derive_sizing import eio_site
 from envs.five_zone_env import FiveZoneEnv
@@ -49,7 +49,7 @@ def test_sited_building_carries_the_sites_values_and_mass_flows():
     sited = sized_for_site(base, tucson.key, tucson.elevation)
     _, table = site_sizing_table()
     assert sited.sizing["site"] == "Tucson"
-    assert sited.sizing["zone_max_flow_m3s"] == table["Tucson"]["zone_max_flow_m3s"]
+    assert sited.sizing["zone_max_flow_m3s"] == tuple(table["Tucson"]["zone_max_flow_m3s"])
     # EnergyPlus's mass flow (its volume at the site's standard density) is the model's.
     mass_eplus = np.asarray(table["Tucson"]["zone_max_flow_m3s"]) * standard_air_density(
         tucson.elevation
@@ -59,7 +59,7 @@ def test_sited_building_carries_the_sites_values_and_mass_flows():
     assert site_flow_factor(sited) == pytest.approx(1.0932 / RHO_AIR, abs=1e-3)
     # The zones' cooling capacity follows the site's terminal sizes.
     pitt_at_tucson = dataclasses.replace(
-        base, sizing={**base.sizing, "air_density": sited.sizing["air_density"]}
+        base, sizing=replace_params(base.sizing, {"air_density": sited.sizing["air_density"]})
     )
     np.testing.assert_allclose(
         design_capacities(sited, None)[1] / design_capacities(pitt_at_tucson, None)[1],
@@ -71,6 +71,7 @@ def test_sizing_is_idempotent_and_refuses_a_second_site():
     base = load_building()
     sited = sized_for_site(base, "NewYork", 5.0)
     assert sized_for_site(sited, "NewYork", 5.0) is sited
+    assert base.sizing["site"] == "" and load_building().sizing["site"] == ""  # base unchanged
     with pytest.raises(ValueError, match="already sized for 'NewYork'"):
         sized_for_site(sited, "Tucson", 809.0)
 

@@ -58,7 +58,7 @@ def test_zero_spread_is_the_base_within_bounds() -> None:
     assert all(
         table[name] == pytest.approx(np.clip(base.get(name, 1.0), *PARAMETERS[name]))
         for name in table
-        if not name.endswith("_offset")
+        if name in PARAMETERS and not name.endswith("_offset")
     )
 
 
