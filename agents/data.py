@@ -65,6 +65,7 @@ from envs.layout import (
     observation_layout,
     split_action,
 )
+from envs.rules import DAYS_PER_YEAR, STEPS_PER_DAY, resolve_setpoint_conflicts
 
 if TYPE_CHECKING:
     from clue_gym.agent import Agent
@@ -82,8 +83,8 @@ __all__ = [
 
 FORMAT = "clue-gym/dataset/1"
 """The ``format`` entry of a saved dataset; a different value is refused on load."""
-_STEPS_PER_DAY = 96
-_YEAR_DAYS = 365
+_STEPS_PER_DAY = STEPS_PER_DAY
+_YEAR_DAYS = DAYS_PER_YEAR
 _ARRAYS = {  # name -> (dtype, trailing shape or None for (obs_dim,))
     "observations": (np.float32, None),
     "actions": (np.float32, (2 * N_ZONES,)),
@@ -429,7 +430,8 @@ class PerturbedSchedule:
 def applied_action(action: np.ndarray) -> np.ndarray:
     """The per-zone setpoints the env applies for ``action`` (its documented rules).
 
-    Clipped to [15, 30] °C; where heating > cooling both become their midpoint.
+    Clipped to [15, 30] °C; where heating > cooling both become their midpoint
+    (:func:`envs.rules.resolve_setpoint_conflicts`).
 
     Args:
         action: ``(..., 10)`` per-zone or ``(..., 2)`` shared setpoints, °C.
@@ -440,9 +442,7 @@ def applied_action(action: np.ndarray) -> np.ndarray:
     heating, cooling = split_action(np.asarray(action, dtype=np.float64))
     heating = np.clip(heating, SETPOINT_LOW, SETPOINT_HIGH)
     cooling = np.clip(cooling, SETPOINT_LOW, SETPOINT_HIGH)
-    conflict = heating > cooling
-    mid = 0.5 * (heating + cooling)
-    heating, cooling = np.where(conflict, mid, heating), np.where(conflict, mid, cooling)
+    heating, cooling = resolve_setpoint_conflicts(heating, cooling)
     return np.concatenate([heating, cooling], axis=-1).astype(np.float32)
 
 

@@ -28,6 +28,7 @@ from envs.layout import (
     join_action,
     observation_layout,
 )
+from envs.rules import SUMMER_BAND, WINTER_BAND, comfort_band
 
 __all__ = ["DefaultSchedule", "SinergymRBC"]
 
@@ -195,14 +196,11 @@ class SinergymRBC(_CalendarController):
         shared_setpoints: emit 2 values ``[heating, cooling]`` instead of 10 per-zone values.
     """
 
-    SUMMER = (23.0, 26.0)
-    """(heating, cooling) °C from June 1 to September 30."""
-    WINTER = (20.0, 23.5)
-    """(heating, cooling) °C on the other days."""
+    SUMMER = SUMMER_BAND
+    """(heating, cooling) °C from June 1 to September 30: the reward's summer comfort band."""
+    WINTER = WINTER_BAND
+    """(heating, cooling) °C on the other days: the winter comfort band."""
 
     def _setpoints(self, **calendar: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        month = calendar["month"]
-        summer = (month >= 6) & (month <= 9)  # Jun 1 .. Sep 30 inclusive, whole months
-        heating = np.where(summer, self.SUMMER[0], self.WINTER[0])
-        cooling = np.where(summer, self.SUMMER[1], self.WINTER[1])
-        return heating, cooling
+        # The setpoints are the comfort band of the month (envs.rules.comfort_band).
+        return comfort_band(calendar["month"])

@@ -39,6 +39,7 @@ import torch
 from agents.clue.features import transitions
 from agents.data import Dataset, collect
 from envs import N_ZONES, parse_period
+from envs.rules import STEPS_PER_DAY
 
 __all__ = [
     "MODELS",
@@ -49,7 +50,7 @@ __all__ = [
 ]
 
 MODELS = ("DE", "GP", "GP-M")
-_STEPS_PER_DAY = 96
+_STEPS_PER_DAY = STEPS_PER_DAY
 _METRICS = ("mae", "accuracy", "precision", "recall")
 
 

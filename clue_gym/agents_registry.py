@@ -31,6 +31,7 @@ from typing import Any
 import gymnasium as gym
 
 from clue_gym.agent import Agent
+from envs.rules import SUMMER_BAND, WINTER_BAND
 
 __all__ = [
     "AgentSpec",
@@ -192,7 +193,8 @@ register_agent(
     "sinergym-rbc",
     _make_sinergym_rbc,
     NoConfig,
-    "Sinergym's RBC5Zone: 23/26 °C from Jun 1 to Sep 30, 20/23.5 °C otherwise",
+    f"Sinergym's RBC5Zone: {SUMMER_BAND[0]:g}/{SUMMER_BAND[1]:g} °C from Jun 1 to Sep 30, "
+    f"{WINTER_BAND[0]:g}/{WINTER_BAND[1]:g} °C otherwise",
 )
 
 

@@ -141,7 +141,8 @@ def compute_metrics(
     Args:
         log: one row per step, the columns of the module docstring; ``comfort_violation_<z>``
             and ``occupied_<z>`` for each zone z = 1..n_zones.
-        step_hours: the step length Δt in hours (0.25 for the five-zone env).
+        step_hours: the step length Δt in hours (the env's ``step_hours``,
+            :data:`envs.rules.STEP_HOURS`).
         floor_area_m2: conditioned floor area for ``energy_kwh_per_m2``.
         tolerance: K; a zone-step violates when its violation exceeds this (≥ 0).
 

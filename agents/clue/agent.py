@@ -45,6 +45,7 @@ from agents.planning.agent import PlanningAgent, load_checkpoint
 from agents.planning.mppi import PlannerFields
 from agents.planning.reward import EffortPowerModel
 from envs import N_ZONES, observation_layout
+from envs.rules import STEPS_PER_DAY
 
 FORMAT = "clue-gym/clue-agent/1"
 
@@ -96,7 +97,7 @@ class CLUEConfig(PlannerFields):
 
 
 def heldout_day_predictions(
-    gp: GPDynamics, steps_per_day: int = 96
+    gp: GPDynamics, steps_per_day: int = STEPS_PER_DAY
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """Each day of the history predicted by the GP conditioned on the other days.
 

@@ -11,7 +11,8 @@ import numpy as np
 import pandas as pd
 from stable_baselines3.common.callbacks import BaseCallback
 
-from agents.model_free.curves import COLUMNS, STEPS_PER_DAY
+from agents.model_free.curves import COLUMNS
+from envs.rules import STEPS_PER_DAY
 
 __all__ = ["KeepBest", "LearningCurve", "RecordEval"]
 

@@ -19,7 +19,7 @@ from os import PathLike
 
 import pandas as pd
 
-__all__ = ["COLUMNS", "STEPS_PER_DAY", "plot_learning_curve"]
+__all__ = ["COLUMNS", "plot_learning_curve"]
 
 COLUMNS = (
     "source",
@@ -33,7 +33,6 @@ COLUMNS = (
     "start_day",
     "wall_seconds",
 )
-STEPS_PER_DAY = 96
 
 
 def plot_learning_curve(curve: pd.DataFrame, path: str | PathLike[str], title: str = "") -> None:

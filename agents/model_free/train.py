@@ -40,6 +40,7 @@ from agents.model_free.hyperparams import Algo, Hyperparams, PPOHyperparams, loa
 from agents.model_free.normalization import ObsNormalizer
 from agents.model_free.wrappers import ComfortStats, RandomStartEnv, UnitAction
 from agents.provenance import git_revision, jsonable
+from envs.rules import DAYS_PER_YEAR, STEPS_PER_DAY
 
 __all__ = ["TrainConfig", "TrainResult", "fit_budget", "start_days", "train"]
 
@@ -98,7 +99,7 @@ def period_days(period: str) -> np.ndarray:
             f"period {period!r} is not year, a month (jan .. dec) or MM-DD:DAYS "
             f"(02-01:14 is two weeks from February 1)"
         ) from None
-    return (first // 96 + np.arange(n_steps // 96)) % 365 + 1
+    return (first // STEPS_PER_DAY + np.arange(n_steps // STEPS_PER_DAY)) % DAYS_PER_YEAR + 1
 
 
 def start_days(train_period: str, eval_period: str | None, episode_days: int) -> np.ndarray:

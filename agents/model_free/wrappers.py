@@ -18,6 +18,7 @@ import gymnasium as gym
 import numpy as np
 
 from envs.layout import SETPOINT_HIGH, SETPOINT_LOW
+from envs.rules import STEPS_PER_DAY
 
 __all__ = [
     "VIOLATION_TOLERANCE_K",
@@ -174,7 +175,7 @@ class ComfortStats(gym.Wrapper):
                     self._occupied_violations / self._occupied if self._occupied else float("nan")
                 ),
                 "episode_energy_kwh": self._energy,
-                "episode_days": zone_steps / violating.size / 96.0,
+                "episode_days": zone_steps / violating.size / STEPS_PER_DAY,
             }
             info = {**info, **self.last_episode}
         return obs, reward, terminated, truncated, info

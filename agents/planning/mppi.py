@@ -32,6 +32,8 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 import torch
 
+from envs.rules import resolve_setpoint_conflicts
+
 
 @runtime_checkable
 class DynamicsModel(Protocol):
@@ -200,11 +202,9 @@ class MPPIPlanner:
         actions = torch.minimum(torch.maximum(mu + noise, self.low), self.high)
         if self.pairs is not None:
             h, k = self.pairs[:, 0], self.pairs[:, 1]
-            heat, cool = actions[..., h], actions[..., k]
-            mid = 0.5 * (heat + cool)
-            conflict = heat > cool
-            actions[..., h] = torch.where(conflict, mid, heat)
-            actions[..., k] = torch.where(conflict, mid, cool)
+            actions[..., h], actions[..., k] = resolve_setpoint_conflicts(
+                actions[..., h], actions[..., k], where=torch.where
+            )
         return actions, actions - mu
 
     def _grouped(self, values: torch.Tensor) -> torch.Tensor:

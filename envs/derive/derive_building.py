@@ -34,7 +34,6 @@ from pathlib import Path
 
 from envs.schedules import parse_compact, schedule_to_dict
 
-RHO_AIR = 1.204  # kg/m³ at 20 °C
 CP_AIR = 1006.0  # J/(kg K)
 R_SE = 0.04
 R_SI_WALL, R_SI_UP, R_SI_DOWN = 0.13, 0.10, 0.17
@@ -583,11 +582,13 @@ def build_toml(ep: dict, source_name: str, source_sha: str) -> str:
         "(the VAV terminals' own)"
     )
     w(
-        f"terminal_oa_per_area = {tdsoa['outdoor_air_flow_per_zone_floor_area']}  # m³/(s m²) floor, "
+        f"terminal_oa_per_area = {tdsoa['outdoor_air_flow_per_zone_floor_area']}  "
+        "# m³/(s m²) floor, "
         f"{term['design_specification_outdoor_air_object_name']}"
     )
     w(
-        f"terminal_oa_schedule = {tsched[3]}  # {tdsoa['outdoor_air_schedule_name']} (constant): the "
+        f"terminal_oa_schedule = {tsched[3]}  "
+        f"# {tdsoa['outdoor_air_schedule_name']} (constant): the "
         "terminals' minimum flow is at least this OA / the air loop's OA fraction"
     )
     w(

@@ -11,13 +11,20 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from envs.layout import N_ZONES, SETPOINT_HIGH, SETPOINT_LOW, ZONE_NAMES
+from envs.layout import N_ZONES, ZONE_NAMES
+from envs.rules import (
+    SETPOINT_HIGH,
+    SETPOINT_LOW,
+    STEP_SECONDS,
+    STEPS_PER_HOUR,  # noqa: F401  (re-exported to envs.energyplus.runner)
+    YEAR_STEPS,
+    resolve_setpoint_conflicts,
+)
 from envs.schedules import default_setpoints
 
 YEAR = 1991
-STEPS_PER_HOUR = 4
-N_STEPS = 8760 * STEPS_PER_HOUR
-STEP = pd.Timedelta(minutes=60 // STEPS_PER_HOUR)
+N_STEPS = YEAR_STEPS
+STEP = pd.Timedelta(seconds=STEP_SECONDS)
 
 
 def _frozen(value: np.ndarray, name: str) -> np.ndarray:
@@ -141,14 +148,12 @@ class SetpointSchedule:
         if a.shape[1] == 2:
             a = np.repeat(a, N_ZONES, axis=1)
         a = np.clip(a, SETPOINT_LOW, SETPOINT_HIGH)
-        heat, cool = a[:, :N_ZONES], a[:, N_ZONES:]
-        mid = 0.5 * (heat + cool)
-        conflict = heat > cool
         base = cls.building_default()
         heating, cooling = base.heating.copy(), base.cooling.copy()
         window = slice(start_step, start_step + n)
-        heating[window] = np.where(conflict, mid, heat)
-        cooling[window] = np.where(conflict, mid, cool)
+        heating[window], cooling[window] = resolve_setpoint_conflicts(
+            a[:, :N_ZONES], a[:, N_ZONES:]
+        )
         return cls(
             heating,
             cooling,
