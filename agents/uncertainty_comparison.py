@@ -39,7 +39,7 @@ import torch
 from agents.clue.features import transitions
 from agents.data import Dataset, collect
 from envs import N_ZONES, parse_period
-from envs.rules import STEPS_PER_DAY
+from envs.rules import DAYS_PER_YEAR, STEPS_PER_DAY
 
 __all__ = [
     "MODELS",
@@ -188,7 +188,7 @@ def _histories(
     days = math.ceil(config.train_steps / _STEPS_PER_DAY)
     train = collect(city, days=days, before=month, seed=seed)
     start_day = parse_period(month)[0] // _STEPS_PER_DAY  # 0-based day of the year
-    after = (start_day + config.eval_days) % 365 + 1  # the day after the evaluated days
+    after = (start_day + config.eval_days) % DAYS_PER_YEAR + 1  # the day after the evaluated days
     test = collect(city, days=config.eval_days, before=(after, 1), seed=1000 + seed)
     keep = slice(len(train) - config.train_steps, None)
     train = Dataset(

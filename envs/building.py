@@ -481,7 +481,6 @@ def _zone(d: Mapping[str, Any], i: int, p: Path) -> Zone:
     )
 
 
-@lru_cache(maxsize=8)
 def load_building(path: str | Path | None = None) -> Building:
     """Load a building data file (default: the shipped five-zone building).
 
@@ -504,6 +503,11 @@ def load_building(path: str | Path | None = None) -> Building:
             f"building file {p} not found; omit the path for the shipped five-zone building "
             f"({DEFAULT_BUILDING}) or derive one with `python -m envs.derive.derive_building`"
         )
+    return _load(p.resolve())  # one cache entry per file, however its path is written
+
+
+@lru_cache(maxsize=8)
+def _load(p: Path) -> Building:
     raw = tomllib.loads(p.read_text())
     for section in _SECTIONS:
         if section not in raw:

@@ -113,7 +113,7 @@ def start_days(train_period: str, eval_period: str | None, episode_days: int) ->
     days = period_days(train_period)
     if eval_period:
         held_out = set(period_days(eval_period).tolist())
-        covered = (days[:, None] - 1 + np.arange(episode_days)) % 365 + 1
+        covered = (days[:, None] - 1 + np.arange(episode_days)) % DAYS_PER_YEAR + 1
         days = days[~np.isin(covered, list(held_out)).any(axis=1)]
     if days.size == 0:
         raise ValueError(

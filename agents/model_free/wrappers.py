@@ -18,7 +18,7 @@ import gymnasium as gym
 import numpy as np
 
 from envs.layout import SETPOINT_HIGH, SETPOINT_LOW
-from envs.rules import STEPS_PER_DAY
+from envs.rules import DAYS_PER_YEAR, STEPS_PER_DAY
 
 __all__ = [
     "VIOLATION_TOLERANCE_K",
@@ -94,8 +94,11 @@ class RandomStartEnv(gym.Env):
         if "period" in env_kwargs:
             raise ValueError("RandomStartEnv chooses the period; drop 'period' from env_kwargs")
         self.start_days = np.asarray(start_days, dtype=int)
-        if self.start_days.size == 0 or self.start_days.min() < 1 or self.start_days.max() > 365:
-            raise ValueError(f"start_days must be non-empty days in 1..365, got {start_days}")
+        days = self.start_days
+        if days.size == 0 or days.min() < 1 or days.max() > DAYS_PER_YEAR:
+            raise ValueError(
+                f"start_days must be non-empty days in 1..{DAYS_PER_YEAR}, got {start_days}"
+            )
         if episode_days < 1:
             raise ValueError(f"episode_days must be >= 1, got {episode_days}")
         self.env_id, self.episode_days = env_id, int(episode_days)

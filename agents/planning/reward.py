@@ -34,7 +34,8 @@ import numpy as np
 import torch
 
 from envs import N_ZONES
-from envs.reward import LAMBDA_E, LAMBDA_T, REWARD_WEIGHTS, comfort_band
+from envs.reward import LAMBDA_E, LAMBDA_T, REWARD_WEIGHTS
+from envs.rules import comfort_band
 
 
 def _efforts(temperature: np.ndarray | torch.Tensor, action: np.ndarray | torch.Tensor):
