@@ -22,8 +22,9 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from functools import cache, lru_cache
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, TypeVar, cast
 
+from envs.frozen import FrozenMap
 from envs.schedules import Schedule, schedule_from_dict
 
 __all__ = [
@@ -49,39 +50,7 @@ __all__ = [
 DEFAULT_BUILDING = Path(__file__).parent / "buildings" / "five_zone.toml"
 RHO_AIR = 1.204  # kg/m³: the model's flows are volumes of air at this density (20 °C)
 
-K = TypeVar("K")
-V = TypeVar("V")
 P = TypeVar("P", bound="Params")
-
-
-class FrozenMap(Mapping[K, V]):
-    """A read-only, hashable, picklable dict (``types.MappingProxyType`` cannot be pickled)."""
-
-    __slots__ = ("_data",)
-
-    def __init__(self, data: Mapping[K, V] | None = None) -> None:
-        self._data: dict[K, V] = dict(data or {})
-
-    def __getitem__(self, key: K) -> V:
-        return self._data[key]
-
-    def __iter__(self) -> Iterator[K]:
-        return iter(self._data)
-
-    def __len__(self) -> int:
-        return len(self._data)
-
-    def __hash__(self) -> int:
-        return hash(tuple(self._data.items()))
-
-    def __repr__(self) -> str:
-        return f"FrozenMap({self._data!r})"
-
-    def __getstate__(self) -> dict[K, V]:
-        return self._data
-
-    def __setstate__(self, state: dict[K, V]) -> None:
-        self._data = state
 
 
 class Params(Mapping[str, Any]):
@@ -146,7 +115,7 @@ def params_from(cls: type[P], raw: Mapping[str, Any], section: str, source: str 
             raise ValueError(
                 f"unknown key {key!r} in [{section}] of {source}; known keys: {', '.join(types_)}"
             )
-    required = [f.name for f in dataclasses.fields(cls) if _is_required(f)]
+    required = [f.name for f in dataclasses.fields(cast(Any, cls)) if _is_required(f)]
     missing = [k for k in required if k not in raw]
     if missing:
         raise ValueError(

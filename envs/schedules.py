@@ -16,9 +16,12 @@ Saturday *and* Sunday (21.1/23.9 °C 7:00–13:00, then 12.8/32.2 °C); we follo
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+
+from envs.frozen import FrozenMap
 
 DAY_TYPES = ("weekday", "weekend", "holiday")
 
@@ -60,12 +63,17 @@ class Schedule:
     Attributes:
         name: the epJSON schedule name.
         through: ``(m,)`` day-of-year (1..365) at which each period ends (``Through: MM/DD``).
-        days: per period, a mapping day type → :class:`DayProfile`.
+        days: per period, a read-only mapping day type → :class:`DayProfile`.
     """
 
     name: str
     through: tuple[int, ...]
-    days: tuple[dict[str, DayProfile], ...]
+    days: tuple[Mapping[str, DayProfile], ...]
+
+    def __post_init__(self) -> None:
+        # Schedules live in the cached, shared building: no caller may change one in place.
+        object.__setattr__(self, "through", tuple(self.through))
+        object.__setattr__(self, "days", tuple(FrozenMap(d) for d in self.days))
 
     def evaluate(
         self, day_of_year: np.ndarray, hour: np.ndarray, day_type: np.ndarray

@@ -20,7 +20,6 @@ from envs.building import (
     Building,
     Calibration,
     Constructions,
-    FrozenMap,
     Hvac,
     Model,
     Params,
@@ -33,6 +32,7 @@ from envs.building import (
 )
 from envs.calibrate import with_calibration
 from envs.derive.derive_building import main as derive_building
+from envs.frozen import FrozenMap
 from envs.sizing import sized_for_site
 from envs.variants import variant_building, variant_calibration
 
@@ -57,6 +57,7 @@ def _fresh() -> Building:
 def _mappings(b: Building) -> dict[str, object]:
     out: dict[str, object] = {s: getattr(b, s) for s in SECTIONS}
     out["schedules"] = b.schedules
+    out["schedules.occupy_1.days[0]"] = b.schedules["occupy_1"].days[0]
     out.update({f"zones[{i}].interior_walls": z.interior_walls for i, z in enumerate(b.zones)})
     return out
 
@@ -81,7 +82,9 @@ def _add_to(section: str, line: str):
 
 
 # -- read-only ---------------------------------------------------------------------------------
-@pytest.mark.parametrize("name", [*SECTIONS, "schedules", "zones[0].interior_walls"])
+@pytest.mark.parametrize(
+    "name", [*SECTIONS, "schedules", "schedules.occupy_1.days[0]", "zones[0].interior_walls"]
+)
 def test_mutating_a_parameter_mapping_raises_type_error(name: str) -> None:
     building = load_building()
     mapping = _mappings(building)[name]
