@@ -18,13 +18,13 @@ from __future__ import annotations
 import dataclasses
 import tomllib
 import typing
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
-from functools import cache, lru_cache
+from functools import lru_cache
 from pathlib import Path
-from typing import Any, TypeVar, cast
+from typing import Any
 
-from envs.frozen import FrozenMap
+from envs.frozen import FrozenMap, Params, coerce_value, field_types, params_from, replace_params
 from envs.schedules import Schedule, schedule_from_dict
 
 __all__ = [
@@ -49,98 +49,6 @@ __all__ = [
 
 DEFAULT_BUILDING = Path(__file__).parent / "buildings" / "five_zone.toml"
 RHO_AIR = 1.204  # kg/m³: the model's flows are volumes of air at this density (20 °C)
-
-P = TypeVar("P", bound="Params")
-
-
-class Params(Mapping[str, Any]):
-    """A frozen dataclass of parameters that also reads as a read-only mapping of its fields.
-
-    ``p["name"]`` is ``p.name``; ``p["name"] = x`` raises TypeError and ``p.name = x``
-    ``dataclasses.FrozenInstanceError``. Build a changed copy with :func:`replace_params`.
-    """
-
-    def __getitem__(self, key: str) -> Any:
-        if key not in _field_types(type(self)):
-            raise KeyError(key)
-        return getattr(self, key)
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(_field_types(type(self)))
-
-    def __len__(self) -> int:
-        return len(_field_types(type(self)))
-
-
-@cache
-def _field_types(cls: type) -> dict[str, Any]:
-    hints = typing.get_type_hints(cls)
-    return {f.name: hints[f.name] for f in dataclasses.fields(cls)}
-
-
-def _coerce(value: Any, kind: Any, where: str) -> Any:
-    """``value`` as the field type ``kind`` (float, int, bool, str or a tuple of one of them)."""
-    if typing.get_origin(kind) is tuple:
-        if not isinstance(value, list | tuple):
-            raise TypeError(f"{where} must be a list, got {value!r}")
-        item = typing.get_args(kind)[0]
-        return tuple(_coerce(v, item, where) for v in value)
-    ok = {
-        float: isinstance(value, int | float) and not isinstance(value, bool),
-        int: isinstance(value, int) and not isinstance(value, bool),
-        bool: isinstance(value, bool),
-        str: isinstance(value, str),
-    }[kind]
-    if not ok:
-        raise TypeError(f"{where} must be a {kind.__name__}, got {value!r}")
-    return kind(value)
-
-
-def params_from(cls: type[P], raw: Mapping[str, Any], section: str, source: str | Path) -> P:
-    """Validate a table of a building file into the dataclass ``cls``.
-
-    Args:
-        cls: a :class:`Params` dataclass.
-        raw: the table, name → value (TOML types: numbers, strings, booleans, lists).
-        section: the table's name, for the messages (``"hvac"``, ``"zones[2]"``).
-        source: the file (or function) the table came from, for the messages.
-
-    Raises:
-        ValueError: a key ``cls`` does not know, or a required key missing.
-        TypeError: a value of the wrong type.
-    """
-    types_ = _field_types(cls)
-    for key in raw:
-        if key not in types_:
-            raise ValueError(
-                f"unknown key {key!r} in [{section}] of {source}; known keys: {', '.join(types_)}"
-            )
-    required = [f.name for f in dataclasses.fields(cast(Any, cls)) if _is_required(f)]
-    missing = [k for k in required if k not in raw]
-    if missing:
-        raise ValueError(
-            f"[{section}] of {source} lacks {', '.join(missing)}; regenerate the file "
-            "with `python -m envs.derive.derive_building`"
-        )
-    values = {k: _coerce(v, types_[k], f"{k} in [{section}] of {source}") for k, v in raw.items()}
-    return cls(**values)
-
-
-def _is_required(f: dataclasses.Field[Any]) -> bool:
-    return f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
-
-
-def replace_params(
-    params: P, values: Mapping[str, Any], source: str | Path = "replace_params"
-) -> P:
-    """A copy of ``params`` with ``values`` replaced, validated as at load (the original is kept).
-
-    Raises:
-        ValueError: a key the dataclass does not know.
-        TypeError: a value of the wrong type.
-    """
-    section = type(params).__name__.lower()
-    return params_from(type(params), {**params, **values}, section, source)
 
 
 # -- sections --------------------------------------------------------------------------------
@@ -411,13 +319,13 @@ def _scalar(raw: Mapping[str, Any], key: str, kind: type, section: str, p: Path)
             f"[{section}] of {p} lacks {key}; regenerate the file with "
             "`python -m envs.derive.derive_building`"
         )
-    return _coerce(raw[key], kind, f"{key} in [{section}] of {p}")
+    return coerce_value(raw[key], kind, f"{key} in [{section}] of {p}")
 
 
 def _zone(d: Mapping[str, Any], i: int, p: Path) -> Zone:
     section = f"zones[{i}]"
     _refuse_unknown(d, _ZONE_SCALARS | {"interior_walls", "walls"}, section, p)
-    hints = _field_types(Zone)
+    hints = field_types(Zone)
     scalars = {k: _scalar(d, k, hints[k], section, p) for k in sorted(_ZONE_SCALARS)}
     walls = []
     for j, w in enumerate(d.get("walls", [])):
@@ -440,7 +348,7 @@ def _zone(d: Mapping[str, Any], i: int, p: Path) -> Zone:
             "regenerate the file with `python -m envs.derive.derive_building`"
         )
     interior = {
-        int(k): _coerce(v, float, f"interior_walls.{k} in [{section}] of {p}")
+        int(k): coerce_value(v, float, f"interior_walls.{k} in [{section}] of {p}")
         for k, v in d["interior_walls"].items()
     }
     return Zone(
@@ -497,7 +405,7 @@ def _load(p: Path) -> Building:
     _refuse_unknown(sch, (*schedules, "activity_w_per_person"), "schedules", p)
     _refuse_unknown(raw["ground"], ("monthly_temperature",), "ground", p)
     ground = _scalar(raw["ground"], "monthly_temperature", tuple[float, ...], "ground", p)
-    holidays = _coerce(meta.get("holidays", []), tuple[str, ...], f"holidays in [meta] of {p}")
+    holidays = coerce_value(meta.get("holidays", []), tuple[str, ...], f"holidays in [meta] of {p}")
     return Building(
         source=_scalar(meta, "source", str, "meta", p),
         north_axis_deg=_scalar(meta, "north_axis_deg", float, "meta", p),
