@@ -39,6 +39,7 @@ import torch
 from agents.data import Dataset, collect
 from agents.features import transitions
 from envs import N_ZONES, parse_period
+from envs.rules import DAYS_PER_YEAR, STEPS_PER_DAY
 
 __all__ = [
     "MODELS",
@@ -49,7 +50,7 @@ __all__ = [
 ]
 
 MODELS = ("DE", "GP", "GP-M")
-_STEPS_PER_DAY = 96
+_STEPS_PER_DAY = STEPS_PER_DAY
 _METRICS = ("mae", "accuracy", "precision", "recall")
 
 
@@ -187,7 +188,7 @@ def _histories(
     days = math.ceil(config.train_steps / _STEPS_PER_DAY)
     train = collect(city, days=days, before=month, seed=seed)
     start_day = parse_period(month)[0] // _STEPS_PER_DAY  # 0-based day of the year
-    after = (start_day + config.eval_days) % 365 + 1  # the day after the evaluated days
+    after = (start_day + config.eval_days) % DAYS_PER_YEAR + 1  # the day after the evaluated days
     test = collect(city, days=config.eval_days, before=(after, 1), seed=1000 + seed)
     keep = slice(len(train) - config.train_steps, None)
     train = Dataset(
