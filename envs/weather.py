@@ -10,6 +10,30 @@ Choices made here (they are part of the environment's definition):
 * **One calendar year.** Every weather here has exactly 8760 hourly rows, Jan 1 01:00 .. Dec 31
   24:00. Feb 29 rows of leap-year files are dropped. Step times use the year 1991, the
   building's RunPeriod year (non-leap, Jan 1 1991 is a Tuesday).
+* **Accepted values.** :func:`read_epw` refuses (ValueError naming the file, the line and the
+  field) a malformed row, a missing-value code, and any value outside these ranges
+  (:data:`HOURLY_FIELDS`; both ends accepted). Temperatures, humidity, pressure and wind are
+  the EnergyPlus EPW data dictionary's ranges; it bounds radiation only below, so the upper
+  limits here are physical ones (no hourly mean exceeds the extraterrestrial 1408 W/m²; a black
+  sky at 70 °C emits 785 W/m² of infrared):
+
+  ==============  =====  ===================================  ========  ========  =======
+  field           EPW #  EPW name                             unit      low       high
+  ==============  =====  ===================================  ========  ========  =======
+  dry_bulb        7      Dry Bulb Temperature                 °C        -70       70
+  dew_point       8      Dew Point Temperature                °C        -70       70
+  rel_humidity    9      Relative Humidity                    %         0         110
+  pressure        10     Atmospheric Station Pressure         Pa        31,000    120,000
+  horizontal_ir   13     Horizontal Infrared Radiation        W/m²      0         1000
+  ghi             14     Global Horizontal Radiation          W/m²      0         1500
+  dni             15     Direct Normal Radiation              W/m²      0         1500
+  dhi             16     Diffuse Horizontal Radiation         W/m²      0         1500
+  wind_direction  21     Wind Direction                       °         0         360
+  wind_speed      22     Wind Speed                           m/s       0         40
+  ==============  =====  ===================================  ========  ========  =======
+
+  The LOCATION header's latitude (-90..90), longitude (-180..180), time zone (-12..14 h) and
+  elevation (-1000..9999.9 m) are checked too; month, day and hour must be integers.
 * **Shipped cities.** :func:`load_city` reads ``data/weather/<key>.npz`` next to this module,
   made by ``python -m envs.derive.derive_weather`` from the EPW files (see ``PROVENANCE.md``
   there). Arrays are stored as float32; the loader rounds them to 2 decimals in float64, which
@@ -80,19 +104,62 @@ WMO_KEYS: dict[str, str] = {
     "024600": "Stockholm",
 }
 
-#: HourlyWeather field -> (pvlib read_epw column, EPW "missing" code: values >= it are missing).
-HOURLY_FIELDS: dict[str, tuple[str, float]] = {
-    "dry_bulb": ("temp_air", 99.9),
-    "dew_point": ("temp_dew", 99.9),
-    "rel_humidity": ("relative_humidity", 999.0),
-    "pressure": ("atmospheric_pressure", 999999.0),
-    "wind_speed": ("wind_speed", 999.0),
-    "wind_direction": ("wind_direction", 999.0),
-    "ghi": ("ghi", 9999.0),
-    "dni": ("dni", 9999.0),
-    "dhi": ("dhi", 9999.0),
-    "horizontal_ir": ("ghi_infrared", 9999.0),
+#: Fields of an EPW data row (EnergyPlus Auxiliary Programs, "EnergyPlus Weather File (EPW)
+#: Data Dictionary"); a data row has 35 comma-separated fields.
+EPW_N_FIELDS = 35
+#: 0-based positions of the calendar fields of a data row.
+EPW_MONTH, EPW_DAY, EPW_HOUR = 1, 2, 3
+#: Lines before the first data row (LOCATION .. DATA PERIODS).
+EPW_HEADER_LINES = 8
+
+
+@dataclass(frozen=True)
+class EpwField:
+    """One EPW field that clue-gym reads, with the range of values it accepts.
+
+    Attributes:
+        column: 0-based position in the EPW data row.
+        title: The field's name in the EPW data dictionary.
+        unit: Unit of the values.
+        low, high: Accepted range, inclusive; a value outside it is a ValueError.
+        missing: EPW "missing" code: values >= it are missing (also a ValueError).
+    """
+
+    column: int
+    title: str
+    unit: str
+    low: float
+    high: float
+    missing: float
+
+
+#: Solar irradiance above which no hourly mean is physical, W/m²: the extraterrestrial
+#: irradiance is at most 1361 W/m² x 1.034 (perihelion) = 1408 W/m² normal to the sun; the
+#: margin leaves room for measurement error.
+SOLAR_MAX = 1500.0
+
+#: HourlyWeather field -> its EPW field and accepted range (the module docstring's table).
+#: Temperatures, humidity, pressure, wind: the EPW data dictionary's ranges (it has the
+#: temperatures' and pressure's ends exclusive; here both ends are accepted). Radiation: the
+#: dictionary's minimum 0 and :data:`SOLAR_MAX`; horizontal infrared: 0 to 1000 W/m² (a black
+#: sky at 70 °C emits 785 W/m²).
+HOURLY_FIELDS: dict[str, EpwField] = {
+    "dry_bulb": EpwField(6, "Dry Bulb Temperature", "°C", -70.0, 70.0, 99.9),
+    "dew_point": EpwField(7, "Dew Point Temperature", "°C", -70.0, 70.0, 99.9),
+    "rel_humidity": EpwField(8, "Relative Humidity", "%", 0.0, 110.0, 999.0),
+    "pressure": EpwField(9, "Atmospheric Station Pressure", "Pa", 31000.0, 120000.0, 999999.0),
+    "wind_speed": EpwField(21, "Wind Speed", "m/s", 0.0, 40.0, 999.0),
+    "wind_direction": EpwField(20, "Wind Direction", "°", 0.0, 360.0, 999.0),
+    "ghi": EpwField(13, "Global Horizontal Radiation", "W/m²", 0.0, SOLAR_MAX, 9999.0),
+    "dni": EpwField(14, "Direct Normal Radiation", "W/m²", 0.0, SOLAR_MAX, 9999.0),
+    "dhi": EpwField(15, "Diffuse Horizontal Radiation", "W/m²", 0.0, SOLAR_MAX, 9999.0),
+    "horizontal_ir": EpwField(
+        12, "Horizontal Infrared Radiation Intensity", "W/m²", 0.0, 1000.0, 9999.0
+    ),
 }
+#: A data row must hold at least the fields up to the last one read (older files may omit
+#: trailing fields that clue-gym does not use).
+EPW_MIN_FIELDS = max(f.column for f in HOURLY_FIELDS.values()) + 1
 STATE_FIELDS = ("dry_bulb", "rel_humidity", "wind_speed", "pressure", "horizontal_ir")
 RADIATION_FIELDS = ("ghi", "dni", "dhi")
 
@@ -217,8 +284,112 @@ def _clean(text: str) -> str:
     return re.sub(r"\s+", " ", text).strip()
 
 
+#: LOCATION header field -> (0-based position, unit, low, high): the EPW data dictionary's.
+LOCATION_FIELDS: dict[str, tuple[int, str, float, float]] = {
+    "latitude": (6, "°", -90.0, 90.0),
+    "longitude": (7, "°", -180.0, 180.0),
+    "tz_hours": (8, "h", -12.0, 14.0),
+    "elevation": (9, "m", -1000.0, 9999.9),
+}
+
+
+def _location(path: Path, line: str) -> Location:
+    """The LOCATION header (line 1): ``LOCATION,city,state,country,source,WMO,lat,lon,tz,elev``."""
+    parts = line.rstrip("\r\n").split(",")
+    if parts[0].strip().upper() != "LOCATION" or len(parts) < 10:
+        raise ValueError(
+            f"weather file {path}, line 1: expected the EPW LOCATION header "
+            "'LOCATION,city,state,country,source,WMO,latitude,longitude,time zone,elevation', "
+            f"got {line[:80]!r}"
+        )
+    values = {}
+    for name, (col, unit, low, high) in LOCATION_FIELDS.items():
+        try:
+            value = float(parts[col])
+        except ValueError:
+            raise ValueError(
+                f"weather file {path}, line 1, field {name}: {parts[col]!r} is not a number"
+            ) from None
+        if not low <= value <= high:
+            raise ValueError(
+                f"weather file {path}, line 1, field {name}: {value:g} {unit} is outside "
+                f"[{low:g}, {high:g}]"
+            )
+        values[name] = value
+    wmo = _clean(parts[5])
+    station = ", ".join(p for p in (_clean(parts[i]) for i in (1, 2, 3)) if p.strip("-"))
+    return Location(
+        key=WMO_KEYS.get(wmo, path.stem), station=station, wmo=wmo, source=path.name, **values
+    )
+
+
+def _data_rows(path: Path, lines: list[str]) -> tuple[np.ndarray, np.ndarray, list[list[str]]]:
+    """Split the data rows: (file line numbers (n,), month/day/hour (n, 3) int, row cells)."""
+    while lines and not lines[-1].strip():
+        lines.pop()  # trailing blank lines
+    numbers, cells = [], []
+    for n, line in enumerate(lines[EPW_HEADER_LINES:], start=EPW_HEADER_LINES + 1):
+        row = line.split(",")
+        if len(row) < EPW_MIN_FIELDS:
+            raise ValueError(
+                f"weather file {path}, line {n}: {len(row)} comma-separated fields, an EPW data "
+                f"row has {EPW_N_FIELDS} (this reader needs the first {EPW_MIN_FIELDS}, up to "
+                "Wind Speed)"
+            )
+        numbers.append(n)
+        cells.append(row)
+    calendar = np.empty((len(cells), 3), dtype=np.int64)
+    for j, (name, col) in enumerate((("month", EPW_MONTH), ("day", EPW_DAY), ("hour", EPW_HOUR))):
+        for i, row in enumerate(cells):
+            try:
+                calendar[i, j] = int(row[col])
+            except ValueError:
+                raise ValueError(
+                    f"weather file {path}, line {numbers[i]}, field {name}: {row[col]!r} is not "
+                    "an integer"
+                ) from None
+    return np.array(numbers, dtype=np.int64), calendar, cells
+
+
+def _field_values(
+    path: Path, name: str, spec: EpwField, lines: np.ndarray, cells: list[list[str]]
+) -> np.ndarray:
+    """One field's values (n,) float64, checked against its missing code and range."""
+    raw = [row[spec.column].strip() for row in cells]
+    values = np.empty(len(raw))
+    for i, text in enumerate(raw):
+        try:
+            values[i] = float(text)
+        except ValueError:
+            values[i] = np.nan
+        if not np.isfinite(values[i]):
+            raise ValueError(
+                f"weather file {path}, line {lines[i]}, field {name} ({spec.title}): {text!r} is "
+                "not a number"
+            )
+    where = f"weather file {path}, line {{}}, field {name} ({spec.title}): {{}}"
+    missing = np.flatnonzero(values >= spec.missing)
+    if missing.size:
+        i = missing[0]
+        raise ValueError(
+            where.format(lines[i], raw[i]) + f" is the EPW missing-value code (>= "
+            f"{spec.missing:g}), in {missing.size} rows; fill the gaps (e.g. with the EnergyPlus "
+            "Weather Converter) before using the file"
+        )
+    bad = np.flatnonzero((values < spec.low) | (values > spec.high))
+    if bad.size:
+        i = bad[0]
+        more = f" (and {bad.size - 1} more rows)" if bad.size > 1 else ""
+        raise ValueError(
+            where.format(lines[i], raw[i]) + f" {spec.unit} is outside [{spec.low:g}, "
+            f"{spec.high:g}]{more}; these ranges (envs.weather.HOURLY_FIELDS) are physical "
+            "limits, so the file is wrong there"
+        )
+    return values
+
+
 def read_epw(path: str | os.PathLike[str]) -> HourlyWeather:
-    """Read any EPW file into an :class:`HourlyWeather` (via ``pvlib.iotools.read_epw``).
+    """Read any EPW file into an :class:`HourlyWeather`, checking every value it reads.
 
     Args:
         path: Path of the ``.epw`` file.
@@ -228,59 +399,45 @@ def read_epw(path: str | os.PathLike[str]) -> HourlyWeather:
 
     Raises:
         FileNotFoundError: ``path`` is not a file.
-        ValueError: The file cannot be parsed, is not one full year of hourly rows from Jan 1
-            01:00 to Dec 31 24:00, or has missing-value codes / NaN in a variable used here.
+        ValueError: naming the file, line and field: a malformed LOCATION header or data row
+            (too few fields, a non-number), rows that are not one full year of hourly rows
+            from Jan 1 01:00 to Dec 31 24:00, a missing-value code, or a value outside the
+            physical range of :data:`HOURLY_FIELDS` (the module docstring's table).
     """
-    from pvlib.iotools import read_epw as pvlib_read_epw  # lazy: pvlib takes ~0.7 s to import
-
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(
             f"EPW file not found: {path}. For the weather shipped with clue-gym use "
             f"envs.weather.load_city(key) with a key from envs.weather.CITIES: {', '.join(CITIES)}"
         )
-    try:
-        # A leap year as coerce_year lets files with Feb 29 rows parse whatever their year.
-        data, meta = pvlib_read_epw(path, coerce_year=2000)
-    except Exception as exc:  # pvlib/pandas raise many types for malformed files
-        raise ValueError(f"could not parse EPW file {path}: {exc}") from exc
-    data = data[~((data["month"] == 2) & (data["day"] == 29))]
-    if len(data) != HOURS_PER_YEAR:
-        raise ValueError(
-            f"EPW file {path} has {len(data)} hourly rows (without Feb 29), "
-            f"expected {HOURS_PER_YEAR}: truncated, sub-hourly or not one year"
-        )
+    lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
+    if not lines:
+        raise ValueError(f"weather file {path} is empty; expected an EPW file")
+    location = _location(path, lines[0])
+    numbers, calendar, cells = _data_rows(path, lines)
+    keep = ~((calendar[:, 0] == 2) & (calendar[:, 1] == 29))
+    numbers, calendar = numbers[keep], calendar[keep]
+    cells = [row for row, k in zip(cells, keep, strict=True) if k]
     start = pd.date_range(f"{YEAR}-01-01", periods=HOURS_PER_YEAR, freq="h")
     want = np.column_stack([start.month, start.day, start.hour + 1])
-    wrong = np.flatnonzero((data[["month", "day", "hour"]].to_numpy() != want).any(axis=1))
+    n = min(len(cells), HOURS_PER_YEAR)
+    wrong = np.flatnonzero((calendar[:n] != want[:n]).any(axis=1))
     if wrong.size:
+        i = wrong[0]
         raise ValueError(
-            f"EPW file {path}: data row {wrong[0] + 1} is not month/day/hour "
-            f"{tuple(want[wrong[0]].tolist())}; rows must run Jan 1 hour 1 .. Dec 31 "
-            "hour 24 in order"
+            f"weather file {path}, line {numbers[i]}: month/day/hour "
+            f"{tuple(calendar[i].tolist())}, expected {tuple(want[i].tolist())}; rows must run "
+            "Jan 1 hour 1 .. Dec 31 hour 24 in order, one per hour"
         )
-    arrays = {}
-    for name, (column, missing) in HOURLY_FIELDS.items():
-        values = pd.to_numeric(data[column], errors="coerce").to_numpy(dtype=np.float64)
-        n_bad = int(np.count_nonzero(~np.isfinite(values) | (values >= missing)))
-        if n_bad:
-            raise ValueError(
-                f"EPW file {path}: {n_bad} missing or non-numeric values of "
-                f"{column!r} (EPW missing code {missing:g})"
-            )
-        arrays[name] = values
-    wmo = _clean(str(meta.get("WMO_code", "")))
-    parts = [_clean(str(meta.get(k, ""))) for k in ("city", "state-prov", "country")]
-    location = Location(
-        key=WMO_KEYS.get(wmo, path.stem),
-        station=", ".join(p for p in parts if p.strip("-")),
-        wmo=wmo,
-        latitude=float(meta["latitude"]),
-        longitude=float(meta["longitude"]),
-        tz_hours=float(meta["TZ"]),
-        elevation=float(meta["altitude"]),
-        source=path.name,
-    )
+    if len(cells) != HOURS_PER_YEAR:
+        raise ValueError(
+            f"weather file {path} has {len(cells)} hourly rows (without Feb 29), "
+            f"expected {HOURS_PER_YEAR}: truncated, sub-hourly or not one year"
+        )
+    arrays = {
+        name: _field_values(path, name, spec, numbers, cells)
+        for name, spec in HOURLY_FIELDS.items()
+    }
     return HourlyWeather(location=location, **arrays)
 
 

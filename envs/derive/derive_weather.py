@@ -4,8 +4,8 @@ Usage (from the repository root)::
 
     python -m envs.derive.derive_weather --src ../shared/data/weather --out envs/data/weather
 
-Every ``*.epw`` in ``--src`` is read with :func:`envs.weather.read_epw` (pvlib's EPW reader) and
-written as ``<city key>.npz``: float32 hourly arrays of shape (8760,) for the fields of
+Every ``*.epw`` in ``--src`` is read with :func:`envs.weather.read_epw` (every value checked)
+and written as ``<city key>.npz``: float32 hourly arrays of shape (8760,) for the fields of
 :data:`envs.weather.HOURLY_FIELDS`, plus 0-d metadata arrays (unicode strings ``key``,
 ``station``, ``wmo``, ``source``, ``sha256``; float64 ``latitude``, ``longitude``, ``tz_hours``,
 ``elevation``). No object arrays, so the files load with ``np.load(..., allow_pickle=False)``.

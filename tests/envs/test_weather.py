@@ -156,7 +156,7 @@ def test_read_epw_missing_values(tmp_path: Path) -> None:
     cells[6] = "99.9"  # dry bulb missing code
     lines[20] = ",".join(cells)
     path.write_text("\n".join(lines) + "\n")
-    with pytest.raises(ValueError, match="temp_air"):
+    with pytest.raises(ValueError, match=r"line 21, field dry_bulb .*missing-value code"):
         read_epw(path)
 
 
