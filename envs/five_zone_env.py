@@ -9,7 +9,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from envs import kernel
+from envs import arguments, kernel
 from envs.building import Building, load_building
 from envs.layout import (
     DEFAULT_FORECAST_STEPS,
@@ -32,8 +32,6 @@ from envs.simulator import (
 from envs.sizing import sized_for_site
 from envs.weather import TARGET_CITIES, load_city, ornstein_uhlenbeck, read_epw, to_steps
 
-_MONTHS = ("jan", "feb", "mar", "apr", "may", "jun", "jul", "aug", "sep", "oct", "nov", "dec")
-_MONTH_DAYS = (31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31)
 REWARD_WEIGHTS = {"clue": (0.1, 1.0), "sinergym": (0.5, 0.5)}
 # Sinergym's 5Zone weather_variability: (sigma, mu, tau hours); RH sigma drawn in [2, 5].
 WEATHER_NOISE = {"dry_bulb": (1.0, 0.0, 24.0), "rel_humidity": ((2.0, 5.0), 0.0, 24.0)}
@@ -41,44 +39,18 @@ WEATHER_NOISE = {"dry_bulb": (1.0, 0.0, 24.0), "rel_humidity": ((2.0, 5.0), 0.0,
 FORECAST_NOISE_STD = (0.5, 3.0, 0.5, 30.0)
 
 
-def parse_period(period: str | tuple) -> tuple[int, int, str]:
+def parse_period(period: str | tuple | list) -> tuple[int, int, str]:
     """``(start step of the year, number of steps, label)`` for a ``period`` argument.
 
     Accepts ``"year"``, a month (``"jan"`` … ``"dec"``), or ``(start, days)`` where start is
-    ``"MM-DD"`` or a 1-based day of the year.
+    ``"MM-DD"`` or a 1-based day of the year and days an integer in 1..3650.
+
+    Raises:
+        envs.arguments.ArgumentTypeError: a value of the wrong type (a ``TypeError``, also a
+            ``ValueError``).
+        ValueError: an unknown name, an invalid date or day, days out of range.
     """
-    if isinstance(period, str):
-        key = period.lower()
-        if key == "year":
-            return 0, YEAR_STEPS, "year"
-        if key in _MONTHS:
-            m = _MONTHS.index(key)
-            start_day = sum(_MONTH_DAYS[:m])
-            return start_day * 96, _MONTH_DAYS[m] * 96, key
-        raise ValueError(
-            f"unknown period {period!r}: use 'year', a month ({', '.join(_MONTHS)}) "
-            "or (start, days) with start 'MM-DD' or a day of the year"
-        )
-    if isinstance(period, tuple | list) and len(period) == 2:
-        start, days = period
-        if isinstance(start, str):
-            try:
-                month, day = (int(v) for v in start.split("-"))
-                if not (1 <= month <= 12 and 1 <= day <= _MONTH_DAYS[month - 1]):
-                    raise ValueError
-            except ValueError:
-                raise ValueError(
-                    f"period start {start!r} is not a valid 'MM-DD' date of a non-leap year"
-                ) from None
-            doy = sum(_MONTH_DAYS[: month - 1]) + day
-        else:
-            doy = int(start)
-        if not 1 <= doy <= 365:
-            raise ValueError(f"period start day {doy} outside 1..365")
-        if not isinstance(days, int | np.integer) or not 1 <= days <= 3650:
-            raise ValueError(f"period days must be an integer in 1..3650, got {days!r}")
-        return (doy - 1) * 96, int(days) * 96, f"{doy:03d}+{int(days)}d"
-    raise ValueError(f"period must be a string or a (start, days) pair, got {period!r}")
+    return arguments.check_period(period)
 
 
 @lru_cache(maxsize=8)
@@ -200,29 +172,26 @@ class FiveZoneEnv(gym.Env):
         building: str | Path | None = None,
         render_mode: str | None = None,
     ) -> None:
-        if reward not in REWARD_WEIGHTS:
-            raise ValueError(f"reward must be one of {sorted(REWARD_WEIGHTS)}, got {reward!r}")
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        if not isinstance(warmup_days, int | np.integer) or not 0 <= warmup_days <= 60:
-            raise ValueError(f"warmup_days must be an integer in 0..60, got {warmup_days!r}")
-        if weather is not None:
-            path = Path(weather)
-            if path.suffix.lower() != ".epw":
-                raise ValueError(f"weather must be an .epw file path, got {weather!r}")
-            key = str(path.resolve())
-            if not Path(key).is_file():
-                raise FileNotFoundError(f"weather file {weather} not found")
-        else:
-            key = city
+        reward = arguments.check_choice("reward", reward, tuple(REWARD_WEIGHTS))
+        render_mode = arguments.check_choice(
+            "render_mode", render_mode, (None, *self.metadata["render_modes"])
+        )
+        warmup_days = arguments.check_warmup_days(warmup_days)
+        forecast_steps = arguments.check_forecast_steps(forecast_steps)
+        shared_setpoints = arguments.check_bool("shared_setpoints", shared_setpoints)
+        forecast_noise = arguments.check_bool("forecast_noise", forecast_noise)
+        weather_noise = arguments.check_bool("weather_noise", weather_noise)
+        holidays = arguments.check_holidays(holidays)
+        city = arguments.check_city(city)
+        weather_file = arguments.check_weather(weather)
+        key = city if weather_file is None else weather_file
+        building = arguments.check_building(building)
         self.layout = observation_layout(forecast_steps)
         self.forecast_steps = self.layout.forecast_steps
         self.start, self.n_steps, self.period_label = parse_period(period)
         #: the building data file given (None: the shipped building)
-        self.building_file = None if building is None else str(building)
-        self.building, self.plant, self._year = _year(
-            self.building_file, key, tuple(sorted(holidays))
-        )
+        self.building_file = building
+        self.building, self.plant, self._year = _year(self.building_file, key, holidays)
         loc = self._year.weather.location
         self.city = loc.key
         self.location = loc

@@ -459,25 +459,45 @@ def _load_npz(key: str) -> HourlyWeather:
     return HourlyWeather(location=Location(**meta), **arrays)
 
 
+class UnknownCityError(ValueError, KeyError):
+    """A city key that is not a shipped city: a ``ValueError`` (a wrong value), and a
+    ``KeyError`` as :func:`load_city` raised before."""
+
+    def __str__(self) -> str:  # ValueError's plain message, not KeyError's repr of it
+        return str(self.args[0]) if self.args else ""
+
+
+def city_key(key: str) -> str:
+    """The canonical key of a shipped city; case, spaces, dots, dashes and underscores are
+    ignored (``"newyork"`` and ``"New York"`` give ``"NewYork"``).
+
+    Raises:
+        UnknownCityError: ``key`` is not a shipped city (the message lists the valid keys).
+    """
+    matches = {_normalise(k): k for k in CITIES}
+    canonical = matches.get(_normalise(str(key)))
+    if canonical is None:
+        raise UnknownCityError(
+            f"unknown city {key!r}; valid keys: {', '.join(CITIES)} (or pass weather='file.epw')"
+        )
+    return canonical
+
+
 def load_city(key: str) -> HourlyWeather:
     """Load the hourly weather of a shipped city.
 
     Args:
-        key: City key from :data:`CITIES`; case, spaces, dots, dashes and underscores are
-            ignored (``"newyork"`` and ``"New York"`` give ``"NewYork"``).
+        key: City key from :data:`CITIES`, matched by :func:`city_key`.
 
     Returns:
         The city's hourly weather, arrays of shape (8760,), equal to :func:`read_epw` of the
         source EPW file.
 
     Raises:
-        KeyError: ``key`` is not a shipped city (the message lists the valid keys).
+        UnknownCityError: ``key`` is not a shipped city (a ``KeyError`` and a ``ValueError``;
+            the message lists the valid keys).
     """
-    matches = {_normalise(k): k for k in CITIES}
-    canonical = matches.get(_normalise(str(key)))
-    if canonical is None:
-        raise KeyError(f"unknown city {key!r}; valid keys: {', '.join(CITIES)}")
-    return _load_npz(canonical)
+    return _load_npz(city_key(key))
 
 
 def _energy_conserving(hourly: np.ndarray, mid: np.ndarray, steps_per_hour: int) -> np.ndarray:
