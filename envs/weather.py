@@ -138,6 +138,12 @@ class EpwField:
 #: margin leaves room for measurement error.
 SOLAR_MAX = 1500.0
 
+#: The solar constant, W/m² (Kopp & Lean 2011).
+SOLAR_CONSTANT = 1361.0
+#: Samples per hour of the sun's position for :func:`radiation_limits` (every 10 minutes).
+_SUN_SAMPLES = 6
+
+
 #: HourlyWeather field -> its EPW field and accepted range (the module docstring's table).
 #: Temperatures, humidity, pressure, wind: the EPW data dictionary's ranges (it has the
 #: temperatures' and pressure's ends exclusive; here both ends are accepted). Radiation: the
@@ -388,6 +394,67 @@ def _field_values(
     return values
 
 
+def radiation_limits(location: Location) -> dict[str, np.ndarray]:
+    """The physically possible hourly radiation at a site, per field: ``(8760,)`` W/m².
+
+    The Baseline Surface Radiation Network's "physically possible limits" (Long & Shi 2008),
+    with ``S`` the extraterrestrial irradiance of the day (the solar constant times the
+    Earth-Sun distance factor) and ``μ`` the largest cosine of the sun's apparent zenith
+    within the hour (0 while the sun is below the horizon all hour):
+    ``ghi <= 1.5 S μ^1.2 + 100``, ``dhi <= 0.95 S μ^1.2 + 50``, ``dni <= S``; each also at
+    most :data:`SOLAR_MAX`. So a file cannot put sunshine into the night (a sign of a wrong
+    time zone or location), which the solar model would turn into heat.
+
+    Args:
+        location: The site (latitude, longitude, time zone, elevation).
+
+    Returns:
+        ``{"ghi": (8760,), "dni": (8760,), "dhi": (8760,)}`` upper limits, W/m².
+    """
+    import datetime as _dt
+
+    import pvlib  # lazy: pvlib takes ~1 s to import
+
+    tz = _dt.timezone(_dt.timedelta(hours=location.tz_hours))
+    n = HOURS_PER_YEAR * _SUN_SAMPLES
+    times = pd.date_range(
+        f"{YEAR}-01-01", periods=n + 1, freq=pd.Timedelta(minutes=60 // _SUN_SAMPLES), tz=tz
+    )
+    sun = pvlib.solarposition.get_solarposition(
+        times, location.latitude, location.longitude, method="ephemeris"
+    )
+    mu = np.cos(np.radians(sun["apparent_zenith"].to_numpy())).clip(min=0.0)
+    hourly = np.lib.stride_tricks.sliding_window_view(mu, _SUN_SAMPLES + 1)[::_SUN_SAMPLES]
+    mu_max = hourly.max(axis=1)
+    doy = pd.date_range(f"{YEAR}-01-01", periods=HOURS_PER_YEAR, freq="h").day_of_year
+    s = SOLAR_CONSTANT * (1.0 + 0.033 * np.cos(2.0 * np.pi * doy.to_numpy() / 365.0))
+    return {
+        "ghi": np.minimum(1.5 * s * mu_max**1.2 + 100.0, SOLAR_MAX),
+        "dni": np.minimum(s, SOLAR_MAX),
+        "dhi": np.minimum(0.95 * s * mu_max**1.2 + 50.0, SOLAR_MAX),
+    }
+
+
+def _check_radiation(
+    path: Path, location: Location, arrays: dict[str, np.ndarray], lines: np.ndarray
+) -> None:
+    """ValueError at the first hour whose radiation exceeds :func:`radiation_limits`."""
+    for name, limit in radiation_limits(location).items():
+        bad = np.flatnonzero(arrays[name] > limit)
+        if bad.size:
+            i = bad[0]
+            spec = HOURLY_FIELDS[name]
+            more = f" (and {bad.size - 1} more rows)" if bad.size > 1 else ""
+            raise ValueError(
+                f"weather file {path}, line {lines[i]}, field {name} ({spec.title}): "
+                f"{arrays[name][i]:g} {spec.unit} is above the physically possible "
+                f"{limit[i]:.0f} {spec.unit} for that hour at latitude {location.latitude:g}, "
+                f"longitude {location.longitude:g}, time zone {location.tz_hours:g} h{more}; "
+                "check the file's LOCATION line and time zone (the sun's height limits the "
+                "radiation, envs.weather.radiation_limits)"
+            )
+
+
 def read_epw(path: str | os.PathLike[str]) -> HourlyWeather:
     """Read any EPW file into an :class:`HourlyWeather`, checking every value it reads.
 
@@ -438,6 +505,7 @@ def read_epw(path: str | os.PathLike[str]) -> HourlyWeather:
         name: _field_values(path, name, spec, numbers, cells)
         for name, spec in HOURLY_FIELDS.items()
     }
+    _check_radiation(path, location, arrays, numbers)
     return HourlyWeather(location=location, **arrays)
 
 

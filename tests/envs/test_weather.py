@@ -35,7 +35,10 @@ def write_epw(path: Path, year: int = 1991, n_rows: int | None = None) -> Hourly
     start = pd.date_range(f"{year}-01-01", f"{year}-12-31 23:00", freq="h")
     t = np.arange(len(start), dtype=np.float64)
     dry = np.round(10 + 8 * np.sin(2 * np.pi * t / 24), 1)
-    ghi = np.maximum(0.0, np.round(500 * np.sin(2 * np.pi * (t - 6) / 24)))
+    # Sunshine only in hours ending 09:00..16:00 (the sun is up then all year at 40°N).
+    ending = start.hour.to_numpy() + 1
+    day = (ending >= 9) & (ending <= 16)
+    ghi = np.where(day, np.round(400 * np.sin(np.pi * (ending - 8.5) / 8)), 0.0)
     header = [
         "LOCATION,Testville,-,XXX,TEST,999999,40.00,-80.00,-5.0,300.0",
         "DESIGN CONDITIONS,0",
