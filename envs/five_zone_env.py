@@ -218,7 +218,11 @@ class FiveZoneEnv(gym.Env):
 
     # -- episode construction -----------------------------------------------------------
     def _disturbances(self) -> tuple[np.ndarray, np.ndarray]:
-        """Dry bulb and RH over the episode index, with Sinergym-style OU noise if enabled."""
+        """Dry bulb and RH over the episode index, with Sinergym-style OU noise if enabled.
+
+        Noisy values are clipped to the observation bounds of the outdoor temperature and to
+        the physical 0..100 % of relative humidity (within its bounds), so that noise never
+        leaves ``observation_space`` nor the range the model is defined on."""
         w = self._year.weather
         dry, rh = w.dry_bulb[self._index], w.rel_humidity[self._index]
         if self.weather_noise:
@@ -226,7 +230,12 @@ class FiveZoneEnv(gym.Env):
             s_t, mu_t, tau_t = WEATHER_NOISE["dry_bulb"]
             (lo, hi), mu_h, tau_h = WEATHER_NOISE["rel_humidity"]
             n = len(self._index)
-            dry = dry + ornstein_uhlenbeck(rng, n, s_t, mu_t, tau_t, self.step_hours)
+            i = self.layout.index("outdoor_temperature")
+            dry = np.clip(
+                dry + ornstein_uhlenbeck(rng, n, s_t, mu_t, tau_t, self.step_hours),
+                float(self.layout.low[i]),
+                float(self.layout.high[i]),
+            )
             rh = np.clip(
                 rh + ornstein_uhlenbeck(rng, n, rng.uniform(lo, hi), mu_h, tau_h, self.step_hours),
                 0.0,
@@ -290,13 +299,18 @@ class FiveZoneEnv(gym.Env):
         return obs
 
     def _noisy_forecast(self, fc: np.ndarray) -> np.ndarray:
+        """The forecast ``(9 * F,)`` with Gaussian errors growing with the lead time, clipped to
+        the bounds of each variable (relative humidity to the physical 0..100 %)."""
         f = self.forecast_steps
         lead = np.sqrt(np.arange(1, f + 1) * self.step_hours)
         out = fc.reshape(len(FORECAST_VARIABLES), f).copy()
         std = np.array(FORECAST_NOISE_STD)[:, None] * lead
         out[:4] += (self.np_random.standard_normal((4, f)) * std).astype(np.float32)
-        out[1] = np.clip(out[1], 0.0, 100.0)
-        out[2:4] = np.maximum(out[2:4], 0.0)
+        block = self.layout.groups["forecast"]
+        low = self.layout.low[block].reshape(len(FORECAST_VARIABLES), f)[:4]
+        high = self.layout.high[block].reshape(len(FORECAST_VARIABLES), f)[:4].copy()
+        high[1] = np.minimum(high[1], 100.0)  # relative humidity: 100 %, within its bounds
+        np.clip(out[:4], low, high, out=out[:4])
         return out.ravel()
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:

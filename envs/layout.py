@@ -36,6 +36,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from envs.weather import HOURLY_FIELDS, RADIATION_STEP_PEAK
+
 N_ZONES = 5
 ZONE_NAMES = ("SPACE1-1", "SPACE2-1", "SPACE3-1", "SPACE4-1", "SPACE5-1")
 SETPOINT_LOW = 15.0
@@ -50,15 +52,28 @@ _CALENDAR = (
     ("day_of_week", "-", 0.0, 6.0),
     ("holiday", "-", 0.0, 1.0),
 )
+# The weather bounds are what weather accepted by envs.weather.read_epw can give (its table of
+# physical ranges); the step values of radiation reach 7/6 of the hourly maximum (an hour of
+# sun between dark hours, after envs.weather.to_steps' energy-conserving interpolation). Noise
+# (weather_noise, forecast_noise) is clipped to these bounds.
 _WEATHER = (
-    ("outdoor_temperature", "°C", -60.0, 70.0),
-    ("outdoor_humidity", "%", 0.0, 100.0),
-    ("wind_speed", "m/s", 0.0, 60.0),
-    ("solar_radiation", "W/m²", 0.0, 1500.0),
+    ("outdoor_temperature", "°C", HOURLY_FIELDS["dry_bulb"].low, HOURLY_FIELDS["dry_bulb"].high),
+    (
+        "outdoor_humidity",
+        "%",
+        HOURLY_FIELDS["rel_humidity"].low,
+        HOURLY_FIELDS["rel_humidity"].high,
+    ),
+    ("wind_speed", "m/s", HOURLY_FIELDS["wind_speed"].low, HOURLY_FIELDS["wind_speed"].high),
+    ("solar_radiation", "W/m²", 0.0, RADIATION_STEP_PEAK * HOURLY_FIELDS["ghi"].high),
 )
 # The occupant-count bound is generous (the building has 11/5/11/5/20 design occupants).
 _OCCUPANCY = tuple((f"occupancy_{z + 1}", "people", 0.0, 100.0) for z in range(N_ZONES))
-_ZONE_TEMPERATURE = tuple((f"zone_temperature_{z + 1}", "°C", -60.0, 80.0) for z in range(N_ZONES))
+# From the coldest accepted outdoor air (the building is heated) to well above the warmest zone
+# in the hottest accepted climate (tests/envs/test_observation_bounds.py).
+_ZONE_TEMPERATURE = tuple(
+    (f"zone_temperature_{z + 1}", "°C", HOURLY_FIELDS["dry_bulb"].low, 80.0) for z in range(N_ZONES)
+)
 #: The disturbances that the forecast covers, in forecast order.
 FORECAST_VARIABLES: tuple[str, ...] = tuple(f[0] for f in _WEATHER + _OCCUPANCY)
 

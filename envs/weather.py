@@ -138,6 +138,9 @@ class EpwField:
 #: margin leaves room for measurement error.
 SOLAR_MAX = 1500.0
 
+#: The largest step value of radiation over the largest hourly value that :func:`to_steps` can
+#: give: an hour of sun between two dark hours has steps 5/6, 7/6, 7/6, 5/6 of its mean.
+RADIATION_STEP_PEAK = 7.0 / 6.0
 #: The solar constant, W/m² (Kopp & Lean 2011).
 SOLAR_CONSTANT = 1361.0
 #: Samples per hour of the sun's position for :func:`radiation_limits` (every 10 minutes).
