@@ -141,6 +141,11 @@ SOLAR_MAX = 1500.0
 #: The largest step value of radiation over the largest hourly value that :func:`to_steps` can
 #: give: an hour of sun between two dark hours has steps 5/6, 7/6, 7/6, 5/6 of its mean.
 RADIATION_STEP_PEAK = 7.0 / 6.0
+#: The highest dew point, °C, of the air that a file's dry bulb and relative humidity may give.
+#: The most humid air measured on Earth had a dew point of 35 °C; the EPW dictionary's dew
+#: point range (up to 70 °C) is a format limit, and the cooling coil model (:mod:`envs.dx_coil`)
+#: loses its sensible capacity in air near a 70 °C dew point, dividing by zero mid-episode.
+DEW_POINT_MAX = 40.0
 #: The solar constant, W/m² (Kopp & Lean 2011).
 SOLAR_CONSTANT = 1361.0
 #: Samples per hour of the sun's position for :func:`radiation_limits` (every 10 minutes).
@@ -438,6 +443,27 @@ def radiation_limits(location: Location) -> dict[str, np.ndarray]:
     }
 
 
+def _check_humidity(path: Path, arrays: dict[str, np.ndarray], lines: np.ndarray) -> None:
+    """ValueError at the first hour whose dry bulb and relative humidity give a dew point above
+    :data:`DEW_POINT_MAX` (compared as humidity ratios, by the simulator's psychrometrics)."""
+    from envs.simulator import humidity_ratio  # lazy: envs.simulator imports this module
+
+    dry, rh, pressure = arrays["dry_bulb"], arrays["rel_humidity"], arrays["pressure"]
+    w = humidity_ratio(dry, rh, pressure)
+    w_max = humidity_ratio(np.full_like(dry, DEW_POINT_MAX), np.full_like(dry, 100.0), pressure)
+    # w < 0: a vapour pressure above the station pressure (boiling air).
+    bad = np.flatnonzero((w > w_max * (1.0 + 1e-12)) | (w < 0.0))
+    if bad.size:
+        i = bad[0]
+        more = f" (and {bad.size - 1} more rows)" if bad.size > 1 else ""
+        raise ValueError(
+            f"weather file {path}, line {lines[i]}, field rel_humidity (Relative Humidity): "
+            f"{rh[i]:g} % at a dry bulb of {dry[i]:g} °C is air with a dew point above "
+            f"{DEW_POINT_MAX:g} °C{more}; the most humid air measured on Earth had 35 °C "
+            "(envs.weather.DEW_POINT_MAX)"
+        )
+
+
 def _check_radiation(
     path: Path, location: Location, arrays: dict[str, np.ndarray], lines: np.ndarray
 ) -> None:
@@ -508,6 +534,7 @@ def read_epw(path: str | os.PathLike[str]) -> HourlyWeather:
         name: _field_values(path, name, spec, numbers, cells)
         for name, spec in HOURLY_FIELDS.items()
     }
+    _check_humidity(path, arrays, numbers)
     _check_radiation(path, location, arrays, numbers)
     return HourlyWeather(location=location, **arrays)
 
