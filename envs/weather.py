@@ -365,6 +365,10 @@ def _data_rows(path: Path, lines: list[str]) -> tuple[np.ndarray, np.ndarray, li
     return np.array(numbers, dtype=np.int64), calendar, cells
 
 
+def _rows(n: int) -> str:
+    return f"{n} row" if n == 1 else f"{n} rows"
+
+
 def _field_values(
     path: Path, name: str, spec: EpwField, lines: np.ndarray, cells: list[list[str]]
 ) -> np.ndarray:
@@ -387,13 +391,13 @@ def _field_values(
         i = missing[0]
         raise ValueError(
             where.format(lines[i], raw[i]) + f" is the EPW missing-value code (>= "
-            f"{spec.missing:g}), in {missing.size} rows; fill the gaps (e.g. with the EnergyPlus "
-            "Weather Converter) before using the file"
+            f"{spec.missing:g}) in {_rows(missing.size)}; fill the gaps (e.g. with the "
+            "EnergyPlus Weather Converter) before using the file"
         )
     bad = np.flatnonzero((values < spec.low) | (values > spec.high))
     if bad.size:
         i = bad[0]
-        more = f" (and {bad.size - 1} more rows)" if bad.size > 1 else ""
+        more = f" (and {bad.size - 1} more)" if bad.size > 1 else ""
         raise ValueError(
             where.format(lines[i], raw[i]) + f" {spec.unit} is outside [{spec.low:g}, "
             f"{spec.high:g}]{more}; these ranges (envs.weather.HOURLY_FIELDS) are physical "
@@ -455,7 +459,7 @@ def _check_humidity(path: Path, arrays: dict[str, np.ndarray], lines: np.ndarray
     bad = np.flatnonzero((w > w_max * (1.0 + 1e-12)) | (w < 0.0))
     if bad.size:
         i = bad[0]
-        more = f" (and {bad.size - 1} more rows)" if bad.size > 1 else ""
+        more = f" (and {bad.size - 1} more)" if bad.size > 1 else ""
         raise ValueError(
             f"weather file {path}, line {lines[i]}, field rel_humidity (Relative Humidity): "
             f"{rh[i]:g} % at a dry bulb of {dry[i]:g} °C is air with a dew point above "
@@ -473,7 +477,7 @@ def _check_radiation(
         if bad.size:
             i = bad[0]
             spec = HOURLY_FIELDS[name]
-            more = f" (and {bad.size - 1} more rows)" if bad.size > 1 else ""
+            more = f" (and {bad.size - 1} more)" if bad.size > 1 else ""
             raise ValueError(
                 f"weather file {path}, line {lines[i]}, field {name} ({spec.title}): "
                 f"{arrays[name][i]:g} {spec.unit} is above the physically possible "

@@ -245,3 +245,167 @@ def test_ou_stationary_statistics() -> None:
     assert abs(x.mean() - mu) < 0.1 * sigma
     with pytest.raises(ValueError):
         ornstein_uhlenbeck(np.random.default_rng(0), 10, 1.0, 0.0, 1.0, 2.0)
+
+
+def edit_cell(path: Path, line: int, column: int, text: str) -> None:
+    """Set field ``column`` (0-based) of file line ``line`` (1-based) to ``text``."""
+    lines = path.read_text().splitlines()
+    cells = lines[line - 1].split(",")
+    cells[column] = text
+    lines[line - 1] = ",".join(cells)
+    path.write_text("\n".join(lines) + "\n")
+
+
+# (line, 0-based EPW column, text, the error's words). Line 9 is Jan 1 hour 1; line 10 hour 2
+# (night); line 21 hour 13 (noon). write_epw's values elsewhere: see write_epw.
+BAD_CELLS = [
+    (
+        21,
+        6,
+        "95.0",
+        "line 21, field dry_bulb (Dry Bulb Temperature): 95.0 °C is outside [-70, 70]",
+    ),
+    (21, 6, "-90", "line 21, field dry_bulb (Dry Bulb Temperature): -90 °C is outside [-70, 70]"),
+    (21, 7, "75", "line 21, field dew_point (Dew Point Temperature): 75 °C is outside [-70, 70]"),
+    (21, 8, "-1", "line 21, field rel_humidity (Relative Humidity): -1 % is outside [0, 110]"),
+    (21, 8, "111", "line 21, field rel_humidity (Relative Humidity): 111 % is outside [0, 110]"),
+    (
+        21,
+        9,
+        "0",
+        "line 21, field pressure (Atmospheric Station Pressure): 0 Pa is outside [31000, 120000]",
+    ),
+    (
+        21,
+        9,
+        "130000",
+        "line 21, field pressure (Atmospheric Station Pressure): 130000 Pa is outside "
+        "[31000, 120000]",
+    ),
+    (21, 21, "-1", "line 21, field wind_speed (Wind Speed): -1 m/s is outside [0, 40]"),
+    (21, 21, "41", "line 21, field wind_speed (Wind Speed): 41 m/s is outside [0, 40]"),
+    (21, 20, "361", "line 21, field wind_direction (Wind Direction): 361 ° is outside [0, 360]"),
+    (
+        21,
+        13,
+        "-5",
+        "line 21, field ghi (Global Horizontal Radiation): -5 W/m² is outside [0, 1500]",
+    ),
+    (
+        21,
+        13,
+        "1600",
+        "line 21, field ghi (Global Horizontal Radiation): 1600 W/m² is outside [0, 1500]",
+    ),
+    (
+        21,
+        12,
+        "1200",
+        "line 21, field horizontal_ir (Horizontal Infrared Radiation Intensity): 1200 W/m² is "
+        "outside [0, 1000]",
+    ),
+    (
+        10,
+        13,
+        "300",
+        "line 10, field ghi (Global Horizontal Radiation): 300 W/m² is above the physically "
+        "possible 100 W/m² for that hour",
+    ),
+    (
+        10,
+        15,
+        "80",
+        "line 10, field dhi (Diffuse Horizontal Radiation): 80 W/m² is above the physically "
+        "possible 50 W/m² for that hour",
+    ),
+    (
+        21,
+        14,
+        "1450",
+        "line 21, field dni (Direct Normal Radiation): 1450 W/m² is above the physically "
+        "possible 1406 W/m² for that hour",
+    ),
+    (21, 6, "abc", "line 21, field dry_bulb (Dry Bulb Temperature): 'abc' is not a number"),
+    (21, 8, "", "line 21, field rel_humidity (Relative Humidity): '' is not a number"),
+    (21, 21, "nan", "line 21, field wind_speed (Wind Speed): 'nan' is not a number"),
+    (21, 1, "x", "line 21, field month: 'x' is not an integer"),
+    (21, 3, "14", "line 21: month/day/hour (1, 1, 14), expected (1, 1, 13)"),
+    (
+        21,
+        9,
+        "999999",
+        "line 21, field pressure (Atmospheric Station Pressure): 999999 is the EPW "
+        "missing-value code (>= 999999) in 1 row",
+    ),
+    (1, 6, "95", "line 1, field latitude: 95 ° is outside [-90, 90]"),
+    (1, 8, "east", "line 1, field tz_hours: 'east' is not a number"),
+]
+
+
+@pytest.mark.parametrize(("line", "column", "text", "words"), BAD_CELLS)
+def test_read_epw_refuses_impossible_values(
+    tmp_path: Path, line: int, column: int, text: str, words: str
+) -> None:
+    path = tmp_path / "bad.epw"
+    write_epw(path)
+    edit_cell(path, line, column, text)
+    with pytest.raises(ValueError) as info:
+        read_epw(path)
+    message = str(info.value)
+    assert message.startswith(f"weather file {path}, "), message
+    assert words in message, message
+    assert "\n" not in message
+
+
+def test_read_epw_refuses_humid_and_boiling_air(tmp_path: Path) -> None:
+    path = tmp_path / "humid.epw"
+    write_epw(path)
+    edit_cell(path, 21, 6, "45.0")  # 45 °C at 70 % RH: a dew point of 38.6 °C is accepted
+    read_epw(path)
+    edit_cell(path, 21, 8, "80")  # 45 °C at 80 %: a dew point of 41 °C
+    with pytest.raises(
+        ValueError,
+        match=r"line 21, field rel_humidity .*: 80 % at a dry bulb of "
+        r"45 °C is air with a dew point above 40 °C",
+    ):
+        read_epw(path)
+    edit_cell(path, 21, 6, "70")
+    edit_cell(path, 21, 8, "100")
+    edit_cell(path, 21, 9, "31000")  # vapour pressure above the station pressure
+    with pytest.raises(ValueError, match=r"line 21, field rel_humidity .*dew point above 40 °C"):
+        read_epw(path)
+
+
+def test_read_epw_refuses_malformed_rows(tmp_path: Path) -> None:
+    path = tmp_path / "short_row.epw"
+    write_epw(path)
+    lines = path.read_text().splitlines()
+    lines[29] = ",".join(lines[29].split(",")[:15])
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ValueError) as info:
+        read_epw(path)
+    assert str(info.value) == (
+        f"weather file {path}, line 30: 15 comma-separated fields, an EPW data row has 35 "
+        "(this reader needs the first 22, up to Wind Speed)"
+    )
+    path.write_text("LOCATION,only,a,few\n")
+    with pytest.raises(ValueError, match="line 1: expected the EPW LOCATION header"):
+        read_epw(path)
+    path.write_text("")
+    with pytest.raises(ValueError, match="is empty"):
+        read_epw(path)
+
+
+def test_read_epw_accepts_both_ends_of_every_range(tmp_path: Path) -> None:
+    for name, spec in W.HOURLY_FIELDS.items():
+        if name in W.RADIATION_FIELDS:
+            continue  # the sun's height bounds them below SOLAR_MAX (test_observation_bounds)
+        for value in (spec.low, spec.high):
+            path = tmp_path / f"{name}_{value:g}.epw"
+            write_epw(path)
+            edit_cell(path, 21, spec.column, f"{value:g}")
+            if name == "dry_bulb" and value == spec.high:
+                edit_cell(path, 21, 8, "20")  # 70 °C at 70 % RH is too humid; 20 % is not
+            if name == "rel_humidity" and value == spec.high:
+                edit_cell(path, 21, 6, "10")  # 110 % at 10 °C: supersaturated, cool air
+            assert getattr(read_epw(path), name)[12] == value
