@@ -84,7 +84,7 @@ def check_choice(name: str, value: object, choices: tuple[Choice, ...]) -> Choic
     for choice in choices:
         if value is choice or (isinstance(value, str) and value == choice):
             return choice
-    if value is not None and not isinstance(value, str):
+    if not isinstance(value, str):
         raise ArgumentTypeError(f"{name} must be one of {listed}, got {_given(value)}")
     raise ValueError(f"{name} must be one of {listed}, got {value!r}")
 
