@@ -6,7 +6,7 @@ Usage (from the repository root)::
 
 Every ``*.epw`` in ``--src`` is read with :func:`envs.weather.read_epw` (every value checked)
 and written as ``<city key>.npz``: float32 hourly arrays of shape (8760,) for the fields of
-:data:`envs.weather.HOURLY_FIELDS`, plus 0-d metadata arrays (unicode strings ``key``,
+:data:`envs.epw.HOURLY_FIELDS`, plus 0-d metadata arrays (unicode strings ``key``,
 ``station``, ``wmo``, ``source``, ``sha256``; float64 ``latitude``, ``longitude``, ``tz_hours``,
 ``elevation``). No object arrays, so the files load with ``np.load(..., allow_pickle=False)``.
 The zip members carry a fixed timestamp, so rerunning on the same EPW files gives identical

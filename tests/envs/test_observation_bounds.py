@@ -1,8 +1,8 @@
 """Weather at the accepted extremes keeps every observation inside ``observation_space``.
 
-Synthetic EPW files (written into ``tmp_path``) hold each field of :data:`envs.weather.
+Synthetic EPW files (written into ``tmp_path``) hold each field of :data:`envs.epw.
 HOURLY_FIELDS` at the end of its accepted range, with the most sunshine
-:func:`envs.weather.radiation_limits` allows; the env runs a few days on them with and without
+:func:`envs.epw.radiation_limits` allows; the env runs a few days on them with and without
 noise, and every observation must lie in the layout's bounds and every reward be finite.
 """
 
@@ -15,19 +15,9 @@ import pandas as pd
 import pytest
 
 from envs import FiveZoneEnv, observation_layout
+from envs.epw import DEW_POINT_MAX, HOURLY_FIELDS, HOURS_PER_YEAR, YEAR, radiation_limits
 from envs.rules import STEPS_PER_DAY
-from envs.weather import (
-    DEW_POINT_MAX,
-    HOURLY_FIELDS,
-    HOURS_PER_YEAR,
-    RADIATION_STEP_PEAK,
-    YEAR,
-    HourlyWeather,
-    Location,
-    radiation_limits,
-    read_epw,
-    to_steps,
-)
+from envs.weather import RADIATION_STEP_PEAK, HourlyWeather, Location, read_epw, to_steps
 
 LATITUDE, LONGITUDE, TZ, ELEVATION = 33.0, -111.0, -7.0, 700.0
 HEADER = [
@@ -51,7 +41,7 @@ def write_extreme_epw(path: Path, sun: str, **values: float) -> Path:
     n = HOURS_PER_YEAR
     radiation = {k: np.zeros(n) for k in ("ghi", "dni", "dhi")}
     if sun == "max":
-        radiation = {k: np.floor(v) for k, v in radiation_limits(SITE).items()}
+        radiation = {k: np.floor(v) for k, v in radiation_limits(LATITUDE, LONGITUDE, TZ).items()}
     rows = []
     for i, t in enumerate(pd.date_range(f"{YEAR}-01-01", periods=n, freq="h")):
         cells = ["0"] * 35

@@ -9,6 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from envs import epw
 from envs import weather as W
 from envs.weather import (
     CITIES,
@@ -409,3 +410,16 @@ def test_read_epw_accepts_both_ends_of_every_range(tmp_path: Path) -> None:
             if name == "rel_humidity" and value == spec.high:
                 edit_cell(path, 21, 6, "10")  # 110 % at 10 °C: supersaturated, cool air
             assert getattr(read_epw(path), name)[12] == value
+
+
+def test_docstring_range_table_is_hourly_fields() -> None:
+    rows = {}
+    for line in (epw.__doc__ or "").splitlines():
+        cells = line.split()
+        if cells and cells[0] in W.HOURLY_FIELDS:
+            rows[cells[0]] = (
+                int(cells[1]),
+                float(cells[-2].replace(",", "")),
+                float(cells[-1].replace(",", "")),
+            )
+    assert rows == {name: (f.column + 1, f.low, f.high) for name, f in W.HOURLY_FIELDS.items()}
