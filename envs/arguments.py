@@ -132,7 +132,7 @@ def check_period(period: object) -> tuple[int, int, str]:
         raise ArgumentTypeError(f"period must be {forms}, got {_given(period)}")
     if len(period) != 2:
         raise ValueError(
-            f"period must be {forms}; got a {type(period).__name__} of {len(period)} items: "
+            f"period must be {forms}; got a {type(period).__name__} of length {len(period)}: "
             f"{period!r}"
         )
     start, days = period

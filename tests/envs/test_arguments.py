@@ -143,8 +143,8 @@ BAD_PERIOD_VALUES = [
         "sep, oct, nov, dec) or (start, days) with start 'MM-DD' or a day of the year, e.g. "
         "('12-25', 7)",
     ),
-    (("01-09",), f"period must be {PERIOD_FORMS}; got a tuple of 1 items: ('01-09',)"),
-    (("01-09", 3, 4), f"period must be {PERIOD_FORMS}; got a tuple of 3 items: ('01-09', 3, 4)"),
+    (("01-09",), f"period must be {PERIOD_FORMS}; got a tuple of length 1: ('01-09',)"),
+    (("01-09", 3, 4), f"period must be {PERIOD_FORMS}; got a tuple of length 3: ('01-09', 3, 4)"),
     (("01-09", -3), "period days must be an integer in 1..3650, got -3"),
     (("01-09", 0), "period days must be an integer in 1..3650, got 0"),
     (("01-09", 3651), "period days must be an integer in 1..3650, got 3651"),
