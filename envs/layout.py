@@ -36,7 +36,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from envs.weather import HOURLY_FIELDS, RADIATION_STEP_PEAK
+from envs.epw import HOURLY_FIELDS
+from envs.weather import RADIATION_STEP_PEAK
 
 N_ZONES = 5
 ZONE_NAMES = ("SPACE1-1", "SPACE2-1", "SPACE3-1", "SPACE4-1", "SPACE5-1")
@@ -52,10 +53,10 @@ _CALENDAR = (
     ("day_of_week", "-", 0.0, 6.0),
     ("holiday", "-", 0.0, 1.0),
 )
-# The weather bounds are what weather accepted by envs.weather.read_epw can give (its table of
-# physical ranges); the step values of radiation reach 7/6 of the hourly maximum (an hour of
-# sun between dark hours, after envs.weather.to_steps' energy-conserving interpolation). Noise
-# (weather_noise, forecast_noise) is clipped to these bounds.
+# The weather bounds are what weather accepted by envs.weather.read_epw can give (the table of
+# physical ranges in envs.epw); the step values of radiation reach 7/6 of the hourly maximum (an
+# hour of sun between dark hours, after envs.weather.to_steps' energy-conserving interpolation).
+# Noise (weather_noise, forecast_noise) is clipped to these bounds.
 _WEATHER = (
     ("outdoor_temperature", "°C", HOURLY_FIELDS["dry_bulb"].low, HOURLY_FIELDS["dry_bulb"].high),
     (
