@@ -10,6 +10,8 @@ Choices made here (they are part of the environment's definition):
 * **One calendar year.** Every weather here has exactly 8760 hourly rows, Jan 1 01:00 .. Dec 31
   24:00. Feb 29 rows of leap-year files are dropped. Step times use the year 1991, the
   building's RunPeriod year (non-leap, Jan 1 1991 is a Tuesday).
+* **Accepted values.** :func:`read_epw` refuses a file with a malformed row or a physically
+  impossible value, naming the file, the line and the field; the ranges are in :mod:`envs.epw`.
 * **Shipped cities.** :func:`load_city` reads ``data/weather/<key>.npz`` next to this module,
   made by ``python -m envs.derive.derive_weather`` from the EPW files (see ``PROVENANCE.md``
   there). Arrays are stored as float32; the loader rounds them to 2 decimals in float64, which
@@ -38,6 +40,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from envs.epw import (
+    HOURLY_FIELDS,
+    HOURS_PER_YEAR,
+    YEAR,
+    parse_epw,
+)
+
 TARGET_CITIES: tuple[str, ...] = ("Pittsburgh", "Tucson", "NewYork")
 REFERENCE_CITIES: tuple[str, ...] = (
     "Chicago",
@@ -56,8 +65,6 @@ REFERENCE_CITIES: tuple[str, ...] = (
 )
 CITIES: tuple[str, ...] = TARGET_CITIES + REFERENCE_CITIES
 
-HOURS_PER_YEAR = 8760
-YEAR = 1991
 DATA_DIR = Path(__file__).resolve().parent / "data" / "weather"
 
 #: WMO station id -> city key of the shipped EPW files.
@@ -80,19 +87,9 @@ WMO_KEYS: dict[str, str] = {
     "024600": "Stockholm",
 }
 
-#: HourlyWeather field -> (pvlib read_epw column, EPW "missing" code: values >= it are missing).
-HOURLY_FIELDS: dict[str, tuple[str, float]] = {
-    "dry_bulb": ("temp_air", 99.9),
-    "dew_point": ("temp_dew", 99.9),
-    "rel_humidity": ("relative_humidity", 999.0),
-    "pressure": ("atmospheric_pressure", 999999.0),
-    "wind_speed": ("wind_speed", 999.0),
-    "wind_direction": ("wind_direction", 999.0),
-    "ghi": ("ghi", 9999.0),
-    "dni": ("dni", 9999.0),
-    "dhi": ("dhi", 9999.0),
-    "horizontal_ir": ("ghi_infrared", 9999.0),
-}
+#: The largest step value of radiation over the largest hourly value that :func:`to_steps` can
+#: give: an hour of sun between two dark hours has steps 5/6, 7/6, 7/6, 5/6 of its mean.
+RADIATION_STEP_PEAK = 7.0 / 6.0
 STATE_FIELDS = ("dry_bulb", "rel_humidity", "wind_speed", "pressure", "horizontal_ir")
 RADIATION_FIELDS = ("ghi", "dni", "dhi")
 
@@ -213,12 +210,8 @@ class StepWeather:
         return self.times + pd.Timedelta(hours=0.5 / self.steps_per_hour)
 
 
-def _clean(text: str) -> str:
-    return re.sub(r"\s+", " ", text).strip()
-
-
 def read_epw(path: str | os.PathLike[str]) -> HourlyWeather:
-    """Read any EPW file into an :class:`HourlyWeather` (via ``pvlib.iotools.read_epw``).
+    """Read any EPW file into an :class:`HourlyWeather`, checking every value it reads.
 
     Args:
         path: Path of the ``.epw`` file.
@@ -228,57 +221,26 @@ def read_epw(path: str | os.PathLike[str]) -> HourlyWeather:
 
     Raises:
         FileNotFoundError: ``path`` is not a file.
-        ValueError: The file cannot be parsed, is not one full year of hourly rows from Jan 1
-            01:00 to Dec 31 24:00, or has missing-value codes / NaN in a variable used here.
+        ValueError: naming the file, line and field: a malformed LOCATION header or data row,
+            rows that are not one full year of hourly rows from Jan 1 01:00 to Dec 31 24:00,
+            a missing-value code, or a physically impossible value (:mod:`envs.epw`).
     """
-    from pvlib.iotools import read_epw as pvlib_read_epw  # lazy: pvlib takes ~0.7 s to import
-
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(
             f"EPW file not found: {path}. For the weather shipped with clue-gym use "
             f"envs.weather.load_city(key) with a key from envs.weather.CITIES: {', '.join(CITIES)}"
         )
-    try:
-        # A leap year as coerce_year lets files with Feb 29 rows parse whatever their year.
-        data, meta = pvlib_read_epw(path, coerce_year=2000)
-    except Exception as exc:  # pvlib/pandas raise many types for malformed files
-        raise ValueError(f"could not parse EPW file {path}: {exc}") from exc
-    data = data[~((data["month"] == 2) & (data["day"] == 29))]
-    if len(data) != HOURS_PER_YEAR:
-        raise ValueError(
-            f"EPW file {path} has {len(data)} hourly rows (without Feb 29), "
-            f"expected {HOURS_PER_YEAR}: truncated, sub-hourly or not one year"
-        )
-    start = pd.date_range(f"{YEAR}-01-01", periods=HOURS_PER_YEAR, freq="h")
-    want = np.column_stack([start.month, start.day, start.hour + 1])
-    wrong = np.flatnonzero((data[["month", "day", "hour"]].to_numpy() != want).any(axis=1))
-    if wrong.size:
-        raise ValueError(
-            f"EPW file {path}: data row {wrong[0] + 1} is not month/day/hour "
-            f"{tuple(want[wrong[0]].tolist())}; rows must run Jan 1 hour 1 .. Dec 31 "
-            "hour 24 in order"
-        )
-    arrays = {}
-    for name, (column, missing) in HOURLY_FIELDS.items():
-        values = pd.to_numeric(data[column], errors="coerce").to_numpy(dtype=np.float64)
-        n_bad = int(np.count_nonzero(~np.isfinite(values) | (values >= missing)))
-        if n_bad:
-            raise ValueError(
-                f"EPW file {path}: {n_bad} missing or non-numeric values of "
-                f"{column!r} (EPW missing code {missing:g})"
-            )
-        arrays[name] = values
-    wmo = _clean(str(meta.get("WMO_code", "")))
-    parts = [_clean(str(meta.get(k, ""))) for k in ("city", "state-prov", "country")]
+    site, arrays = parse_epw(path)
+    wmo = str(site["wmo"])
     location = Location(
         key=WMO_KEYS.get(wmo, path.stem),
-        station=", ".join(p for p in parts if p.strip("-")),
+        station=str(site["station"]),
         wmo=wmo,
-        latitude=float(meta["latitude"]),
-        longitude=float(meta["longitude"]),
-        tz_hours=float(meta["TZ"]),
-        elevation=float(meta["altitude"]),
+        latitude=float(site["latitude"]),
+        longitude=float(site["longitude"]),
+        tz_hours=float(site["tz_hours"]),
+        elevation=float(site["elevation"]),
         source=path.name,
     )
     return HourlyWeather(location=location, **arrays)
@@ -302,25 +264,45 @@ def _load_npz(key: str) -> HourlyWeather:
     return HourlyWeather(location=Location(**meta), **arrays)
 
 
+class UnknownCityError(ValueError, KeyError):
+    """A city key that is not a shipped city: a ``ValueError`` (a wrong value), and a
+    ``KeyError`` as :func:`load_city` raised before."""
+
+    def __str__(self) -> str:  # ValueError's plain message, not KeyError's repr of it
+        return str(self.args[0]) if self.args else ""
+
+
+def city_key(key: str) -> str:
+    """The canonical key of a shipped city; case, spaces, dots, dashes and underscores are
+    ignored (``"newyork"`` and ``"New York"`` give ``"NewYork"``).
+
+    Raises:
+        UnknownCityError: ``key`` is not a shipped city (the message lists the valid keys).
+    """
+    matches = {_normalise(k): k for k in CITIES}
+    canonical = matches.get(_normalise(str(key)))
+    if canonical is None:
+        raise UnknownCityError(
+            f"unknown city {key!r}; valid keys: {', '.join(CITIES)} (or pass weather='file.epw')"
+        )
+    return canonical
+
+
 def load_city(key: str) -> HourlyWeather:
     """Load the hourly weather of a shipped city.
 
     Args:
-        key: City key from :data:`CITIES`; case, spaces, dots, dashes and underscores are
-            ignored (``"newyork"`` and ``"New York"`` give ``"NewYork"``).
+        key: City key from :data:`CITIES`, matched by :func:`city_key`.
 
     Returns:
         The city's hourly weather, arrays of shape (8760,), equal to :func:`read_epw` of the
         source EPW file.
 
     Raises:
-        KeyError: ``key`` is not a shipped city (the message lists the valid keys).
+        UnknownCityError: ``key`` is not a shipped city (a ``KeyError`` and a ``ValueError``;
+            the message lists the valid keys).
     """
-    matches = {_normalise(k): k for k in CITIES}
-    canonical = matches.get(_normalise(str(key)))
-    if canonical is None:
-        raise KeyError(f"unknown city {key!r}; valid keys: {', '.join(CITIES)}")
-    return _load_npz(canonical)
+    return _load_npz(city_key(key))
 
 
 def _energy_conserving(hourly: np.ndarray, mid: np.ndarray, steps_per_hour: int) -> np.ndarray:
