@@ -9,6 +9,7 @@ for meta-learning (:func:`building_variant`).
 """
 
 from envs.building import Building, load_building
+from envs.fingerprint import WorldFingerprint, world_fingerprint
 from envs.five_zone_env import FiveZoneEnv, parse_period
 from envs.layout import (
     DEFAULT_FORECAST_STEPS,
@@ -50,4 +51,6 @@ __all__ = [
     "observation_layout",
     "parse_period",
     "split_action",
+    "world_fingerprint",
+    "WorldFingerprint",
 ]

@@ -11,6 +11,7 @@ from gymnasium import spaces
 
 from envs import kernel
 from envs.building import Building, load_building
+from envs.fingerprint import world_fingerprint
 from envs.layout import (
     DEFAULT_FORECAST_STEPS,
     FORECAST_VARIABLES,
@@ -246,6 +247,8 @@ class FiveZoneEnv(gym.Env):
         self._index = (self.start - self.warmup_steps + np.arange(span)) % YEAR_STEPS
         self._clean_arrays = None
         self._sim: BuildingSimulator | None = None
+        #: the world this env simulates (``envs.world_fingerprint``): recorded with every result
+        self.world = world_fingerprint(self.city, weather=weather, building=building)
 
     # -- episode construction -----------------------------------------------------------
     def _disturbances(self) -> tuple[np.ndarray, np.ndarray]:

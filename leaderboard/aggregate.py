@@ -5,6 +5,11 @@
 city-period with the :data:`TABLE_COLUMNS`; :func:`write_tables` writes ``leaderboard.csv``
 (every metric's ``_mean`` and ``_std``) and ``leaderboard.md`` beside the job files.
 
+Every table is of one world: :func:`check_one_world` refuses records of two worlds (two
+fingerprints for one env id, or two buildings, sizing tables or versions across cities) and
+records with no fingerprint; each row carries its ``world`` (label) and ``world_digest``, and
+each Markdown table names its world under its heading.
+
 Conventions: std is the population std over seeds (``ddof=0``, as the Table 2 function), a
 cell shows ``mean ± std`` when there are two or more seeds and the mean alone for one; NaN
 (e.g. no fallback reported) shows as ``–``. Rows keep the suite's order.
@@ -20,9 +25,19 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-__all__ = ["TABLE_COLUMNS", "aggregate", "episode_frame", "markdown_tables", "write_tables"]
+__all__ = [
+    "TABLE_COLUMNS",
+    "MixedWorldsError",
+    "aggregate",
+    "check_one_world",
+    "episode_frame",
+    "markdown_tables",
+    "write_tables",
+]
 
 GROUP = ("city", "period", "label")
+_SHARED = ("world_version", "kernel_version", "building_sha256", "sizing_sha256")
+"""The world's parts every city of one table shares (only the weather differs by city)."""
 TABLE_COLUMNS: tuple[tuple[str, str, str], ...] = (
     ("cumulative_reward", "reward", "num"),
     ("violation_rate_occupied", "viol. occ. %", "pct"),
@@ -37,12 +52,64 @@ TABLE_COLUMNS: tuple[tuple[str, str, str], ...] = (
 _FORMATS = {"num": "{:.1f}", "pct": "{:.1f}", "ratio": "{:.3f}"}
 
 
+class MixedWorldsError(ValueError):
+    """Records of two worlds (or with none) given to one table; the message names both."""
+
+
+def check_one_world(records: Iterable[Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
+    """The world of each env id among the successful ``records``, checked to be one world.
+
+    Returns:
+        ``{env_id: record["world"]}``.
+
+    Raises:
+        MixedWorldsError: a record with no world fingerprint, two fingerprints for one env id,
+            or two values of a part every city shares (building, sizing table, versions).
+    """
+    worlds: dict[str, dict[str, Any]] = {}
+    keys: dict[str, str] = {}
+    first: str | None = None
+    fix = "rerun the stale jobs (clue-gym leaderboard resumes them) or move their files away"
+    for record in records:
+        if record.get("status") != "ok":
+            continue
+        key, world = str(record.get("key", "?")), record.get("world")
+        if not isinstance(world, Mapping) or not isinstance(world.get("digest"), str):
+            raise MixedWorldsError(
+                f"job file {key} records no world fingerprint (written before World v1): "
+                f"{fix}, or stamp it with `python -m leaderboard.stamp_world FOLDER`"
+            )
+        env_id = str(record.get("job", {}).get("env_id", ""))
+        same_env = env_id if env_id in worlds else None
+        clash = same_env if same_env and worlds[same_env]["digest"] != world["digest"] else None
+        if clash is None and first is not None:
+            shared = worlds[first]
+            clash = first if any(shared.get(p) != world.get(p) for p in _SHARED) else None
+        if clash is not None:
+            old = worlds[clash]
+            raise MixedWorldsError(
+                f"results of two worlds in one table: {key} is of {world.get('label')} "
+                f"(sha256 {world['digest'][:16]}…), {keys[clash]} of {old.get('label')} "
+                f"(sha256 {str(old.get('digest'))[:16]}…); {fix}"
+            )
+        worlds.setdefault(env_id, dict(world))
+        keys.setdefault(env_id, key)
+        first = first or env_id
+    return worlds
+
+
 def episode_frame(records: Iterable[Mapping[str, Any]]) -> pd.DataFrame:
     """One row per successful episode record: ``key, label, agent, city, period, seed,
-    env_id, in_sweep, sweep_keys`` (the swept fields, comma-joined) and the metrics and
-    comparison fields."""
+    env_id, world, world_digest, in_sweep, sweep_keys`` (the swept fields, comma-joined) and the
+    metrics and comparison fields.
+
+    Raises:
+        MixedWorldsError: the records are not of one world (:func:`check_one_world`).
+    """
     from clue_gym.registration import CITY_OF_ID
 
+    records = list(records)
+    check_one_world(records)
     rows = []
     for record in records:
         job = record.get("job", {})
@@ -56,6 +123,8 @@ def episode_frame(records: Iterable[Mapping[str, Any]]) -> pd.DataFrame:
             "period": job["period"],
             "seed": job["seed"],
             "env_id": job["env_id"],
+            "world": record["world"]["label"],
+            "world_digest": record["world"]["digest"],
             "in_sweep": bool(record.get("sweep")),
             "sweep_keys": ",".join(sorted(record.get("sweep") or {})),
         }
@@ -69,17 +138,18 @@ def aggregate(frame: pd.DataFrame) -> pd.DataFrame:
     """Mean and std (``ddof=0``) over seeds of every numeric column, per (city, period, label).
 
     Returns:
-        Columns ``city, period, label, agent, n_seeds`` then ``<metric>_mean, <metric>_std``.
+        Columns ``city, period, label, agent, world, world_digest, n_seeds`` then
+        ``<metric>_mean, <metric>_std``.
     """
     if frame.empty:
-        return pd.DataFrame(columns=[*GROUP, "agent", "n_seeds"])
+        return pd.DataFrame(columns=[*GROUP, "agent", "world", "world_digest", "n_seeds"])
     numeric = [
         c
         for c in frame.columns
         if c not in (*GROUP, "seed", "in_sweep") and pd.api.types.is_numeric_dtype(frame[c])
     ]
     grouped = frame.groupby(list(GROUP), sort=False)
-    out = grouped[["agent"]].first()
+    out = grouped[["agent", "world", "world_digest"]].first()
     out["n_seeds"] = grouped["seed"].nunique()
     for column in numeric:
         values = frame[column].astype(float)
@@ -105,8 +175,10 @@ def markdown_tables(table: pd.DataFrame, title: str = "") -> str:
     parts = [f"# {title}\n"] if title else []
     for (city, period), rows in table.groupby(["city", "period"], sort=False):
         header = ["agent", "seeds", *(h for _, h, _ in TABLE_COLUMNS)]
+        world, digest = rows["world"].iloc[0], rows["world_digest"].iloc[0]
         lines = [
             f"## {city}, {period}\n",
+            f"World: {world} (sha256 `{digest}`)\n",
             "| " + " | ".join(header) + " |",
             "|" + "|".join(["---"] + ["---:"] * (len(header) - 1)) + "|",
         ]

@@ -6,9 +6,10 @@ errors: a job that raises becomes a record with ``status: "failed"`` and its tra
 :func:`os.replace`), the log first and the JSON last: a JSON file exists only once its job
 has finished, so a killed runner loses no finished job and leaves no half-written one.
 
-The JSON record (format :data:`FORMAT`) holds the job's spec and label, ``status``, the full
-resolved config (for episodes the harness's run config, which names every agent field), the
-git revision, version, host, torch threads, start and end time and, by kind:
+The JSON record (format :data:`FORMAT`) holds the job's spec and label, ``status``, the
+``world`` it ran on (:meth:`envs.fingerprint.WorldFingerprint.to_dict`; its digest is part of
+the key), the full resolved config (for episodes the harness's run config, which names every
+agent field), the git revision, version, host, torch threads, start and end time and, by kind:
 
 * ``episode``: ``metrics``, ``baseline`` and ``comparison`` (:mod:`clue_gym.metrics`);
 * ``uncertainty``: ``table``, the rows of :func:`agents.uncertainty_comparison.uncertainty_runs`
@@ -35,7 +36,15 @@ from typing import Any
 
 from leaderboard.suite import Job
 
-__all__ = ["FORMAT", "JobOutcome", "execute", "is_finished", "read_record", "store"]
+__all__ = [
+    "FORMAT",
+    "JobOutcome",
+    "execute",
+    "is_finished",
+    "read_record",
+    "record_world",
+    "store",
+]
 
 FORMAT = "clue-gym/leaderboard-job/1"
 LOG_SUFFIX = ".log.csv.gz"
@@ -66,6 +75,7 @@ def execute(job: Job, suite: str = "") -> JobOutcome:
     from clue_gym.results import package_version
 
     started, t0 = _now(), time.perf_counter()
+    world = job.world.to_dict()
     payload: dict[str, Any] = {}
     log: bytes | None = None
     try:
@@ -80,6 +90,7 @@ def execute(job: Job, suite: str = "") -> JobOutcome:
         "label": job.label,
         "sweep": {k: v for k, v in job.sweep},
         "job": job.spec(),
+        "world": world,
         "status": status,
         "error": error,
         "traceback": trace,
@@ -121,10 +132,22 @@ def read_record(path: str | os.PathLike[str]) -> dict[str, Any] | None:
     return record if isinstance(record, dict) and record.get("format") == FORMAT else None
 
 
+def record_world(record: dict[str, Any]) -> str | None:
+    """The world digest a job record carries; None for one written before World v1."""
+    world = record.get("world")
+    digest = world.get("digest") if isinstance(world, dict) else None
+    return digest if isinstance(digest, str) else None
+
+
 def is_finished(directory: str | os.PathLike[str], job: Job) -> bool:
-    """Whether ``directory`` holds a successful record of ``job`` (failed ones rerun)."""
+    """Whether ``directory`` holds a successful record of ``job`` in the job's world (failed
+    ones, and ones of another world or with no world, run again)."""
     record = read_record(Path(directory) / f"{job.key}.json")
-    return record is not None and record.get("status") == "ok"
+    return (
+        record is not None
+        and record.get("status") == "ok"
+        and record_world(record) == job.world.digest
+    )
 
 
 # --------------------------------------------------------------------------- the kinds

@@ -9,7 +9,7 @@ Each table sits in README.md right after its marker line (``<!-- headline-table 
 ``<!-- clue-episodes -->``) and runs to the first blank line; ``--write`` replaces exactly that
 block, so the prose around it is left alone. Cells: occupied violation rate / kWh / cumulative
 reward (headline) or / fallback rate (CLUE's table), one row per city-month, means over the
-seeds the CSV holds.
+seeds the CSV holds; the last column names the row's world (``envs.world_fingerprint``).
 """
 
 from __future__ import annotations
@@ -35,11 +35,24 @@ HEADLINE_AGENTS = (
 MARKERS = {"headline": "<!-- headline-table -->", "clue": "<!-- clue-episodes -->"}
 
 
-def _rows(frame: pd.DataFrame) -> list[tuple[str, str, dict[str, pd.Series]]]:
-    """``(city, month, {label: row})`` per city-month, in the CSV's order."""
+def _rows(frame: pd.DataFrame) -> list[tuple[str, str, str, dict[str, pd.Series]]]:
+    """``(city, month, world, {label: row})`` per city-month, in the CSV's order.
+
+    Raises:
+        ValueError: the CSV has no ``world`` column, or two worlds in one city-month.
+    """
+    if "world" not in frame:
+        raise ValueError(
+            "the leaderboard CSV has no world column (written before World v1); regenerate it "
+            "with `python -m leaderboard.stamp_world FOLDER` or rerun the suite"
+        )
     out = []
     for (city, period), group in frame.groupby(["city", "period"], sort=False):
-        out.append((city, str(period).capitalize(), {r["label"]: r for _, r in group.iterrows()}))
+        worlds = sorted(set(group["world"]))
+        if len(worlds) != 1:
+            raise ValueError(f"{city} {period}: rows of two worlds {worlds}; rerun the suite")
+        rows = {r["label"]: r for _, r in group.iterrows()}
+        out.append((city, str(period).capitalize(), worlds[0], rows))
     return out
 
 
@@ -59,22 +72,23 @@ def _cell(row: pd.Series | None, last: str) -> str:
 def headline_table(frame: pd.DataFrame) -> str:
     """Occupied violation rate / kWh / reward of the headline agents per city-month."""
     lines = [
-        "| city | month | " + " | ".join(t for t, _ in HEADLINE_AGENTS) + " |",
-        "|---|---|" + "---|" * len(HEADLINE_AGENTS),
+        "| city | month | " + " | ".join(t for t, _ in HEADLINE_AGENTS) + " | world |",
+        "|---|---|" + "---|" * len(HEADLINE_AGENTS) + "---|",
     ]
-    for city, month, by in _rows(frame):
+    for city, month, world, by in _rows(frame):
         cells = [_cell(by.get(label), "reward") for _, label in HEADLINE_AGENTS]
-        lines.append(f"| {city} | {month} | " + " | ".join(cells) + " |")
+        lines.append(f"| {city} | {month} | " + " | ".join(cells) + f" | {world} |")
     return "\n".join(lines)
 
 
 def clue_table(frame: pd.DataFrame) -> str:
     """CLUE, its ablation and the schedule per city-month, with CLUE's fallback rate."""
     lines = [
-        "| city | month | CLUE | CLUE w/o CB | DefaultSchedule | CLUE reward (schedule's) |",
-        "|---|---|---|---|---|---|",
+        "| city | month | CLUE | CLUE w/o CB | DefaultSchedule | CLUE reward (schedule's) "
+        "| world |",
+        "|---|---|---|---|---|---|---|",
     ]
-    for city, month, by in _rows(frame):
+    for city, month, world, by in _rows(frame):
         clue, default = by.get("clue"), by.get("default-schedule")
         reward = (
             "–"
@@ -86,6 +100,7 @@ def clue_table(frame: pd.DataFrame) -> str:
             _cell(by.get("clue-no-cb"), "fallback"),
             _cell(default, "fallback"),
             reward,
+            world,
         ]
         lines.append(f"| {city} | {month} | " + " | ".join(cells) + " |")
     return "\n".join(lines)

@@ -8,9 +8,12 @@
     summary = run_suite(load_suite("quick"), jobs=2)        # leaderboard/results/quick/
     print(summary.text()); raise SystemExit(summary.exit_code)
 
-* **Resume.** A job whose ``<key>.json`` holds ``status: "ok"`` is skipped (``resume=True``);
-  failed jobs run again. Files are written atomically and named by the job's content hash,
-  so killing the runner loses no finished job and a rerun makes no duplicate.
+* **Resume.** A job whose ``<key>.json`` holds ``status: "ok"`` in the job's world is skipped
+  (``resume=True``); failed jobs run again. Files are written atomically and named by the job's
+  content hash, which covers the world's fingerprint, so killing the runner loses no finished
+  job and a rerun makes no duplicate. A successful result of the same job from another world,
+  or one that records no world (written before World v1), is treated as missing: the job runs
+  again, and the summary says how many such files were ignored and why.
 * **Failures.** A job that raises is recorded (``status: "failed"``, traceback) and the other
   jobs go on. A worker process that dies (e.g. out of memory) fails its job the same way.
 * **Exit code** (:attr:`RunSummary.exit_code`): **1 only if every job of the suite failed**,
@@ -41,7 +44,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-from leaderboard.jobs import FORMAT, JobOutcome, execute, is_finished, read_record, store
+from leaderboard.jobs import (
+    FORMAT,
+    JobOutcome,
+    execute,
+    is_finished,
+    read_record,
+    record_world,
+    store,
+)
 from leaderboard.suite import Job, Suite
 
 __all__ = [
@@ -49,6 +60,7 @@ __all__ = [
     "RunSummary",
     "available_cores",
     "execute_failed",
+    "ignored_results",
     "run_suite",
     "suite_records",
 ]
@@ -77,6 +89,8 @@ class RunSummary:
         failed: ``(key, error)`` of jobs that ran and failed now.
         seconds: wall time of the run.
         job_seconds: ``(key, seconds)`` of the jobs that ran now, slowest first.
+        ignored: ``(reason, count)``: successful results of pending jobs left aside because
+            they are of another world or record none (:func:`ignored_results`).
     """
 
     suite: str
@@ -87,6 +101,7 @@ class RunSummary:
     failed: tuple[tuple[str, str], ...]
     seconds: float
     job_seconds: tuple[tuple[str, float], ...] = ()
+    ignored: tuple[tuple[str, int], ...] = ()
 
     @property
     def exit_code(self) -> int:
@@ -100,6 +115,8 @@ class RunSummary:
             f"{self.ok} ran ok, {len(self.failed)} failed in {self.seconds:.0f} s; "
             f"files in {self.directory}/"
         ]
+        if self.ignored:
+            lines.append(ignored_text(self.ignored))
         if self.job_seconds:
             total = sum(t for _, t in self.job_seconds)
             slowest = ", ".join(f"{k} {t:.0f} s" for k, t in self.job_seconds[:3])
@@ -148,6 +165,9 @@ def run_suite(
     directory.mkdir(parents=True, exist_ok=True)
     _write_manifest(suite, directory)
     pending = [j for j in suite.jobs if not (resume and is_finished(directory, j))]
+    ignored = ignored_results(directory, pending) if resume else ()
+    if ignored and progress is not False:
+        print(ignored_text(ignored), flush=True)
     t0 = time.perf_counter()
     bar = _bar(len(pending), suite.name, progress)
     ok, failed, times = 0, [], []
@@ -183,7 +203,53 @@ def run_suite(
         tuple(failed),
         time.perf_counter() - t0,
         tuple(sorted(times, key=lambda item: -item[1])),
+        ignored,
     )
+
+
+def ignored_results(
+    directory: str | os.PathLike[str], jobs: Sequence[Job]
+) -> tuple[tuple[str, int], ...]:
+    """Successful results in ``directory`` of ``jobs``' specs that resume does not reuse.
+
+    A job file whose spec is one of ``jobs``' but whose world is not the job's (another
+    fingerprint, or none: written before World v1) is of another world: the job runs again.
+
+    Returns:
+        ``(reason, count)`` pairs, the most frequent first.
+    """
+    wanted = {_spec_text(job.spec()): job.world for job in jobs}
+    reasons: dict[str, int] = {}
+    for path in sorted(Path(directory).glob("*.json")):
+        record = read_record(path)
+        if record is None or record.get("status") != "ok" or not isinstance(record["job"], dict):
+            continue
+        world = wanted.get(_spec_text(record["job"]))
+        found = record_world(record)
+        if world is None or found == world.digest:
+            continue
+        if found is None:
+            reason = "record no world fingerprint (written before World v1)"
+        else:
+            label = (record.get("world") or {}).get("label") or found[:8]
+            reason = f"are of {label}, not of {world.label}"
+        reasons[reason] = reasons.get(reason, 0) + 1
+    return tuple(sorted(reasons.items(), key=lambda item: -item[1]))
+
+
+def ignored_text(ignored: Sequence[tuple[str, int]]) -> str:
+    """One line: how many finished results resume ignored, and why."""
+    total = sum(n for _, n in ignored)
+    why = "; ".join(f"{n} {reason}" for reason, n in ignored)
+    return (
+        f"  resume ignored {total} finished result{'s' * (total != 1)} of another world, "
+        f"their jobs run again: {why} (stamp verified old files with "
+        f"`python -m leaderboard.stamp_world FOLDER`, or move them away)"
+    )
+
+
+def _spec_text(spec: dict[str, Any]) -> str:
+    return json.dumps(spec, sort_keys=True)
 
 
 def suite_records(suite: Suite, directory: str | os.PathLike[str]) -> list[dict[str, Any]]:
@@ -271,6 +337,7 @@ def execute_failed(job: Job, suite: str, message: str) -> JobOutcome:
             "label": job.label,
             "sweep": {k: v for k, v in job.sweep},
             "job": job.spec(),
+            "world": job.world.to_dict(),
             "status": "failed",
             "error": message,
             "traceback": None,
@@ -339,13 +406,14 @@ def _run_ray(
 
 
 def _write_manifest(suite: Suite, directory: Path) -> None:
-    """``suite.json``: the suite's source, description, ``--only`` criteria and the job keys
-    (with their specs) of this run."""
+    """``suite.json``: the suite's source, description, ``--only`` criteria, the world of each
+    env id and the job keys (with their specs) of this run."""
     manifest = {
         "name": suite.name,
         "description": suite.description,
         "source": str(suite.path),
         "only": list(suite.only),
+        "worlds": {j.env_id: j.world.to_dict() for j in suite.jobs},
         "jobs": [
             {"key": j.key, "label": j.label, "sweep": dict(j.sweep), **j.spec()} for j in suite.jobs
         ],

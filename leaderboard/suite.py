@@ -20,8 +20,10 @@ A suite file (``leaderboard/suites/quick.yaml``, ``paper.yaml``, or any path) re
 
 Each entry expands to one :class:`Job` per city × period × seed × sweep point. A job's
 identity is its content (kind, agent, resolved options, env id, period, seed, episodes,
-baseline, tolerance; not the label): :attr:`Job.key` is a readable prefix plus a hash of it,
-so two entries that describe the same job run it once. Every key, agent, option, city and
+baseline, tolerance; not the label) and the world it runs on (:attr:`Job.world`, the
+fingerprint of its city's world): :attr:`Job.key` is a readable prefix plus a hash of both, so
+two entries that describe the same job run it once and a result of another world is never
+taken for it. Every key, agent, option, city and
 period is checked when the suite loads; a mistake raises :class:`SuiteError` naming the file,
 the entry and the fix.
 """
@@ -43,6 +45,7 @@ import yaml
 
 from agents.provenance import jsonable
 from clue_gym.metrics import DEFAULT_TOLERANCE_K
+from envs.fingerprint import WorldFingerprint, world_fingerprint
 
 __all__ = [
     "KINDS",
@@ -51,6 +54,7 @@ __all__ = [
     "Job",
     "Suite",
     "SuiteError",
+    "job_key",
     "load_suite",
     "select_jobs",
     "shipped_suites",
@@ -131,13 +135,19 @@ class Job:
         return out
 
     @property
+    def world(self) -> WorldFingerprint:
+        """The world the job runs on: :func:`envs.world_fingerprint` of its env id's city."""
+        return world_fingerprint(self.city)
+
+    @property
     def key(self) -> str:
-        """``{agent}__{city}__{period}__s{seed}__{hash}``: the job's file name, unique per spec."""
-        digest = hashlib.sha256(json.dumps(self.spec(), sort_keys=True).encode()).hexdigest()[:10]
-        who = self.agent if self.kind == "episode" else f"{self.kind}-{self.agent}".rstrip("-")
-        period = self.period.replace(":", "+") + ("d" if ":" in self.period else "")
-        prefix = f"{who}__{self.city}__{period}__s{self.seed}"
-        return f"{re.sub(r'[^A-Za-z0-9_.+-]', '-', prefix)}__{digest}"
+        """``{agent}__{city}__{period}__s{seed}__{hash}``: the job's file name, unique per spec
+        and world (the hash covers :meth:`spec` and :attr:`world`'s digest)."""
+        return self.key_in(self.world.digest)
+
+    def key_in(self, world_digest: str | None) -> str:
+        """The job's key in the world of digest ``world_digest`` (see :func:`job_key`)."""
+        return job_key(self.spec(), world_digest)
 
     def config(self) -> Any:
         """The config dataclass this job runs with (options applied, seed filled in)."""
@@ -148,6 +158,24 @@ class Job:
         elif "seed" in {f.name for f in dataclasses.fields(cls)}:
             values.setdefault("seed", self.seed)
         return cls(**values)
+
+
+def job_key(spec: Mapping[str, Any], world_digest: str | None) -> str:
+    """The key of the job of :meth:`Job.spec` ``spec`` in the world of digest ``world_digest``.
+
+    ``{agent}__{city}__{period}__s{seed}__{hash}``, the hash over the spec and the world's
+    digest. ``world_digest=None`` gives the key job files had before World v1 (the spec alone):
+    ``leaderboard.stamp_world`` renames such files once it has verified their world.
+    """
+    from clue_gym.registration import CITY_OF_ID
+
+    identity = dict(spec) if world_digest is None else {**spec, "world": world_digest}
+    digest = hashlib.sha256(json.dumps(identity, sort_keys=True).encode()).hexdigest()[:10]
+    kind, agent, period = str(spec["kind"]), str(spec["agent"]), str(spec["period"])
+    who = agent if kind == "episode" else f"{kind}-{agent}".rstrip("-")
+    period = period.replace(":", "+") + ("d" if ":" in period else "")
+    prefix = f"{who}__{CITY_OF_ID[spec['env_id']]}__{period}__s{spec['seed']}"
+    return f"{re.sub(r'[^A-Za-z0-9_.+-]', '-', prefix)}__{digest}"
 
 
 @dataclass(frozen=True)
