@@ -34,6 +34,7 @@ from clue_gym.agent import Agent, SupportsLastDecision
 from clue_gym.agents_registry import agent_spec
 from clue_gym.metrics import DEFAULT_TOLERANCE_K, Metrics, compute_metrics
 from clue_gym.results import EvalResult, git_revision, package_version
+from envs.fingerprint import WorldFingerprint
 from envs.layout import action_names
 
 __all__ = ["EnvOptions", "EvalResult", "Period", "evaluate", "parse_period", "run_episodes"]
@@ -153,6 +154,7 @@ def evaluate(
             floor_area_m2=floor_area,
             version=package_version(),
             git_revision=git_revision(),
+            world=_world(base),
         )
         if baseline:
             result = result.with_baseline(
@@ -356,6 +358,12 @@ def _kebab(name: str) -> str:
     for prev, char in zip(name, name[1:], strict=False):
         out.append(f"-{char.lower()}" if char.isupper() and prev.islower() else char.lower())
     return "".join(out)
+
+
+def _world(base: gym.Env) -> WorldFingerprint | None:
+    """The world of a clue-gym env (``FiveZoneEnv.world``); None for any other env."""
+    world = getattr(base, "world", None)
+    return world if isinstance(world, WorldFingerprint) else None
 
 
 def _run_config(

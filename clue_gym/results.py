@@ -1,8 +1,10 @@
 """The result of an evaluation and its files: summary table, log CSV, JSON, one-day PNG.
 
-Every file carries the full run config, the seed, the package version and the git revision, so
-any row of a table can be rerun from its own file. The log CSV starts with one comment line
-``# clue-gym: {json}`` holding that metadata; :func:`read_log` reads both back.
+Every file carries the full run config, the seed, the package version, the git revision and the
+world the run simulated (``world``: :func:`envs.world_fingerprint`'s record; results of two
+worlds are not comparable), so any row of a table can be rerun from its own file. The log CSV
+starts with one comment line ``# clue-gym: {json}`` holding that metadata; :func:`read_log`
+reads both back.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from matplotlib.figure import Figure
 
 from agents.provenance import git_revision  # noqa: F401  (re-exported: harness, CLI)
 from clue_gym.metrics import Comparison, Metrics, compare, compute_metrics
+from envs.fingerprint import WorldFingerprint
 
 __all__ = ["EvalResult", "git_revision", "package_version", "read_log"]
 
@@ -44,6 +47,8 @@ class EvalResult:
             ``"unknown"`` outside a checkout.
         baseline: the DefaultSchedule's metrics on the same env, period and seeds, or None.
         comparison: ``metrics`` relative to ``baseline``, or None.
+        world: the world the env simulated (``FiveZoneEnv.world``); None for an env that is
+            not a clue-gym five-zone env.
     """
 
     run_name: str
@@ -56,6 +61,7 @@ class EvalResult:
     git_revision: str
     baseline: Metrics | None = None
     comparison: Comparison | None = None
+    world: WorldFingerprint | None = None
 
     def with_baseline(self, baseline: Metrics) -> EvalResult:
         """A copy with ``baseline`` and the comparison against it attached."""
@@ -96,12 +102,13 @@ class EvalResult:
         return pd.DataFrame(rows).set_index("episode")
 
     def metadata(self) -> dict[str, Any]:
-        """What every result file carries: run name, config, version and git revision."""
+        """What every result file carries: run name, config, version, git revision, world."""
         return {
             "run_name": self.run_name,
             "config": dict(self.config),
             "clue_gym_version": self.version,
             "git_revision": self.git_revision,
+            "world": self.world.to_dict() if self.world is not None else None,
         }
 
     def to_json(self, path: str | PathLike[str]) -> Path:

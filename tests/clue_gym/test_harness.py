@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import clue_gym
+import envs
 from agents import DefaultSchedule, SinergymRBC
 from clue_gym.agent import Agent, SupportsLastDecision
 from clue_gym.agents_registry import UnknownAgentError
@@ -191,7 +192,7 @@ def test_parse_period_errors_name_the_forms(text) -> None:
         parse_period(text)
 
 
-def test_files_carry_config_version_and_revision(rbc_result, tmp_path) -> None:
+def test_files_carry_config_version_revision_and_world(rbc_result, tmp_path) -> None:
     files = rbc_result.save(tmp_path)
     assert sorted(p.suffix for p in files.values()) == [".csv", ".json", ".png"]
     assert all(p.name.startswith(rbc_result.run_name) for p in files.values())
@@ -201,8 +202,12 @@ def test_files_carry_config_version_and_revision(rbc_result, tmp_path) -> None:
     assert payload["config"]["seed"] == 0 and payload["config"]["env_id"] == ENV_ID
     assert payload["metrics"]["energy_kwh"] == pytest.approx(rbc_result.metrics.energy_kwh)
     assert payload["metrics"]["fallback_rate"] is None  # NaN is written as null
+    world = envs.world_fingerprint("Pittsburgh")
+    assert payload["world"]["digest"] == world.digest
+    assert payload["world"]["label"] == str(world)
     log, meta = read_log(files["csv"])
     assert meta == json.loads(json.dumps(rbc_result.metadata()))
+    assert meta["world"] == world.to_dict()
     assert len(log) == 96
     again = compute_metrics(log, step_hours=0.25, floor_area_m2=463.6)
     assert again.energy_kwh == pytest.approx(rbc_result.metrics.energy_kwh)
