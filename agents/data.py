@@ -109,7 +109,16 @@ class Dataset:
         reward: ``(n,)`` float64, the env's reward for the step.
         forecast_steps: F of the observations.
         provenance: JSON-compatible record of how the data were made (env, building file and
-            its sha256, period, agent, perturbation, seed, versions, creation time).
+            its sha256, the ``world`` fingerprint, period, agent, perturbation, seed, versions,
+            creation time).
+
+    **Worlds.** :func:`collect` records the world the data came from
+    (``provenance["world"]``, :func:`envs.world_fingerprint`). :meth:`load` recomputes that
+    world (the recorded city, weather and building under today's world files and versions) and
+    warns with :class:`envs.fingerprint.WorldMismatchWarning` when it differs, or when the file
+    records no world: a model fitted to such data learns dynamics the env no longer has. A
+    warning, not an error, so that old data stay readable for comparison; make it an error with
+    ``warnings.simplefilter("error", WorldMismatchWarning)``.
     """
 
     observations: np.ndarray
@@ -183,7 +192,8 @@ class Dataset:
 
     @classmethod
     def load(cls, path: str | PathLike[str]) -> Self:
-        """Read a dataset written by :meth:`save`.
+        """Read a dataset written by :meth:`save`; warns when it is of another world (see the
+        class docstring).
 
         Raises:
             FileNotFoundError: no file at ``path``.
@@ -210,6 +220,8 @@ class Dataset:
             raise ValueError(
                 f"{p} is not a Dataset file written by Dataset.save ({err}); {fix}"
             ) from None
+        for part in provenance.get("parts", [provenance]):
+            _warn_if_other_world(part, p)
         return cls(**arrays, forecast_steps=forecast_steps, provenance=provenance)
 
     @classmethod
@@ -498,11 +510,13 @@ def collect(
         arrays = _roll_out(env, controller, int(seed), progress)
         forecast_steps = env.unwrapped.forecast_steps
         city = env.unwrapped.city
+        world = env.unwrapped.world.to_dict()
     finally:
         env.close()
     provenance = {
         **source,
         "city": city,
+        "world": world,
         "period": {"start_day_of_year": period[0], "days": period[1], "before": jsonable(before)},
         "agent": _agent_name(controller),
         "perturbation": None if config is None else dataclasses.asdict(config),
@@ -512,6 +526,30 @@ def collect(
         "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
     }
     return Dataset(**arrays, forecast_steps=forecast_steps, provenance=provenance)
+
+
+def _warn_if_other_world(provenance: Mapping[str, Any], path: Path) -> None:
+    """Warn if a dataset part's recorded world is not what its env gives today."""
+    import warnings  # here, not at the top: only loading needs it
+
+    from envs.fingerprint import WorldMismatchWarning, warn_if_other_world, world_fingerprint
+
+    fix = "collect it again with agents.data.collect(...) and save it"
+    kwargs = provenance.get("env_kwargs") or {}
+    try:
+        current = world_fingerprint(
+            str(provenance.get("city", "")),
+            weather=kwargs.get("weather"),
+            building=kwargs.get("building"),
+        )
+    except (ValueError, TypeError, FileNotFoundError) as error:
+        warnings.warn(
+            f"dataset {path}: cannot tell which world it is of ({error}); {fix}",
+            WorldMismatchWarning,
+            stacklevel=3,
+        )
+        return
+    warn_if_other_world(provenance.get("world"), current, f"dataset {path}", fix)
 
 
 def _make_env(

@@ -33,6 +33,8 @@ import hashlib
 import json
 import os
 import re
+import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -46,6 +48,9 @@ __all__ = [
     "KERNEL_VERSION",
     "WORLD_VERSION",
     "WorldFingerprint",
+    "WorldMismatchWarning",
+    "warn_if_other_world",
+    "world_of",
     "city_weather_file",
     "world_fingerprint",
     "world_from_hashes",
@@ -104,6 +109,52 @@ class WorldFingerprint:
             "sizing_sha256": self.sizing_sha256,
             "weather_sha256": self.weather_sha256,
         }
+
+
+class WorldMismatchWarning(UserWarning):
+    """A file made in another world (or recording none) is loaded into this one.
+
+    Make it an error with ``warnings.simplefilter("error", WorldMismatchWarning)``.
+    """
+
+
+def warn_if_other_world(
+    recorded: Mapping[str, Any] | None,
+    current: WorldFingerprint,
+    what: str,
+    fix: str,
+    *,
+    missing_ok: bool = False,
+) -> bool:
+    """Warn (:class:`WorldMismatchWarning`) unless ``recorded`` is ``current``'s record.
+
+    Args:
+        recorded: a file's ``world`` record (:meth:`WorldFingerprint.to_dict`), or None.
+        current: the world it is used in.
+        what: the file, for the message (``"dataset x.npz"``).
+        fix: what to do about it (``"collect it again with ..."``).
+        missing_ok: no warning when ``recorded`` is None (files made before World v1 that are
+            known to be of this world, such as the shipped policies and prior).
+
+    Returns:
+        True when ``recorded`` is ``current``'s world.
+    """
+    digest = recorded.get("digest") if isinstance(recorded, Mapping) else None
+    if digest == current.digest:
+        return True
+    if recorded is None and missing_ok:
+        return False
+    found = (
+        f"was made in {recorded.get('label', str(digest)[:SHORT_DIGITS])}"
+        if isinstance(recorded, Mapping) and digest
+        else "records no world fingerprint (made before World v1)"
+    )
+    warnings.warn(
+        f"{what} {found}, this is {current.label}: its numbers come from other dynamics; {fix}",
+        WorldMismatchWarning,
+        stacklevel=3,
+    )
+    return False
 
 
 def world_from_hashes(
@@ -177,6 +228,26 @@ def world_fingerprint(
         file_sha256(building_file, "building"),
         file_sha256(SITE_SIZING, "sizing table"),
         file_sha256(weather_file, "weather"),
+    )
+
+
+def world_of(env_id: str, env_kwargs: Mapping[str, Any] | None = None) -> WorldFingerprint:
+    """The world of a registered env id made with ``env_kwargs`` (``gymnasium.make`` keywords).
+
+    Raises:
+        ValueError: ``env_id`` is not registered (``import envs`` registers the ids).
+    """
+    import gymnasium as gym
+
+    try:
+        spec = gym.spec(env_id)
+    except gym.error.Error as error:
+        raise ValueError(f"{env_id!r} is not a registered env id ({error})") from None
+    kwargs = {**spec.kwargs, **(env_kwargs or {})}
+    return world_fingerprint(
+        str(kwargs.get("city", "Pittsburgh")),
+        weather=kwargs.get("weather"),
+        building=kwargs.get("building"),
     )
 
 

@@ -199,9 +199,35 @@ def load_prior(path: Path | None = None) -> tuple[KernelHyperparameters, Standar
             f"{p} is not a kernel prior (format {FORMAT!r}); write one with "
             "`python -m agents.clue.meta_kernel --out PATH`"
         )
+    _warn_if_other_world(json.loads(blob.get("meta") or "{}"), p)
     hyper = KernelHyperparameters(full=bool(blob["full"])).double()
     hyper.load_state_dict(blob["hyper"])
     return hyper, Standardizer.from_state_dict(blob["standardizer"])
+
+
+def prior_worlds(cities: tuple[str, ...]) -> dict[str, dict]:
+    """``{city: world record}`` of the reference cities a prior is meta-learned in."""
+    from envs.fingerprint import world_fingerprint
+
+    return {city: world_fingerprint(city).to_dict() for city in cities}
+
+
+def _warn_if_other_world(meta: dict, path: Path) -> None:
+    """Warn if a prior was meta-learned in other worlds than its reference cities' today.
+
+    A prior without ``worlds`` (the shipped one, learned on this world before it was
+    fingerprinted) loads silently.
+    """
+    from envs.fingerprint import warn_if_other_world, world_fingerprint
+
+    fix = "regenerate it with `python -m agents.clue.meta_kernel`"
+    for city, recorded in (meta.get("worlds") or {}).items():
+        try:
+            current = world_fingerprint(city)
+        except ValueError:
+            continue  # a city this checkout does not ship
+        if not warn_if_other_world(recorded, current, f"kernel prior {path} ({city})", fix):
+            return
 
 
 def prior_metadata(path: Path | None = None) -> dict:
@@ -234,9 +260,11 @@ def main(argv: list[str] | None = None) -> None:
         "meta_learning_seconds": round(t2 - t1, 1),
         "torch_threads": args.threads,
         "outer_loss": [round(v, 5) for v in history],
+        "worlds": prior_worlds(config.cities),
     }
     save_prior(args.out, hyper, standardizer, meta)
-    print(json.dumps({k: v for k, v in meta.items() if k != "outer_loss"}, indent=1))
+    shown = {k: v for k, v in meta.items() if k not in ("outer_loss", "worlds")}
+    print(json.dumps(shown, indent=1))
     print(
         f"outer loss: first 20 mean {np.mean(history[:20]):.4f}, last 20 mean "
         f"{np.mean(history[-20:]):.4f}; wrote {args.out}"

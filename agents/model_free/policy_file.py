@@ -14,8 +14,8 @@ at their random initialisation; they are not needed to act).
 ``meta``                    0-d unicode array, JSON: ``format`` (:data:`FORMAT`), ``algo``,
                             ``env_id``, ``env_kwargs``, ``obs_dim``, ``action_dim``,
                             ``timesteps``, ``provenance`` (training config, hyperparameters, git
-                            revision, versions) and ``policy``: ``class`` and ``kwargs`` (net_arch,
-                            activation_fn by name, log_std_init, ...)
+                            revision, versions, training ``world``) and ``policy``: ``class``
+                            and ``kwargs`` (net_arch, activation_fn by name, log_std_init, ...)
 ``normalizer.FIELD``        the :class:`~agents.model_free.normalization.ObsNormalizer` fields:
                             ``mean``, ``var`` ``(obs_dim,)`` float64; ``count``, ``clip_obs``,
                             ``epsilon`` 0-d
@@ -198,10 +198,33 @@ def load_policy(path: str | PathLike[str], device: str = "cpu") -> SB3Agent:
     normalizer = _normalizer(arrays, meta, file)
     policy = _policy(arrays, meta, file, device)
     info = SB3AgentInfo.from_meta(meta)
+    _warn_if_other_world(info, file)
     try:
         return SB3Agent(policy, normalizer, info)
     except AgentFileError as error:
         raise AgentFileError(f"{file}: {error}") from None
+
+
+def _warn_if_other_world(info: SB3AgentInfo, file: Path) -> None:
+    """Warn if the policy was trained in another world than its env id's today.
+
+    The training provenance records the world (``provenance["world"]``, since World v1); a
+    file without one (the shipped policies, trained on this world before it was fingerprinted)
+    loads silently.
+    """
+    from envs.fingerprint import warn_if_other_world, world_of
+
+    try:
+        current = world_of(info.env_id, info.env_kwargs)
+    except (ValueError, FileNotFoundError):
+        return  # an env this checkout cannot make: SB3Agent reports what matters to act
+    warn_if_other_world(
+        info.provenance.get("world"),
+        current,
+        f"policy file {file}",
+        "retrain it (python -m agents.model_free.train) or expect other returns",
+        missing_ok=True,
+    )
 
 
 def _arrays(file: Path) -> dict[str, np.ndarray]:

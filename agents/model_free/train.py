@@ -362,7 +362,15 @@ def _provenance(config: TrainConfig, hp: Hyperparams) -> dict[str, Any]:
         "hyperparams": dataclasses.asdict(hp),
         "git_revision": git_revision(),
         "versions": _versions(),
+        "world": _world(config.env),
     }
+
+
+def _world(env_id: str) -> dict[str, Any]:
+    """The world trained on (``envs.fingerprint``): policy files warn when loaded in another."""
+    from envs.fingerprint import world_of
+
+    return world_of(env_id).to_dict()
 
 
 def _versions() -> dict[str, str]:
