@@ -162,14 +162,17 @@ def world_from_hashes(
     sizing_sha256: str,
     weather_sha256: str,
     *,
-    world_version: int = WORLD_VERSION,
-    kernel_version: int = KERNEL_VERSION,
+    world_version: int | None = None,
+    kernel_version: int | None = None,
 ) -> WorldFingerprint:
     """The fingerprint of a world given the sha256 of each of its files.
 
     :func:`world_fingerprint` hashes files on disk; this takes hashes from anywhere (e.g. the
-    files at an old git revision, ``leaderboard.stamp_world``).
+    files at an old git revision, ``leaderboard.stamp_world``). The versions default to
+    today's :data:`WORLD_VERSION` and :data:`KERNEL_VERSION`.
     """
+    world_version = WORLD_VERSION if world_version is None else world_version
+    kernel_version = KERNEL_VERSION if kernel_version is None else kernel_version
     parts = {
         "world_version": int(world_version),
         "kernel_version": int(kernel_version),
