@@ -20,8 +20,9 @@ A job file written before World v1 records its git revision but no world. For ea
 3. **Uncommitted changes.** A revision recorded as ``REV+dirty`` ran with changes git does not
    hold. It is refused unless ``--allow-dirty``; then every world file must also be unchanged
    in every commit since ``REV`` (an uncommitted world edit would have had to be thrown away
-   unrecorded), and ``--replay AGENT,...`` reruns those agents' jobs (deterministic ones, such
-   as ``default-schedule``) and requires the same metrics (decision times aside).
+   unrecorded), and ``--replay AGENT,...`` reruns those agents' dirty jobs on today's world
+   (deterministic agents, such as ``default-schedule``) and requires the same metrics
+   (decision times aside).
 
 Then each file gets ``world`` (today's fingerprint) and ``world_stamp`` (what was verified,
 at which revision), is renamed to its World v1 key (the key covers the world; a log beside it
@@ -93,11 +94,16 @@ def world_files(city: str) -> dict[str, str]:
 
 @cache
 def _blob_sha256(rev: str, path: str) -> str:
+    """sha256 of ``path`` as committed at ``rev``; ``"absent"`` where it did not exist."""
+    listed = _git("ls-tree", "--name-only", rev, "--", path).decode().split()
+    if path not in listed:
+        return "absent"
     return hashlib.sha256(_git("show", f"{rev}:{path}")).hexdigest()
 
 
 def world_at(rev: str, city: str) -> str:
-    """The world digest of ``city`` from the world files as committed at ``rev``."""
+    """The world digest of ``city`` from the world files as committed at ``rev`` (today's
+    versions: the kernel is checked apart, see the module docstring)."""
     files = world_files(city)
     return world_from_hashes(
         *(_blob_sha256(rev, files[p]) for p in ("building", "sizing", "weather"))
@@ -264,7 +270,8 @@ def stamp_folder(
             continue
         try:
             stamp = _check(path, record, allow_dirty)
-            if record.get("job", {}).get("agent") in replay:
+            dirty = str(record.get("git_revision")).endswith("+dirty")
+            if dirty and record.get("job", {}).get("agent") in replay:
                 notes = (*stamp.notes, _replay(stamp))
                 stamp = Stamp(stamp.path, stamp.record, stamp.new_key, notes)
         except StampError as error:
@@ -336,17 +343,20 @@ def _rewrite_tables(directory: Path) -> str:
     manifest_path = directory / "suite.json"
     manifest = json.loads(manifest_path.read_text()) if manifest_path.is_file() else {}
     name = manifest.get("name", directory.name)
-    keys = [j["key"] for j in manifest.get("jobs", [])]
-    records = [r for k in keys if (r := read_record(directory / f"{k}.json")) is not None]
-    _, _, paths = write_tables(records, directory, f"Leaderboard: suite {name}")
-    return f"wrote {paths['csv']} and {paths['md']} ({len(records)} job files)"
+    if manifest.get("jobs"):  # the suite's order
+        paths = [directory / f"{j['key']}.json" for j in manifest["jobs"]]
+    else:
+        paths = sorted(p for p in directory.glob("*.json") if p.name != "suite.json")
+    records = [r for p in paths if p.is_file() and (r := read_record(p)) is not None]
+    _, _, written = write_tables(records, directory, f"Leaderboard: suite {name}")
+    return f"wrote {written['csv']} and {written['md']} ({len(records)} job files)"
 
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("folder", type=Path, help="a suite's results folder")
     p.add_argument("--allow-dirty", action="store_true", help="accept REV+dirty runs (see above)")
-    p.add_argument("--replay", default="", help="AGENT,...: rerun these agents' jobs and compare")
+    p.add_argument("--replay", default="", help="AGENT,...: rerun their dirty jobs, compare")
     p.add_argument("--dry-run", action="store_true", help="verify only; write nothing")
     args = p.parse_args(argv)
     replay = tuple(a.strip() for a in args.replay.split(",") if a.strip())

@@ -8,7 +8,15 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from leaderboard.aggregate import aggregate, cell, episode_frame, write_tables
+import envs
+from clue_gym.registration import CITY_OF_ID
+from leaderboard.aggregate import (
+    MixedWorldsError,
+    aggregate,
+    cell,
+    episode_frame,
+    write_tables,
+)
 from leaderboard.report import table_frame
 
 
@@ -31,6 +39,7 @@ def record(
         "status": status,
         "error": None if status == "ok" else "boom",
         "job": {"kind": "episode", "agent": agent, "env_id": env_id, "period": "jan", "seed": seed},
+        "world": envs.world_fingerprint(CITY_OF_ID[env_id]).to_dict(),
         "metrics": {
             "cumulative_reward": reward,
             "violation_rate_occupied": viol,
@@ -89,6 +98,36 @@ def test_markdown_and_csv(tmp_path: Path) -> None:
     assert csv.loc[0, "cumulative_reward_std"] == pytest.approx(5.0)
 
 
+def test_tables_name_their_world(tmp_path: Path) -> None:
+    table, text, paths = write_tables(RECORDS, tmp_path, "t")
+    for city in ("Pittsburgh", "Tucson"):
+        world = envs.world_fingerprint(city)
+        assert f"## {city}, jan\n\nWorld: {world.label} (sha256 `{world.digest}`)\n" in text
+        assert set(table.loc[table["city"] == city, "world"]) == {world.label}
+    csv = pd.read_csv(paths["csv"])
+    assert list(csv["world_digest"]) == list(table["world_digest"])
+
+
+def test_aggregation_refuses_two_worlds(tmp_path: Path) -> None:
+    pittsburgh = envs.world_fingerprint("Pittsburgh").to_dict()
+    other_weather = {**pittsburgh, "weather_sha256": "0" * 64, "digest": "1" * 64}
+    other_label = {**other_weather, "label": "world v1 · 11111111"}
+    mixed = [*RECORDS[:2], {**RECORDS[2], "world": other_label}]
+    with pytest.raises(MixedWorldsError) as caught:
+        write_tables(mixed, tmp_path, "t")
+    message = str(caught.value)
+    assert "results of two worlds in one table" in message and "\n" not in message
+    assert "world v1 · 11111111" in message and pittsburgh["label"] in message
+    assert "rerun the stale jobs" in message and not (tmp_path / "leaderboard.md").exists()
+    # another building, even for another city, is another world as well
+    tucson = {**RECORDS[4]["world"], "building_sha256": "2" * 64, "digest": "3" * 64}
+    with pytest.raises(MixedWorldsError, match="two worlds"):
+        episode_frame([RECORDS[0], {**RECORDS[4], "world": tucson}])
+    unstamped = {k: v for k, v in RECORDS[0].items() if k != "world"}
+    with pytest.raises(MixedWorldsError, match="records no world fingerprint.*stamp_world"):
+        episode_frame([unstamped, RECORDS[1]])
+
+
 def test_cell_formats() -> None:
     assert cell(0.1234, 0.01, 3, "pct") == "12.3 ± 1.0"
     assert cell(1.5, 0.25, 1, "ratio") == "1.500"
@@ -102,6 +141,7 @@ def test_table2_and_table3_frames() -> None:
             "label": kind,
             "status": "ok",
             "table": rows,
+            "world": envs.world_fingerprint("NewYork").to_dict(),
             "job": {
                 "kind": kind,
                 "agent": "",

@@ -34,6 +34,7 @@ def _row(label: str, viol: float, kwh: float, reward: float, fallback: float | N
         "energy_kwh_mean": kwh,
         "cumulative_reward_mean": reward,
         "fallback_rate_mean": fallback,
+        "world": "world v1 · 0bfd4c4b",
     }
 
 
@@ -46,9 +47,22 @@ def test_cells_from_hand_made_rows():
     )
     headline = headline_table(frame).splitlines()
     assert headline[2].startswith("| Tucson | Jul | 5.6 % / 1926 / -288 | – |")
-    assert headline[2].endswith("| 5.3 % / 2244 / -351 | – |")
+    assert headline[2].endswith("| 5.3 % / 2244 / -351 | – | world v1 · 0bfd4c4b |")
+    assert headline[0].endswith("| SinergymRBC | world |")
     clue = clue_table(frame).splitlines()[2]
-    assert clue == ("| Tucson | Jul | 5.6 % / 1926 / 0.9 % | – | 5.3 % / 2244 / — | -288 (-351) |")
+    assert clue == (
+        "| Tucson | Jul | 5.6 % / 1926 / 0.9 % | – | 5.3 % / 2244 / — | -288 (-351) "
+        "| world v1 · 0bfd4c4b |"
+    )
+
+
+def test_tables_refuse_a_csv_without_worlds_or_with_two() -> None:
+    rows = [_row("clue", 0.05, 1.0, -1.0, None), _row("default-schedule", 0.05, 1.0, -1.0, None)]
+    with pytest.raises(ValueError, match="no world column.*stamp_world"):
+        headline_table(pd.DataFrame(rows).drop(columns="world"))
+    rows[1]["world"] = "world v1 · 11111111"
+    with pytest.raises(ValueError, match=r"Tucson jul: rows of two worlds"):
+        clue_table(pd.DataFrame(rows))
 
 
 def test_replace_block_keeps_the_prose_and_names_a_missing_marker():
