@@ -338,16 +338,20 @@ def _restamp_manifest(directory: Path, renamed: dict[str, str]) -> str:
 
 
 def _rewrite_tables(directory: Path) -> str:
+    """``leaderboard.csv`` and ``.md`` as ``clue-gym report`` writes them: the suite's records
+    in the suite's order (the shipped suite of the folder's name; else every job file)."""
     from leaderboard.aggregate import write_tables
+    from leaderboard.runner import suite_records
+    from leaderboard.suite import SuiteError, load_suite
 
     manifest_path = directory / "suite.json"
     manifest = json.loads(manifest_path.read_text()) if manifest_path.is_file() else {}
-    name = manifest.get("name", directory.name)
-    if manifest.get("jobs"):  # the suite's order
-        paths = [directory / f"{j['key']}.json" for j in manifest["jobs"]]
-    else:
+    name = str(manifest.get("name", directory.name))
+    try:
+        records = suite_records(load_suite(name), directory)
+    except SuiteError:
         paths = sorted(p for p in directory.glob("*.json") if p.name != "suite.json")
-    records = [r for p in paths if p.is_file() and (r := read_record(p)) is not None]
+        records = [r for p in paths if (r := read_record(p)) is not None]
     _, _, written = write_tables(records, directory, f"Leaderboard: suite {name}")
     return f"wrote {written['csv']} and {written['md']} ({len(records)} job files)"
 

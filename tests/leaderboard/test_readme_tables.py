@@ -74,7 +74,7 @@ def test_replace_block_keeps_the_prose_and_names_a_missing_marker():
 
 def test_leaderboard_readme_pastes_the_paper_table():
     table = (PAPER_CSV.parent / "leaderboard.md").read_text()
-    rows = [line for line in table.splitlines() if line.startswith("|")]
+    rows = [line for line in table.splitlines() if line.startswith(("|", "World: "))]
     pasted = (README.parent / "leaderboard" / "README.md").read_text()
     missing = [line for line in rows if line not in pasted.splitlines()]
     assert not missing, (
