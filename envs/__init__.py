@@ -42,6 +42,7 @@ __all__ = [
     "Building",
     "FiveZoneEnv",
     "ObservationLayout",
+    "WorldFingerprint",
     "action_names",
     "building_variant",
     "comfort_band",
@@ -52,5 +53,4 @@ __all__ = [
     "parse_period",
     "split_action",
     "world_fingerprint",
-    "WorldFingerprint",
 ]
