@@ -12,6 +12,7 @@ contents: :data:`ENV_IDS`, :data:`CITY_OF_ID`). ``envs`` imports none of ``agent
 """
 
 from envs.building import DEFAULT_BUILDING, Building, load_building
+from envs.fingerprint import WorldFingerprint, world_fingerprint
 from envs.five_zone_env import FiveZoneEnv, parse_period
 from envs.layout import (
     DEFAULT_FORECAST_STEPS,
@@ -51,6 +52,7 @@ __all__ = [
     "Building",
     "FiveZoneEnv",
     "ObservationLayout",
+    "WorldFingerprint",
     "action_names",
     "building_variant",
     "comfort_band",
@@ -61,4 +63,5 @@ __all__ = [
     "parse_period",
     "register_envs",
     "split_action",
+    "world_fingerprint",
 ]
