@@ -49,7 +49,14 @@ RULES: tuple[tuple[str, tuple[str, ...], str], ...] = (
     ),
 )
 #: What agents may import of envs: its public names and layout, the reward and domain rules.
-ENVS_PUBLIC = ("envs", "envs.layout", "envs.registration", "envs.reward", "envs.rules")
+ENVS_PUBLIC = (
+    "envs",
+    "envs.fingerprint",
+    "envs.layout",
+    "envs.registration",
+    "envs.reward",
+    "envs.rules",
+)
 #: (importer, imported, why): the documented exceptions, each exact.
 EXCEPTIONS: frozenset[tuple[str, str]] = frozenset(
     {
