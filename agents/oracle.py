@@ -104,6 +104,19 @@ class SimulatorDynamics:
         return mean, torch.zeros_like(mean)
 
 
+class _NoStandingModel:
+    """The oracle's ``model``: it has none. :meth:`OracleMPC.decision_model` gives every
+    decision a fresh :class:`SimulatorDynamics`, so planning never calls this one."""
+
+    def predict(
+        self, state: torch.Tensor, action: torch.Tensor, disturbance: torch.Tensor, step: int
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        raise RuntimeError(
+            "OracleMPC has no standing dynamics model: plan with "
+            "agent.decision_model(observation), a fresh snapshot of the env's simulator"
+        )
+
+
 class OracleMPC(PlanningAgent):
     """UPPER BOUND: MPPI with the env's exact simulator as the model; see the module docstring.
 
@@ -126,7 +139,7 @@ class OracleMPC(PlanningAgent):
         # The zero-variance model is never filtered; the planner's state stays on the CPU,
         # where the simulator runs.
         super().__init__(
-            None,
+            _NoStandingModel(),
             power,
             None,
             config.mppi,

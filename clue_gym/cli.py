@@ -219,7 +219,8 @@ def _run_evaluate(ns: argparse.Namespace) -> int:
                 f"(`clue-gym envs` lists them)"
             )
         period = parse_period(args.period)
-        config = parse_options(spec.resolve_config_cls(), ns.agent_option)
+        # the agent's own config dataclass, known only at run time (evaluate takes Any)
+        config: Any = parse_options(spec.resolve_config_cls(), ns.agent_option)
     except (UnknownAgentError, ValueError) as error:
         raise UsageError(str(error)) from None
     result = evaluate(

@@ -17,11 +17,14 @@ import textwrap
 import types
 import typing
 from collections.abc import Iterable
-from typing import Any, Literal, TypeVar
+from typing import TYPE_CHECKING, Any, Literal, TypeVar
+
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
 
 __all__ = ["add_dataclass_arguments", "dataclass_from_args", "field_docs", "parse_options"]
 
-T = TypeVar("T")
+T = TypeVar("T", bound="DataclassInstance")
 _TRUE = {"1", "true", "yes", "on"}
 _FALSE = {"0", "false", "no", "off"}
 
@@ -86,7 +89,15 @@ def add_dataclass_arguments(
     for f in dataclasses.fields(cls):
         flag = "--" + f.name.replace("_", "-")
         kind, optional, repeated = _base_type(hints[f.name])
-        default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+        if f.default is not dataclasses.MISSING:
+            default = f.default
+        elif f.default_factory is not dataclasses.MISSING:
+            default = f.default_factory()
+        else:
+            raise TypeError(
+                f"{cls.__name__}.{f.name} has no default; give every field of a config "
+                f"dataclass a default (its command-line option is optional)"
+            )
         doc = docs.get(f.name, "")
         if default not in (None, (), "") and "(default" not in doc:
             doc = f"{doc} (default: {_show(default)})".strip()

@@ -155,7 +155,9 @@ def accuracy() -> None:
         truth = yt if target == "change" else yt - temp_t
         if target == "change":
             print(f"  persistence (no change): {float(truth.abs().mean()):.3f}")
-        runs = [("GP scratch, mse, 800 steps", None, 800, "mse")]
+        runs: list[tuple[str, str | None, int, str]] = [
+            ("GP scratch, mse, 800 steps", None, 800, "mse")
+        ]
         if target == "change":
             runs += [
                 ("GP-M zero-shot", "meta", 0, "mse"),

@@ -143,6 +143,8 @@ class KernelHyperparameters(nn.Module):
             loss: ``"mse"`` (Eq. 9) or ``"mll"`` (negative marginal log likelihood per point).
         """
         if loss == "mse":
+            if holdout is None:
+                raise ValueError("loss='mse' needs a holdout mask; pass holdout (n,) bool")
             return heldout_mse(self, x, y, holdout)
         if loss == "mll":
             return negative_mll(self, x, y)

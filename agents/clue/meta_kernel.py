@@ -146,7 +146,7 @@ def meta_learn(
         return functional_call(hyper, params, (xb, yb, holdout_blocks(xb.shape[1], gen), "mse"))
 
     for _ in tqdm(range(config.iterations), desc="meta kernel learning", disable=not progress):
-        theta = dict(hyper.named_parameters())
+        theta: dict[str, torch.Tensor] = dict(hyper.named_parameters())
         picks = torch.randperm(len(data), generator=gen)[: config.tasks_per_iteration]
         opt.zero_grad()
         total = 0.0

@@ -147,8 +147,7 @@ class PlanningPosterior:
         # variance term on the first m_v (it only enters λσ); both read one m-point kernel row.
         beta = self._dtc_mean(k[:, :m], resid, noise, scale)
         var_root = self._dtc_variance(k[:, :mv], noise, scale)
-        to = {"device": self.device, "dtype": self.dtype}
-        self.w, self.b = w.to(**to), b.to(**to)
+        self.w, self.b = w.to(self.device, self.dtype), b.to(self.device, self.dtype)
         # θ_scale folded into the weights: k = θ_scale·e, so mean = e·(θ α) and the variance
         # reduction is ‖e·(θ L⁻ᵀ)‖², a triangular solve against Lᵀ/θ (half a dense product).
         sc = scale[:, None, None]
@@ -157,18 +156,24 @@ class PlanningPosterior:
         z_aug = math.log2(math.e) * torch.cat(
             [z, torch.ones_like(z[..., :1]), -0.5 * (z**2).sum(-1, keepdim=True)], dim=-1
         ).transpose(-1, -2)  # (5, d + 2, n)
-        self.z_aug = z_aug.contiguous().to(**to)
-        self.zu_aug = z_aug[..., :m].contiguous().to(**to)
-        self.scale, self.alpha = scale.to(**to), (scale[:, None] * alpha).to(**to)
-        self.chol_t = (chol.transpose(-1, -2) / sc).to(**to)
-        self.subset_chol_inv_t = (sc * _inverse_transpose(subset_chol)).to(**to)
+        self.z_aug = z_aug.contiguous().to(self.device, self.dtype)
+        self.zu_aug = z_aug[..., :m].contiguous().to(self.device, self.dtype)
+        self.scale, self.alpha = (
+            scale.to(self.device, self.dtype),
+            (scale[:, None] * alpha).to(self.device, self.dtype),
+        )
+        self.chol_t = (chol.transpose(-1, -2) / sc).to(self.device, self.dtype)
+        self.subset_chol_inv_t = (sc * _inverse_transpose(subset_chol)).to(self.device, self.dtype)
         # Rows the bound cannot clear are a few hundred per zone, where a dense product with
         # L⁻ᵀ beats the triangular solve on two threads; all rows (no filter) use the solve.
-        self.chol_inv_t = (sc * _inverse_transpose(chol)).to(**to)
-        self.beta = (scale[:, None] * beta).to(**to)  # (5, m)
-        self.var_root = (sc * var_root).to(**to)  # (5, m_v, m_v)
-        self.prior_mean = mean0.to(**to)
-        self.y_mean, self.y_std = s.y_mean.to(**to), s.y_std.to(**to)
+        self.chol_inv_t = (sc * _inverse_transpose(chol)).to(self.device, self.dtype)
+        self.beta = (scale[:, None] * beta).to(self.device, self.dtype)  # (5, m)
+        self.var_root = (sc * var_root).to(self.device, self.dtype)  # (5, m_v, m_v)
+        self.prior_mean = mean0.to(self.device, self.dtype)
+        self.y_mean, self.y_std = (
+            s.y_mean.to(self.device, self.dtype),
+            s.y_std.to(self.device, self.dtype),
+        )
         self.n_inducing, self.n_variance_inducing, self.n_certify = m, mv, mc
         self.certify: torch.Tensor | None = None
         self.change = gp.target == "change"

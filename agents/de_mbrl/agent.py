@@ -142,6 +142,8 @@ class DEMBRLAgent(PlanningAgent):
         shared_setpoints: act with 2 values.
     """
 
+    model: EnsembleDynamics  # the planning layer's DynamicsModel, here the trained ensemble
+
     def __init__(
         self,
         model: EnsembleDynamics,

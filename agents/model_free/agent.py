@@ -116,6 +116,7 @@ class SB3Agent:
     """
 
     def __init__(self, model: Any, normalizer: ObsNormalizer, info: SB3AgentInfo) -> None:
+        from gymnasium.spaces import Box
         from stable_baselines3.common.base_class import BaseAlgorithm
         from stable_baselines3.common.policies import BasePolicy
 
@@ -131,13 +132,14 @@ class SB3Agent:
                 f"normalisation has {normalizer.obs_dim} values; the file "
                 f"mixes two trainings: {TRAIN_HINT}"
             )
-        if not (np.all(act.low == -1.0) and np.all(act.high == 1.0)):
+        if not (isinstance(act, Box) and np.all(act.low == -1.0) and np.all(act.high == 1.0)):
             raise AgentFileError(
                 f"the model's action space is {act}, expected Box(-1, 1): "
                 f"train it through agents.model_free.train"
             )
         self.model, self.normalizer, self.info = model, normalizer, info
         self._has_model = isinstance(model, BaseAlgorithm)
+        self._action_dim = int(act.shape[0])
 
     @property
     def has_model(self) -> bool:
@@ -158,7 +160,7 @@ class SB3Agent:
     @property
     def action_dim(self) -> int:
         """Action size it writes (10 per-zone setpoints, or 2 shared)."""
-        return int(self.model.action_space.shape[0])
+        return self._action_dim
 
     def predict(
         self,
@@ -232,7 +234,10 @@ class SB3Agent:
             TypeError: the agent holds its policy alone (read from a policy file), not the
                 SB3 model an agent file stores.
         """
-        if not self._has_model:
+        from stable_baselines3.common.base_class import BaseAlgorithm
+
+        algorithm = self.model
+        if not isinstance(algorithm, BaseAlgorithm):  # what has_model says
             raise TypeError(
                 f"this {self.info.algo} agent was read from a policy file and holds its policy "
                 f"alone, not the SB3 model an agent file stores: write a policy file instead, "
@@ -240,7 +245,7 @@ class SB3Agent:
                 f"'NAME.npz')"
             )
         model = io.BytesIO()
-        self.model.save(model)
+        algorithm.save(model)
         meta = {
             "format": FORMAT,
             "algo": self.info.algo,
@@ -259,7 +264,7 @@ class SB3Agent:
         return out.getvalue()
 
     @classmethod
-    def load(cls, path: str | PathLike[str], device: str = "cpu") -> Self:
+    def load(cls, path: str | PathLike[str], device: str = "cpu") -> SB3Agent:
         """Read a file written by :meth:`save`: a policy file when ``path`` ends in ``.npz``
         (:func:`~agents.model_free.policy_file.load_policy`), else an agent file (or a run
         folder holding ``agent.zip``).

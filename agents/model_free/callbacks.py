@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 
 from agents.model_free.curves import COLUMNS, STEPS_PER_DAY
 
@@ -82,7 +82,13 @@ class RecordEval(BaseCallback):
         self.curve, self.stats, self.steps = curve, stats, int(steps)
 
     def _on_step(self) -> bool:
-        self.curve.record_eval(self.parent.last_mean_reward, self.steps, self.stats.last_episode)
+        parent = self.parent
+        if not isinstance(parent, EvalCallback):
+            raise TypeError(
+                f"RecordEval reads the mean reward of its EvalCallback; pass it as "
+                f"EvalCallback(callback_after_eval=...), not under {type(parent).__name__}"
+            )
+        self.curve.record_eval(parent.last_mean_reward, self.steps, self.stats.last_episode)
         return True
 
 

@@ -15,9 +15,10 @@ from __future__ import annotations
 from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from agents.model_free.agent import SB3Agent
+from agents.model_free.hyperparams import ALGOS, Algo
 
 __all__ = ["PRETRAINED_DIR", "SB3Config", "make_sb3_agent", "model_path", "pretrained_names"]
 
@@ -113,10 +114,12 @@ def _trained(env: Any, config: SB3Config, algo: str) -> SB3Agent:
     kwargs = {
         k: v for k, v in (spec.kwargs or {}).items() if k not in ("city", "period", "render_mode")
     }
+    if algo not in ALGOS:
+        raise ValueError(f"unknown algorithm {algo!r}; choose one of {', '.join(ALGOS)}")
     key = (spec.id, algo, config, tuple(sorted((k, repr(v)) for k, v in kwargs.items())))
     if key not in _CACHE:
         run = TrainConfig(
-            algo=algo,
+            algo=cast(Algo, algo),  # one of ALGOS, checked above
             env=spec.id,
             steps=config.steps,
             seed=config.seed,

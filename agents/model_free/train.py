@@ -166,7 +166,7 @@ def _eval_env(config: TrainConfig, env_kwargs: Mapping[str, Any]) -> tuple[Any, 
     stats = ComfortStats(base)
     env = DummyVecEnv([lambda: Monitor(UnitAction(stats))])
     vec = VecNormalize(env, training=False, norm_obs=True, norm_reward=False)
-    return vec, stats, int(base.unwrapped.n_steps)
+    return vec, stats, int(base.get_wrapper_attr("n_steps"))
 
 
 def _period_spec(period: str) -> str | tuple[str, int]:

@@ -12,7 +12,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
@@ -53,6 +53,8 @@ class UnitAction(gym.ActionWrapper):
     def __init__(self, env: gym.Env) -> None:
         super().__init__(env)
         space = env.action_space
+        if not isinstance(space, gym.spaces.Box):
+            raise TypeError(f"UnitAction expects a Box action space, got {space}")
         if not np.allclose(space.low, SETPOINT_LOW) or not np.allclose(space.high, SETPOINT_HIGH):
             raise ValueError(
                 f"UnitAction expects the five-zone action space [{SETPOINT_LOW}, "
@@ -86,7 +88,7 @@ class RandomStartEnv(gym.Env):
     def __init__(
         self,
         env_id: str,
-        start_days: Sequence[int],
+        start_days: Sequence[int] | np.ndarray,
         episode_days: int,
         env_kwargs: Mapping[str, Any],
     ) -> None:
@@ -124,7 +126,7 @@ class RandomStartEnv(gym.Env):
         obs, info = self.env.reset(seed=int(self.np_random.integers(2**31)), options=options)
         return obs, {**info, "start_day": self.start_day}
 
-    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict]:
         obs, reward, terminated, truncated, info = self.env.step(action)
         info["start_day"] = self.start_day  # a fresh dict from the env at every step
         return obs, reward, terminated, truncated, info
@@ -157,7 +159,7 @@ class ComfortStats(gym.Wrapper):
         self._zero()
         return self.env.reset(**kwargs)
 
-    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict]:
         obs, reward, terminated, truncated, info = self.env.step(action)
         violating = np.asarray(info["comfort_violation"]) > self.tolerance
         occupied = np.broadcast_to(np.asarray(info["occupied"], dtype=bool), violating.shape)
