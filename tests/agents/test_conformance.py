@@ -4,11 +4,16 @@ Each agent is built by its registered factory for the env, then checked for: the
 protocol, in-bounds float32 actions, batched vs unbatched predict shapes and values, NaN and
 infinite observations (still a finite in-bounds action), determinism, and the save/load round
 trip where the agent declares ``SupportsSave``.
+
+Each agent is built once per env variant (module-scoped fixtures) and shared by the checks:
+building is the expensive part (the model-based agents fit their models), and the checks only
+call ``predict`` (which keeps no state between calls, as ``test_deterministic`` checks against a
+freshly built agent) and ``save``.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import gymnasium as gym
 import numpy as np
@@ -55,9 +60,16 @@ class Case:
     agent: Agent
     env: gym.Env
     observations: np.ndarray
+    _batch: np.ndarray | None = field(default=None, repr=False)
+
+    def batch(self) -> np.ndarray:
+        """The agent's deterministic actions for all observations, planned once per case."""
+        if self._batch is None:
+            self._batch, _ = self.agent.predict(self.observations, deterministic=True)
+        return self._batch
 
 
-@pytest.fixture(params=agent_names())
+@pytest.fixture(scope="module", params=agent_names())
 def case(request, env_and_observations) -> Case:
     env, observations = env_and_observations
     spec = agent_spec(request.param)
@@ -71,7 +83,7 @@ def test_is_an_agent(case: Case) -> None:
 
 def test_in_bounds_and_shapes(case: Case) -> None:
     agent, env, observations = case.agent, case.env, case.observations
-    batch, state = agent.predict(observations, deterministic=True)
+    batch = case.batch()
     assert batch.shape == (len(observations), action_dim(env)) and batch.dtype == np.float32
     assert in_bounds(batch)
     for i in (0, 30, 60, 100, 127):
@@ -105,7 +117,7 @@ def test_non_finite_observation_gives_in_bounds_action(case: Case, bad: float) -
 
 def test_deterministic(case: Case) -> None:
     agent, env, observations = case.agent, case.env, case.observations
-    first, _ = agent.predict(observations, deterministic=True)
+    first = case.batch()  # planned by an earlier check or now, on this agent
     second, _ = agent.predict(observations, deterministic=True)
     np.testing.assert_array_equal(first, second)
     spec = agent_spec(case.name)
@@ -123,7 +135,4 @@ def test_save_load_round_trip(case: Case, tmp_path) -> None:
     path = tmp_path / "agent"
     agent.save(path)
     loaded = type(agent).load(path)
-    np.testing.assert_array_equal(
-        agent.predict(observations, deterministic=True)[0],
-        loaded.predict(observations, deterministic=True)[0],
-    )
+    np.testing.assert_array_equal(case.batch(), loaded.predict(observations, deterministic=True)[0])

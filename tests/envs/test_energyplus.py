@@ -141,6 +141,7 @@ def test_default_run_reports_the_building_schedule(default_run: pd.DataFrame) ->
     )
 
 
+@pytest.mark.slow
 def test_constant_setpoints_replay_to_rounding(constant_run: pd.DataFrame) -> None:
     np.testing.assert_allclose(constant_run[HEATING], 19.5, rtol=0, atol=ROUNDING)
     np.testing.assert_allclose(constant_run[COOLING], 25.5, rtol=0, atol=ROUNDING)
@@ -150,6 +151,7 @@ def test_constant_setpoints_replay_to_rounding(constant_run: pd.DataFrame) -> No
     assert np.mean((zones > 19.4) & (zones < 25.6)) > 0.99
 
 
+@pytest.mark.slow
 def test_action_window_replays_only_there(
     window_run: pd.DataFrame, window_actions: np.ndarray
 ) -> None:
@@ -172,6 +174,7 @@ def test_action_window_replays_only_there(
     assert set(np.unique(window_run[COOLING].to_numpy()[outside].round(6))) == {23.9, 30.0}
 
 
+@pytest.mark.slow
 def test_extra_variables_get_tidy_columns(window_run: pd.DataFrame) -> None:
     for z in ZONES:
         mean_air = window_run[f"space{z}_1_zone_mean_air_temperature"]

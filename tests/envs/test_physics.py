@@ -169,6 +169,7 @@ def test_south_zone_gains_more_winter_noon_sun_than_north_zone():
     assert south > 2.0 * north
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("city", ["Pittsburgh", "Tucson"])
 def test_ten_years_without_drift_or_non_finite_values(city):
     env = FiveZoneEnv(city, period=("01-01", 3650), forecast_steps=0, warmup_days=7)
