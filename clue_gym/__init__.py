@@ -4,9 +4,8 @@
 (``gymnasium.make("clue_gym:CLUE-5Zone-Pittsburgh-v0")`` imports it for you).
 """
 
+from clue_gym._version import __version__
 from clue_gym.registration import CITY_OF_ID, ENV_IDS, PERIODS, register_envs
-
-__version__ = "0.1.0"
 
 register_envs()
 
