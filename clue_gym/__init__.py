@@ -6,8 +6,7 @@ by :mod:`clue_gym.registration`). ``gymnasium.make("clue_gym:CLUE-5Zone-Pittsbur
 ``gymnasium.make("envs:CLUE-5Zone-Pittsburgh-v0")`` import the package for you.
 """
 
+from clue_gym._version import __version__
 from clue_gym.registration import CITY_OF_ID, ENV_IDS, PERIODS, register_envs
-
-__version__ = "0.1.0"
 
 __all__ = ["CITY_OF_ID", "ENV_IDS", "PERIODS", "__version__", "register_envs"]
