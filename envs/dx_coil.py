@@ -24,15 +24,27 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from envs.schema import DX, check_compiled_against
+
+SCHEMA_DIGEST = "be6037dcfa574ce1"  # envs.schema.DIGEST these kernels were written against
+check_compiled_against(__name__, SCHEMA_DIGEST)
+
 CP_DRY, CP_VAPOUR, H_VAPOUR = 1006.0, 1860.0, 2.501e6  # J/(kg K), J/(kg K), J/kg
-# Entries of the DX-coil block of ``consts`` (offsets from ``kernel.C_DX``).
-D_CAP_HS, D_CAP_LS, D_COP_HS, D_COP_LS, D_V_RATED, D_A0_HS, D_A0_LS = 0, 1, 2, 3, 4, 5, 6
-D_CAPFT_HS, D_CAPFT_LS, D_EIRFT_HS, D_EIRFT_LS = 7, 13, 19, 25  # 6 coefficients each
-D_X_RANGE, D_Y_RANGE = 31, 33  # 2 each
-D_CAPFF, D_EIRFF, D_FF_RANGE, D_PLF = 35, 39, 43, 45  # 4, 4, 2, 3
-D_MOISTURE_MASS, D_RHO = 48, 49  # kg of air whose humidity the state holds; kg/m³
-D_HS_SCALE = 50  # calibrated factor on the high-speed electric input (see the FIDELITY notes)
-DX_COLS = 51
+# Offsets into the DX-coil block of the plant constants (:data:`envs.schema.DX`); numba freezes
+# these module-level ints when it compiles.
+D_CAP_HS, D_CAP_LS = DX.offset("cap_hs"), DX.offset("cap_ls")
+D_COP_HS, D_COP_LS = DX.offset("cop_hs"), DX.offset("cop_ls")
+D_V_RATED = DX.offset("v_rated")
+D_A0_HS, D_A0_LS = DX.offset("a0_hs"), DX.offset("a0_ls")
+D_CAPFT_HS, D_CAPFT_LS = DX.offset("capft_hs"), DX.offset("capft_ls")  # 6 coefficients each
+D_EIRFT_HS, D_EIRFT_LS = DX.offset("eirft_hs"), DX.offset("eirft_ls")
+D_X_RANGE, D_Y_RANGE = DX.offset("x_range"), DX.offset("y_range")  # 2 each
+D_CAPFF, D_EIRFF = DX.offset("capff"), DX.offset("eirff")  # 4 each
+D_FF_RANGE, D_PLF = DX.offset("ff_range"), DX.offset("plf")  # 2, 3
+D_MOISTURE_MASS = DX.offset("moisture_mass")  # kg of air whose humidity the state holds
+D_RHO = DX.offset("rho")  # kg/m³
+D_HS_SCALE = DX.offset("hs_scale")  # calibrated factor on the high-speed electric input
+DX_COLS = DX.width
 
 
 @njit(cache=True)

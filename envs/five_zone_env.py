@@ -9,7 +9,6 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from envs import kernel
 from envs.building import Building, load_building
 from envs.layout import (
     DEFAULT_FORECAST_STEPS,
@@ -19,11 +18,14 @@ from envs.layout import (
     SETPOINT_LOW,
     observation_layout,
 )
+from envs.rules import STEP_HOURS, STEPS_PER_DAY, STEPS_PER_HOUR, YEAR_STEPS
+from envs.schema import RECORD
 from envs.simulator import (
-    STEPS_PER_HOUR,
-    YEAR_STEPS,
+    STEP_INFO_BUILDER,
     BuildingSimulator,
+    ObservationBuilder,
     YearInputs,
+    as_array,
     episode_arrays,
     initial_state,
     make_plant,
@@ -32,6 +34,9 @@ from envs.simulator import (
 from envs.sizing import sized_for_site
 from envs.weather import TARGET_CITIES, load_city, ornstein_uhlenbeck, read_epw, to_steps
 
+_REC_REWARD, _REC_CONFLICTS = RECORD.offset("reward"), RECORD.offset("conflicts")
+#: The columns of ``YearInputs.calendar``, by their observation names.
+CALENDAR_FIELDS = ("month", "day_of_month", "hour", "day_of_week", "holiday")
 _MONTHS = ("jan", "feb", "mar", "apr", "may", "jun", "jul", "aug", "sep", "oct", "nov", "dec")
 _MONTH_DAYS = (31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31)
 REWARD_WEIGHTS = {"clue": (0.1, 1.0), "sinergym": (0.5, 0.5)}
@@ -217,6 +222,7 @@ class FiveZoneEnv(gym.Env):
             key = city
         self.layout = observation_layout(forecast_steps)
         self.forecast_steps = self.layout.forecast_steps
+        self._forecast_slice = self.layout.groups["forecast"]
         self.start, self.n_steps, self.period_label = parse_period(period)
         #: the building data file given (None: the shipped building)
         self.building_file = None if building is None else str(building)
@@ -231,9 +237,9 @@ class FiveZoneEnv(gym.Env):
         self.reward_mode = reward
         self.weather_noise = bool(weather_noise)
         self.forecast_noise = bool(forecast_noise)
-        self.warmup_steps = int(warmup_days) * 96
+        self.warmup_steps = int(warmup_days) * STEPS_PER_DAY
         self.render_mode = render_mode
-        self.step_hours = 1.0 / STEPS_PER_HOUR
+        self.step_hours = STEP_HOURS
         self.floor_area_m2 = self.building.floor_area
         self.zone_names = self.building.zone_names
         n_act = 2 if self.shared_setpoints else 2 * N_ZONES
@@ -282,11 +288,16 @@ class FiveZoneEnv(gym.Env):
             arrays = self._clean_arrays
         y, idx, w = self._year, self._index, self._year.weather
         self._arrays = arrays
-        dist = np.column_stack([dry, rh, w.wind_speed[idx], w.ghi[idx], y.occupants[idx]])
-        self._head = np.ascontiguousarray(
-            np.column_stack([y.calendar[idx], dist]), dtype=np.float32
+        occ = y.occupants[idx]
+        sources = dict(zip(CALENDAR_FIELDS, y.calendar[idx].T, strict=True))
+        sources.update(
+            outdoor_temperature=dry,
+            outdoor_humidity=rh,
+            wind_speed=w.wind_speed[idx],
+            solar_radiation=w.ghi[idx],
         )
-        self._forecast = np.ascontiguousarray(dist.T, dtype=np.float32)  # (9, span)
+        sources.update({f"occupancy_{z + 1}": occ[:, z] for z in range(N_ZONES)})
+        self._observer = ObservationBuilder(self.layout, sources)
         self._timestamps = w.times[idx].to_numpy()
         self._occupied = y.occupants[idx] > 0
 
@@ -296,29 +307,20 @@ class FiveZoneEnv(gym.Env):
     ) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
         self._build_episode()
-        sim = BuildingSimulator(self.plant, self._arrays, initial_state())
+        sim = BuildingSimulator(self.plant, self._arrays, initial_state(), observer=self._observer)
         sim.warm_up(self._year.calendar[self._index], self.warmup_steps)
         self._sim = sim
         self._t = 0
-        self._records = np.zeros((self.n_steps, kernel.N_REC))
+        self._records = RECORD.zeros(self.n_steps)
         self._clipped_total = 0
-        return self._observation(), {
+        obs = self._observer.observe(sim.x, sim.k)
+        if self.forecast_noise and self.forecast_steps:
+            obs[self._forecast_slice] = self._noisy_forecast(obs[self._forecast_slice])
+        return obs, {
             "timestamp": self._timestamps[self.warmup_steps],
             "step": 0,
             "zone_temperature": sim.x[:N_ZONES].copy(),
         }
-
-    def _observation(self) -> np.ndarray:
-        i = self.warmup_steps + self._t
-        f = self.forecast_steps
-        obs = np.empty(self.layout.dim, dtype=np.float32)
-        obs[:14] = self._head[i, :14]
-        obs[14:19] = self._sim.x[:N_ZONES]
-        if f:
-            obs[19:].reshape(len(FORECAST_VARIABLES), f)[:] = self._forecast[:, i + 1 : i + 1 + f]
-            if self.forecast_noise:
-                obs[19:] = self._noisy_forecast(obs[19:])
-        return obs
 
     def _noisy_forecast(self, fc: np.ndarray) -> np.ndarray:
         f = self.forecast_steps
@@ -335,50 +337,29 @@ class FiveZoneEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         if self._t >= self.n_steps:
             raise RuntimeError("the episode is over (truncated); call reset()")
-        a = action if type(action) is np.ndarray else np.asarray(action)
-        if a.shape != self.action_space.shape or a.dtype.kind not in "fiu":
-            raise ValueError(self._bad_action(a))
-        obs, rec, clipped = self._advance(a)
+        obs, rec, clipped = self._advance(action)
         info = self._info(rec, self._t - 1, clipped)
-        return obs, rec[kernel.REC_REWARD], False, self._t >= self.n_steps, info
+        return obs, rec[_REC_REWARD], False, self._t >= self.n_steps, info
 
-    def _advance(self, a: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
-        """One step of a validated-shape action: (observation, record row, clipped count)."""
+    def _advance(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+        """One step through the simulator's validated :meth:`BuildingSimulator.step` (this env
+        checks only that the shape is its action space's): (observation, record, clipped)."""
+        a = as_array(action)
+        if a.shape != self.action_space.shape:
+            raise ValueError(self._bad_action(a))
         sim, t = self._sim, self._t
         rec = self._records[t]
         obs = np.empty(self.layout.dim, dtype=np.float32)
-        clipped = kernel.step_kernel(
-            sim.x,
-            sim.humidity,
-            sim.k,
-            a,
-            self.plant.mats,
-            self._arrays.table,
-            self.plant.consts,
-            self._head,
-            self._forecast,
-            obs,
-            rec,
-        )
-        if clipped < 0:
-            raise ValueError(
-                f"action contains NaN or infinity: {a.tolist()}; setpoints must "
-                f"be finite °C in [{SETPOINT_LOW}, {SETPOINT_HIGH}] (state unchanged)"
-            )
-        sim.k += 1
+        sim.step(a, rec, obs)
         self._t = t + 1
+        clipped = sim.clipped
         self._clipped_total += clipped
         if self.forecast_noise and self.forecast_steps:
-            obs[19:] = self._noisy_forecast(obs[19:])
+            obs[self._forecast_slice] = self._noisy_forecast(obs[self._forecast_slice])
         return obs, rec, clipped
 
     def _bad_action(self, a: np.ndarray) -> str:
         want = self.action_space.shape
-        if a.dtype.kind not in "fiu":
-            return (
-                f"action dtype {a.dtype} is not numeric; pass a float32 array of shape "
-                f"{want} (°C setpoints)"
-            )
         hint = ""
         if a.shape == (2,) and want == (10,):
             hint = (
@@ -393,36 +374,14 @@ class FiveZoneEnv(gym.Env):
         # Values are views of this step's record row (never overwritten within an episode)
         # and numpy scalars: building the dict is on the hot path of every step.
         i = self.warmup_steps + t
-        ep = self._arrays.table[i]
-        k = kernel
-        z = N_ZONES
-        return {
-            "timestamp": self._timestamps[i],
-            "step": t,
-            "zone_temperature": rec[k.REC_TEMP : k.REC_TEMP + z],
-            "outdoor_temperature": ep[k.EP_TOUT],
-            "heating_setpoint": rec[k.REC_HSP : k.REC_HSP + z],
-            "cooling_setpoint": rec[k.REC_CSP : k.REC_CSP + z],
-            "power_w": rec[k.REC_POWER],
-            "energy_kwh": rec[k.REC_ENERGY],
-            "zone_power_w": rec[k.REC_ZONE_POWER : k.REC_ZONE_POWER + z],
-            "zone_energy_kwh": rec[k.REC_ZONE_ENERGY : k.REC_ZONE_ENERGY + z],
-            "heating_power_w": rec[k.REC_HEAT],
-            "cooling_power_w": rec[k.REC_COOL],
-            "ahu_heating_power_w": rec[k.REC_AHU_HEAT],
-            "fan_power_w": rec[k.REC_FAN],
-            "zone_hvac_heat_w": rec[k.REC_Q_HVAC : k.REC_Q_HVAC + z],
-            "comfort_violation": rec[k.REC_VIOLATION : k.REC_VIOLATION + z],
-            "occupied": self._occupied[i],
-            "comfort_low": ep[k.EP_COMFORT],
-            "comfort_high": ep[k.EP_COMFORT + 1],
-            "energy_weight": ep[k.EP_WEIGHT],
-            "energy_term": rec[k.REC_ENERGY_TERM],
-            "comfort_term": rec[k.REC_COMFORT_TERM],
-            "clipped_actions": clipped,
-            "clipped_actions_total": self._clipped_total,
-            "setpoint_conflicts": int(rec[k.REC_CONFLICTS]),
-        }
+        info = STEP_INFO_BUILDER.row(rec, self._arrays.table[i])
+        info["timestamp"] = self._timestamps[i]
+        info["step"] = t
+        info["occupied"] = self._occupied[i]
+        info["clipped_actions"] = clipped
+        info["clipped_actions_total"] = self._clipped_total
+        info["setpoint_conflicts"] = int(rec[_REC_CONFLICTS])
+        return info
 
     def render(self) -> np.ndarray | None:
         if self.render_mode != "rgb_array":

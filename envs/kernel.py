@@ -23,9 +23,12 @@ action:
    response is shifted accordingly (``mats`` column 22) and the thermostat is solved again.
    The terminals' flows then give the return air's heat into the plenum (:func:`_return_air`,
    ``mats`` column 23), and the thermostat is solved once more with it.
-4. Electric power of the VAV-reheat plant (see :func:`_power_and_reward`), the indoor
-   humidity ratio (a second state, ``hum``: moisture balance of outdoor air, infiltration,
-   occupants and the DX coil's dehumidification), and the reward.
+4. Electric power of the VAV-reheat plant (:func:`_plant_power`), then the indoor humidity
+   ratio (a second state, ``hum``: moisture balance of outdoor air, infiltration, occupants
+   and the DX coil's dehumidification, :func:`_moisture_step`), then the comfort violations
+   and the reward (:func:`_comfort_and_reward`), then the next observation (:func:`observe`).
+
+The arrays' layouts (offsets below) are declared once in :mod:`envs.schema`.
 """
 
 from __future__ import annotations
@@ -33,34 +36,41 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from envs import rules
 from envs.dx_coil import D_MOISTURE_MASS, D_RHO, DX_COLS, dx_coil
+from envs.schema import CONSTANTS, EPISODE, RECORD, check_compiled_against
+
+SCHEMA_DIGEST = "be6037dcfa574ce1"  # envs.schema.DIGEST this kernel was written against
+check_compiled_against(__name__, SCHEMA_DIGEST)
 
 N_Z = 5
-# Columns of the per-step record written by the kernel.
-REC_POWER, REC_HEAT, REC_COOL, REC_FAN, REC_AHU_HEAT = 0, 1, 2, 3, 4
-REC_ZONE_POWER = 5  # 5 columns
-REC_VIOLATION = 10  # 5 columns
-REC_Q_HVAC = 15  # 5 columns (W of heat into each zone's air, + heating / − cooling)
-REC_REWARD, REC_ENERGY_TERM, REC_COMFORT_TERM = 20, 21, 22
-REC_Q_PEOPLE = 23  # 5 columns, sensible occupant heat (W), for the energy balance
-REC_Q_INFIL = 28  # 5 columns, infiltration heat (W)
-REC_HSP, REC_CSP = 33, 38  # 5 columns each, the applied setpoints
-REC_TEMP = 43  # 5 columns, zone air temperature at the step's end
-REC_CONFLICTS = 48  # zones whose heating setpoint exceeded the cooling one
-REC_ENERGY = 49  # kWh this step
-REC_ZONE_ENERGY = 50  # 5 columns, kWh
-REC_FLOW = 55  # supply air flow, m³/s
-REC_SUPPLY = 56  # supply air temperature (SetpointManager:Warmest), °C
-REC_LATENT = 57  # latent load on the DX coil, W
-REC_HUMIDITY = 58  # indoor humidity ratio (return air) at the step's end, kg/kg
-REC_DX_RUNTIME = 59  # DX coil runtime fraction
-REC_COIL_SENSIBLE = 60  # sensible load on the DX coil, W
-REC_T_RETURN = 61  # return air temperature (the plenum air, into the mixing box), °C
-REC_Q_RETURN = 62  # heat the return air gives the plenum node (its surfaces), W
-REC_Q_MIN_AIR = 63  # 5 columns: heat of the terminals' outdoor-air-driven extra minimum flow, W
-N_REC = 68
-STEP_KWH_PER_W = 0.25 / 1000.0  # a 15-minute step
-STEP_SECONDS = 900.0
+# Offsets into the step record (:data:`envs.schema.RECORD`); numba freezes module-level ints.
+REC_POWER, REC_HEAT, REC_COOL = RECORD.offset("power"), RECORD.offset("heat"), RECORD.offset("cool")
+REC_FAN, REC_AHU_HEAT = RECORD.offset("fan"), RECORD.offset("ahu_heat")
+REC_ZONE_POWER = RECORD.offset("zone_power")  # 5 columns
+REC_VIOLATION = RECORD.offset("violation")  # 5 columns
+REC_Q_HVAC = RECORD.offset("q_hvac")  # 5 columns (W into each zone's air, + heat / − cool)
+REC_REWARD = RECORD.offset("reward")
+REC_ENERGY_TERM, REC_COMFORT_TERM = RECORD.offset("energy_term"), RECORD.offset("comfort_term")
+REC_Q_PEOPLE = RECORD.offset("q_people")  # 5 columns, sensible occupant heat (W)
+REC_Q_INFIL = RECORD.offset("q_infil")  # 5 columns, infiltration heat (W)
+REC_HSP, REC_CSP = RECORD.offset("hsp"), RECORD.offset("csp")  # 5 columns each, applied
+REC_TEMP = RECORD.offset("temp")  # 5 columns, zone air temperature at the step's end
+REC_CONFLICTS = RECORD.offset("conflicts")  # zones whose heating setpoint exceeded cooling
+REC_ENERGY = RECORD.offset("energy")  # kWh this step
+REC_ZONE_ENERGY = RECORD.offset("zone_energy")  # 5 columns, kWh
+REC_FLOW = RECORD.offset("flow")  # supply air flow, m³/s
+REC_SUPPLY = RECORD.offset("supply")  # supply air temperature (SetpointManager:Warmest), °C
+REC_LATENT = RECORD.offset("latent")  # latent load on the DX coil, W
+REC_HUMIDITY = RECORD.offset("humidity")  # indoor humidity ratio at the step's end, kg/kg
+REC_DX_RUNTIME = RECORD.offset("dx_runtime")  # DX coil runtime fraction
+REC_COIL_SENSIBLE = RECORD.offset("coil_sensible")  # sensible load on the DX coil, W
+REC_T_RETURN = RECORD.offset("t_return")  # return air (the plenum air) temperature, °C
+REC_Q_RETURN = RECORD.offset("q_return")  # heat the return air gives the plenum node, W
+REC_Q_MIN_AIR = RECORD.offset("q_min_air")  # 5 columns: terminals' extra minimum air, W
+N_REC = RECORD.width
+STEP_KWH_PER_W = rules.STEP_KWH_PER_W
+STEP_SECONDS = rules.STEP_SECONDS
 DESIGN_COOLING_SETPOINT = 23.9  # °C, the zone temperature the cooling capacities are sized at
 
 
@@ -168,53 +178,65 @@ def resolve_setpoints(action, hsp, csp):
     return conflicts
 
 
-# Columns of the per-step episode table ``ep`` (n_steps, EP_COLS).
-EP_W = 0  # 12 columns: Bd u_exo[k], the exogenous response
-EP_TOUT = 12
-EP_GINF = 13  # 5 columns: effective infiltration conductance, W/K
-EP_OCC = 18  # 5 columns: occupants
-EP_T_COND = 23  # DX condenser inlet temperature (evaporatively cooled: near the wet bulb), °C
-EP_OA = 24  # minimum outdoor-air flow (m³/s): design × Min OA Sched
-EP_COMFORT = 25  # 2 columns: comfort band
-EP_WEIGHT = 27  # 3 columns: w, λ_E, λ_T
-EP_W_OUT, EP_PRESSURE = 30, 31  # outdoor humidity ratio (kg/kg), station pressure (Pa)
-EP_L_RETURN = 32  # the lights' return-air heat (into the plenum air), W
-EP_OA_ZONE = 33  # 5 columns: each VAV terminal's outdoor-air requirement, m³/s
-EP_FAN_VOLUME = 38  # fan volume per model flow: RHO_AIR / the site's standard air density
-EP_COLS = 39
-# Entries of the constant vector ``consts`` (CONST_COLS,).
-C_PEOPLE = 0  # 3: sensible polynomial c0, c1, c2
-C_RAD = 3  # 5: occupants' radiant fraction
-C_CAPH = 8  # 5: heating capacity, W
-C_CAPC = 13  # 5: cooling capacity, W
-C_VMIN = 18  # 5: VAV minimum flow per zone, m³/s
-C_AREA = 23  # 5: floor-area fractions
-C_TS, C_RHOCP, C_ECON_LO, C_ECON_HI = 28, 29, 30, 31  # supply air °C, ρc, economizer limits
-C_FAN_W, C_VDESIGN, C_FAN_C = 32, 33, 34  # fan design W, design flow m³/s, curve c1..c4
-C_FAN_MIN, C_REHEAT_EFF, C_MAIN_EFF = 38, 39, 40  # fan min flow fraction, coil efficiencies
-C_BASIN_W, C_BASIN_SP, C_COOL_SCALE = 41, 42, 43  # basin heater W/K and °C, DX load factor
-C_TS_MIN, C_FAN_AIR = 44, 45  # Warmest minimum supply °C, fan heat share into the air
-C_VMAX = 46  # 5: VAV maximum flow per zone, m³/s
-C_ACTIVITY, C_RHO_HFG = 51, 52  # occupants' total heat W/person, ρ·h_fg of water J/m³
-C_DX = 53  # DX_COLS: the DX coil and the moisture balance (offsets in envs.dx_coil)
-C_PLENUM_G = C_DX + DX_COLS  # plenum air to its surfaces (convection), W/K
-C_PLENUM_CAP = C_PLENUM_G + 1  # the plenum node's heat capacity, J/K
-C_AIR_CAP = C_PLENUM_CAP + 1  # 5: the zone air nodes' heat capacities, J/K
-CONST_COLS = C_AIR_CAP + N_Z
+# Offsets into the episode table ``ep`` (n_steps, EP_COLS) (:data:`envs.schema.EPISODE`).
+EP_W = EPISODE.offset("w")  # 12 columns: Bd u_exo[k], the exogenous response
+EP_TOUT = EPISODE.offset("t_out")
+EP_GINF = EPISODE.offset("g_inf")  # 5 columns: effective infiltration conductance, W/K
+EP_OCC = EPISODE.offset("occ")  # 5 columns: occupants
+EP_T_COND = EPISODE.offset("t_cond")  # DX condenser inlet temperature, °C
+EP_OA = EPISODE.offset("oa")  # minimum outdoor-air flow (m³/s): design × Min OA Sched
+EP_COMFORT = EPISODE.offset("comfort")  # 2 columns: comfort band
+EP_ENERGY_WEIGHT = EPISODE.offset("energy_weight")  # the reward's w
+EP_LAMBDA_E, EP_LAMBDA_T = EPISODE.offset("lambda_e"), EPISODE.offset("lambda_t")
+EP_W_OUT = EPISODE.offset("w_out")  # outdoor humidity ratio, kg/kg
+EP_PRESSURE = EPISODE.offset("pressure")  # station pressure, Pa
+EP_L_RETURN = EPISODE.offset("l_return")  # the lights' return-air heat (plenum air), W
+EP_OA_ZONE = EPISODE.offset("oa_zone")  # 5 columns: the terminals' outdoor air, m³/s
+EP_FAN_VOLUME = EPISODE.offset("fan_volume")  # fan volume per model flow
+EP_COLS = EPISODE.width
+# Offsets into the plant constants ``consts`` (CONST_COLS,) (:data:`envs.schema.CONSTANTS`).
+C_PEOPLE = CONSTANTS.offset("people")  # 3: sensible polynomial c0, c1, c2
+C_RAD = CONSTANTS.offset("rad")  # 5: occupants' radiant fraction
+C_CAPH, C_CAPC = CONSTANTS.offset("cap_h"), CONSTANTS.offset("cap_c")  # 5 each, W
+C_VMIN, C_VMAX = CONSTANTS.offset("v_min"), CONSTANTS.offset("v_max")  # 5 each, m³/s
+C_AREA = CONSTANTS.offset("area")  # 5: floor-area fractions
+C_TS, C_RHOCP = CONSTANTS.offset("ts"), CONSTANTS.offset("rhocp")  # supply air °C, ρc
+C_ECON_LO, C_ECON_HI = CONSTANTS.offset("econ_lo"), CONSTANTS.offset("econ_hi")
+C_FAN_W, C_VDESIGN = CONSTANTS.offset("fan_w"), CONSTANTS.offset("v_design")
+C_FAN_C, C_FAN_MIN = CONSTANTS.offset("fan_c"), CONSTANTS.offset("fan_min")  # curve c1..c4
+C_REHEAT_EFF, C_MAIN_EFF = CONSTANTS.offset("reheat_eff"), CONSTANTS.offset("main_eff")
+C_BASIN_W, C_BASIN_SP = CONSTANTS.offset("basin_w"), CONSTANTS.offset("basin_sp")
+C_COOL_SCALE = CONSTANTS.offset("cool_scale")  # calibrated DX load factor
+C_TS_MIN, C_FAN_AIR = CONSTANTS.offset("ts_min"), CONSTANTS.offset("fan_air")
+C_ACTIVITY, C_RHO_HFG = CONSTANTS.offset("activity"), CONSTANTS.offset("rho_hfg")
+C_DX = CONSTANTS.offset("dx")  # DX_COLS: the DX coil and the moisture balance
+C_PLENUM_G = CONSTANTS.offset("plenum_g")  # plenum air to its surfaces (convection), W/K
+C_PLENUM_CAP = CONSTANTS.offset("plenum_cap")  # the plenum node's heat capacity, J/K
+C_AIR_CAP = CONSTANTS.offset("air_cap")  # 5: the zone air nodes' heat capacities, J/K
+CONST_COLS = CONSTANTS.width
+assert CONSTANTS.size("dx") == DX_COLS
 PLENUM_NODE = 10
-LOW, HIGH = 15.0, 30.0
+LOW, HIGH = rules.SETPOINT_LOW, rules.SETPOINT_HIGH
+#: ``step_kernel``'s status for an action of another length than 10 or 2 (nothing changed).
+BAD_LENGTH = -2
+#: ``step_kernel``'s status for a NaN or infinite action value (nothing changed).
+NOT_FINITE = -1
 
 
 @njit(cache=True)
 def _checked_action(action, act):
-    """Expand a 2- or 10-value action into ``act`` (10,), clipped to [15, 30].
+    """Expand a 2- or 10-value action into ``act`` (10,), clipped to [LOW, HIGH].
 
-    Returns the number of clipped values, or -1 if any value is NaN or infinite (then nothing
-    else is touched, so the caller can raise with the state unchanged)."""
+    Returns the number of clipped values, or :data:`BAD_LENGTH` / :data:`NOT_FINITE` for an
+    action of another length / with a NaN or infinite value (then nothing else is touched, so
+    the caller can raise with the state unchanged). The callers check both before (this is the
+    compiled code's own guard against reading past the action)."""
     n = action.shape[0]
+    if n != 2 * N_Z and n != 2:
+        return BAD_LENGTH
     for i in range(n):
         if not np.isfinite(action[i]):
-            return -1
+            return NOT_FINITE
     clipped = 0
     for i in range(2 * N_Z):
         v = float(action[i]) if n == 2 * N_Z else float(action[i // N_Z])
@@ -231,7 +253,17 @@ def _checked_action(action, act):
 
 
 @njit(cache=True)
-def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs, rec):
+def first_non_finite_row(actions):
+    """The first row of ``actions`` ``(n, n_act)`` with a NaN or infinite value, or -1."""
+    for i in range(actions.shape[0]):
+        for j in range(actions.shape[1]):
+            if not np.isfinite(actions[i, j]):
+                return i
+    return -1
+
+
+@njit(cache=True)
+def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs_at, obs, rec):
     """Advance one building one step in place, write the step's record and next observation.
 
     Args:
@@ -243,18 +275,19 @@ def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs, rec):
             heat into zone air / mass, to the supply-air temperature and to heat into the
             plenum node).
         ep: ``(n_steps, EP_COLS)`` per-step exogenous table; consts: ``(CONST_COLS,)``.
-        head: ``(n_steps, 14)`` float32 calendar, weather and occupancy observation fields.
-        forecast: ``(9, n_steps)`` float32 disturbances for the forecast part.
+        head, forecast, obs_at: the observation's sources and where its parts go (see
+            :func:`observe`).
         obs: ``(obs_dim,)`` float32 output for the observation at step k + 1 (``(0,)``: none).
         rec: ``(N_REC,)`` output row.
 
     Returns:
-        The number of clipped action values, or -1 (non-finite action; nothing changed).
+        The number of clipped action values, or :data:`BAD_LENGTH` / :data:`NOT_FINITE`
+        (nothing changed).
     """
     act = np.empty(2 * N_Z)
     clipped = _checked_action(action, act)
     if clipped < 0:
-        return -1
+        return clipped
     hsp = np.empty(N_Z)
     csp = np.empty(N_Z)
     rec[REC_CONFLICTS] = resolve_setpoints(act, hsp, csp)
@@ -339,9 +372,11 @@ def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs, rec):
         x[i] = s
     for z in range(N_Z):
         rec[REC_TEMP + z] = x[z]
-    _power_and_reward(x, hum, k, q, q_x, v_floor, ep, consts, rec)
+    f_oa, v_tot, latent = _plant_power(x, hum, k, q, q_x, v_floor, ep, consts, rec)
+    _moisture_step(hum, k, ep, consts, rec, f_oa, v_tot, latent)
+    _comfort_and_reward(x, k, ep, rec)
     if obs.shape[0] > 0:
-        _observation(x, k + 1, head, forecast, obs)
+        observe(x, k + 1, head, forecast, obs_at, obs)
     return clipped
 
 
@@ -351,7 +386,7 @@ def _terminal_minimum(x, k, ep, consts, v_floor):
     outdoor-air requirement (``EP_OA_ZONE``) over the air loop's outdoor-air fraction asks for
     more (EnergyPlus's VAV terminal with a DesignSpecification:OutdoorAir), up to the maximum.
 
-    The air loop's fraction is this step's estimate of :func:`_power_and_reward`'s: the
+    The air loop's fraction is this step's estimate of :func:`_plant_power`'s: the
     proportional minimum, or the economizer's (return air at the plenum node's start-of-step
     temperature, coil target at the warmest supply air); EnergyPlus too uses the loop's fraction
     of its previous iteration."""
@@ -455,13 +490,21 @@ def _moisture_step(hum, k, ep, consts, rec, f, v_tot, latent):
 
 
 @njit(cache=True)
-def _observation(x, i, head, forecast, obs):
-    for j in range(14):
+def observe(x, i, head, forecast, obs_at, obs):
+    """Write the observation of step ``i`` into ``obs`` ``(obs_dim,)`` float32.
+
+    The parts and their places come from :class:`envs.layout.ObservationLayout` (through
+    :class:`envs.simulator.ObservationBuilder`): ``head`` ``(n_steps, n_head)`` float32, the
+    exogenous fields at ``obs[:n_head]``; the zone air temperatures ``x[:5]`` at
+    ``obs_at[0]``; from ``obs_at[1]`` on the forecast, variable-major, the values of
+    ``forecast`` ``(n_variables, n_steps)`` at steps ``i + 1 ..`` (as many as fit).
+    """
+    for j in range(head.shape[1]):
         obs[j] = head[i, j]
+    zone_at, pos = obs_at[0], obs_at[1]
     for z in range(N_Z):
-        obs[14 + z] = x[z]
-    f = (obs.shape[0] - 19) // forecast.shape[0]
-    pos = 19
+        obs[zone_at + z] = x[z]
+    f = (obs.shape[0] - pos) // forecast.shape[0]
     for v in range(forecast.shape[0]):
         for j in range(f):
             obs[pos] = forecast[v, i + 1 + j]
@@ -469,22 +512,28 @@ def _observation(x, i, head, forecast, obs):
 
 
 @njit(cache=True)
-def _power_and_reward(x, hum, k, q, q_x, v_floor, ep, consts, rec):
-    """The VAV-reheat plant's electricity for this step's heat rates, and the reward.
+def _reheat(q, z, consts):
+    """Zone ``z``'s terminal reheat power (W) for its heat rate ``q[z]`` (0 while cooling)."""
+    return q[z] / consts[C_REHEAT_EFF] if q[z] >= 0.0 else 0.0
+
+
+@njit(cache=True)
+def _plant_power(x, hum, k, q, q_x, v_floor, ep, consts, rec):
+    """The VAV-reheat plant's electricity for this step's heat rates; writes the record's
+    power, flow and coil fields and returns ``(outdoor-air fraction, total flow m³/s, latent
+    load W)`` for :func:`_moisture_step`.
 
     Terminals: a zone that heats runs at minimum flow and reheats (``q / η``); a zone that cools
     opens to ``V_min + (−q) / (ρc (T_z − T_s))``, at this step's supply temperature ``T_s``
     (:func:`_warmest_supply`). Air handler: the return air (the plenum air, :func:`_return_air`)
-    mixes with outdoor air
-    (the proportional minimum fraction, or more when the economizer's dry-bulb limits allow and
-    it helps reach the coil target); the fan follows its part-load curve on the total flow and
-    its heat warms the air after the coils, so they aim at ``T_s − P_fan / (ρc V)``
-    (SetpointManager:MixedAir); the two-speed DX coil cools the mix down to that
-    (:func:`envs.dx_coil.dx_coil`: its capacity, EIR, SHR and cycling at the mix's wet bulb,
-    from the indoor humidity state, and the condenser inlet temperature; times the calibrated
-    load factor; plus the basin heater below its setpoint while the compressor is off, W/K);
-    the main electric coil heats it up to it. The coil's dehumidification then advances the
-    indoor humidity (:func:`_moisture_step`).
+    mixes with outdoor air (the proportional minimum fraction, or more when the economizer's
+    dry-bulb limits allow and it helps reach the coil target); the fan follows its part-load
+    curve on the total flow and its heat warms the air after the coils, so they aim at
+    ``T_s − P_fan / (ρc V)`` (SetpointManager:MixedAir); the two-speed DX coil cools the mix
+    down to that (:func:`envs.dx_coil.dx_coil`: its capacity, EIR, SHR and cycling at the mix's
+    wet bulb, from the start-of-step indoor humidity ``hum`` (read only), and the condenser
+    inlet temperature; times the calibrated load factor; plus the basin heater below its
+    setpoint while the compressor is off, W/K); the main electric coil heats it up to it.
     """
     rc = consts[C_RHOCP]
     ts = rec[REC_SUPPLY]
@@ -494,12 +543,8 @@ def _power_and_reward(x, hum, k, q, q_x, v_floor, ep, consts, rec):
     v = np.empty(N_Z)
     _zone_flows(x, q, ts, v_floor, consts, v)
     for z in range(N_Z):
-        h = 0.0
-        if q[z] >= 0.0:
-            h = q[z] / consts[C_REHEAT_EFF]
-        reheat += h
+        reheat += _reheat(q, z, consts)
         v_tot += v[z]
-        rec[REC_ZONE_POWER + z] = h
         rec[REC_Q_HVAC + z] = q[z]
         rec[REC_Q_MIN_AIR + z] = q_x[z]
     # The model's flows are sea-level volumes (ρ = RHO_AIR); the fan moves the site's volume
@@ -532,28 +577,17 @@ def _power_and_reward(x, hum, k, q, q_x, v_floor, ep, consts, rec):
     rec[REC_COIL_SENSIBLE] = sensible
     rec[REC_LATENT] = latent
     rec[REC_DX_RUNTIME] = rtf
-    _moisture_step(hum, k, ep, consts, rec, f, v_tot, latent)
     cool = consts[C_COOL_SCALE] * p_dx
     # The evaporative condenser's basin heater: capacity in W/K below its setpoint, while the
     # compressor is off (EnergyPlus).
     cool += consts[C_BASIN_W] * max(consts[C_BASIN_SP] - t_out, 0.0) * (1.0 - rtf)
     ahu_heat = rc * v_tot * max(t_coil - t_mix, 0.0) / consts[C_MAIN_EFF]
     total = reheat + ahu_heat + cool + fan_el
-    lo, hi = ep[k, EP_COMFORT], ep[k, EP_COMFORT + 1]
-    viol = 0.0
     shared = ahu_heat + cool + fan_el
     for z in range(N_Z):
-        zp = rec[REC_ZONE_POWER + z] + consts[C_AREA + z] * shared
+        zp = _reheat(q, z, consts) + consts[C_AREA + z] * shared
         rec[REC_ZONE_POWER + z] = zp
         rec[REC_ZONE_ENERGY + z] = zp * STEP_KWH_PER_W
-        v = max(lo - x[z], 0.0) + max(x[z] - hi, 0.0)
-        if v < 1e-9:  # a zone held exactly on a band edge by its thermostat: round-off only
-            v = 0.0
-        rec[REC_VIOLATION + z] = v
-        viol += v
-    w, lam_e, lam_t = ep[k, EP_WEIGHT], ep[k, EP_WEIGHT + 1], ep[k, EP_WEIGHT + 2]
-    e_term = -w * lam_e * total
-    c_term = -(1.0 - w) * lam_t * viol / N_Z
     rec[REC_POWER] = total
     rec[REC_ENERGY] = total * STEP_KWH_PER_W
     rec[REC_HEAT] = reheat + ahu_heat
@@ -561,6 +595,25 @@ def _power_and_reward(x, hum, k, q, q_x, v_floor, ep, consts, rec):
     rec[REC_COOL] = cool
     rec[REC_FAN] = fan_el
     rec[REC_FLOW] = v_tot
+    return f, v_tot, latent
+
+
+@njit(cache=True)
+def _comfort_and_reward(x, k, ep, rec):
+    """Each zone's comfort violation (K outside the band at the step's end, ``x[:5]``) and the
+    reward ``−w λ_E P − (1 − w) λ_T mean_z(violation)`` (CLUE paper Eq. 2) from the record's
+    power; writes both terms."""
+    lo, hi = ep[k, EP_COMFORT], ep[k, EP_COMFORT + 1]
+    viol = 0.0
+    for z in range(N_Z):
+        v = max(lo - x[z], 0.0) + max(x[z] - hi, 0.0)
+        if v < 1e-9:  # a zone held exactly on a band edge by its thermostat: round-off only
+            v = 0.0
+        rec[REC_VIOLATION + z] = v
+        viol += v
+    w, lam_e, lam_t = ep[k, EP_ENERGY_WEIGHT], ep[k, EP_LAMBDA_E], ep[k, EP_LAMBDA_T]
+    e_term = -w * lam_e * rec[REC_POWER]
+    c_term = -(1.0 - w) * lam_t * viol / N_Z
     rec[REC_REWARD] = e_term + c_term
     rec[REC_ENERGY_TERM] = e_term
     rec[REC_COMFORT_TERM] = c_term

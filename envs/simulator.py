@@ -13,6 +13,7 @@ and warm-up may reach across New Year.
 from __future__ import annotations
 
 import copy as _copy
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -20,8 +21,14 @@ import numpy as np
 
 from envs import kernel
 from envs.building import Building, load_building
-from envs.dx_coil import DX_COLS, rated_bypass_constant
+from envs.dx_coil import rated_bypass_constant
+from envs.layout import FORECAST_VARIABLES, ObservationLayout
+from envs.rules import SETPOINT_HIGH, SETPOINT_LOW, STEP_SECONDS, STEPS_PER_HOUR, comfort_band
+from envs.rules import SUMMER_BAND as SUMMER_BAND  # re-exported: importers move to envs.rules
+from envs.rules import WINTER_BAND as WINTER_BAND
+from envs.rules import YEAR_STEPS as YEAR_STEPS
 from envs.schedules import day_type_of, default_setpoints
+from envs.schema import CONSTANTS, DX, EPISODE, RECORD, STEP_INFO, Schema, info_index
 from envs.sizing import standard_air_density
 from envs.solar import SolarGains, solar_gains
 from envs.thermal import (
@@ -51,11 +58,7 @@ from envs.thermal import (
 )
 from envs.weather import StepWeather
 
-STEPS_PER_HOUR = 4
-DT = 3600.0 / STEPS_PER_HOUR
-YEAR_STEPS = 8760 * STEPS_PER_HOUR
-WINTER_BAND = (20.0, 23.5)
-SUMMER_BAND = (23.0, 26.0)
+DT = STEP_SECONDS
 LAMBDA_E = 1e-4
 LAMBDA_T = 1.0
 H_FG = 2.45e6  # J/kg, latent heat of water near 20 °C
@@ -78,7 +81,7 @@ class Plant:
     people_rad: np.ndarray  # (5,)
     area_frac: np.ndarray  # (5,)
     mats: np.ndarray  # (12, 24) [Ad | Bq_air | Bq_mass | Bd supply air | Bd plenum heat]
-    consts: np.ndarray  # (kernel.CONST_COLS,) for the kernel
+    consts: np.ndarray  # (CONSTANTS.width,) for the kernel, fields of envs.schema.CONSTANTS
 
 
 def make_plant(building: Building) -> Plant:
@@ -96,42 +99,38 @@ def make_plant(building: Building) -> Plant:
     people_c = np.array(people_sensible_coefficients(building.activity_w_per_person))
     to_mass = radiant_to_mass_fraction(building)
     people_rad = np.array([z.people_radiant_fraction for z in building.zones]) * to_mass
-    plant_scalars = [
-        sz["supply_air_temperature"] + cal.get("supply_air_offset", 0.0),
-        RHO_CP_AIR,
-        h["economizer_min_dry_bulb"],
-        h["economizer_max_dry_bulb"],
-        sz["fan_design_w"] * cal.get("fan_scale", 1.0),
-        sz["design_flow_m3s"],
-        *h["fan_power_coefficients"],
-        h["fan_minimum_flow_fraction"],
-        h["heating_efficiency"],
-        sz["main_heating_efficiency"],
-        sz["basin_heater_w"],
-        sz["basin_heater_setpoint"],
-        cal.get("cooling_load_scale", 1.0),
-        sz["supply_air_temperature_min"],
-        h["fan_motor_in_airstream_fraction"],
-    ]
-    latent = [building.activity_w_per_person, RHO_AIR * H_FG]
-    plenum = [building.plenum["air_convection_w_per_k"], net.capacity[PLENUM]]
-    consts = np.concatenate(
-        [
-            people_c,
-            people_rad,
-            cap_h,
-            cap_c,
-            v_min,
-            area / area.sum(),
-            plant_scalars,
-            v_max,
-            latent,
-            dx_constants(building),
-            plenum,
-            net.capacity[:N_ZONES],
-        ]
+    consts = CONSTANTS.pack(
+        {
+            "people": people_c,
+            "rad": people_rad,
+            "cap_h": cap_h,
+            "cap_c": cap_c,
+            "v_min": v_min,
+            "area": area / area.sum(),
+            "ts": sz["supply_air_temperature"] + cal.get("supply_air_offset", 0.0),
+            "rhocp": RHO_CP_AIR,
+            "econ_lo": h["economizer_min_dry_bulb"],
+            "econ_hi": h["economizer_max_dry_bulb"],
+            "fan_w": sz["fan_design_w"] * cal.get("fan_scale", 1.0),
+            "v_design": sz["design_flow_m3s"],
+            "fan_c": h["fan_power_coefficients"],
+            "fan_min": h["fan_minimum_flow_fraction"],
+            "reheat_eff": h["heating_efficiency"],
+            "main_eff": sz["main_heating_efficiency"],
+            "basin_w": sz["basin_heater_w"],
+            "basin_sp": sz["basin_heater_setpoint"],
+            "cool_scale": cal.get("cooling_load_scale", 1.0),
+            "ts_min": sz["supply_air_temperature_min"],
+            "fan_air": h["fan_motor_in_airstream_fraction"],
+            "v_max": v_max,
+            "activity": building.activity_w_per_person,
+            "rho_hfg": RHO_AIR * H_FG,
+            "dx": dx_constants(building),
+            "plenum_g": building.plenum["air_convection_w_per_k"],
+            "plenum_cap": net.capacity[PLENUM],
+            "air_cap": net.capacity[:N_ZONES],
+        }
     )
-    assert consts.shape == (kernel.CONST_COLS,)
     return Plant(
         ad=ad,
         bd=bd,
@@ -160,42 +159,40 @@ def make_plant(building: Building) -> Plant:
 
 
 def dx_constants(building: Building) -> np.ndarray:
-    """The DX coil's block of the kernel constants ``(dx_coil.DX_COLS,)`` (see
-    :mod:`envs.dx_coil`): rated capacities, COPs, bypass constants, curves, the moisture mass."""
+    """The DX coil's block of the kernel constants ``(DX.width,)``, fields of
+    :data:`envs.schema.DX`: rated capacities, COPs, bypass constants, curves, the moisture mass."""
     h, sz = building.hvac, building.sizing
     volume = sum(z.volume for z in building.zones) + building.plenum["volume"]
-    out = np.concatenate(
-        [
-            [
-                sz["dx_capacity_w"],
+    return DX.pack(
+        {
+            "cap_hs": sz["dx_capacity_w"],
+            "cap_ls": sz["dx_capacity_low_speed_w"],
+            "cop_hs": h["cooling_cop"],
+            "cop_ls": h["cooling_cop_low_speed"],
+            "v_rated": sz["dx_rated_flow_m3s"],
+            "a0_hs": rated_bypass_constant(
+                sz["dx_capacity_w"], sz["dx_rated_shr"], sz["dx_rated_flow_m3s"]
+            ),
+            "a0_ls": rated_bypass_constant(
                 sz["dx_capacity_low_speed_w"],
-                h["cooling_cop"],
-                h["cooling_cop_low_speed"],
-                sz["dx_rated_flow_m3s"],
-                rated_bypass_constant(
-                    sz["dx_capacity_w"], sz["dx_rated_shr"], sz["dx_rated_flow_m3s"]
-                ),
-                rated_bypass_constant(
-                    sz["dx_capacity_low_speed_w"],
-                    sz["dx_rated_shr_low_speed"],
-                    sz["dx_rated_flow_low_speed_m3s"],
-                ),
-            ],
-            h["cooling_cap_ft"],
-            h["cooling_cap_ft_low_speed"],
-            h["cooling_eir_ft"],
-            h["cooling_eir_ft_low_speed"],
-            h["cooling_ft_x_range"],
-            h["cooling_eir_ft_y_range"],
-            h["cooling_cap_fflow"],
-            h["cooling_eir_fflow"],
-            h["cooling_fflow_range"],
-            h["cooling_plf"],
-            [RHO_AIR * volume, RHO_AIR, building.calibration.get("dx_high_speed_eir_scale", 1.0)],
-        ]
+                sz["dx_rated_shr_low_speed"],
+                sz["dx_rated_flow_low_speed_m3s"],
+            ),
+            "capft_hs": h["cooling_cap_ft"],
+            "capft_ls": h["cooling_cap_ft_low_speed"],
+            "eirft_hs": h["cooling_eir_ft"],
+            "eirft_ls": h["cooling_eir_ft_low_speed"],
+            "x_range": h["cooling_ft_x_range"],
+            "y_range": h["cooling_eir_ft_y_range"],
+            "capff": h["cooling_cap_fflow"],
+            "eirff": h["cooling_eir_fflow"],
+            "ff_range": h["cooling_fflow_range"],
+            "plf": h["cooling_plf"],
+            "moisture_mass": RHO_AIR * volume,
+            "rho": RHO_AIR,
+            "hs_scale": building.calibration.get("dx_high_speed_eir_scale", 1.0),
+        }
     )
-    assert out.shape == (DX_COLS,)
-    return out
 
 
 @dataclass
@@ -255,8 +252,7 @@ def year_inputs(
     rad_l = np.array([z.lights_radiant_fraction + z.lights_visible_fraction for z in zones])
     rad_e = np.array([z.equipment_radiant_fraction for z in zones])
     c = building.constructions
-    summer = (cal[:, 0] >= 6) & (cal[:, 0] <= 9)
-    comfort = np.where(summer[:, None], SUMMER_BAND, WINTER_BAND)
+    comfort = np.column_stack(comfort_band(cal[:, 0]))
     month = cal[:, 0].astype(int) - 1
     wind = np.asarray(weather.wind_speed, dtype=float)
     zone_wind = np.array([z.infiltration_wind_factor for z in zones])
@@ -336,28 +332,29 @@ class EpisodeArrays:
     """What the kernel reads, for one episode (warm-up + period + forecast margin).
 
     Attributes:
-        table: ``(n, kernel.EP_COLS)``; columns named by ``kernel.EP_*``.
+        table: ``(n, EPISODE.width)``, the fields of :data:`envs.schema.EPISODE` (read them
+            with :meth:`field`).
         u: ``(n, 20)`` the exogenous inputs (for energy-balance checks).
     """
 
     table: np.ndarray
     u: np.ndarray
 
+    def field(self, name: str) -> np.ndarray:
+        """A view of one field of the table: ``(n,)``, or ``(n, size)`` for a wider one."""
+        return EPISODE.get(self.table, name)
+
     @property
     def t_out(self) -> np.ndarray:
-        return self.table[:, kernel.EP_TOUT]
+        return self.field("t_out")
 
     @property
     def comfort(self) -> np.ndarray:
-        return self.table[:, kernel.EP_COMFORT : kernel.EP_COMFORT + 2]
-
-    @property
-    def weight(self) -> np.ndarray:
-        return self.table[:, kernel.EP_WEIGHT : kernel.EP_WEIGHT + 3]
+        return self.field("comfort")
 
     @property
     def occ(self) -> np.ndarray:
-        return self.table[:, kernel.EP_OCC : kernel.EP_OCC + N_ZONES]
+        return self.field("occ")
 
 
 def episode_arrays(
@@ -387,9 +384,7 @@ def episode_arrays(
     u[:, U_Q_MASS : U_Q_MASS + N_ZONES] = year.heat_mass[index]
     # The plenum node's heat input (u[:, U_Q_PLENUM]) is the return air's, which the kernel
     # computes from each step's flows and the lights' return-air heat (column EP_L_RETURN).
-    u[:, U_SUPPLY] = building.sizing["supply_air_temperature"] + building.calibration.get(
-        "supply_air_offset", 0.0
-    )
+    u[:, U_SUPPLY] = CONSTANTS.get(plant.consts, "ts")  # the warmest supply air
     wind = w.wind_speed[index]
     g = np.column_stack(
         [
@@ -411,27 +406,27 @@ def episode_arrays(
     occupied = year.occupants[index].sum(axis=1) > 0
     flow = site_flow_factor(building)  # outdoor-air volumes are EnergyPlus's, at the site
     wgt = np.where(occupied, reward_weights[0], reward_weights[1])
-    table = np.column_stack(
-        [
-            u @ plant.bd.T,
-            dry_bulb,
-            g * phi,
-            year.occupants[index],
-            t_cond,
-            h["outdoor_air_m3s"] * flow * year.min_oa[index],
-            year.comfort[index],
-            wgt,
-            np.full(n, LAMBDA_E),
-            np.full(n, LAMBDA_T),
-            humidity_ratio(dry_bulb, w.rel_humidity[index], w.pressure[index]),
-            w.pressure[index],
-            year.heat_plenum[index],
-            year.terminal_oa[index] * flow,
-            np.full(n, RHO_AIR / standard_air_density(w.location.elevation)),
-        ]
+    table = EPISODE.pack_rows(
+        {
+            "w": u @ plant.bd.T,
+            "t_out": dry_bulb,
+            "g_inf": g * phi,
+            "occ": year.occupants[index],
+            "t_cond": t_cond,
+            "oa": h["outdoor_air_m3s"] * flow * year.min_oa[index],
+            "comfort": year.comfort[index],
+            "energy_weight": wgt,
+            "lambda_e": LAMBDA_E,
+            "lambda_t": LAMBDA_T,
+            "w_out": humidity_ratio(dry_bulb, w.rel_humidity[index], w.pressure[index]),
+            "pressure": w.pressure[index],
+            "l_return": year.heat_plenum[index],
+            "oa_zone": year.terminal_oa[index] * flow,
+            "fan_volume": RHO_AIR / standard_air_density(w.location.elevation),
+        },
+        n,
     )
-    assert table.shape[1] == kernel.EP_COLS
-    return EpisodeArrays(table=np.ascontiguousarray(table, dtype=float), u=u)
+    return EpisodeArrays(table=table, u=u)
 
 
 def humidity_ratio(
@@ -470,6 +465,146 @@ def condenser_inlet_temperature(
     return t
 
 
+_F32, _F64 = np.dtype(np.float32), np.dtype(np.float64)
+_KERNEL_DTYPES = (_F32, _F64)
+#: The action shapes the simulator takes: per-zone setpoints, or one shared pair.
+ACTION_SHAPES = ((2 * N_ZONES,), (2,))
+_REC_SHAPE = (RECORD.width,)
+
+
+def as_array(action: object) -> np.ndarray:
+    """``action`` as a numpy array (no copy for an array), or a ``ValueError`` saying why not."""
+    if type(action) is np.ndarray:
+        return action
+    try:
+        return np.asarray(action)
+    except (TypeError, ValueError) as err:  # ragged lists and the like
+        raise ValueError(
+            f"action is not an array of numbers ({err}); pass a float32 array"
+        ) from None
+
+
+def kernel_setpoints(a: np.ndarray, want: str) -> np.ndarray:
+    """``a`` as the kernel takes it: a C-contiguous float32 or float64 array.
+
+    Any real dtype is accepted: float32 and float64 pass unchanged (a copy only if not
+    C-contiguous), float16, int and uint become float64 (exactly: setpoints are far from
+    float64's integer limit), so numba always sees the same two array types. Anything else
+    (bool, complex, object, str, datetime) is refused: no setpoint in °C is written that way.
+
+    Args:
+        a: the action(s), any shape (checked by the caller).
+        want: the shape to name in the error, e.g. ``"(10,)"``.
+
+    Raises:
+        ValueError: ``a``'s dtype is not a real number type.
+    """
+    if a.dtype in _KERNEL_DTYPES:
+        return a if a.flags.c_contiguous else np.ascontiguousarray(a)
+    if a.dtype.kind not in "fiu":
+        raise ValueError(
+            f"action dtype {a.dtype} is not a real number type (float, int or uint); pass a "
+            f"float32 array of shape {want} (°C setpoints)"
+        )
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
+def non_finite_error(
+    action: np.ndarray, what: str = "action", unchanged: str = "state unchanged"
+) -> ValueError:
+    """The error for an action with NaN or ±inf (nothing was changed)."""
+    return ValueError(
+        f"{what} contains NaN or infinity: {np.asarray(action).tolist()}; setpoints must be "
+        f"finite °C in [{SETPOINT_LOW}, {SETPOINT_HIGH}] ({unchanged})"
+    )
+
+
+class ObservationBuilder:
+    """The observations of one episode, in the order of an :class:`envs.layout.
+    ObservationLayout`: the one builder of the env, the vector env and the simulator.
+
+    The layout's exogenous fields come first (everything before ``zone_temperature``), then
+    the five zone temperatures (the state), then the forecast of ``FORECAST_VARIABLES``; the
+    compiled :func:`envs.kernel.observe` writes them at the offsets taken from the layout.
+
+    Args:
+        layout: the observation layout (its forecast length F).
+        sources: per-step values ``(n_steps,)`` for each exogenous name of the layout and each
+            forecast variable, over the episode's rows (the same rows as its
+            :class:`EpisodeArrays`).
+
+    Attributes:
+        head: ``(n_steps, n_head)`` float32, the exogenous fields in layout order.
+        forecast: ``(n_variables, n_steps)`` float32, the forecast variables.
+        at: ``(zone temperatures' offset, forecast's offset)`` in the observation.
+    """
+
+    def __init__(self, layout: ObservationLayout, sources: Mapping[str, np.ndarray]) -> None:
+        zones, fc = layout.groups["zone_temperature"], layout.groups["forecast"]
+        if zones.stop - zones.start != N_ZONES or fc.start != zones.stop or fc.stop != layout.dim:
+            raise ValueError(
+                "the observation layout must be: exogenous fields, the zone temperatures, the "
+                f"forecast (got zone_temperature at {zones}, forecast at {fc})"
+            )
+        head = layout.names[: zones.start]
+        missing = [n for n in (*head, *FORECAST_VARIABLES) if n not in sources]
+        if missing:
+            raise ValueError(f"observation sources missing for {missing}")
+        self.layout = layout
+        self.head = np.ascontiguousarray(np.column_stack([sources[n] for n in head]), np.float32)
+        self.forecast = np.ascontiguousarray(
+            np.stack([sources[v] for v in FORECAST_VARIABLES]), np.float32
+        )
+        self.at = (zones.start, fc.start)
+        self.n_steps = self.head.shape[0]
+
+    def observe(self, x: np.ndarray, i: int) -> np.ndarray:
+        """The observation ``(obs_dim,)`` float32 at row ``i`` with node temperatures ``x``."""
+        if not 0 <= i < self.n_steps - self.layout.forecast_steps:
+            raise IndexError(f"row {i} has no full forecast in these {self.n_steps} rows")
+        obs = np.empty(self.layout.dim, dtype=np.float32)
+        kernel.observe(x, i, self.head, self.forecast, self.at, obs)
+        return obs
+
+
+def _info_function(entries: tuple[tuple[str, Schema, str, int | None], ...]) -> Callable:
+    """``f(rec, ep) -> dict`` of :data:`envs.schema.STEP_INFO`, written out as one dict display
+    from the declaration: it runs on every step, and a literal dict is the cheapest to build."""
+    items = []
+    for key, schema, field, item in entries:
+        idx = info_index(schema, field, item)
+        name = "rec" if schema is RECORD else "ep"
+        at = f"{idx.start}:{idx.stop}" if isinstance(idx, slice) else str(idx)
+        items.append(f"{key!r}: {name}[{at}]")
+    return eval("lambda rec, ep: {" + ", ".join(items) + "}")  # noqa: S307 (our own text)
+
+
+class StepInfo:
+    """The ``info`` of a step from its record and episode row (:data:`envs.schema.STEP_INFO`):
+    the one builder of the env's and the vector env's infos.
+
+    ``row(rec, ep)``: one env's, values are views of the record row ``(N_REC,)`` and numpy
+    scalars; ``batch(recs)``: the vector env's, ``(n_envs,)`` or ``(n_envs, 5)`` per key, from
+    the records ``(n_envs, N_REC)`` (the record fields only: each env is at its own row).
+    """
+
+    row: Callable[[np.ndarray, np.ndarray], dict]
+
+    def __init__(self) -> None:
+        self.row = _info_function(STEP_INFO)
+        self._batch = tuple(
+            ((slice(None), info_index(schema, field, item)), key)
+            for key, schema, field, item in STEP_INFO
+            if schema is RECORD
+        )
+
+    def batch(self, recs: np.ndarray) -> dict[str, np.ndarray]:
+        return {key: recs[idx] for idx, key in self._batch}
+
+
+STEP_INFO_BUILDER = StepInfo()
+
+
 class BuildingSimulator:
     """The RC building over one episode's arrays: the documented model of this building.
 
@@ -477,17 +612,37 @@ class BuildingSimulator:
         x: ``(12,)`` node temperatures, °C (0–4 zone air, 5–9 zone mass, 10 plenum, 11 roof).
         humidity: ``(1,)`` indoor humidity ratio (kg/kg; zones and plenum, well mixed).
         k: the current step index into the episode arrays.
-        record: ``(N_REC,)`` the last step's record (see :mod:`envs.kernel` columns).
+        record: ``(N_REC,)`` the last step's record (fields of :data:`envs.schema.RECORD`).
+        clipped: how many action values the last step clipped to [15, 30].
+        observer: the episode's :class:`ObservationBuilder` (None: ``step`` gives no
+            observation).
     """
 
-    def __init__(self, plant: Plant, arrays: EpisodeArrays, x0: np.ndarray, k0: int = 0) -> None:
+    def __init__(
+        self,
+        plant: Plant,
+        arrays: EpisodeArrays,
+        x0: np.ndarray,
+        k0: int = 0,
+        observer: ObservationBuilder | None = None,
+    ) -> None:
         self.plant = plant
         self.arrays = arrays
         self.x = np.array(x0, dtype=float)
         self.humidity = np.array([INITIAL_HUMIDITY])
         self.k = int(k0)
-        self.record = np.zeros(kernel.N_REC)
+        self.record = np.zeros(RECORD.width)
+        self.clipped = 0
         self.n_steps = arrays.table.shape[0]
+        if observer is not None and observer.n_steps != self.n_steps:
+            raise ValueError(
+                f"the observation builder has {observer.n_steps} rows, the episode arrays "
+                f"{self.n_steps}; build both over the same episode index"
+            )
+        self.observer = observer
+        # The last step index whose next observation has its whole forecast in the arrays.
+        f = 0 if observer is None else observer.layout.forecast_steps
+        self._last_observed = self.n_steps - 2 - f
 
     def copy(self) -> BuildingSimulator:
         """An independent copy (state and step index); arrays are shared read-only."""
@@ -497,34 +652,70 @@ class BuildingSimulator:
         other.record = self.record.copy()
         return other
 
-    def step(self, action: np.ndarray, record: np.ndarray | None = None) -> np.ndarray:
-        """Advance one step; returns the record row ``(N_REC,)`` (see :mod:`envs.kernel`).
+    def step(
+        self, action: np.ndarray, record: np.ndarray | None = None, obs: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Advance one step; returns the record row ``(N_REC,)`` (see :mod:`envs.schema`).
 
         Args:
-            action: ``(10,)`` or ``(2,)`` float setpoints (°C); clipped to [15, 30].
-            record: an optional row to write into instead of ``self.record``.
+            action: ``(10,)`` [heating 1..5, cooling 1..5] or ``(2,)`` (heating, cooling) for
+                every zone, °C, any real dtype; clipped to [15, 30] (counted in ``clipped``).
+            record: an optional ``(N_REC,)`` float64 row to write into instead of
+                ``self.record``.
+            obs: an optional ``(obs_dim,)`` float32 array to write the next observation into
+                (needs ``observer``).
 
         Raises:
-            ValueError: the action holds NaN or infinity (the state is unchanged).
+            ValueError: the action has another shape, a dtype that is not a real number type,
+                or holds NaN or infinity; ``record`` or ``obs`` has the wrong shape or dtype.
+                Nothing is changed.
+            IndexError: the episode arrays end here.
         """
+        a = as_array(action)
+        if a.shape not in ACTION_SHAPES:
+            raise ValueError(
+                f"action has shape {a.shape}, expected (10,) (heating setpoints of zones 1-5, "
+                "then cooling) or (2,) (one heating, cooling pair for every zone)"
+            )
+        a = kernel_setpoints(a, "(10,) or (2,)")
         rec = self.record if record is None else record
+        if rec.shape != _REC_SHAPE or rec.dtype != _F64:
+            raise ValueError(f"record must be a {_REC_SHAPE} float64 array, got {rec.shape}")
         if self.k + 1 >= self.n_steps:  # the compiled kernel does no bounds checks
             raise IndexError(f"step {self.k} is past the {self.n_steps} steps of these arrays")
+        ob = self.observer
+        if obs is None:
+            head, forecast, at, out = _NO_HEAD, _NO_FORECAST, _NO_AT, _NO_OBS
+        elif ob is None:
+            raise ValueError("this simulator has no observer: build it with observer=...")
+        else:
+            if obs.shape != (ob.layout.dim,) or obs.dtype != _F32 or not obs.flags.c_contiguous:
+                raise ValueError(
+                    f"obs must be a contiguous ({ob.layout.dim},) float32 array, got "
+                    f"{obs.shape} {obs.dtype}"
+                )
+            if self.k > self._last_observed:
+                raise IndexError(
+                    f"step {self.k}: the forecast of its observation is past the arrays"
+                )
+            head, forecast, at, out = ob.head, ob.forecast, ob.at, obs
         status = kernel.step_kernel(
             self.x,
             self.humidity,
             self.k,
-            action,
+            a,
             self.plant.mats,
             self.arrays.table,
             self.plant.consts,
-            _NO_HEAD,
-            _NO_FORECAST,
-            _NO_OBS,
+            head,
+            forecast,
+            at,
+            out,
             rec,
         )
-        if status < 0:
-            raise ValueError(f"action contains NaN or infinity: {np.asarray(action).tolist()}")
+        if status < 0:  # NOT_FINITE (BAD_LENGTH cannot come back: the shape is checked above)
+            raise non_finite_error(a)
+        self.clipped = status
         self.k += 1
         return rec
 
@@ -541,8 +732,9 @@ class BuildingSimulator:
 
 
 _NO_OBS = np.zeros(0, dtype=np.float32)
-_NO_HEAD = np.zeros((1, 14), dtype=np.float32)
-_NO_FORECAST = np.zeros((9, 1), dtype=np.float32)
+_NO_HEAD = np.zeros((0, 0), dtype=np.float32)
+_NO_FORECAST = np.zeros((0, 0), dtype=np.float32)
+_NO_AT = (0, 0)
 
 
 def initial_state() -> np.ndarray:

@@ -16,25 +16,10 @@ from gymnasium.vector.utils import batch_space
 
 from envs import kernel
 from envs.five_zone_env import FiveZoneEnv
+from envs.schema import RECORD
+from envs.simulator import STEP_INFO_BUILDER, as_array, kernel_setpoints, non_finite_error
 
-# info key → (first record column, width); width 0 means a scalar.
-_REC_INFO = {
-    "zone_temperature": (kernel.REC_TEMP, 5),
-    "heating_setpoint": (kernel.REC_HSP, 5),
-    "cooling_setpoint": (kernel.REC_CSP, 5),
-    "power_w": (kernel.REC_POWER, 0),
-    "energy_kwh": (kernel.REC_ENERGY, 0),
-    "zone_power_w": (kernel.REC_ZONE_POWER, 5),
-    "zone_energy_kwh": (kernel.REC_ZONE_ENERGY, 5),
-    "heating_power_w": (kernel.REC_HEAT, 0),
-    "cooling_power_w": (kernel.REC_COOL, 0),
-    "ahu_heating_power_w": (kernel.REC_AHU_HEAT, 0),
-    "fan_power_w": (kernel.REC_FAN, 0),
-    "zone_hvac_heat_w": (kernel.REC_Q_HVAC, 5),
-    "comfort_violation": (kernel.REC_VIOLATION, 5),
-    "energy_term": (kernel.REC_ENERGY_TERM, 0),
-    "comfort_term": (kernel.REC_COMFORT_TERM, 0),
-}
+_REC_REWARD, _REC_CONFLICTS = RECORD.offset("reward"), RECORD.offset("conflicts")
 
 
 class FiveZoneVectorEnv(VectorEnv):
@@ -76,38 +61,41 @@ class FiveZoneVectorEnv(VectorEnv):
     def step(
         self, actions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
-        actions = np.asarray(actions)
+        actions = self._checked_actions(actions)
         n = self.num_envs
-        if actions.shape != (n, *self.single_action_space.shape):
-            raise ValueError(
-                f"actions have shape {actions.shape}, expected "
-                f"{(n, *self.single_action_space.shape)}"
-            )
         rewards = np.zeros(n)
         truncated = np.zeros(n, dtype=bool)
-        recs = np.zeros((n, kernel.N_REC))
+        recs = RECORD.zeros(n)
         stepped = ~self._autoreset
         clipped = np.zeros(n, dtype=np.int64)
         for i, env in enumerate(self.envs):
             if self._autoreset[i]:
                 self._obs[i], _ = env.reset()
                 continue
-            a = actions[i]
-            if a.dtype.kind not in "fiu":
-                raise ValueError(env._bad_action(a))
-            self._obs[i], rec, clipped[i] = env._advance(a)
+            self._obs[i], rec, clipped[i] = env._advance(actions[i])
             recs[i] = rec
-            rewards[i] = rec[kernel.REC_REWARD]
+            rewards[i] = rec[_REC_REWARD]
             truncated[i] = env._t >= env.n_steps
         self._autoreset = truncated.copy()
-        info: dict = {
-            key: recs[:, c] if w == 0 else recs[:, c : c + w] for key, (c, w) in _REC_INFO.items()
-        }
+        info: dict = STEP_INFO_BUILDER.batch(recs)
         info["clipped_actions"] = clipped
-        info["setpoint_conflicts"] = recs[:, kernel.REC_CONFLICTS].astype(np.int64)
+        info["setpoint_conflicts"] = recs[:, _REC_CONFLICTS].astype(np.int64)
         for key in list(info):
             info["_" + key] = stepped
         return self._obs.copy(), rewards, np.zeros(n, dtype=bool), truncated, info
+
+    def _checked_actions(self, actions: np.ndarray) -> np.ndarray:
+        """The batch ``(num_envs, *single_action_shape)`` checked whole (shape, dtype,
+        finiteness) before any env steps, so a bad action leaves every env as it was."""
+        a = as_array(actions)
+        want = (self.num_envs, *self.single_action_space.shape)
+        if a.shape != want:
+            raise ValueError(f"actions have shape {a.shape}, expected {want}")
+        a = kernel_setpoints(a, str(want))
+        bad = kernel.first_non_finite_row(a)
+        if bad >= 0:
+            raise non_finite_error(a[bad], f"the action of env {bad}", "no env stepped")
+        return a
 
     def close_extras(self, **kwargs) -> None:
         for env in self.envs:
