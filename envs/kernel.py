@@ -180,8 +180,8 @@ def resolve_setpoints(action, hsp, csp):
 
 # Offsets into the episode table ``ep`` (n_steps, EP_COLS) (:data:`envs.schema.EPISODE`).
 EP_W = EPISODE.offset("w")  # 12 columns: Bd u_exo[k], the exogenous response
-EP_TOUT = EPISODE.offset("t_out")
-EP_GINF = EPISODE.offset("g_inf")  # 5 columns: effective infiltration conductance, W/K
+EP_T_OUT = EPISODE.offset("t_out")
+EP_G_INF = EPISODE.offset("g_inf")  # 5 columns: effective infiltration conductance, W/K
 EP_OCC = EPISODE.offset("occ")  # 5 columns: occupants
 EP_T_COND = EPISODE.offset("t_cond")  # DX condenser inlet temperature, °C
 EP_OA = EPISODE.offset("oa")  # minimum outdoor-air flow (m³/s): design × Min OA Sched
@@ -197,12 +197,12 @@ EP_COLS = EPISODE.width
 # Offsets into the plant constants ``consts`` (CONST_COLS,) (:data:`envs.schema.CONSTANTS`).
 C_PEOPLE = CONSTANTS.offset("people")  # 3: sensible polynomial c0, c1, c2
 C_RAD = CONSTANTS.offset("rad")  # 5: occupants' radiant fraction
-C_CAPH, C_CAPC = CONSTANTS.offset("cap_h"), CONSTANTS.offset("cap_c")  # 5 each, W
-C_VMIN, C_VMAX = CONSTANTS.offset("v_min"), CONSTANTS.offset("v_max")  # 5 each, m³/s
+C_CAP_H, C_CAP_C = CONSTANTS.offset("cap_h"), CONSTANTS.offset("cap_c")  # 5 each, W
+C_V_MIN, C_V_MAX = CONSTANTS.offset("v_min"), CONSTANTS.offset("v_max")  # 5 each, m³/s
 C_AREA = CONSTANTS.offset("area")  # 5: floor-area fractions
 C_TS, C_RHOCP = CONSTANTS.offset("ts"), CONSTANTS.offset("rhocp")  # supply air °C, ρc
 C_ECON_LO, C_ECON_HI = CONSTANTS.offset("econ_lo"), CONSTANTS.offset("econ_hi")
-C_FAN_W, C_VDESIGN = CONSTANTS.offset("fan_w"), CONSTANTS.offset("v_design")
+C_FAN_W, C_V_DESIGN = CONSTANTS.offset("fan_w"), CONSTANTS.offset("v_design")
 C_FAN_C, C_FAN_MIN = CONSTANTS.offset("fan_c"), CONSTANTS.offset("fan_min")  # curve c1..c4
 C_REHEAT_EFF, C_MAIN_EFF = CONSTANTS.offset("reheat_eff"), CONSTANTS.offset("main_eff")
 C_BASIN_W, C_BASIN_SP = CONSTANTS.offset("basin_w"), CONSTANTS.offset("basin_sp")
@@ -293,7 +293,7 @@ def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs_at, obs
     rec[REC_CONFLICTS] = resolve_setpoints(act, hsp, csp)
     q_air = np.empty(N_Z)
     q_mass = np.empty(N_Z)
-    t_out = ep[k, EP_TOUT]
+    t_out = ep[k, EP_T_OUT]
     # The terminals' minimum flows, lifted by their outdoor-air requirement (at night) above
     # the constant minimum that the network carries: the extra air, at the network's supply
     # temperature, is an explicit exchange with the zone air (as infiltration).
@@ -301,7 +301,7 @@ def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs_at, obs
     _terminal_minimum(x, k, ep, consts, v_floor)
     q_x = np.empty(N_Z)
     for z in range(N_Z):
-        g = consts[C_RHOCP] * (v_floor[z] - consts[C_VMIN + z])
+        g = consts[C_RHOCP] * (v_floor[z] - consts[C_V_MIN + z])
         ratio = g * STEP_SECONDS / consts[C_AIR_CAP + z]
         phi = -np.expm1(-ratio) / ratio if ratio > 1e-12 else 1.0
         q_x[z] = g * phi * (consts[C_TS] - x[z])
@@ -312,7 +312,7 @@ def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs_at, obs
         sens = ep[k, EP_OCC + z] * (
             consts[C_PEOPLE] + consts[C_PEOPLE + 1] * ta + consts[C_PEOPLE + 2] * ta * ta
         )
-        inf = ep[k, EP_GINF + z] * (t_out - ta)
+        inf = ep[k, EP_G_INF + z] * (t_out - ta)
         rec[REC_Q_PEOPLE + z] = sens
         rec[REC_Q_INFIL + z] = inf
         rad = consts[C_RAD + z]
@@ -329,13 +329,13 @@ def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs_at, obs
         xf[i] = s
     q = np.zeros(N_Z)
     gq = mats[:N_Z, n : n + N_Z]
-    cap_h = consts[C_CAPH : C_CAPH + N_Z]
+    cap_h = consts[C_CAP_H : C_CAP_H + N_Z]
     # The terminal's extra cold air can pull the zone only towards the coldest supply air: the
     # design capacity (zone at the design cooling setpoint) scales with csp − T_s,min.
     cap_c = np.empty(N_Z)
     for z in range(N_Z):
         cap_c[z] = (
-            consts[C_CAPC + z]
+            consts[C_CAP_C + z]
             * max(csp[z] - consts[C_TS_MIN], 0.0)
             / (DESIGN_COOLING_SETPOINT - consts[C_TS_MIN])
         )
@@ -390,14 +390,14 @@ def _terminal_minimum(x, k, ep, consts, v_floor):
     proportional minimum, or the economizer's (return air at the plenum node's start-of-step
     temperature, coil target at the warmest supply air); EnergyPlus too uses the loop's fraction
     of its previous iteration."""
-    f = min(ep[k, EP_OA] / consts[C_VDESIGN], 1.0)
-    t_out, t_ret = ep[k, EP_TOUT], x[PLENUM_NODE]
+    f = min(ep[k, EP_OA] / consts[C_V_DESIGN], 1.0)
+    t_out, t_ret = ep[k, EP_T_OUT], x[PLENUM_NODE]
     if consts[C_ECON_LO] <= t_out <= consts[C_ECON_HI] and t_out < t_ret - 1e-9:
         f = min(max((t_ret - consts[C_TS]) / (t_ret - t_out), f), 1.0)
     for z in range(N_Z):
-        v = consts[C_VMIN + z]
+        v = consts[C_V_MIN + z]
         if f > 1e-9:
-            v = max(v, min(ep[k, EP_OA_ZONE + z] / f, consts[C_VMAX + z]))
+            v = max(v, min(ep[k, EP_OA_ZONE + z] / f, consts[C_V_MAX + z]))
         v_floor[z] = v
 
 
@@ -418,8 +418,8 @@ def _warmest_supply(xf, gq, q, q_x, consts):
             tz = xf[z]
             for j in range(N_Z):
                 tz += gq[z, j] * q[j]
-            load = rc * consts[C_VMIN + z] * (tz - t_max) - q[z] - q_x[z]
-            ts = min(ts, tz - load / (rc * consts[C_VMAX + z]))
+            load = rc * consts[C_V_MIN + z] * (tz - t_max) - q[z] - q_x[z]
+            ts = min(ts, tz - load / (rc * consts[C_V_MAX + z]))
     return max(ts, consts[C_TS_MIN])
 
 
@@ -474,7 +474,7 @@ def _moisture_step(hum, k, ep, consts, rec, f, v_tot, latent):
     for z in range(N_Z):
         occ += ep[k, EP_OCC + z]
         sens += rec[REC_Q_PEOPLE + z]
-        m_inf += ep[k, EP_GINF + z]
+        m_inf += ep[k, EP_G_INF + z]
     dx = consts[C_DX : C_DX + DX_COLS]
     h_fg = consts[C_RHO_HFG] / dx[D_RHO]
     people = max(occ * consts[C_ACTIVITY] - sens, 0.0)
@@ -537,7 +537,7 @@ def _plant_power(x, hum, k, q, q_x, v_floor, ep, consts, rec):
     """
     rc = consts[C_RHOCP]
     ts = rec[REC_SUPPLY]
-    t_out = ep[k, EP_TOUT]
+    t_out = ep[k, EP_T_OUT]
     reheat = 0.0
     v_tot = 0.0
     v = np.empty(N_Z)
@@ -549,7 +549,7 @@ def _plant_power(x, hum, k, q, q_x, v_floor, ep, consts, rec):
         rec[REC_Q_MIN_AIR + z] = q_x[z]
     # The model's flows are sea-level volumes (ρ = RHO_AIR); the fan moves the site's volume
     # (EnergyPlus: mass over the standard density at the site's elevation).
-    ff = min(max(v_tot * ep[k, EP_FAN_VOLUME] / consts[C_VDESIGN], consts[C_FAN_MIN]), 1.0)
+    ff = min(max(v_tot * ep[k, EP_FAN_VOLUME] / consts[C_V_DESIGN], consts[C_FAN_MIN]), 1.0)
     c1, c2, c3, c4 = consts[C_FAN_C], consts[C_FAN_C + 1], consts[C_FAN_C + 2], consts[C_FAN_C + 3]
     fan_el = consts[C_FAN_W] * (c1 + c2 * ff + c3 * ff * ff + c4 * ff * ff * ff)
     # The draw-through fan heats the air after the coils (SetpointManager:MixedAir): the coils
@@ -558,7 +558,7 @@ def _plant_power(x, hum, k, q, q_x, v_floor, ep, consts, rec):
     t_ret = rec[REC_T_RETURN]  # the plenum air (:func:`_return_air`)
     # Controller:OutdoorAir "ProportionalMinimum": the minimum outdoor-air fraction is the design
     # minimum over the design supply flow, whatever the current flow.
-    f = min(ep[k, EP_OA] / consts[C_VDESIGN], 1.0)
+    f = min(ep[k, EP_OA] / consts[C_V_DESIGN], 1.0)
     if consts[C_ECON_LO] <= t_out <= consts[C_ECON_HI] and t_out < t_ret - 1e-9:
         f = min(max((t_ret - t_coil) / (t_ret - t_out), f), 1.0)
     t_mix = f * t_out + (1.0 - f) * t_ret

@@ -6,12 +6,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from envs import kernel
+from envs.layout import N_ZONES
+from envs.rules import STEPS_PER_DAY
+from envs.schema import RECORD
 
 if TYPE_CHECKING:
     from envs.five_zone_env import FiveZoneEnv
 
-WINDOW_STEPS = 96  # one day
+WINDOW_STEPS = STEPS_PER_DAY
 
 
 def render_trajectory(env: FiveZoneEnv, window: int = WINDOW_STEPS) -> np.ndarray:
@@ -34,11 +36,12 @@ def render_trajectory(env: FiveZoneEnv, window: int = WINDOW_STEPS) -> np.ndarra
         ax.fill_between(
             steps, band[:, 0], band[:, 1], color="tab:green", alpha=0.15, label="comfort band"
         )
-        for z in range(5):
-            ax.plot(steps, rec[:, kernel.REC_TEMP + z], lw=1.2, label=f"zone {z + 1}")
+        temps = RECORD.get(rec, "temp")
+        for z in range(N_ZONES):
+            ax.plot(steps, temps[:, z], lw=1.2, label=f"zone {z + 1}")
         ax.step(
             steps,
-            rec[:, kernel.REC_HSP : kernel.REC_HSP + 5].mean(axis=1),
+            RECORD.get(rec, "hsp").mean(axis=1),
             "r--",
             lw=1,
             where="post",
@@ -46,7 +49,7 @@ def render_trajectory(env: FiveZoneEnv, window: int = WINDOW_STEPS) -> np.ndarra
         )
         ax.step(
             steps,
-            rec[:, kernel.REC_CSP : kernel.REC_CSP + 5].mean(axis=1),
+            RECORD.get(rec, "csp").mean(axis=1),
             "b--",
             lw=1,
             where="post",

@@ -11,12 +11,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from envs import kernel
 from envs.building import Building
 from envs.energyplus.setpoints import SetpointSchedule, calendar_1991
-from envs.layout import N_ZONES, SETPOINT_HIGH
+from envs.layout import N_ZONES
+from envs.rules import SETPOINT_HIGH, STEPS_PER_DAY, STEPS_PER_HOUR, YEAR_STEPS, is_summer
+from envs.schema import RECORD
 from envs.simulator import (
-    YEAR_STEPS,
     BuildingSimulator,
     episode_arrays,
     initial_state,
@@ -69,22 +69,22 @@ def replay(
     building = sized_for_site(building, weather.location.key, weather.location.elevation)
     plant = make_plant(building)
     year = year_inputs(building, weather, (), solar=solar)
-    warm = WARMUP_DAYS * 96
+    warm = WARMUP_DAYS * STEPS_PER_DAY
     index = (np.arange(-warm, YEAR_STEPS + 1)) % YEAR_STEPS
     arrays = episode_arrays(building, plant, year, index, weather.dry_bulb[index], (0.1, 1.0))
     actions = np.ascontiguousarray(np.hstack([heating, cooling])[index], dtype=np.float32)
     sim = BuildingSimulator(plant, arrays, initial_state())
     for i in range(warm):
         sim.step(actions[i])
-    rec = np.zeros((YEAR_STEPS, kernel.N_REC))
+    rec = RECORD.zeros(YEAR_STEPS)
     for t in range(YEAR_STEPS):
         sim.step(actions[warm + t], rec[t])
     return Replay(
-        zone_temperature=rec[:, kernel.REC_TEMP : kernel.REC_TEMP + N_ZONES].copy(),
-        power_w=rec[:, kernel.REC_POWER].copy(),
-        heating_w=rec[:, kernel.REC_HEAT].copy(),
-        cooling_w=rec[:, kernel.REC_COOL].copy(),
-        fan_w=rec[:, kernel.REC_FAN].copy(),
+        zone_temperature=RECORD.get(rec, "temp").copy(),
+        power_w=RECORD.get(rec, "power").copy(),
+        heating_w=RECORD.get(rec, "heat").copy(),
+        cooling_w=RECORD.get(rec, "cool").copy(),
+        fan_w=RECORD.get(rec, "fan").copy(),
     )
 
 
@@ -92,17 +92,19 @@ def random_hourly_schedule(seed: int) -> SetpointSchedule:
     """Per-zone setpoints redrawn every hour: heating uniform in [15, 24] °C, cooling 1–6 K
     above it (capped at 30): excites the dynamics across the action range."""
     rng = np.random.default_rng(seed)
-    h = rng.uniform(15.0, 24.0, (8760, N_ZONES))
-    c = np.minimum(h + rng.uniform(1.0, 6.0, (8760, N_ZONES)), SETPOINT_HIGH)
+    hours = YEAR_STEPS // STEPS_PER_HOUR
+    h = rng.uniform(15.0, 24.0, (hours, N_ZONES))
+    c = np.minimum(h + rng.uniform(1.0, 6.0, (hours, N_ZONES)), SETPOINT_HIGH)
     return SetpointSchedule(
-        np.repeat(h, 4, axis=0), np.repeat(c, 4, axis=0), label=f"random hourly (seed {seed})"
+        np.repeat(h, STEPS_PER_HOUR, axis=0),
+        np.repeat(c, STEPS_PER_HOUR, axis=0),
+        label=f"random hourly (seed {seed})",
     )
 
 
 def sinergym_schedule() -> SetpointSchedule:
     """Sinergym's RBC5Zone: (23, 26) °C Jun 1–Sep 30, (20, 23.5) °C otherwise."""
-    month = calendar_1991()[0]
-    summer = ((month >= 6) & (month <= 9))[:, None]
+    summer = is_summer(calendar_1991()[0])[:, None]  # the comfort band's seasons
     return SetpointSchedule(
         np.repeat(np.where(summer, 23.0, 20.0), N_ZONES, 1),
         np.repeat(np.where(summer, 26.0, 23.5), N_ZONES, 1),

@@ -8,8 +8,8 @@ import pandas as pd
 import pytest
 
 from clue_gym.metrics import Metrics, compare, compute_metrics, metrics_from_dict
+from envs.rules import STEP_HOURS
 
-STEP_HOURS = 0.25
 AREA = 10.0
 
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from envs import kernel
 from envs.building import load_building
 from envs.dx_coil import (
     D_A0_HS,
@@ -21,6 +20,7 @@ from envs.dx_coil import (
     w_saturation,
 )
 from envs.five_zone_env import FiveZoneEnv
+from envs.schema import RECORD
 from envs.simulator import dx_constants
 
 P_STD = 101325.0
@@ -96,7 +96,7 @@ def test_indoor_humidity_stays_physical_over_a_humid_summer_week():
     while not done:
         *_, term, trunc, _ = env.step(a)
         done = term or trunc
-    w = env._records[:, kernel.REC_HUMIDITY]
-    latent = env._records[:, kernel.REC_LATENT]
+    w = RECORD.get(env._records, "humidity")
+    latent = RECORD.get(env._records, "latent")
     assert np.isfinite(w).all() and (w > 0.0).all() and (w < 0.025).all()
     assert latent.max() > 1000.0  # the coil dehumidifies in a humid July

@@ -7,8 +7,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from envs import kernel
 from envs.five_zone_env import FiveZoneEnv
+from envs.rules import STEPS_PER_DAY
+from envs.schema import CONSTANTS, EPISODE, RECORD
 from envs.simulator import DT, BuildingSimulator, EpisodeArrays, building_and_plant
 from envs.solar import solar_gains
 from envs.thermal import N_INPUTS, build_network, step_integrals
@@ -48,14 +49,14 @@ def test_energy_balance_closes_every_step():
         _, _, _, _, info = env.step(action)
         rec = env._records[env._t - 1]
         u = env._arrays.u[k].copy()
-        u[20] = rec[kernel.REC_SUPPLY]  # the Warmest manager's supply temperature this step
+        u[20] = RECORD.get(rec, "supply")  # the Warmest manager's supply temperature this step
         rad = plant.people_rad
-        q_people = rec[kernel.REC_Q_PEOPLE : kernel.REC_Q_PEOPLE + 5]
-        u[9:14] += (1 - rad) * q_people + rec[kernel.REC_Q_INFIL : kernel.REC_Q_INFIL + 5]
-        u[9:14] += rec[kernel.REC_Q_HVAC : kernel.REC_Q_HVAC + 5]
-        u[9:14] += rec[kernel.REC_Q_MIN_AIR : kernel.REC_Q_MIN_AIR + 5]  # terminals' OA minimum
+        q_people = RECORD.get(rec, "q_people")
+        u[9:14] += (1 - rad) * q_people + RECORD.get(rec, "q_infil")
+        u[9:14] += RECORD.get(rec, "q_hvac")
+        u[9:14] += RECORD.get(rec, "q_min_air")  # terminals' outdoor-air minimum
         u[14:19] += rad * q_people
-        u[19] += rec[kernel.REC_Q_RETURN]  # the return air's heat into the plenum node
+        u[19] += RECORD.get(rec, "q_return")  # the return air's heat into the plenum node
         x1 = sim.x
         stored = float(net.capacity @ (x1 - x0))
         integral = sx @ x0 + su @ u
@@ -72,22 +73,42 @@ def test_energy_balance_closes_every_step():
     assert worst < 1e-8
 
 
+def _hvac_off(consts: np.ndarray) -> np.ndarray:
+    """A copy of the plant constants with zero heating and cooling capacity."""
+    out = consts.copy()
+    CONSTANTS.get(out, "cap_h")[:] = 0.0
+    CONSTANTS.get(out, "cap_c")[:] = 0.0
+    return out
+
+
 def _constant_input_simulator(boundary: float, x0: float, n: int) -> BuildingSimulator:
     """All temperature inputs at ``boundary``, no heat sources, HVAC off."""
     b, plant = building_and_plant()
     u = np.zeros((n, N_INPUTS))
     u[:, :9] = boundary
     u[:, 20] = boundary  # supply air
-    table = np.zeros((n, kernel.EP_COLS))
-    table[:, kernel.EP_W : kernel.EP_W + 12] = u @ plant.bd.T
-    table[:, kernel.EP_TOUT] = boundary
-    table[:, kernel.EP_T_COND] = 24.0
-    table[:, kernel.EP_PRESSURE] = 101325.0
-    table[:, kernel.EP_FAN_VOLUME] = 1.0
-    table[:, kernel.EP_COMFORT : kernel.EP_COMFORT + 2] = (20.0, 23.5)
-    table[:, kernel.EP_WEIGHT : kernel.EP_WEIGHT + 3] = (1.0, 1e-4, 1.0)
-    consts = plant.consts.copy()
-    consts[kernel.C_CAPH : kernel.C_CAPC + 5] = 0.0  # HVAC off
+    none = np.zeros((n, 5))
+    table = EPISODE.pack_rows(
+        {
+            "w": u @ plant.bd.T,
+            "t_out": boundary,
+            "g_inf": none,  # no infiltration
+            "occ": none,  # nobody in
+            "t_cond": 24.0,
+            "oa": 0.0,
+            "comfort": np.tile((20.0, 23.5), (n, 1)),
+            "energy_weight": 1.0,
+            "lambda_e": 1e-4,
+            "lambda_t": 1.0,
+            "w_out": 0.0,
+            "pressure": 101325.0,
+            "l_return": 0.0,
+            "oa_zone": none,
+            "fan_volume": 1.0,
+        },
+        n,
+    )
+    consts = _hvac_off(plant.consts)
     return BuildingSimulator(
         dataclasses.replace(plant, consts=consts), EpisodeArrays(table=table, u=u), np.full(12, x0)
     )
@@ -95,7 +116,7 @@ def _constant_input_simulator(boundary: float, x0: float, n: int) -> BuildingSim
 
 def test_steady_state_equals_the_boundary_temperature():
     """With every boundary at 10 °C and no heat sources, every node settles at 10 °C."""
-    n = 96 * 60
+    n = STEPS_PER_DAY * 60
     sim = _constant_input_simulator(boundary=10.0, x0=25.0, n=n)
     for _ in range(n - 2):
         sim.step(_constant_action(15, 30).astype(float))
@@ -106,8 +127,7 @@ def test_free_floating_building_stays_between_outdoor_and_gain_temperatures():
     env = FiveZoneEnv("Pittsburgh", period=("01-07", 7))
     plant = env.plant
     env.reset(seed=0)
-    consts = plant.consts.copy()
-    consts[kernel.C_CAPH : kernel.C_CAPC + 5] = 0.0
+    consts = _hvac_off(plant.consts)
     sim = env._sim
     sim.plant = dataclasses.replace(plant, consts=consts)
     t_out = env._arrays.t_out
@@ -126,9 +146,9 @@ def test_free_floating_building_stays_between_outdoor_and_gain_temperatures():
 def test_without_gains_a_warm_building_decays_monotonically_to_outdoor():
     """Night-time known answer: outdoor and ground at 0 °C, no sun or gains, HVAC off: every
     zone air node cools monotonically from 20 °C towards 0 °C and never undershoots it."""
-    sim = _constant_input_simulator(boundary=0.0, x0=20.0, n=96 * 30)
+    sim = _constant_input_simulator(boundary=0.0, x0=20.0, n=STEPS_PER_DAY * 30)
     prev = sim.x[:5].copy()
-    for _ in range(96 * 30 - 2):
+    for _ in range(STEPS_PER_DAY * 30 - 2):
         sim.step(_constant_action(15, 30).astype(float))
         assert (sim.x[:5] <= prev + 1e-12).all() and (sim.x[:5] >= 0.0).all()
         prev = sim.x[:5].copy()
@@ -151,7 +171,7 @@ def test_south_zone_gains_more_winter_noon_sun_than_north_zone():
     b, _ = building_and_plant()
     w = to_steps(load_city("Pittsburgh"))
     loc = w.location
-    jan = slice(0, 31 * 96)
+    jan = slice(0, 31 * STEPS_PER_DAY)
     sol = solar_gains(
         b,
         w.midpoints[jan],
@@ -176,12 +196,12 @@ def test_ten_years_without_drift_or_non_finite_values(city):
     action = _constant_action(20.0, 25.0)
     jan_means = []
     for year in range(10):
-        temps = np.empty((96 * 365, 5))
-        for t in range(96 * 365):
+        temps = np.empty((STEPS_PER_DAY * 365, 5))
+        for t in range(STEPS_PER_DAY * 365):
             obs, r, _, _, info = env.step(action)
             temps[t] = info["zone_temperature"]
             if not (np.isfinite(obs).all() and np.isfinite(r)):
                 raise AssertionError(f"non-finite value in year {year}, step {t}")
-        jan_means.append(temps[: 31 * 96].mean())
+        jan_means.append(temps[: 31 * STEPS_PER_DAY].mean())
     assert np.ptp(jan_means[1:]) < 0.01
     assert abs(jan_means[0] - jan_means[-1]) < 0.1
