@@ -488,8 +488,9 @@ def kernel_setpoints(a: np.ndarray, want: str) -> np.ndarray:
     """``a`` as the kernel takes it: a C-contiguous float32 or float64 array.
 
     Any real dtype is accepted: float32 and float64 pass unchanged (a copy only if not
-    C-contiguous), float16, int and uint become float64 (exactly: setpoints are far from
-    float64's integer limit), so numba always sees the same two array types. Anything else
+    C-contiguous, aligned and writeable), float16, int and uint become float64 (exactly:
+    setpoints are far from float64's integer limit), so numba always sees the same two array
+    types. Anything else
     (bool, complex, object, str, datetime) is refused: no setpoint in °C is written that way.
 
     Args:
@@ -500,7 +501,9 @@ def kernel_setpoints(a: np.ndarray, want: str) -> np.ndarray:
         ValueError: ``a``'s dtype is not a real number type.
     """
     if a.dtype in _KERNEL_DTYPES:
-        return a if a.flags.c_contiguous else np.ascontiguousarray(a)
+        # carray: C-contiguous, aligned and writeable (numba types read-only or unaligned
+        # arrays apart and would compile the kernel again for them).
+        return a if a.flags.carray else np.array(a, order="C")
     if a.dtype.kind not in "fiu":
         raise ValueError(
             f"action dtype {a.dtype} is not a real number type (float, int or uint); pass a "
@@ -547,7 +550,7 @@ class ObservationBuilder:
                 f"forecast (got zone_temperature at {zones}, forecast at {fc})"
             )
         head = layout.names[: zones.start]
-        missing = [n for n in (*head, *FORECAST_VARIABLES) if n not in sources]
+        missing = [n for n in dict.fromkeys((*head, *FORECAST_VARIABLES)) if n not in sources]
         if missing:
             raise ValueError(f"observation sources missing for {missing}")
         self.layout = layout
