@@ -23,7 +23,9 @@ from envs.schema import RECORD
 from envs.simulator import (
     STEP_INFO_BUILDER,
     BuildingSimulator,
+    EpisodeArrays,
     ObservationBuilder,
+    Plant,
     YearInputs,
     as_array,
     episode_arrays,
@@ -89,7 +91,7 @@ def parse_period(period: str | tuple) -> tuple[int, int, str]:
 @lru_cache(maxsize=8)
 def _year(
     building_path: str | None, weather_key: str, holidays: tuple[str, ...]
-) -> tuple[Building, object, YearInputs]:
+) -> tuple[Building, Plant, YearInputs]:
     base = load_building(building_path)
     hourly = read_epw(weather_key) if weather_key.endswith(".epw") else load_city(weather_key)
     # EnergyPlus sizes the HVAC at the weather's site (envs.sizing).
@@ -250,7 +252,7 @@ class FiveZoneEnv(gym.Env):
         # Year indices of warm-up + episode + forecast margin (the TMY year wraps around).
         span = self.warmup_steps + self.n_steps + self.forecast_steps + 1
         self._index = (self.start - self.warmup_steps + np.arange(span)) % YEAR_STEPS
-        self._clean_arrays = None
+        self._clean_arrays: EpisodeArrays | None = None
         self._sim: BuildingSimulator | None = None
 
     # -- episode construction -----------------------------------------------------------
@@ -348,6 +350,7 @@ class FiveZoneEnv(gym.Env):
         if a.shape != self.action_space.shape:
             raise ValueError(self._bad_action(a))
         sim, t = self._sim, self._t
+        assert sim is not None  # step() checks reset() came first
         rec = self._records[t]
         obs = np.empty(self.layout.dim, dtype=np.float32)
         sim.step(a, rec, obs)

@@ -36,10 +36,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from envs.rules import SETPOINT_HIGH as SETPOINT_HIGH  # re-exported: the action box
+from envs.rules import SETPOINT_LOW as SETPOINT_LOW
+
 N_ZONES = 5
 ZONE_NAMES = ("SPACE1-1", "SPACE2-1", "SPACE3-1", "SPACE4-1", "SPACE5-1")
-SETPOINT_LOW = 15.0
-SETPOINT_HIGH = 30.0
 DEFAULT_FORECAST_STEPS = 20
 
 # (name, unit, low, high) of the scalar and per-zone fields before the forecast.

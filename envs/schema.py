@@ -9,7 +9,7 @@ generated from the declaration:
   numba freezes when it compiles),
 * filling an array by name (:meth:`Schema.pack`, :meth:`Schema.pack_rows`): every field present,
   of its width, and nothing else, or a ``ValueError`` that names the field,
-* reading by name (:meth:`Schema.get`, :meth:`Schema.slice`).
+* reading by name (:meth:`Schema.get`, :meth:`Schema.span`).
 
 The arrays:
 
@@ -80,14 +80,14 @@ class Schema:
         self._check(field)
         return self._size[field]
 
-    def slice(self, field: str) -> slice:
+    def span(self, field: str) -> slice:
         """``field``'s index range (also for a field of size 1)."""
         at = self.offset(field)
         return slice(at, at + self._size[field])
 
     def index(self, field: str) -> int | slice:
         """``field``'s index on the last axis: an int for a size-1 field, else its slice."""
-        return self.offset(field) if self._size[field] == 1 else self.slice(field)
+        return self.offset(field) if self._size[field] == 1 else self.span(field)
 
     def get(self, array: np.ndarray, field: str) -> np.ndarray:
         """A view of ``field`` in ``array`` ``(..., width)``: ``(...)`` for a size-1 field, else
@@ -133,7 +133,7 @@ class Schema:
             v = np.asarray(values[f], dtype=float)
             if not (v.shape == (s,) or (s == 1 and v.shape == ())):
                 raise ValueError(f"{self.name} field {f!r} takes {s} value(s), got shape {v.shape}")
-            out[self.slice(f)] = v
+            out[self.span(f)] = v
         return out
 
     def pack_rows(self, columns: Mapping[str, ArrayLike], rows: int) -> np.ndarray:

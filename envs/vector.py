@@ -42,6 +42,7 @@ class FiveZoneVectorEnv(VectorEnv):
         self.single_action_space = first.action_space
         self.observation_space = batch_space(first.observation_space, num_envs)
         self.action_space = batch_space(first.action_space, num_envs)
+        self._action_shape = (num_envs, *(first.action_space.shape or ()))
         self._autoreset = np.zeros(num_envs, dtype=bool)
         self._obs = np.zeros((num_envs, first.layout.dim), dtype=np.float32)
 
@@ -88,7 +89,7 @@ class FiveZoneVectorEnv(VectorEnv):
         """The batch ``(num_envs, *single_action_shape)`` checked whole (shape, dtype,
         finiteness) before any env steps, so a bad action leaves every env as it was."""
         a = as_array(actions)
-        want = (self.num_envs, *self.single_action_space.shape)
+        want = self._action_shape
         if a.shape != want:
             raise ValueError(f"actions have shape {a.shape}, expected {want}")
         a = kernel_setpoints(a, str(want))

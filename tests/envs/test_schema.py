@@ -22,7 +22,7 @@ def test_offsets_are_contiguous_and_follow_the_declaration(prefix):
     at = 0
     for name, size in s.fields:
         assert s.offset(name) == at and s.size(name) == size
-        assert s.slice(name) == slice(at, at + size)
+        assert s.span(name) == slice(at, at + size)
         at += size
     assert s.width == at == sum(size for _, size in s.fields)
 
