@@ -315,6 +315,7 @@ class FiveZoneEnv(gym.Env):
         self._t = 0
         self._records = RECORD.zeros(self.n_steps)
         self._clipped_total = 0
+        self._action_shape = self.action_space.shape  # a property: read once per episode
         obs = self._observer.observe(sim.x, sim.k)
         if self.forecast_noise and self.forecast_steps:
             obs[self._forecast_slice] = self._noisy_forecast(obs[self._forecast_slice])
@@ -341,19 +342,21 @@ class FiveZoneEnv(gym.Env):
             raise RuntimeError("the episode is over (truncated); call reset()")
         obs, rec, clipped = self._advance(action)
         info = self._info(rec, self._t - 1, clipped)
-        return obs, rec[_REC_REWARD], False, self._t >= self.n_steps, info
+        return obs.copy(), rec[_REC_REWARD], False, self._t >= self.n_steps, info
 
     def _advance(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
         """One step through the simulator's validated :meth:`BuildingSimulator.step` (this env
-        checks only that the shape is its action space's): (observation, record, clipped)."""
-        a = as_array(action)
-        if a.shape != self.action_space.shape:
+        checks only that the shape is its action space's): (observation, record, clipped).
+
+        The observation is the simulator's buffer, rewritten by the next step: copy it."""
+        a = action if type(action) is np.ndarray else as_array(action)
+        if a.shape != self._action_shape:
             raise ValueError(self._bad_action(a))
         sim, t = self._sim, self._t
-        assert sim is not None  # step() checks reset() came first
+        assert sim is not None  # step() checks that reset() came first
         rec = self._records[t]
-        obs = np.empty(self.layout.dim, dtype=np.float32)
-        sim.step(a, rec, obs)
+        sim.step(a, rec, observe=True)
+        obs = sim.observation
         self._t = t + 1
         clipped = sim.clipped
         self._clipped_total += clipped

@@ -263,7 +263,7 @@ def first_non_finite_row(actions):
 
 
 @njit(cache=True)
-def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs_at, obs, rec):
+def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, zone_at, fc_at, obs, rec):
     """Advance one building one step in place, write the step's record and next observation.
 
     Args:
@@ -275,8 +275,8 @@ def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs_at, obs
             heat into zone air / mass, to the supply-air temperature and to heat into the
             plenum node).
         ep: ``(n_steps, EP_COLS)`` per-step exogenous table; consts: ``(CONST_COLS,)``.
-        head, forecast, obs_at: the observation's sources and where its parts go (see
-            :func:`observe`).
+        head, forecast, zone_at, fc_at: the observation's sources and where its parts go
+            (see :func:`observe`).
         obs: ``(obs_dim,)`` float32 output for the observation at step k + 1 (``(0,)``: none).
         rec: ``(N_REC,)`` output row.
 
@@ -376,7 +376,7 @@ def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, obs_at, obs
     _moisture_step(hum, k, ep, consts, rec, f_oa, v_tot, latent)
     _comfort_and_reward(x, k, ep, rec)
     if obs.shape[0] > 0:
-        observe(x, k + 1, head, forecast, obs_at, obs)
+        observe(x, k + 1, head, forecast, zone_at, fc_at, obs)
     return clipped
 
 
@@ -490,18 +490,18 @@ def _moisture_step(hum, k, ep, consts, rec, f, v_tot, latent):
 
 
 @njit(cache=True)
-def observe(x, i, head, forecast, obs_at, obs):
+def observe(x, i, head, forecast, zone_at, fc_at, obs):
     """Write the observation of step ``i`` into ``obs`` ``(obs_dim,)`` float32.
 
     The parts and their places come from :class:`envs.layout.ObservationLayout` (through
     :class:`envs.simulator.ObservationBuilder`): ``head`` ``(n_steps, n_head)`` float32, the
-    exogenous fields at ``obs[:n_head]``; the zone air temperatures ``x[:5]`` at
-    ``obs_at[0]``; from ``obs_at[1]`` on the forecast, variable-major, the values of
-    ``forecast`` ``(n_variables, n_steps)`` at steps ``i + 1 ..`` (as many as fit).
+    exogenous fields at ``obs[:n_head]``; the zone air temperatures ``x[:5]`` at ``zone_at``;
+    from ``fc_at`` on the forecast, variable-major, the values of ``forecast``
+    ``(n_variables, n_steps)`` at steps ``i + 1 ..`` (as many as fit).
     """
     for j in range(head.shape[1]):
         obs[j] = head[i, j]
-    zone_at, pos = obs_at[0], obs_at[1]
+    pos = fc_at
     for z in range(N_Z):
         obs[zone_at + z] = x[z]
     f = (obs.shape[0] - pos) // forecast.shape[0]

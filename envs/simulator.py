@@ -484,7 +484,7 @@ def as_array(action: object) -> np.ndarray:
         ) from None
 
 
-def kernel_setpoints(a: np.ndarray, want: str) -> np.ndarray:
+def kernel_setpoints(a: np.ndarray, want: object) -> np.ndarray:
     """``a`` as the kernel takes it: a C-contiguous float32 or float64 array.
 
     Any real dtype is accepted: float32 and float64 pass unchanged (a copy only if not
@@ -495,7 +495,7 @@ def kernel_setpoints(a: np.ndarray, want: str) -> np.ndarray:
 
     Args:
         a: the action(s), any shape (checked by the caller).
-        want: the shape to name in the error, e.g. ``"(10,)"``.
+        want: the shape to name in the error, e.g. ``(10,)``.
 
     Raises:
         ValueError: ``a``'s dtype is not a real number type.
@@ -539,7 +539,8 @@ class ObservationBuilder:
     Attributes:
         head: ``(n_steps, n_head)`` float32, the exogenous fields in layout order.
         forecast: ``(n_variables, n_steps)`` float32, the forecast variables.
-        at: ``(zone temperatures' offset, forecast's offset)`` in the observation.
+        zone_at, forecast_at: where the zone temperatures and the forecast start in the
+            observation.
     """
 
     def __init__(self, layout: ObservationLayout, sources: Mapping[str, np.ndarray]) -> None:
@@ -558,7 +559,7 @@ class ObservationBuilder:
         self.forecast = np.ascontiguousarray(
             np.stack([sources[v] for v in FORECAST_VARIABLES]), np.float32
         )
-        self.at = (zones.start, fc.start)
+        self.zone_at, self.forecast_at = zones.start, fc.start
         self.n_steps = self.head.shape[0]
 
     def observe(self, x: np.ndarray, i: int) -> np.ndarray:
@@ -566,7 +567,7 @@ class ObservationBuilder:
         if not 0 <= i < self.n_steps - self.layout.forecast_steps:
             raise IndexError(f"row {i} has no full forecast in these {self.n_steps} rows")
         obs = np.empty(self.layout.dim, dtype=np.float32)
-        kernel.observe(x, i, self.head, self.forecast, self.at, obs)
+        kernel.observe(x, i, self.head, self.forecast, self.zone_at, self.forecast_at, obs)
         return obs
 
 
@@ -617,8 +618,10 @@ class BuildingSimulator:
         k: the current step index into the episode arrays.
         record: ``(N_REC,)`` the last step's record (fields of :data:`envs.schema.RECORD`).
         clipped: how many action values the last step clipped to [15, 30].
-        observer: the episode's :class:`ObservationBuilder` (None: ``step`` gives no
-            observation).
+        observer: the episode's :class:`ObservationBuilder`, given at construction (None:
+            ``step`` gives no observation).
+        observation: ``(obs_dim,)`` float32, the observation that the last
+            ``step(..., observe=True)`` wrote (``(0,)`` without an observer).
     """
 
     def __init__(
@@ -629,7 +632,7 @@ class BuildingSimulator:
         k0: int = 0,
         observer: ObservationBuilder | None = None,
     ) -> None:
-        self.plant = plant
+        self.plant = plant  # a property: the kernel's arrays are read from it once
         self.arrays = arrays
         self.x = np.array(x0, dtype=float)
         self.humidity = np.array([INITIAL_HUMIDITY])
@@ -643,20 +646,48 @@ class BuildingSimulator:
                 f"{self.n_steps}; build both over the same episode index"
             )
         self.observer = observer
-        # The last step index whose next observation has its whole forecast in the arrays.
-        f = 0 if observer is None else observer.layout.forecast_steps
-        self._last_observed = self.n_steps - 2 - f
+        if observer is None:
+            self.observation = np.zeros(0, dtype=np.float32)
+            self._last_observed = -1  # observe=True is refused
+            self._observe = _NO_OBSERVE
+        else:
+            self.observation = np.zeros(observer.layout.dim, dtype=np.float32)
+            ob = observer
+            self._observe = (ob.head, ob.forecast, ob.zone_at, ob.forecast_at)
+            # The last step whose next observation has its whole forecast in the arrays.
+            self._last_observed = self.n_steps - 2 - observer.layout.forecast_steps
+
+    @property
+    def plant(self) -> Plant:
+        """The discretised network and HVAC constants (may be replaced, e.g. by a variant)."""
+        return self._plant
+
+    @plant.setter
+    def plant(self, plant: Plant) -> None:
+        self._plant = plant
+        self._mats, self._consts = plant.mats, plant.consts
+
+    @property
+    def arrays(self) -> EpisodeArrays:
+        """The episode's exogenous arrays (may be replaced by arrays of the same length)."""
+        return self._arrays
+
+    @arrays.setter
+    def arrays(self, arrays: EpisodeArrays) -> None:
+        self._arrays = arrays
+        self._table = arrays.table
 
     def copy(self) -> BuildingSimulator:
-        """An independent copy (state and step index); arrays are shared read-only."""
+        """An independent copy (state, step index, outputs); arrays are shared read-only."""
         other = _copy.copy(self)
         other.x = self.x.copy()
         other.humidity = self.humidity.copy()
         other.record = self.record.copy()
+        other.observation = self.observation.copy()
         return other
 
     def step(
-        self, action: np.ndarray, record: np.ndarray | None = None, obs: np.ndarray | None = None
+        self, action: np.ndarray, record: np.ndarray | None = None, observe: bool = False
     ) -> np.ndarray:
         """Advance one step; returns the record row ``(N_REC,)`` (see :mod:`envs.schema`).
 
@@ -665,54 +696,50 @@ class BuildingSimulator:
                 every zone, °C, any real dtype; clipped to [15, 30] (counted in ``clipped``).
             record: an optional ``(N_REC,)`` float64 row to write into instead of
                 ``self.record``.
-            obs: an optional ``(obs_dim,)`` float32 array to write the next observation into
-                (needs ``observer``).
+            observe: also write the observation of the new step into ``observation`` (needs
+                ``observer``).
 
         Raises:
             ValueError: the action has another shape, a dtype that is not a real number type,
-                or holds NaN or infinity; ``record`` or ``obs`` has the wrong shape or dtype.
-                Nothing is changed.
-            IndexError: the episode arrays end here.
+                or holds NaN or infinity; ``record`` has the wrong shape or dtype; ``observe``
+                without an observer. Nothing is changed.
+            IndexError: the episode arrays (or the observation's forecast) end here.
         """
-        a = as_array(action)
+        a = action if type(action) is np.ndarray else as_array(action)
         if a.shape not in ACTION_SHAPES:
             raise ValueError(
                 f"action has shape {a.shape}, expected (10,) (heating setpoints of zones 1-5, "
                 "then cooling) or (2,) (one heating, cooling pair for every zone)"
             )
-        a = kernel_setpoints(a, "(10,) or (2,)")
+        if a.dtype not in _KERNEL_DTYPES or not a.flags.carray:
+            a = kernel_setpoints(a, "(10,) or (2,)")
         rec = self.record if record is None else record
         if rec.shape != _REC_SHAPE or rec.dtype != _F64:
             raise ValueError(f"record must be a {_REC_SHAPE} float64 array, got {rec.shape}")
-        if self.k + 1 >= self.n_steps:  # the compiled kernel does no bounds checks
-            raise IndexError(f"step {self.k} is past the {self.n_steps} steps of these arrays")
-        ob = self.observer
-        if obs is None:
-            head, forecast, at, out = _NO_HEAD, _NO_FORECAST, _NO_AT, _NO_OBS
-        elif ob is None:
-            raise ValueError("this simulator has no observer: build it with observer=...")
+        if observe:
+            if self.k > self._last_observed:  # the compiled kernel does no bounds checks
+                if self.observer is None:
+                    raise ValueError("this simulator has no observer: build it with observer=...")
+                raise IndexError(f"step {self.k}: its observation's forecast is past the arrays")
+            head, forecast, zone_at, fc_at = self._observe
+            out = self.observation
         else:
-            if obs.shape != (ob.layout.dim,) or obs.dtype != _F32 or not obs.flags.c_contiguous:
-                raise ValueError(
-                    f"obs must be a contiguous ({ob.layout.dim},) float32 array, got "
-                    f"{obs.shape} {obs.dtype}"
-                )
-            if self.k > self._last_observed:
-                raise IndexError(
-                    f"step {self.k}: the forecast of its observation is past the arrays"
-                )
-            head, forecast, at, out = ob.head, ob.forecast, ob.at, obs
+            if self.k + 1 >= self.n_steps:
+                raise IndexError(f"step {self.k} is past the {self.n_steps} steps of these arrays")
+            head, forecast, zone_at, fc_at = _NO_OBSERVE
+            out = _NO_OBS
         status = kernel.step_kernel(
             self.x,
             self.humidity,
             self.k,
             a,
-            self.plant.mats,
-            self.arrays.table,
-            self.plant.consts,
+            self._mats,
+            self._table,
+            self._consts,
             head,
             forecast,
-            at,
+            zone_at,
+            fc_at,
             out,
             rec,
         )
@@ -735,9 +762,8 @@ class BuildingSimulator:
 
 
 _NO_OBS = np.zeros(0, dtype=np.float32)
-_NO_HEAD = np.zeros((0, 0), dtype=np.float32)
-_NO_FORECAST = np.zeros((0, 0), dtype=np.float32)
-_NO_AT = (0, 0)
+# The kernel's observation arguments (head, forecast, offsets) when it writes none.
+_NO_OBSERVE = (np.zeros((0, 0), dtype=np.float32), np.zeros((0, 0), dtype=np.float32), 0, 0)
 
 
 def initial_state() -> np.ndarray:

@@ -64,26 +64,25 @@ class FiveZoneVectorEnv(VectorEnv):
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
         actions = self._checked_actions(actions)
         n = self.num_envs
-        rewards = np.zeros(n)
-        truncated = np.zeros(n, dtype=bool)
-        recs = RECORD.zeros(n)
+        recs = RECORD.zeros(n)  # zeros where an env is reset instead of stepped
         stepped = ~self._autoreset
-        clipped = np.zeros(n, dtype=np.int64)
-        for i, env in enumerate(self.envs):
-            if self._autoreset[i]:
+        clipped = [0] * n
+        truncated = [False] * n
+        # Python lists in the loop: numpy's per-element access costs more than the rest.
+        for i, (env, reset) in enumerate(zip(self.envs, self._autoreset.tolist(), strict=True)):
+            if reset:
                 self._obs[i], _ = env.reset()
                 continue
-            self._obs[i], rec, clipped[i] = env._advance(actions[i])
-            recs[i] = rec
-            rewards[i] = rec[_REC_REWARD]
+            self._obs[i], recs[i], clipped[i] = env._advance(actions[i])
             truncated[i] = env._t >= env.n_steps
-        self._autoreset = truncated.copy()
+        self._autoreset = np.array(truncated)
+        rewards = recs[:, _REC_REWARD].copy()
         info: dict = STEP_INFO_BUILDER.batch(recs)
-        info["clipped_actions"] = clipped
+        info["clipped_actions"] = np.array(clipped, dtype=np.int64)
         info["setpoint_conflicts"] = recs[:, _REC_CONFLICTS].astype(np.int64)
         for key in list(info):
             info["_" + key] = stepped
-        return self._obs.copy(), rewards, np.zeros(n, dtype=bool), truncated, info
+        return self._obs.copy(), rewards, np.zeros(n, dtype=bool), self._autoreset.copy(), info
 
     def _checked_actions(self, actions: np.ndarray) -> np.ndarray:
         """The batch ``(num_envs, *single_action_shape)`` checked whole (shape, dtype,
@@ -92,7 +91,7 @@ class FiveZoneVectorEnv(VectorEnv):
         want = self._action_shape
         if a.shape != want:
             raise ValueError(f"actions have shape {a.shape}, expected {want}")
-        a = kernel_setpoints(a, str(want))
+        a = kernel_setpoints(a, want)
         bad = kernel.first_non_finite_row(a)
         if bad >= 0:
             raise non_finite_error(a[bad], f"the action of env {bad}", "no env stepped")

@@ -67,11 +67,11 @@ def test_bad_actions_into_the_simulator_raise_and_change_nothing(env, action, me
     with pytest.raises(ValueError, match=message):
         sim.step(action)
     _assert_same_state(_state(sim), before)
-    obs = np.zeros(env.layout.dim, np.float32)
+    obs = sim.observation.copy()
     with pytest.raises(ValueError, match=message):
-        sim.step(action, obs=obs)
+        sim.step(action, observe=True)
     _assert_same_state(_state(sim), before)
-    assert not obs.any()
+    np.testing.assert_array_equal(sim.observation, obs)
 
 
 @pytest.mark.parametrize(("action", "message"), BAD, ids=lambda v: repr(v)[:40])
@@ -107,12 +107,10 @@ ACCEPTED = {
 def test_every_real_dtype_is_accepted_and_steps_as_float64(env, name):
     action = ACCEPTED[name]
     want, got = env.building_model(), env.building_model()
-    obs_want = np.zeros(env.layout.dim, np.float32)
-    obs_got = np.zeros(env.layout.dim, np.float32)
-    want.step(np.array(action, dtype=np.float64), obs=obs_want)
-    got.step(action, obs=obs_got)
+    want.step(np.array(action, dtype=np.float64), observe=True)
+    got.step(action, observe=True)
     _assert_same_state(_state(got), _state(want))
-    np.testing.assert_array_equal(obs_got, obs_want)
+    np.testing.assert_array_equal(got.observation, want.observation)
     assert got.clipped == (10 if "clipped" in name else 0)
 
 
@@ -133,6 +131,31 @@ def test_a_shared_action_with_infinity_is_refused_by_the_simulator(env):
     with pytest.raises(ValueError, match=r"contains NaN or infinity: \[-inf, 24.0\]"):
         sim.step(np.array([-np.inf, 24.0]))
     _assert_same_state(_state(sim), before)
+
+
+def test_the_simulator_refuses_what_it_cannot_do(env):
+    sim = env.building_model()
+    with pytest.raises(ValueError, match=r"record must be a \(68,\) float64 array"):
+        sim.step(np.array(GOOD), np.zeros(10))
+    with pytest.raises(ValueError, match=r"record must be a \(68,\) float64 array"):
+        sim.step(np.array(GOOD), np.zeros(68, np.float32))
+    bare = BuildingSimulator(env.plant, env._arrays, sim.x)
+    with pytest.raises(ValueError, match="no observer"):
+        bare.step(np.array(GOOD), observe=True)
+    bare.k = bare.n_steps - 1
+    with pytest.raises(IndexError, match="past the"):
+        bare.step(np.array(GOOD))
+    sim.k = sim.n_steps - 2  # the next observation's forecast would be past the arrays
+    with pytest.raises(IndexError, match="forecast is past the arrays"):
+        sim.step(np.array(GOOD), observe=True)
+    assert sim.k == sim.n_steps - 2
+
+
+def test_copies_do_not_share_outputs(env):
+    a = env.building_model()
+    b = a.copy()
+    a.step(np.array(GOOD), observe=True)
+    assert a.observation is not b.observation and not np.array_equal(a.record, b.record)
 
 
 def test_shared_actions_into_the_simulator_are_per_zone_actions(env):
@@ -169,15 +192,14 @@ def test_env_vector_env_and_simulator_give_identical_observations():
     np.testing.assert_array_equal(vobs[0], obs)
     np.testing.assert_array_equal(sim.observer.observe(sim.x, sim.k), obs)
     rng = np.random.default_rng(1)
-    sim_obs = np.empty(env.layout.dim, np.float32)
     for _ in range(60):
         a = rng.uniform(14.0, 31.0, 10).astype(np.float32)
         obs, r, _, _, info = env.step(a)
         vobs, vr, _, _, vinfo = venv.step(np.stack([a, a]))
-        rec = sim.step(a, obs=sim_obs)
+        rec = sim.step(a, observe=True)
         np.testing.assert_array_equal(vobs[0], obs)
         np.testing.assert_array_equal(vobs[1], obs)
-        np.testing.assert_array_equal(sim_obs, obs)
+        np.testing.assert_array_equal(sim.observation, obs)
         assert vr[0] == r == rec[kernel.REC_REWARD]
         np.testing.assert_array_equal(vinfo["zone_power_w"][0], info["zone_power_w"])
     venv.close()
