@@ -380,14 +380,16 @@ class FiveZoneEnv(gym.Env):
         # Values are views of this step's record row (never overwritten within an episode)
         # and numpy scalars: building the dict is on the hot path of every step.
         i = self.warmup_steps + t
-        info = STEP_INFO_BUILDER.row(rec, self._arrays.table[i])
-        info["timestamp"] = self._timestamps[i]
-        info["step"] = t
-        info["occupied"] = self._occupied[i]
-        info["clipped_actions"] = clipped
-        info["clipped_actions_total"] = self._clipped_total
-        info["setpoint_conflicts"] = int(rec[_REC_CONFLICTS])
-        return info
+        return STEP_INFO_BUILDER.row(
+            rec,
+            self._arrays.table[i],
+            self._timestamps[i],
+            t,
+            self._occupied[i],
+            clipped,
+            self._clipped_total,
+            int(rec[_REC_CONFLICTS]),
+        )
 
     def render(self) -> np.ndarray | None:
         if self.render_mode != "rgb_array":

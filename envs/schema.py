@@ -279,9 +279,13 @@ CONSTANTS = Schema(
     ),
 )
 
-#: The ``info`` of a step: key -> (the array it comes from, its field, index in the field or
-#: None for all of it). Size-1 fields and indexed entries give numpy scalars, the others views.
-STEP_INFO: tuple[tuple[str, Schema, str, int | None], ...] = (
+#: The ``info`` of a step, in its order: key -> (the array it comes from, its field, index in
+#: the field or None for all of it). Size-1 fields and indexed entries give numpy scalars, the
+#: others views of the record row. Entries from ``None`` are the env's own (its calendar and
+#: counters), passed by name to :meth:`envs.simulator.StepInfo.row`.
+STEP_INFO: tuple[tuple[str, Schema | None, str, int | None], ...] = (
+    ("timestamp", None, "timestamp", None),
+    ("step", None, "step", None),
     ("zone_temperature", RECORD, "temp", None),
     ("outdoor_temperature", EPISODE, "t_out", None),
     ("heating_setpoint", RECORD, "hsp", None),
@@ -296,11 +300,15 @@ STEP_INFO: tuple[tuple[str, Schema, str, int | None], ...] = (
     ("fan_power_w", RECORD, "fan", None),
     ("zone_hvac_heat_w", RECORD, "q_hvac", None),
     ("comfort_violation", RECORD, "violation", None),
+    ("occupied", None, "occupied", None),
     ("comfort_low", EPISODE, "comfort", 0),
     ("comfort_high", EPISODE, "comfort", 1),
     ("energy_weight", EPISODE, "energy_weight", None),
     ("energy_term", RECORD, "energy_term", None),
     ("comfort_term", RECORD, "comfort_term", None),
+    ("clipped_actions", None, "clipped", None),
+    ("clipped_actions_total", None, "clipped_total", None),
+    ("setpoint_conflicts", None, "conflicts", None),  # int(the record's field)
 )
 
 

@@ -571,28 +571,35 @@ class ObservationBuilder:
         return obs
 
 
-def _info_function(entries: tuple[tuple[str, Schema, str, int | None], ...]) -> Callable:
-    """``f(rec, ep) -> dict`` of :data:`envs.schema.STEP_INFO`, written out as one dict display
-    from the declaration: it runs on every step, and a literal dict is the cheapest to build."""
-    items = []
+def _info_function(entries: tuple[tuple[str, Schema | None, str, int | None], ...]) -> Callable:
+    """``f(rec, ep, <the env's values>) -> dict`` of :data:`envs.schema.STEP_INFO`, written out
+    as one dict display from the declaration: it runs on every step, and a literal dict is the
+    cheapest to build."""
+    params, items = ["rec", "ep"], []
     for key, schema, field, item in entries:
+        if schema is None:
+            params.append(field)
+            items.append(f"{key!r}: {field}")
+            continue
         idx = info_index(schema, field, item)
         name = "rec" if schema is RECORD else "ep"
         at = f"{idx.start}:{idx.stop}" if isinstance(idx, slice) else str(idx)
         items.append(f"{key!r}: {name}[{at}]")
-    return eval("lambda rec, ep: {" + ", ".join(items) + "}")  # noqa: S307 (our own text)
+    source = f"lambda {', '.join(params)}: {{{', '.join(items)}}}"
+    return eval(source)  # noqa: S307 (text built above from the declaration)
 
 
 class StepInfo:
-    """The ``info`` of a step from its record and episode row (:data:`envs.schema.STEP_INFO`):
-    the one builder of the env's and the vector env's infos.
+    """The ``info`` of a step (:data:`envs.schema.STEP_INFO`): the one builder of the env's and
+    the vector env's infos.
 
-    ``row(rec, ep)``: one env's, values are views of the record row ``(N_REC,)`` and numpy
-    scalars; ``batch(recs)``: the vector env's, ``(n_envs,)`` or ``(n_envs, 5)`` per key, from
-    the records ``(n_envs, N_REC)`` (the record fields only: each env is at its own row).
+    ``row(rec, ep, timestamp, step, occupied, clipped, clipped_total, conflicts)``: one env's,
+    from its record row ``(N_REC,)`` and episode row ``(EP_COLS,)``; the values are views of
+    the record row and numpy scalars. ``batch(recs)``: the vector env's record fields,
+    ``(n_envs,)`` or ``(n_envs, 5)`` per key, from the records ``(n_envs, N_REC)``.
     """
 
-    row: Callable[[np.ndarray, np.ndarray], dict]
+    row: Callable[..., dict]
 
     def __init__(self) -> None:
         self.row = _info_function(STEP_INFO)

@@ -174,10 +174,15 @@ def test_the_info_builder_reads_the_declared_fields(env):
     env.reset(seed=0)
     _, _, _, _, info = env.step(np.full(10, 21.0, np.float32))
     rec, ep = env._records[0], env._arrays.table[env.warmup_steps]
+    assert list(info) == [key for key, *_ in STEP_INFO]  # the declared order
     for key, s, field, item in STEP_INFO:
+        if s is None:  # the env's own values
+            continue
         src = rec if s is RECORD else ep
         want = s.get(src, field) if item is None else s.get(src, field)[item]
         np.testing.assert_array_equal(info[key], want, err_msg=key)
+    assert info["step"] == 0 and info["clipped_actions"] == 0
+    assert info["setpoint_conflicts"] == int(RECORD.get(rec, "conflicts"))
     batch = STEP_INFO_BUILDER.batch(np.stack([rec, 2 * rec]))
     assert sorted(batch) == sorted(k for k, s, _, _ in STEP_INFO if s is RECORD)
     np.testing.assert_array_equal(batch["power_w"], [info["power_w"], 2 * info["power_w"]])
