@@ -13,6 +13,7 @@ and warm-up may reach across New Year.
 from __future__ import annotations
 
 import copy as _copy
+import reprlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
@@ -478,9 +479,10 @@ def as_array(action: object) -> np.ndarray:
         return action
     try:
         return np.asarray(action)
-    except (TypeError, ValueError) as err:  # ragged lists and the like
+    except (TypeError, ValueError):  # ragged lists and the like
         raise ValueError(
-            f"action is not an array of numbers ({err}); pass a float32 array"
+            f"action {reprlib.repr(action)} is not an array of numbers; pass a float32 array of "
+            "°C setpoints"
         ) from None
 
 
@@ -722,7 +724,9 @@ class BuildingSimulator:
             a = kernel_setpoints(a, "(10,) or (2,)")
         rec = self.record if record is None else record
         if rec.shape != _REC_SHAPE or rec.dtype != _F64:
-            raise ValueError(f"record must be a {_REC_SHAPE} float64 array, got {rec.shape}")
+            raise ValueError(
+                f"record must be a {_REC_SHAPE} float64 array, got {rec.shape} {rec.dtype}"
+            )
         if observe:
             if self.k > self._last_observed:  # the compiled kernel does no bounds checks
                 if self.observer is None:
