@@ -21,6 +21,7 @@ from envs.layout import (
 from envs.rules import STEP_HOURS, STEPS_PER_DAY, STEPS_PER_HOUR, YEAR_STEPS
 from envs.schema import RECORD
 from envs.simulator import (
+    CALENDAR_FIELDS,
     STEP_INFO_BUILDER,
     BuildingSimulator,
     EpisodeArrays,
@@ -37,8 +38,6 @@ from envs.sizing import sized_for_site
 from envs.weather import TARGET_CITIES, load_city, ornstein_uhlenbeck, read_epw, to_steps
 
 _REC_REWARD, _REC_CONFLICTS = RECORD.offset("reward"), RECORD.offset("conflicts")
-#: The columns of ``YearInputs.calendar``, by their observation names.
-CALENDAR_FIELDS = ("month", "day_of_month", "hour", "day_of_week", "holiday")
 _MONTHS = ("jan", "feb", "mar", "apr", "may", "jun", "jul", "aug", "sep", "oct", "nov", "dec")
 _MONTH_DAYS = (31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31)
 REWARD_WEIGHTS = {"clue": (0.1, 1.0), "sinergym": (0.5, 0.5)}
@@ -126,8 +125,9 @@ class FiveZoneEnv(gym.Env):
     zones 1–5, °C. With ``shared_setpoints=True``: ``Box(15, 30, (2,))`` = (heating, cooling)
     for every zone (Sinergym's 5Zone action). Values outside [15, 30] are clipped and counted in
     ``info["clipped_actions"]``; a heating setpoint above the cooling one sets both to their
-    midpoint (``info["setpoint_conflicts"]``). NaN, ±inf, a wrong shape or a non-numeric dtype
-    raise ``ValueError`` and leave the state unchanged.
+    midpoint (``info["setpoint_conflicts"]``). Any real dtype is accepted (float16/32/64, int,
+    uint); NaN, ±inf, a wrong shape or another dtype (bool, complex, object, str) raise
+    ``ValueError`` and leave the state unchanged.
 
     ## Observation Space
     ``Box(float32, (19 + 9·F,))`` with F = ``forecast_steps``; see ``envs.layout`` (or

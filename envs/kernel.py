@@ -166,7 +166,8 @@ def ideal_hvac(xf_air, gq, hsp, csp, cap_h, cap_c, q):
 @njit(cache=True)
 def resolve_setpoints(action, hsp, csp):
     """Per-zone setpoints from a 10-value action; a heating setpoint above the cooling one is
-    resolved by setting both to their midpoint (returns the number of such zones)."""
+    resolved by setting both to their midpoint (returns the number of such zones): the rule of
+    :func:`envs.rules.resolve_setpoint_conflicts`, compiled per zone (a test keeps them equal)."""
     conflicts = 0
     for z in range(N_Z):
         h, c = action[z], action[N_Z + z]

@@ -201,7 +201,7 @@ class YearInputs:
     """Per-step exogenous arrays for one weather year, ``(35040, ...)`` each."""
 
     weather: StepWeather
-    calendar: np.ndarray  # (n, 5) month, day, hour, day_of_week, holiday
+    calendar: np.ndarray  # (n, 5) CALENDAR_FIELDS: month, day, hour, day_of_week, holiday
     occupants: np.ndarray  # (n, 5)
     infiltration_sched: np.ndarray  # (n,)
     heat_air: np.ndarray  # (n, 5) solar + convective internal gains, W
@@ -214,6 +214,10 @@ class YearInputs:
     comfort: np.ndarray  # (n, 2)
     min_oa: np.ndarray  # (n,) Min OA Sched
     terminal_oa: np.ndarray  # (n, 5) the VAV terminals' outdoor-air requirement, m³/s
+
+
+#: The columns of ``YearInputs.calendar``, by their observation names (:mod:`envs.layout`).
+CALENDAR_FIELDS = ("month", "day_of_month", "hour", "day_of_week", "holiday")
 
 
 def _calendar(weather: StepWeather, holidays: tuple[str, ...]) -> np.ndarray:
