@@ -22,19 +22,17 @@ from envs.rules import STEP_HOURS, STEPS_PER_DAY, STEPS_PER_HOUR, YEAR_STEPS
 from envs.schema import RECORD
 from envs.simulator import (
     CALENDAR_FIELDS,
-    STEP_INFO_BUILDER,
     BuildingSimulator,
     EpisodeArrays,
-    ObservationBuilder,
     Plant,
     YearInputs,
-    as_array,
     episode_arrays,
     initial_state,
     make_plant,
     year_inputs,
 )
 from envs.sizing import sized_for_site
+from envs.step_io import STEP_INFO_BUILDER, ObservationBuilder, as_array
 from envs.weather import TARGET_CITIES, load_city, ornstein_uhlenbeck, read_epw, to_steps
 
 _REC_REWARD, _REC_CONFLICTS = RECORD.offset("reward"), RECORD.offset("conflicts")

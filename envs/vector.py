@@ -17,7 +17,7 @@ from gymnasium.vector.utils import batch_space
 from envs import kernel
 from envs.five_zone_env import FiveZoneEnv
 from envs.schema import RECORD
-from envs.simulator import STEP_INFO_BUILDER, as_array, kernel_setpoints, non_finite_error
+from envs.step_io import STEP_INFO_BUILDER, as_array, kernel_setpoints, non_finite_error
 
 _REC_REWARD, _REC_CONFLICTS = RECORD.offset("reward"), RECORD.offset("conflicts")
 

@@ -10,7 +10,7 @@ from envs import dx_coil, kernel, schema
 from envs.five_zone_env import FiveZoneEnv
 from envs.layout import FORECAST_VARIABLES, observation_layout
 from envs.schema import CONSTANTS, DX, EPISODE, RECORD, STEP_INFO, Schema
-from envs.simulator import STEP_INFO_BUILDER, ObservationBuilder
+from envs.step_io import STEP_INFO_BUILDER, ObservationBuilder
 
 SCHEMAS = {"REC": RECORD, "EP": EPISODE, "C": CONSTANTS, "D": DX}
 MODULE = {"REC": kernel, "EP": kernel, "C": kernel, "D": dx_coil}
