@@ -44,7 +44,7 @@ class FiveZoneVectorEnv(VectorEnv):
         self.action_space = batch_space(first.action_space, num_envs)
         self._action_shape = (num_envs, *(first.action_space.shape or ()))
         self._autoreset = np.zeros(num_envs, dtype=bool)
-        self._obs = np.zeros((num_envs, first.layout.dim), dtype=np.float32)
+        self._no_record = RECORD.zeros()  # the record row of an env reset instead of stepped
 
     def reset(
         self, *, seed: int | list[int] | None = None, options: dict | None = None
@@ -54,27 +54,38 @@ class FiveZoneVectorEnv(VectorEnv):
             if isinstance(seed, list)
             else [None if seed is None else seed + i for i in range(self.num_envs)]
         )
-        for i, (env, s) in enumerate(zip(self.envs, seeds, strict=True)):
-            self._obs[i], _ = env.reset(seed=s, options=options)
+        obs = [
+            env.reset(seed=s, options=options)[0] for env, s in zip(self.envs, seeds, strict=True)
+        ]
         self._autoreset[:] = False
-        return self._obs.copy(), {}
+        return np.array(obs), {}
 
     def step(
         self, actions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
         actions = self._checked_actions(actions)
         n = self.num_envs
-        recs = RECORD.zeros(n)  # zeros where an env is reset instead of stepped
         stepped = ~self._autoreset
-        clipped = [0] * n
-        truncated = [False] * n
-        # Python lists in the loop: numpy's per-element access costs more than the rest.
+        obs: list[np.ndarray] = []
+        rows: list[np.ndarray] = []
+        clipped: list[int] = []
+        truncated: list[bool] = []
+        # Python lists in the loop, stacked once after it: numpy's per-element access costs
+        # more than the rest. Each env's observation buffer and record row stay untouched until
+        # its next step.
         for i, (env, reset) in enumerate(zip(self.envs, self._autoreset.tolist(), strict=True)):
             if reset:
-                self._obs[i], _ = env.reset()
+                obs.append(env.reset()[0])
+                rows.append(self._no_record)
+                clipped.append(0)
+                truncated.append(False)
                 continue
-            self._obs[i], recs[i], clipped[i] = env._advance(actions[i])
-            truncated[i] = env._t >= env.n_steps
+            o, rec, c = env._advance(actions[i])
+            obs.append(o)
+            rows.append(rec)
+            clipped.append(c)
+            truncated.append(env._t >= env.n_steps)
+        recs = np.array(rows)
         self._autoreset = np.array(truncated)
         rewards = recs[:, _REC_REWARD].copy()
         info: dict = STEP_INFO_BUILDER.batch(recs)
@@ -82,7 +93,7 @@ class FiveZoneVectorEnv(VectorEnv):
         info["setpoint_conflicts"] = recs[:, _REC_CONFLICTS].astype(np.int64)
         for key in list(info):
             info["_" + key] = stepped
-        return self._obs.copy(), rewards, np.zeros(n, dtype=bool), self._autoreset.copy(), info
+        return np.array(obs), rewards, np.zeros(n, dtype=bool), self._autoreset.copy(), info
 
     def _checked_actions(self, actions: np.ndarray) -> np.ndarray:
         """The batch ``(num_envs, *single_action_shape)`` checked whole (shape, dtype,
