@@ -81,6 +81,7 @@ def test_bad_actions_into_the_env_raise_and_change_nothing(env, action, message)
         env.step(action)
     _assert_same_state(_state(env._sim), before[0])
     assert (env._t, env._clipped_total) == before[1:]
+    assert not env._records[env._t].any()  # the step's record row is still unwritten
 
 
 def _as(dtype: str) -> np.ndarray:
