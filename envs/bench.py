@@ -16,9 +16,11 @@ import time
 import gymnasium as gym
 import numpy as np
 
+from envs.rules import STEPS_PER_DAY, YEAR_STEPS
+
 # Registered by ``import envs`` (this module's package).
 ENV_ID = "CLUE-5Zone-Pittsburgh-v0"
-YEAR = 35040
+YEAR = YEAR_STEPS
 
 
 def bench_single(years: int) -> tuple[float, float]:
@@ -41,7 +43,7 @@ def bench_vector(num_envs: int, mode: str, days: int) -> tuple[float, float]:
     venv.reset(seed=0)
     action = np.tile(np.array([21.1] * 5 + [23.9] * 5, dtype=np.float32), (num_envs, 1))
     venv.step(action)
-    n = days * 96 - 2
+    n = days * STEPS_PER_DAY - 2
     t0 = time.perf_counter()
     for _ in range(n):
         venv.step(action)

@@ -9,7 +9,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from envs import arguments, kernel
+from envs import arguments
 from envs.building import Building, load_building
 from envs.fingerprint import world_fingerprint
 from envs.layout import (
@@ -20,10 +20,13 @@ from envs.layout import (
     SETPOINT_LOW,
     observation_layout,
 )
+from envs.rules import STEP_HOURS, STEPS_PER_DAY, STEPS_PER_HOUR, YEAR_STEPS
+from envs.schema import RECORD
 from envs.simulator import (
-    STEPS_PER_HOUR,
-    YEAR_STEPS,
+    CALENDAR_FIELDS,
     BuildingSimulator,
+    EpisodeArrays,
+    Plant,
     YearInputs,
     episode_arrays,
     initial_state,
@@ -31,8 +34,10 @@ from envs.simulator import (
     year_inputs,
 )
 from envs.sizing import sized_for_site
+from envs.step_io import STEP_INFO_BUILDER, ObservationBuilder, as_array
 from envs.weather import TARGET_CITIES, load_city, ornstein_uhlenbeck, read_epw, to_steps
 
+_REC_REWARD, _REC_CONFLICTS = RECORD.offset("reward"), RECORD.offset("conflicts")
 REWARD_WEIGHTS = {"clue": (0.1, 1.0), "sinergym": (0.5, 0.5)}
 # Sinergym's 5Zone weather_variability: (sigma, mu, tau hours); RH sigma drawn in [2, 5].
 WEATHER_NOISE = {"dry_bulb": (1.0, 0.0, 24.0), "rel_humidity": ((2.0, 5.0), 0.0, 24.0)}
@@ -57,7 +62,7 @@ def parse_period(period: str | tuple | list) -> tuple[int, int, str]:
 @lru_cache(maxsize=8)
 def _year(
     building_path: str | None, weather_key: str, holidays: tuple[str, ...]
-) -> tuple[Building, object, YearInputs]:
+) -> tuple[Building, Plant, YearInputs]:
     base = load_building(building_path)
     hourly = read_epw(weather_key) if weather_key.endswith(".epw") else load_city(weather_key)
     # EnergyPlus sizes the HVAC at the weather's site (envs.sizing).
@@ -92,8 +97,9 @@ class FiveZoneEnv(gym.Env):
     zones 1–5, °C. With ``shared_setpoints=True``: ``Box(15, 30, (2,))`` = (heating, cooling)
     for every zone (Sinergym's 5Zone action). Values outside [15, 30] are clipped and counted in
     ``info["clipped_actions"]``; a heating setpoint above the cooling one sets both to their
-    midpoint (``info["setpoint_conflicts"]``). NaN, ±inf, a wrong shape or a non-numeric dtype
-    raise ``ValueError`` and leave the state unchanged.
+    midpoint (``info["setpoint_conflicts"]``). Any real dtype is accepted (float16/32/64, int,
+    uint); NaN, ±inf, a wrong shape or another dtype (bool, complex, object, str) raise
+    ``ValueError`` and leave the state unchanged.
 
     ## Observation Space
     ``Box(float32, (19 + 9·F,))`` with F = ``forecast_steps``; see ``envs.layout`` (or
@@ -189,6 +195,7 @@ class FiveZoneEnv(gym.Env):
         building = arguments.check_building(building)
         self.layout = observation_layout(forecast_steps)
         self.forecast_steps = self.layout.forecast_steps
+        self._forecast_slice = self.layout.groups["forecast"]
         self.start, self.n_steps, self.period_label = parse_period(period)
         #: the building data file given (None: the shipped building)
         self.building_file = building
@@ -201,9 +208,9 @@ class FiveZoneEnv(gym.Env):
         self.reward_mode = reward
         self.weather_noise = bool(weather_noise)
         self.forecast_noise = bool(forecast_noise)
-        self.warmup_steps = int(warmup_days) * 96
+        self.warmup_steps = int(warmup_days) * STEPS_PER_DAY
         self.render_mode = render_mode
-        self.step_hours = 1.0 / STEPS_PER_HOUR
+        self.step_hours = STEP_HOURS
         self.floor_area_m2 = self.building.floor_area
         self.zone_names = self.building.zone_names
         n_act = 2 if self.shared_setpoints else 2 * N_ZONES
@@ -214,7 +221,7 @@ class FiveZoneEnv(gym.Env):
         # Year indices of warm-up + episode + forecast margin (the TMY year wraps around).
         span = self.warmup_steps + self.n_steps + self.forecast_steps + 1
         self._index = (self.start - self.warmup_steps + np.arange(span)) % YEAR_STEPS
-        self._clean_arrays = None
+        self._clean_arrays: EpisodeArrays | None = None
         self._sim: BuildingSimulator | None = None
         #: the world this env simulates (``envs.world_fingerprint``): recorded with every result
         self.world = world_fingerprint(self.city, weather=weather, building=building)
@@ -263,11 +270,16 @@ class FiveZoneEnv(gym.Env):
             arrays = self._clean_arrays
         y, idx, w = self._year, self._index, self._year.weather
         self._arrays = arrays
-        dist = np.column_stack([dry, rh, w.wind_speed[idx], w.ghi[idx], y.occupants[idx]])
-        self._head = np.ascontiguousarray(
-            np.column_stack([y.calendar[idx], dist]), dtype=np.float32
+        occ = y.occupants[idx]
+        sources = dict(zip(CALENDAR_FIELDS, y.calendar[idx].T, strict=True))
+        sources.update(
+            outdoor_temperature=dry,
+            outdoor_humidity=rh,
+            wind_speed=w.wind_speed[idx],
+            solar_radiation=w.ghi[idx],
         )
-        self._forecast = np.ascontiguousarray(dist.T, dtype=np.float32)  # (9, span)
+        sources.update({f"occupancy_{z + 1}": occ[:, z] for z in range(N_ZONES)})
+        self._observer = ObservationBuilder(self.layout, sources)
         self._timestamps = w.times[idx].to_numpy()
         self._occupied = y.occupants[idx] > 0
 
@@ -277,29 +289,21 @@ class FiveZoneEnv(gym.Env):
     ) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
         self._build_episode()
-        sim = BuildingSimulator(self.plant, self._arrays, initial_state())
+        sim = BuildingSimulator(self.plant, self._arrays, initial_state(), observer=self._observer)
         sim.warm_up(self._year.calendar[self._index], self.warmup_steps)
         self._sim = sim
         self._t = 0
-        self._records = np.zeros((self.n_steps, kernel.N_REC))
+        self._records = RECORD.zeros(self.n_steps)
         self._clipped_total = 0
-        return self._observation(), {
+        self._action_shape = self.action_space.shape  # a property: read once per episode
+        obs = self._observer.observe(sim.x, sim.k)
+        if self.forecast_noise and self.forecast_steps:
+            obs[self._forecast_slice] = self._noisy_forecast(obs[self._forecast_slice])
+        return obs, {
             "timestamp": self._timestamps[self.warmup_steps],
             "step": 0,
             "zone_temperature": sim.x[:N_ZONES].copy(),
         }
-
-    def _observation(self) -> np.ndarray:
-        i = self.warmup_steps + self._t
-        f = self.forecast_steps
-        obs = np.empty(self.layout.dim, dtype=np.float32)
-        obs[:14] = self._head[i, :14]
-        obs[14:19] = self._sim.x[:N_ZONES]
-        if f:
-            obs[19:].reshape(len(FORECAST_VARIABLES), f)[:] = self._forecast[:, i + 1 : i + 1 + f]
-            if self.forecast_noise:
-                obs[19:] = self._noisy_forecast(obs[19:])
-        return obs
 
     def _noisy_forecast(self, fc: np.ndarray) -> np.ndarray:
         """The forecast ``(9 * F,)`` with Gaussian errors growing with the lead time, clipped to
@@ -321,50 +325,32 @@ class FiveZoneEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         if self._t >= self.n_steps:
             raise RuntimeError("the episode is over (truncated); call reset()")
-        a = action if type(action) is np.ndarray else np.asarray(action)
-        if a.shape != self.action_space.shape or a.dtype.kind not in "fiu":
-            raise ValueError(self._bad_action(a))
-        obs, rec, clipped = self._advance(a)
+        obs, rec, clipped = self._advance(action)
         info = self._info(rec, self._t - 1, clipped)
-        return obs, rec[kernel.REC_REWARD], False, self._t >= self.n_steps, info
+        return obs.copy(), rec[_REC_REWARD], False, self._t >= self.n_steps, info
 
-    def _advance(self, a: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
-        """One step of a validated-shape action: (observation, record row, clipped count)."""
+    def _advance(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+        """One step through the simulator's validated :meth:`BuildingSimulator.step` (this env
+        checks only that the shape is its action space's): (observation, record, clipped).
+
+        The observation is the simulator's buffer, rewritten by the next step: copy it."""
+        a = action if type(action) is np.ndarray else as_array(action)
+        if a.shape != self._action_shape:
+            raise ValueError(self._bad_action(a))
         sim, t = self._sim, self._t
+        assert sim is not None  # step() checks that reset() came first
         rec = self._records[t]
-        obs = np.empty(self.layout.dim, dtype=np.float32)
-        clipped = kernel.step_kernel(
-            sim.x,
-            sim.humidity,
-            sim.k,
-            a,
-            self.plant.mats,
-            self._arrays.table,
-            self.plant.consts,
-            self._head,
-            self._forecast,
-            obs,
-            rec,
-        )
-        if clipped < 0:
-            raise ValueError(
-                f"action contains NaN or infinity: {a.tolist()}; setpoints must "
-                f"be finite °C in [{SETPOINT_LOW}, {SETPOINT_HIGH}] (state unchanged)"
-            )
-        sim.k += 1
+        sim.step(a, rec, observe=True)
+        obs = sim.observation
         self._t = t + 1
+        clipped = sim.clipped
         self._clipped_total += clipped
         if self.forecast_noise and self.forecast_steps:
-            obs[19:] = self._noisy_forecast(obs[19:])
+            obs[self._forecast_slice] = self._noisy_forecast(obs[self._forecast_slice])
         return obs, rec, clipped
 
     def _bad_action(self, a: np.ndarray) -> str:
         want = self.action_space.shape
-        if a.dtype.kind not in "fiu":
-            return (
-                f"action dtype {a.dtype} is not numeric; pass a float32 array of shape "
-                f"{want} (°C setpoints)"
-            )
         hint = ""
         if a.shape == (2,) and want == (10,):
             hint = (
@@ -379,36 +365,16 @@ class FiveZoneEnv(gym.Env):
         # Values are views of this step's record row (never overwritten within an episode)
         # and numpy scalars: building the dict is on the hot path of every step.
         i = self.warmup_steps + t
-        ep = self._arrays.table[i]
-        k = kernel
-        z = N_ZONES
-        return {
-            "timestamp": self._timestamps[i],
-            "step": t,
-            "zone_temperature": rec[k.REC_TEMP : k.REC_TEMP + z],
-            "outdoor_temperature": ep[k.EP_TOUT],
-            "heating_setpoint": rec[k.REC_HSP : k.REC_HSP + z],
-            "cooling_setpoint": rec[k.REC_CSP : k.REC_CSP + z],
-            "power_w": rec[k.REC_POWER],
-            "energy_kwh": rec[k.REC_ENERGY],
-            "zone_power_w": rec[k.REC_ZONE_POWER : k.REC_ZONE_POWER + z],
-            "zone_energy_kwh": rec[k.REC_ZONE_ENERGY : k.REC_ZONE_ENERGY + z],
-            "heating_power_w": rec[k.REC_HEAT],
-            "cooling_power_w": rec[k.REC_COOL],
-            "ahu_heating_power_w": rec[k.REC_AHU_HEAT],
-            "fan_power_w": rec[k.REC_FAN],
-            "zone_hvac_heat_w": rec[k.REC_Q_HVAC : k.REC_Q_HVAC + z],
-            "comfort_violation": rec[k.REC_VIOLATION : k.REC_VIOLATION + z],
-            "occupied": self._occupied[i],
-            "comfort_low": ep[k.EP_COMFORT],
-            "comfort_high": ep[k.EP_COMFORT + 1],
-            "energy_weight": ep[k.EP_WEIGHT],
-            "energy_term": rec[k.REC_ENERGY_TERM],
-            "comfort_term": rec[k.REC_COMFORT_TERM],
-            "clipped_actions": clipped,
-            "clipped_actions_total": self._clipped_total,
-            "setpoint_conflicts": int(rec[k.REC_CONFLICTS]),
-        }
+        return STEP_INFO_BUILDER.row(
+            rec,
+            self._arrays.table[i],
+            self._timestamps[i],
+            t,
+            self._occupied[i],
+            clipped,
+            self._clipped_total,
+            int(rec[_REC_CONFLICTS]),
+        )
 
     def render(self) -> np.ndarray | None:
         if self.render_mode != "rgb_array":

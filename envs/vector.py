@@ -16,25 +16,10 @@ from gymnasium.vector.utils import batch_space
 
 from envs import kernel
 from envs.five_zone_env import FiveZoneEnv
+from envs.schema import RECORD
+from envs.step_io import STEP_INFO_BUILDER, as_array, kernel_setpoints, non_finite_error
 
-# info key → (first record column, width); width 0 means a scalar.
-_REC_INFO = {
-    "zone_temperature": (kernel.REC_TEMP, 5),
-    "heating_setpoint": (kernel.REC_HSP, 5),
-    "cooling_setpoint": (kernel.REC_CSP, 5),
-    "power_w": (kernel.REC_POWER, 0),
-    "energy_kwh": (kernel.REC_ENERGY, 0),
-    "zone_power_w": (kernel.REC_ZONE_POWER, 5),
-    "zone_energy_kwh": (kernel.REC_ZONE_ENERGY, 5),
-    "heating_power_w": (kernel.REC_HEAT, 0),
-    "cooling_power_w": (kernel.REC_COOL, 0),
-    "ahu_heating_power_w": (kernel.REC_AHU_HEAT, 0),
-    "fan_power_w": (kernel.REC_FAN, 0),
-    "zone_hvac_heat_w": (kernel.REC_Q_HVAC, 5),
-    "comfort_violation": (kernel.REC_VIOLATION, 5),
-    "energy_term": (kernel.REC_ENERGY_TERM, 0),
-    "comfort_term": (kernel.REC_COMFORT_TERM, 0),
-}
+_REC_REWARD, _REC_CONFLICTS = RECORD.offset("reward"), RECORD.offset("conflicts")
 
 
 class FiveZoneVectorEnv(VectorEnv):
@@ -57,8 +42,9 @@ class FiveZoneVectorEnv(VectorEnv):
         self.single_action_space = first.action_space
         self.observation_space = batch_space(first.observation_space, num_envs)
         self.action_space = batch_space(first.action_space, num_envs)
+        self._action_shape = (num_envs, *(first.action_space.shape or ()))
         self._autoreset = np.zeros(num_envs, dtype=bool)
-        self._obs = np.zeros((num_envs, first.layout.dim), dtype=np.float32)
+        self._no_record = RECORD.zeros()  # the record row of an env reset instead of stepped
 
     def reset(
         self, *, seed: int | list[int] | None = None, options: dict | None = None
@@ -68,46 +54,59 @@ class FiveZoneVectorEnv(VectorEnv):
             if isinstance(seed, list)
             else [None if seed is None else seed + i for i in range(self.num_envs)]
         )
-        for i, (env, s) in enumerate(zip(self.envs, seeds, strict=True)):
-            self._obs[i], _ = env.reset(seed=s, options=options)
+        obs = [
+            env.reset(seed=s, options=options)[0] for env, s in zip(self.envs, seeds, strict=True)
+        ]
         self._autoreset[:] = False
-        return self._obs.copy(), {}
+        return np.array(obs), {}
 
     def step(
         self, actions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
-        actions = np.asarray(actions)
+        actions = self._checked_actions(actions)
         n = self.num_envs
-        if actions.shape != (n, *self.single_action_space.shape):
-            raise ValueError(
-                f"actions have shape {actions.shape}, expected "
-                f"{(n, *self.single_action_space.shape)}"
-            )
-        rewards = np.zeros(n)
-        truncated = np.zeros(n, dtype=bool)
-        recs = np.zeros((n, kernel.N_REC))
         stepped = ~self._autoreset
-        clipped = np.zeros(n, dtype=np.int64)
-        for i, env in enumerate(self.envs):
-            if self._autoreset[i]:
-                self._obs[i], _ = env.reset()
+        obs: list[np.ndarray] = []
+        rows: list[np.ndarray] = []
+        clipped: list[int] = []
+        truncated: list[bool] = []
+        # Python lists in the loop, stacked once after it: numpy's per-element access costs
+        # more than the rest. Each env's observation buffer and record row stay untouched until
+        # its next step.
+        for i, (env, reset) in enumerate(zip(self.envs, self._autoreset.tolist(), strict=True)):
+            if reset:
+                obs.append(env.reset()[0])
+                rows.append(self._no_record)
+                clipped.append(0)
+                truncated.append(False)
                 continue
-            a = actions[i]
-            if a.dtype.kind not in "fiu":
-                raise ValueError(env._bad_action(a))
-            self._obs[i], rec, clipped[i] = env._advance(a)
-            recs[i] = rec
-            rewards[i] = rec[kernel.REC_REWARD]
-            truncated[i] = env._t >= env.n_steps
-        self._autoreset = truncated.copy()
-        info: dict = {
-            key: recs[:, c] if w == 0 else recs[:, c : c + w] for key, (c, w) in _REC_INFO.items()
-        }
-        info["clipped_actions"] = clipped
-        info["setpoint_conflicts"] = recs[:, kernel.REC_CONFLICTS].astype(np.int64)
+            o, rec, c = env._advance(actions[i])
+            obs.append(o)
+            rows.append(rec)
+            clipped.append(c)
+            truncated.append(env._t >= env.n_steps)
+        recs = np.array(rows)
+        self._autoreset = np.array(truncated)
+        rewards = recs[:, _REC_REWARD].copy()
+        info: dict = STEP_INFO_BUILDER.batch(recs)
+        info["clipped_actions"] = np.array(clipped, dtype=np.int64)
+        info["setpoint_conflicts"] = recs[:, _REC_CONFLICTS].astype(np.int64)
         for key in list(info):
             info["_" + key] = stepped
-        return self._obs.copy(), rewards, np.zeros(n, dtype=bool), truncated, info
+        return np.array(obs), rewards, np.zeros(n, dtype=bool), self._autoreset.copy(), info
+
+    def _checked_actions(self, actions: np.ndarray) -> np.ndarray:
+        """The batch ``(num_envs, *single_action_shape)`` checked whole (shape, dtype,
+        finiteness) before any env steps, so a bad action leaves every env as it was."""
+        a = as_array(actions)
+        want = self._action_shape
+        if a.shape != want:
+            raise ValueError(f"actions have shape {a.shape}, expected {want}")
+        a = kernel_setpoints(a, want)
+        bad = kernel.first_non_finite_row(a)
+        if bad >= 0:
+            raise non_finite_error(a[bad], f"the action of env {bad}", "no env stepped")
+        return a
 
     def close_extras(self, **kwargs) -> None:
         for env in self.envs:

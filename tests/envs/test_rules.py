@@ -192,11 +192,6 @@ def test_data_tools_apply_the_rule() -> None:
 ALLOWED: dict[str, str] = {
     "envs/rules.py": "the rules' home",
     "envs/kernel.py": "STEP_SECONDS literal; the compiled midpoint loop (checked above)",
-    "envs/simulator.py": "band tuples and the summer months (schema helper)",
-    "envs/five_zone_env.py": "literal 96 (schema helper)",
-    "envs/bench.py": "35040 and 96 (schema helper)",
-    "envs/render.py": "literal 96 (schema helper)",
-    "envs/replay.py": "literal 96 and the summer months (schema helper)",
 }
 STEP_LITERALS = {96: "steps per day", 35040: "steps per year", 900: "seconds per step"}
 BANDS = {(23.0, 26.0): "summer comfort band", (20.0, 23.5): "winter comfort band"}
