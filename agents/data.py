@@ -65,6 +65,7 @@ from envs import (
     observation_layout,
     parse_period,
     split_action,
+    unwrap_five_zone,
 )
 from envs.rules import DAYS_PER_YEAR, STEPS_PER_DAY, resolve_setpoint_conflicts
 
@@ -509,9 +510,8 @@ def collect(
             config = PerturbationConfig(probability=perturb_probability)
             controller = PerturbedSchedule(controller, config=config, seed=int(seed))
         arrays = _roll_out(env, controller, int(seed), progress)
-        forecast_steps = env.unwrapped.forecast_steps
-        city = env.unwrapped.city
-        world = env.unwrapped.world.to_dict()
+        base = unwrap_five_zone(env)
+        forecast_steps, city, world = base.forecast_steps, base.city, base.world.to_dict()
     finally:
         env.close()
     provenance = {
@@ -628,7 +628,7 @@ def _roll_out(env: gym.Env, agent: Agent, seed: int, progress: bool) -> dict[str
     """One episode from ``env.reset(seed=seed)``: the Dataset arrays."""
     from tqdm.auto import tqdm
 
-    base = env.unwrapped
+    base = unwrap_five_zone(env)
     layout, n = base.layout, base.n_steps
     out = {
         k: np.empty((n, *((layout.dim,) if tail is None else tail)), dtype=dtype)

@@ -34,7 +34,7 @@ from clue_gym.agent import Agent, SupportsLastDecision
 from clue_gym.agents_registry import agent_spec
 from clue_gym.metrics import DEFAULT_TOLERANCE_K, Metrics, compute_metrics
 from clue_gym.results import EvalResult, git_revision, package_version
-from envs.fingerprint import WorldFingerprint
+from envs import FiveZoneEnv, unwrap_five_zone
 from envs.layout import action_names
 
 __all__ = ["EnvOptions", "EvalResult", "Period", "evaluate", "parse_period", "run_episodes"]
@@ -131,18 +131,23 @@ def evaluate(
 
     Returns:
         The :class:`EvalResult` (log, metrics, baseline metrics, comparison, config).
+
+    Raises:
+        TypeError: an env instance that does not wrap a ``FiveZoneEnv``.
     """
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
     env, owned = _resolve_env(env_or_id, period, env_options)
     try:
+        base = unwrap_five_zone(env)
         agent_name, agent, config_dict = _resolve_agent(agent, env, agent_config)
-        base = env.unwrapped
         step_hours, floor_area = float(base.step_hours), float(base.floor_area_m2)
         log = run_episodes(
             agent, env, seed=seed, episodes=episodes, progress=progress, desc=agent_name
         )
-        config = _run_config(env, agent_name, config_dict, seed, episodes, tolerance, baseline)
+        config = _run_config(
+            env, base, agent_name, config_dict, seed, episodes, tolerance, baseline
+        )
         result = EvalResult(
             run_name=run_name(config["env_id"], agent_name, config["period"], seed),
             config=config,
@@ -154,7 +159,7 @@ def evaluate(
             floor_area_m2=floor_area,
             version=package_version(),
             git_revision=git_revision(),
-            world=_world(base),
+            world=base.world,
         )
         if baseline:
             result = result.with_baseline(
@@ -174,7 +179,7 @@ def _default_schedule_metrics(
     """The DefaultSchedule's metrics on the same (unwrapped) env and seeds: the baseline."""
     from agents.rule_based import DefaultSchedule
 
-    base = env.unwrapped
+    base = unwrap_five_zone(env)
     log = run_episodes(
         DefaultSchedule.for_env(base),
         base,
@@ -360,14 +365,9 @@ def _kebab(name: str) -> str:
     return "".join(out)
 
 
-def _world(base: gym.Env) -> WorldFingerprint | None:
-    """The world of a clue-gym env (``FiveZoneEnv.world``); None for any other env."""
-    world = getattr(base, "world", None)
-    return world if isinstance(world, WorldFingerprint) else None
-
-
 def _run_config(
     env: gym.Env,
+    base: FiveZoneEnv,
     agent_name: str,
     agent_config: dict[str, Any],
     seed: int,
@@ -375,23 +375,21 @@ def _run_config(
     tolerance: float,
     baseline: bool,
 ) -> dict[str, Any]:
-    """Everything needed to rerun the evaluation, JSON-ready (env kwargs from ``env.spec``)."""
-    base = env.unwrapped
+    """Everything needed to rerun the evaluation, JSON-ready (env kwargs from ``env.spec``,
+    the period and building from ``base``, the ``FiveZoneEnv`` inside ``env``)."""
     spec = env.spec
-    days = int(round(base.n_steps * base.step_hours / 24))
-    label = getattr(base, "period_label", f"{base.period_start:%m-%d}+{days}d")
     return {
         "env_id": spec.id if spec else type(base).__name__,
         "agent": agent_name,
         "agent_config": jsonable(agent_config),
-        "period": str(label),
+        "period": str(base.period_label),
         "seed": int(seed),
         "episodes": int(episodes),
         "tolerance": float(tolerance),
         "baseline": bool(baseline),
         "env_kwargs": jsonable(dict(spec.kwargs) if spec else {}),
-        "city": str(getattr(base, "city", "")),
-        "period_start": str(getattr(base, "period_start", "")),
+        "city": str(base.city),
+        "period_start": str(base.period_start),
         "n_steps": int(base.n_steps),
         "step_hours": float(base.step_hours),
         "floor_area_m2": float(base.floor_area_m2),

@@ -1,10 +1,11 @@
 """envs — the world: the five-zone building as an RC network on real TMY weather.
 
-Public names: :class:`FiveZoneEnv`, the observation/action layout (:func:`observation_layout`,
-:data:`ZONE_NAMES`, :func:`action_names`), the building metadata (:func:`load_building`), the
-building's own thermostat schedule (:func:`default_setpoints`), the weather cities, the reward's
-published comfort band (:func:`comfort_band`, :mod:`envs.reward`) and reference-building variants
-for meta-learning (:func:`building_variant`).
+Public names: :class:`FiveZoneEnv` (:func:`unwrap_five_zone` finds it inside its wrappers), the
+observation/action layout (:func:`observation_layout`, :data:`ZONE_NAMES`, :func:`action_names`),
+the building metadata (:func:`load_building`), the building's own thermostat schedule
+(:func:`default_setpoints`), the weather cities, the reward's published comfort band
+(:func:`comfort_band`, :mod:`envs.reward`) and reference-building variants for meta-learning
+(:func:`building_variant`).
 
 ``import envs`` registers the ids ``CLUE-5Zone-<City>-v0`` (:mod:`envs.registration`, the table of
 contents: :data:`ENV_IDS`, :data:`CITY_OF_ID`). ``envs`` imports none of ``agents``,
@@ -30,6 +31,7 @@ from envs.layout import (
 from envs.registration import CITY_OF_ID, ENV_IDS, PERIODS, register_envs
 from envs.reward import comfort_band
 from envs.schedules import default_setpoints
+from envs.unwrap import unwrap_five_zone
 from envs.variants import building_variant
 from envs.weather import CITIES, REFERENCE_CITIES, TARGET_CITIES
 
@@ -63,5 +65,6 @@ __all__ = [
     "parse_period",
     "register_envs",
     "split_action",
+    "unwrap_five_zone",
     "world_fingerprint",
 ]

@@ -152,6 +152,15 @@ def test_env_instance_gets_baseline_and_rejects_period(env: gym.Env) -> None:
         evaluate(SinergymRBC.for_env(env), env, env_options=EnvOptions(forecast_steps=4))
 
 
+def test_env_instance_must_wrap_a_five_zone_env(env: gym.Env) -> None:
+    other = gym.make("CartPole-v1")
+    try:
+        with pytest.raises(TypeError, match="FiveZoneEnv .*got CartPoleEnv"):
+            evaluate(DefaultSchedule.for_env(env), other)
+    finally:
+        other.close()
+
+
 def test_env_options_reach_the_env() -> None:
     result = evaluate(
         "sinergym-rbc",
