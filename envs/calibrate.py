@@ -107,7 +107,9 @@ def reference(city: str, schedule: str, directory: Path = REFERENCE_DIR) -> dict
         ),
     }
     directory.mkdir(parents=True, exist_ok=True)
-    np.savez_compressed(path, **out)
+    # Plain arrays only: the cache is read with allow_pickle=False. Naming the keyword also
+    # tells mypy that no key of ``out`` binds it.
+    np.savez_compressed(path, allow_pickle=False, **out)
     return out
 
 

@@ -16,11 +16,12 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TypedDict
 
 import numpy as np
 from tqdm.auto import tqdm
 
-from envs.building import DEFAULT_BUILDING, load_building
+from envs.building import DEFAULT_BUILDING, Building, load_building
 from envs.calibrate import CALIBRATION_CASES, Case, with_calibration
 from envs.weather import TARGET_CITIES
 
@@ -109,7 +110,26 @@ TARGETS = {"default": 0.3, "random-holdout": 0.6, "sinergym-rbc": 0.3}
 ENERGY_TARGET = 0.05
 
 
-def zone_metrics(case: Case, building) -> dict[str, np.ndarray | float]:
+class ZoneMetrics(TypedDict):
+    """One case's errors of the RC replay against EnergyPlus, and the replay itself."""
+
+    mae_occupied: np.ndarray
+    """``(5,)`` °C, per zone, over occupied hours."""
+    mae_all: np.ndarray
+    """``(5,)`` °C, per zone, over all hours."""
+    rmse_occupied: np.ndarray
+    """``(5,)`` °C, per zone, over occupied hours."""
+    rmse_all: np.ndarray
+    """``(5,)`` °C, per zone, over all hours."""
+    month_error: np.ndarray
+    """``(12,)`` relative error of the monthly HVAC electricity."""
+    year_error: float
+    """Relative error of the year's HVAC electricity."""
+    sim: dict[str, np.ndarray]
+    """The RC replay (:meth:`envs.calibrate.Case.simulate`)."""
+
+
+def zone_metrics(case: Case, building: Building) -> ZoneMetrics:
     """Per-zone MAE/RMSE (occupied and all hours) and monthly electricity errors."""
     sim = case.simulate(building)
     err = sim["zone_temperature"] - case.ref["zone_temperature"]
@@ -122,7 +142,7 @@ def zone_metrics(case: Case, building) -> dict[str, np.ndarray | float]:
         "rmse_occupied": np.sqrt((err[occ] ** 2).mean(axis=0)),
         "rmse_all": np.sqrt((err**2).mean(axis=0)),
         "month_error": (e_rc - e_ref) / e_ref,
-        "year_error": e_rc.sum() / e_ref.sum() - 1.0,
+        "year_error": float(e_rc.sum() / e_ref.sum() - 1.0),
         "sim": sim,
     }
 
@@ -131,7 +151,7 @@ def _fmt(v: np.ndarray) -> str:
     return " / ".join(f"{x:.2f}" for x in v)
 
 
-def table(rows: list[tuple[str, str, str, dict]]) -> str:
+def table(rows: list[tuple[str, str, str, ZoneMetrics]]) -> str:
     """The Markdown fidelity table."""
     out = [
         "| city | schedule | role | MAE occupied per zone 1–5 (°C) | MAE all hours (mean) | "
@@ -160,7 +180,7 @@ def table(rows: list[tuple[str, str, str, dict]]) -> str:
     return "\n".join(out)
 
 
-def overlay_png(case: Case, sim: dict, path: Path, start_day: int = 7) -> None:
+def overlay_png(case: Case, sim: dict[str, np.ndarray], path: Path, start_day: int = 7) -> None:
     """One week of E+ vs RC zone temperatures (hourly)."""
     import matplotlib
 

@@ -153,7 +153,9 @@ def parse_compact(name: str, fields: list) -> Schedule:
         if targets and until:
             for t in targets:
                 current.setdefault(t, DayProfile(tuple(until), tuple(values)))
-        targets.clear(), until.clear(), values.clear()
+        targets.clear()
+        until.clear()
+        values.clear()
 
     i = 0
     while i < len(fields):

@@ -386,7 +386,8 @@ def _run_ray(
     if not ray.is_initialized():
         ray.init(address=ray_address or os.environ.get("RAY_ADDRESS"), log_to_driver=False)
     task = ray.remote(num_cpus=1)(_ray_execute)
-    queue, running = list(pending), {}
+    queue = list(pending)
+    running: dict[ray.ObjectRef, Job] = {}
     while queue or running:
         while queue and len(running) < jobs:
             job = queue.pop(0)

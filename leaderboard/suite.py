@@ -39,7 +39,7 @@ import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal, TypeGuard, get_args
 
 import yaml
 
@@ -47,11 +47,15 @@ from agents.provenance import jsonable
 from clue_gym.metrics import DEFAULT_TOLERANCE_K
 from envs.fingerprint import WorldFingerprint, world_fingerprint
 
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
+
 __all__ = [
     "KINDS",
     "SELECT_FIELDS",
     "SUITES_DIR",
     "Job",
+    "JobKind",
     "Suite",
     "SuiteError",
     "job_key",
@@ -62,10 +66,11 @@ __all__ = [
 
 SUITES_DIR = Path(__file__).resolve().parent / "suites"
 """The shipped suite files (``<name>.yaml``)."""
-KINDS = ("episode", "uncertainty", "threshold")
+JobKind = Literal["episode", "uncertainty", "threshold"]
+"""Job kinds: an evaluation episode, a Table 2 seed, a Table 3 agent fit."""
+KINDS: tuple[JobKind, ...] = get_args(JobKind)
 SELECT_FIELDS = ("label", "agent", "kind", "city", "period", "seed", "sweep")
 """Job fields :func:`select_jobs` filters on (``--only FIELD=V1,V2``)."""
-"""Job kinds: an evaluation episode, a Table 2 seed, a Table 3 agent fit."""
 THRESHOLD_AGENTS = ("clue", "clue-no-cb")
 
 _TOP_KEYS = ("name", "description", "defaults", "entries")
@@ -107,7 +112,7 @@ class Job:
         tolerance: comfort tolerance, K.
     """
 
-    kind: Literal["episode", "uncertainty", "threshold"]
+    kind: JobKind
     agent: str
     env_id: str
     period: str
@@ -321,7 +326,7 @@ def _expand(entry: Any, defaults: Mapping[str, Any], where: str) -> list[Job]:
     _check_mapping(entry, "entries[i]", where)
     _check_keys(entry, _ENTRY_KEYS, where)
     kind = str(entry.get("kind", "episode"))
-    if kind not in KINDS:
+    if not _is_kind(kind):
         raise SuiteError(f"{where}: kind {kind!r} is not one of {KINDS}")
     agent = _check_agent(kind, entry.get("agent"), where)
     values = {k: entry.get(k, defaults[k]) for k in _DEFAULT_KEYS}
@@ -367,6 +372,10 @@ def _expand(entry: Any, defaults: Mapping[str, Any], where: str) -> list[Job]:
     return jobs
 
 
+def _is_kind(kind: str) -> TypeGuard[JobKind]:
+    return kind in KINDS
+
+
 def _check_agent(kind: str, agent: Any, where: str) -> str:
     from clue_gym.agents_registry import UnknownAgentError, agent_spec
 
@@ -391,7 +400,7 @@ def _check_agent(kind: str, agent: Any, where: str) -> str:
     return str(agent)
 
 
-def _config_cls(kind: str, agent: str) -> type:
+def _config_cls(kind: str, agent: str) -> type[DataclassInstance]:
     if kind == "uncertainty":
         from agents.uncertainty_comparison import ComparisonConfig
 

@@ -14,11 +14,15 @@ from __future__ import annotations
 import argparse
 import time
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from agents.model_free.hyperparams import Algo
 
 __all__ = ["bench", "main"]
 
 
-def bench(algo: str, steps: int, env_id: str, seed: int = 0) -> dict[str, float]:
+def bench(algo: Algo, steps: int, env_id: str, seed: int = 0) -> dict[str, float]:
     """Train ``algo`` for ``steps`` env steps and time it.
 
     Returns:
@@ -68,11 +72,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Print the table; returns 0."""
     import torch
 
+    from agents.model_free.hyperparams import ALGOS
+
     parser = argparse.ArgumentParser(
         prog="python -m agents.model_free.bench", description=__doc__.split("\n\n")[0]
     )
     parser.add_argument("--steps", type=int, default=3000, help="env steps per algorithm")
-    parser.add_argument("--algos", nargs="*", default=["ppo", "sac", "td3"])
+    parser.add_argument("--algos", nargs="*", choices=ALGOS, default=list(ALGOS))
     parser.add_argument("--env", default="CLUE-5Zone-Pittsburgh-v0")
     args = parser.parse_args(argv)
     torch.set_num_threads(1)

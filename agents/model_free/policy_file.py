@@ -125,7 +125,9 @@ def export_policy(agent: SB3Agent, path: str | PathLike[str]) -> None:
         else:
             assert key.startswith(_LEFT_OUT[algo]), f"unknown {algo} policy parameter {key}"
     with file.open("wb") as out:
-        np.savez_compressed(out, **arrays)
+        # Plain arrays only: load_policy reads them with allow_pickle=False. Naming the keyword
+        # also tells mypy that no key of ``arrays`` binds it.
+        np.savez_compressed(out, allow_pickle=False, **arrays)
 
 
 def _policy_options(algo: str, policy: Any) -> dict[str, Any]:
@@ -147,7 +149,8 @@ def _policy_options(algo: str, policy: Any) -> dict[str, Any]:
             f"{extractor.__name__}: keep its agent.zip instead"
         )
     activation = params.pop("activation_fn")
-    if getattr(torch.nn, activation.__name__, None) is not activation:
+    activation_name = activation.__name__
+    if getattr(torch.nn, activation_name, None) is not activation:
         raise ValueError(
             f"a policy file names its activation in torch.nn, {activation} is not there: "
             f"keep its agent.zip instead"
@@ -155,7 +158,7 @@ def _policy_options(algo: str, policy: Any) -> dict[str, Any]:
     params.pop("optimizer_kwargs", None)
     options = {k: v for k, v in params.items() if k not in _NOT_STORED and v is not None}
     options["share_features_extractor"] = bool(policy.share_features_extractor)
-    options["activation_fn"] = activation.__name__
+    options["activation_fn"] = activation_name
     bad = {k: v for k, v in options.items() if not _is_json(v)}
     if bad:
         raise ValueError(f"cannot store the policy options {bad} as JSON: keep its agent.zip")

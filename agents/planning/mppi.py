@@ -286,6 +286,7 @@ class MPPIPlanner:
         update = torch.einsum("ka,kha->ha", w_elem, delta)
         ok_elem = ok[self.groups]
         mu = mu + torch.where(ok_elem, update, 0.0)
+        assert first_sigma is not None  # set at t = 0; MPPIConfig checks horizon >= 1
         return Plan(
             action=mu[0].cpu().numpy(),
             kept=kept.cpu().numpy(),

@@ -29,6 +29,7 @@ unchanged: the margin is the planner's, and each agent's config states its value
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import overload
 
 import numpy as np
 import torch
@@ -38,10 +39,20 @@ from envs.reward import LAMBDA_E, LAMBDA_T, REWARD_WEIGHTS
 from envs.rules import comfort_band
 
 
-def _efforts(temperature: np.ndarray | torch.Tensor, action: np.ndarray | torch.Tensor):
+@overload
+def _efforts(
+    temperature: torch.Tensor, action: torch.Tensor
+) -> tuple[torch.Tensor, torch.Tensor]: ...
+@overload
+def _efforts(temperature: np.ndarray, action: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+def _efforts(
+    temperature: np.ndarray | torch.Tensor, action: np.ndarray | torch.Tensor
+) -> tuple[np.ndarray, np.ndarray] | tuple[torch.Tensor, torch.Tensor]:
+    """Heating ``(T_heat − T)⁺`` and cooling ``(T − T_cool)⁺`` efforts, ``(..., 5)`` each, for
+    temperatures ``(..., 5)`` and actions ``(..., 10)``; tensors in, tensors out."""
     heat = action[..., :N_ZONES] - temperature
     cool = temperature - action[..., N_ZONES:]
-    if isinstance(heat, torch.Tensor):
+    if isinstance(heat, torch.Tensor) and isinstance(cool, torch.Tensor):
         return heat.clamp_min(0.0), cool.clamp_min(0.0)
     return np.maximum(heat, 0.0), np.maximum(cool, 0.0)
 
