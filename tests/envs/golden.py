@@ -85,7 +85,8 @@ def info_arrays(infos: list[dict]) -> dict[str, np.ndarray]:
 def record(case: Case) -> dict[str, np.ndarray]:
     """Replay ``case``: observations ``(n+1, obs_dim)``, rewards ``(n,)``, every info key
     ``(n, ...)``, the vector env's observations and rewards (2 envs, the second one a step
-    behind its seed) and the simulator's state (12 nodes and the humidity) under the same actions."""
+    behind its seed) and the simulator's state (12 nodes and the humidity) under the same
+    actions."""
     env = FiveZoneEnv(case.city, period=(case.start, DAYS), **case.kwargs)
     obs, _ = env.reset(seed=case.seed)
     n = env.n_steps

@@ -95,13 +95,10 @@ def test_shared_setpoints_expand_to_every_zone(data) -> None:
 
 def test_decisions_are_seeded_by_seed_and_observation(data) -> None:
     obs = data.observations[40:43]
-    make = lambda seed: PlanningAgent(
-        Flat([0.1] * 5),
-        POWER,
-        None,
-        MPPIConfig(**MPPI),  # noqa: E731
-        seed=seed,
-    )
+
+    def make(seed: int) -> PlanningAgent:
+        return PlanningAgent(Flat([0.1] * 5), POWER, None, MPPIConfig(**MPPI), seed=seed)
+
     first, again, other = make(0).predict(obs)[0], make(0).predict(obs)[0], make(1).predict(obs)[0]
     np.testing.assert_array_equal(first, again)
     assert not np.array_equal(first, other)
