@@ -59,6 +59,7 @@ from envs.thermal import (
     discretize,
     people_sensible_coefficients,
     radiant_to_mass_fraction,
+    single_threaded_blas,
     site_flow_factor,
     zone_max_flows,
 )
@@ -416,9 +417,11 @@ def episode_arrays(
     occupied = year.occupants[index].sum(axis=1) > 0
     flow = site_flow_factor(building)  # outdoor-air volumes are EnergyPlus's, at the site
     wgt = np.where(occupied, reward_weights[0], reward_weights[1])
+    with single_threaded_blas():  # the same bits for every thread count
+        exogenous = u @ plant.bd.T
     table = EPISODE.pack_rows(
         {
-            "w": u @ plant.bd.T,
+            "w": exogenous,
             "t_out": dry_bulb,
             "g_inf": g * phi,
             "occ": year.occupants[index],

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import expm
+from threadpoolctl import threadpool_limits
 
 from envs.building import RHO_AIR, Building
 
@@ -97,8 +98,21 @@ def discretize(a: np.ndarray, b: np.ndarray, dt: float) -> tuple[np.ndarray, np.
     n, m = b.shape
     big = np.zeros((n + m, n + m))
     big[:n, :n], big[:n, n:] = a, b
-    e = expm(big * dt)
+    with single_threaded_blas():
+        e = expm(big * dt)
     return e[:n, :n], e[:n, n:]
+
+
+def single_threaded_blas() -> threadpool_limits:
+    """A context in which BLAS runs on one thread.
+
+    A threaded BLAS splits a matrix product differently for each thread count, so its last bits
+    depend on ``OMP_NUM_THREADS`` and the machine's cores. The world's matrices (the matrix
+    exponential, the exogenous response of an episode) are computed on one thread, so a seed
+    gives the same trajectory bit for bit whatever the threading (``tests/envs/test_golden.py``
+    replays them under other thread counts); they are small, one-off products.
+    """
+    return threadpool_limits(limits=1, user_api="blas")
 
 
 def step_integrals(a: np.ndarray, b: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -111,7 +125,8 @@ def step_integrals(a: np.ndarray, b: np.ndarray, dt: float) -> tuple[np.ndarray,
     big = np.zeros((2 * n + m, 2 * n + m))
     big[:n, :n], big[:n, n : n + m] = a, b
     big[n + m :, :n] = np.eye(n)
-    e = expm(big * dt)
+    with single_threaded_blas():
+        e = expm(big * dt)
     return e[n + m :, :n], e[n + m :, n : n + m]
 
 

@@ -1,7 +1,9 @@
 """Golden trajectories of the world: a fixed action sequence, two weeks in each city.
 
-Recorded once before the world-schema refactor (issue #14) and kept as
-``tests/envs/data/golden_trajectories.npz``; ``tests/envs/test_golden.py`` replays the same
+Recorded once before the world-schema refactor (issue #14), at revision 5b21a46 with one BLAS
+thread (``OMP_NUM_THREADS=1``, as the leaderboard's workers run; the world's matrices were
+then thread-dependent in their last bits, and are now always computed on one thread), and kept
+as ``tests/envs/data/golden_trajectories.npz``; ``tests/envs/test_golden.py`` replays the same
 actions and asserts the same observations, rewards and ``info`` bit for bit. Any change of
 dynamics, observation or reward must regenerate the file *on purpose*, in the same commit that
 changes the world and its fingerprint:
