@@ -114,11 +114,11 @@ def make_plant(building: Building) -> Plant:
             "cap_c": cap_c,
             "v_min": v_min,
             "area": area / area.sum(),
-            "ts": sz["supply_air_temperature"] + cal.get("supply_air_offset", 0.0),
+            "ts": sz["supply_air_temperature"] + cal.supply_air_offset,
             "rhocp": RHO_CP_AIR,
             "econ_lo": h["economizer_min_dry_bulb"],
             "econ_hi": h["economizer_max_dry_bulb"],
-            "fan_w": sz["fan_design_w"] * cal.get("fan_scale", 1.0),
+            "fan_w": sz["fan_design_w"] * cal.fan_scale,
             "v_design": sz["design_flow_m3s"],
             "fan_c": h["fan_power_coefficients"],
             "fan_min": h["fan_minimum_flow_fraction"],
@@ -126,7 +126,7 @@ def make_plant(building: Building) -> Plant:
             "main_eff": sz["main_heating_efficiency"],
             "basin_w": sz["basin_heater_w"],
             "basin_sp": sz["basin_heater_setpoint"],
-            "cool_scale": cal.get("cooling_load_scale", 1.0),
+            "cool_scale": cal.cooling_load_scale,
             "ts_min": sz["supply_air_temperature_min"],
             "fan_air": h["fan_motor_in_airstream_fraction"],
             "v_max": v_max,
@@ -197,7 +197,7 @@ def dx_constants(building: Building) -> np.ndarray:
             "plf": h["cooling_plf"],
             "moisture_mass": RHO_AIR * volume,
             "rho": RHO_AIR,
-            "hs_scale": building.calibration.get("dx_high_speed_eir_scale", 1.0),
+            "hs_scale": building.calibration.dx_high_speed_eir_scale,
         }
     )
 
@@ -253,7 +253,7 @@ def year_inputs(
     kind = day_type_of(cal[:, 3], cal[:, 4])
     sch = {k: s.evaluate(doy, mid_hour, kind) for k, s in building.schedules.items()}
     sol = solar if solar is not None else weather_solar(building, weather)
-    window_gain = sol.window_gain * building.calibration.get("solar_scale", 1.0)
+    window_gain = sol.window_gain * building.calibration.solar_scale
     to_mass = radiant_to_mass_fraction(building)
     zones = building.zones
     occ = np.column_stack([z.people * sch["occupy_1"] for z in zones])
@@ -308,9 +308,8 @@ def terminal_outdoor_air(building: Building, occupants: np.ndarray) -> np.ndarra
     constant minimum flow (see :func:`envs.kernel._terminal_minimum`)."""
     h = building.hvac
     area = np.array([z.floor_area for z in building.zones])
-    return h.get("terminal_oa_schedule", 0.0) * (
-        h.get("terminal_oa_per_person", 0.0) * occupants
-        + h.get("terminal_oa_per_area", 0.0) * area[None, :]
+    return h.terminal_oa_schedule * (
+        h.terminal_oa_per_person * occupants + h.terminal_oa_per_area * area[None, :]
     )
 
 
@@ -408,7 +407,7 @@ def episode_arrays(
             for z in building.zones
         ]
     )
-    g = g * building.calibration.get("infiltration_scale", 1.0)
+    g = g * building.calibration.infiltration_scale
     air_c = plant.capacity[:N_ZONES]
     ratio = g * DT / air_c
     phi = np.where(ratio > 1e-12, -np.expm1(-ratio) / np.maximum(ratio, 1e-12), 1.0)
@@ -472,7 +471,7 @@ def condenser_inlet_temperature(
     It is the y of the coil's capacity and EIR curves (:mod:`envs.dx_coil`)."""
     h = building.hvac
     t = np.asarray(dry_bulb, dtype=float)
-    if h.get("condenser_type") == "EvaporativelyCooled":
+    if h.condenser_type == "EvaporativelyCooled":
         wb = wet_bulb(t, rel_humidity)
         t = wb + (1.0 - h["evaporative_condenser_effectiveness"]) * (t - wb)
     return t
