@@ -20,6 +20,7 @@ from envs.layout import (
     SETPOINT_LOW,
     observation_layout,
 )
+from envs.reward import REWARD_WEIGHTS
 from envs.rules import STEP_HOURS, STEPS_PER_DAY, STEPS_PER_HOUR, YEAR_STEPS
 from envs.schema import RECORD
 from envs.simulator import (
@@ -38,9 +39,9 @@ from envs.step_io import STEP_INFO_BUILDER, ObservationBuilder, as_array
 from envs.weather import TARGET_CITIES, load_city, ornstein_uhlenbeck, read_epw, to_steps
 
 _REC_REWARD, _REC_CONFLICTS = RECORD.offset("reward"), RECORD.offset("conflicts")
-REWARD_WEIGHTS = {"clue": (0.1, 1.0), "sinergym": (0.5, 0.5)}
 # Sinergym's 5Zone weather_variability: (sigma, mu, tau hours); RH sigma drawn in [2, 5].
-WEATHER_NOISE = {"dry_bulb": (1.0, 0.0, 24.0), "rel_humidity": ((2.0, 5.0), 0.0, 24.0)}
+DRY_BULB_NOISE: tuple[float, float, float] = (1.0, 0.0, 24.0)  # sigma °C, mu, tau h
+RH_NOISE: tuple[tuple[float, float], float, float] = ((2.0, 5.0), 0.0, 24.0)  # sigma in [2, 5] %
 # Forecast error standard deviation per sqrt(hour of lead time), for forecast_noise=True.
 FORECAST_NOISE_STD = (0.5, 3.0, 0.5, 30.0)
 
@@ -237,8 +238,8 @@ class FiveZoneEnv(gym.Env):
         dry, rh = w.dry_bulb[self._index], w.rel_humidity[self._index]
         if self.weather_noise:
             rng = self.np_random
-            s_t, mu_t, tau_t = WEATHER_NOISE["dry_bulb"]
-            (lo, hi), mu_h, tau_h = WEATHER_NOISE["rel_humidity"]
+            s_t, mu_t, tau_t = DRY_BULB_NOISE
+            (lo, hi), mu_h, tau_h = RH_NOISE
             n = len(self._index)
             i = self.layout.index("outdoor_temperature")
             dry = np.clip(

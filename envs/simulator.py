@@ -21,6 +21,7 @@ import numpy as np
 from envs import kernel
 from envs.building import Building, load_building
 from envs.dx_coil import rated_bypass_constant
+from envs.reward import LAMBDA_E, LAMBDA_T
 from envs.rules import STEP_SECONDS, STEPS_PER_HOUR, comfort_band
 from envs.rules import SUMMER_BAND as SUMMER_BAND  # re-exported: importers move to envs.rules
 from envs.rules import WINTER_BAND as WINTER_BAND
@@ -66,8 +67,6 @@ from envs.thermal import (
 from envs.weather import StepWeather
 
 DT = STEP_SECONDS
-LAMBDA_E = 1e-4
-LAMBDA_T = 1.0
 H_FG = 2.45e6  # J/kg, latent heat of water near 20 °C
 INITIAL_HUMIDITY = 0.008  # kg/kg at the start of the warm-up (it forgets it within days)
 
