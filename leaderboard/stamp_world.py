@@ -13,7 +13,7 @@ A job file written before World v1 records its git revision but no world. For ea
    what the file hashes to today, i.e. :func:`envs.world_fingerprint` of the job's city equals
    the fingerprint of those files at ``REV``.
 2. **Kernel.** The ``envs`` package's Python code at ``REV`` is the code that recorded the
-   golden trajectories (the commit of ``tests/envs/data/golden_trajectories.npz``) up to
+   golden trajectories (the commit recorded in ``tests/envs/data/golden_trajectories.npz``) up to
    formatting, comments and docstrings (their syntax trees are compared); the golden test
    (``tests/envs/test_golden.py``) holds today's kernel to those trajectories bit for bit, so
    :data:`envs.fingerprint.KERNEL_VERSION` applies.
@@ -35,6 +35,7 @@ from __future__ import annotations
 import argparse
 import ast
 import hashlib
+import io
 import json
 import os
 import subprocess
@@ -54,6 +55,7 @@ __all__ = ["StampError", "main", "stamp_folder", "world_at"]
 
 ROOT = Path(__file__).resolve().parents[1]
 GOLDEN = "tests/envs/data/golden_trajectories.npz"
+GOLDEN_RECORDED_AT = "meta/recorded_at"  # the key tests/envs/golden.py writes
 _IGNORED_METRICS = ("decision_ms_mean", "decision_ms_median", "decision_ms_p95")
 """Metrics a replay may change: wall-clock times."""
 
@@ -138,10 +140,18 @@ def _tree(source: str) -> str:
 
 @cache
 def golden_revision() -> str:
-    """The commit that last wrote the golden trajectories."""
-    rev = _git("log", "-1", "--format=%H", "--", GOLDEN).decode().strip()
-    if not rev:
-        raise StampError(f"{GOLDEN} is not committed; the kernel cannot be checked")
+    """The commit whose code recorded the golden trajectories (the file's ``meta/recorded_at``:
+    the file may be committed later than the code that wrote it)."""
+    import numpy as np
+
+    blob = _git("show", f"HEAD:{GOLDEN}")
+    with np.load(io.BytesIO(blob), allow_pickle=False) as data:
+        if GOLDEN_RECORDED_AT not in data.files:
+            raise StampError(
+                f"{GOLDEN} records no {GOLDEN_RECORDED_AT}; the kernel cannot be checked"
+            )
+        rev = str(data[GOLDEN_RECORDED_AT])
+    _git("cat-file", "-e", f"{rev}^{{commit}}")
     return rev
 
 

@@ -1,6 +1,6 @@
 """Golden trajectories of the world: a fixed action sequence, two weeks in each city.
 
-Recorded once before the world-schema refactor (issue #14), at revision 5b21a46 with one BLAS
+Recorded once before the world-schema refactor (issue #14), at revision 1fae8fd with one BLAS
 thread (``OMP_NUM_THREADS=1``, as the leaderboard's workers run; the world's matrices were
 then thread-dependent in their last bits, and are now always computed on one thread), and kept
 as ``tests/envs/data/golden_trajectories.npz``; ``tests/envs/test_golden.py`` replays the same
@@ -18,6 +18,7 @@ across New Year, the native vector env and ``BuildingSimulator.step`` (the oracl
 
 from __future__ import annotations
 
+import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -137,8 +138,28 @@ def record_all() -> dict[str, np.ndarray]:
     return out
 
 
+#: The key that records the commit whose code recorded the file (``leaderboard.stamp_world``
+#: checks old results' code against it).
+RECORDED_AT = "meta/recorded_at"
+
+
+def _revision() -> str:
+    """The commit of this checkout; refuses a tree whose ``envs`` has uncommitted changes."""
+    root = Path(__file__).resolve().parents[2]
+
+    def git(*args: str) -> str:
+        return subprocess.run(
+            ["git", *args], cwd=root, check=True, capture_output=True, text=True
+        ).stdout.strip()
+
+    if git("status", "--porcelain", "--", "envs"):
+        raise SystemExit("envs/ has uncommitted changes: commit them before recording")
+    return git("rev-parse", "HEAD")
+
+
 def main() -> None:
-    data = record_all()
+    data: dict[str, np.ndarray] = record_all()
+    data[RECORDED_AT] = np.array(_revision())
     GOLDEN_FILE.parent.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(GOLDEN_FILE, **data)
     size = GOLDEN_FILE.stat().st_size / 1e6

@@ -15,13 +15,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from golden import CASES, GOLDEN_FILE, record
+from golden import CASES, GOLDEN_FILE, RECORDED_AT, record
 
 
 @pytest.fixture(scope="module")
 def golden() -> dict[str, np.ndarray]:
     with np.load(GOLDEN_FILE, allow_pickle=False) as data:
-        return dict(data)
+        return {k: data[k] for k in data.files if k != RECORDED_AT}
 
 
 @pytest.mark.parametrize("case", CASES, ids=lambda c: c.name)
