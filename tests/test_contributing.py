@@ -13,7 +13,7 @@ TEXT = (ROOT / "CONTRIBUTING.md").read_text(encoding="utf-8")
 MODULES = sorted(set(re.findall(r"python -m ([a-z_][a-z0-9_.]*)", TEXT)))
 SUBCOMMANDS = sorted(set(re.findall(r"clue-gym ([a-z]+)", TEXT)))
 #: Paths another branch of issue #14 adds; drop an entry once it is merged.
-PENDING = {"envs/fingerprint.py"}
+PENDING: set[str] = set()
 PATHS = sorted(
     set(re.findall(r"`((?:envs|agents|clue_gym|leaderboard|tests)/[A-Za-z0-9_./-]+)`", TEXT))
 )
