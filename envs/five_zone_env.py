@@ -160,6 +160,13 @@ class FiveZoneEnv(gym.Env):
       row per shipped city, no longer Pittsburgh's everywhere), and the terminals' and
       outdoor air's volumes become mass at the site's standard density, as EnergyPlus's do;
       the ``[calibration]`` refitted.
+    * v0, World v1 (the same dynamics, observations and rewards, bit for bit; issue #14): the
+      world fingerprint (``self.world``, ``envs.fingerprint``) names the world every result
+      comes from; the observation bounds widened to hold any accepted weather (outdoor
+      −70..70 °C, humidity 0..110 %, wind 0..40 m/s, radiation 0..1750 W/m², zones
+      −70..80 °C); impossible weather and malformed arguments are refused; the world's
+      matrices are computed with one BLAS thread, so the bits no longer depend on the thread
+      count (they equal the former one-thread results).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
