@@ -43,6 +43,8 @@ DecisionValue = bool | int | float | str
 
 DECISION_KEYS: Mapping[str, str] = {
     "fallback": "bool: the agent fell back to its safe controller at this step",
+    "fallback_reason": "str: why it fell back ('none' if it did not; planners: 'error', "
+    "'observation', 'plan', 'filter')",
     "n_trajectories": "int: sampled trajectories kept after the safety filter",
     "sigma": "float: predicted standard deviation (°C) of the decisive quantity",
     "threshold": "float: the uncertainty threshold the decision was compared with",

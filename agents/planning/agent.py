@@ -16,8 +16,12 @@ does not depend on the model lives here, once:
   "CLUE w/o CB" and DE-MBRL), and the building's schedule
   (:class:`agents.rule_based.DefaultSchedule`) for every group left without a sequence, and
   for the whole action if the observation is not finite or planning fails;
-* ``last_decision``: ``fallback``, ``fallback_zones``, ``n_trajectories``, ``sigma``,
-  ``threshold``, ``decision_ms``.
+* ``last_decision``: ``fallback``, ``fallback_reason``, ``fallback_zones``,
+  ``n_trajectories``, ``sigma``, ``threshold``, ``decision_ms``, ``planning_errors``;
+* no silent failures: an exception in planning still acts safely (the schedule), but it is a
+  fallback of reason ``"error"``, counted in :attr:`PlanningAgent.planning_errors`, and its
+  first traceback is logged (``logging``, at ERROR) with the observation's time, so a bug never
+  passes for a filter decision.
 
 A subclass supplies the model and may override :meth:`PlanningAgent.decision_model` (the
 oracle takes a fresh snapshot of the simulator there).
@@ -25,6 +29,7 @@ oracle takes a fresh snapshot of the simulator there).
 
 from __future__ import annotations
 
+import logging
 import time
 import zlib
 from typing import Any
@@ -38,7 +43,20 @@ from agents.planning.reward import EffortPowerModel, PlanningReward
 from agents.rule_based import DefaultSchedule
 from envs import N_ZONES, SETPOINT_HIGH, SETPOINT_LOW, observation_layout
 
-__all__ = ["PlanningAgent", "SharedSetpoints", "load_checkpoint", "summed_reward"]
+__all__ = [
+    "FALLBACK_REASONS",
+    "PlanningAgent",
+    "SharedSetpoints",
+    "load_checkpoint",
+    "summed_reward",
+]
+
+LOG = logging.getLogger(__name__)
+#: Why a decision fell back, most severe first (a batch reports its most severe row's):
+#: ``error`` planning raised; ``observation`` the observation is not finite; ``plan`` the plan
+#: is not finite; ``filter`` the confidence filter left some zone without a sequence;
+#: ``none`` no fallback.
+FALLBACK_REASONS = ("error", "observation", "plan", "filter", "none")
 
 
 def load_checkpoint(path: Any, file_format: str, what: str, saver: str) -> dict[str, Any]:
@@ -147,6 +165,8 @@ class PlanningAgent:
         self.reward = PlanningReward(power, reward_mode, comfort_margin)
         self.planner = self._make_planner(torch.device(device))
         self._last: dict[str, Any] | None = None
+        #: planning calls that raised (each acted with the schedule, reason ``"error"``)
+        self.planning_errors = 0
 
     def _make_planner(self, device: torch.device) -> MPPIPlanner:
         """Per zone: five groups (zone z owns heating z and cooling z). Shared setpoints: one
@@ -182,9 +202,10 @@ class PlanningAgent:
     # -- the contract -------------------------------------------------------------------
     @property
     def last_decision(self) -> dict[str, Any] | None:
-        """``fallback`` (any zone), ``fallback_zones``, ``n_trajectories`` (fewest kept over
-        zones), ``sigma`` (smallest first-step σ sampled, °C), ``threshold`` (ε; inf without
-        the filter), ``decision_ms`` (per observation)."""
+        """``fallback`` (any zone), ``fallback_reason`` (:data:`FALLBACK_REASONS`),
+        ``fallback_zones``, ``n_trajectories`` (fewest kept over zones), ``sigma`` (smallest
+        first-step σ sampled, °C), ``threshold`` (ε; inf without the filter), ``decision_ms``
+        (per observation), ``planning_errors`` (so far, this agent)."""
         return self._last
 
     @property
@@ -232,13 +253,24 @@ class PlanningAgent:
         out = np.stack(actions).astype(np.float32)
         self._last = {
             "fallback": any(r["fallback"] for r in records),
+            "fallback_reason": min(
+                (r["fallback_reason"] for r in records), key=FALLBACK_REASONS.index
+            ),
             "fallback_zones": int(sum(r["fallback_zones"] for r in records)),
             "n_trajectories": int(min(r["n_trajectories"] for r in records)),
             "sigma": float(min(r["sigma"] for r in records)),
             "threshold": float("inf") if self.threshold is None else float(self.threshold.min()),
             "decision_ms": 1e3 * (time.perf_counter() - t0) / n,
+            "planning_errors": self.planning_errors,
         }
         return (out[0] if obs.ndim == 1 else out), (np.stack(next_plans),)
+
+    def _when(self, obs: np.ndarray) -> str:
+        """``month-day hh:mm`` of an observation, for messages."""
+        month, day, hour = (
+            float(self.layout.get(obs, k)) for k in ("month", "day_of_month", "hour")
+        )
+        return f"{month:02.0f}-{day:02.0f} {int(hour):02d}:{round(hour % 1 * 60):02d}"
 
     def _generator(self, obs: np.ndarray) -> torch.Generator:
         key = zlib.crc32(np.ascontiguousarray(obs, dtype=np.float32).tobytes())
@@ -250,15 +282,19 @@ class PlanningAgent:
         self, obs: np.ndarray, nominal: np.ndarray | None
     ) -> tuple[np.ndarray, dict[str, Any], np.ndarray]:
         safe, _ = self.fallback.predict(obs)
-        fallback = {
-            "fallback": True,
-            "fallback_zones": N_ZONES,
-            "n_trajectories": 0,
-            "sigma": float("nan"),
-        }
+
+        def fallback(reason: str) -> dict[str, Any]:
+            return {
+                "fallback": True,
+                "fallback_reason": reason,
+                "fallback_zones": N_ZONES,
+                "n_trajectories": 0,
+                "sigma": float("nan"),
+            }
+
         start = self.planner.initial_nominal(safe)
         if not np.all(np.isfinite(obs)):
-            return safe, fallback, start
+            return safe, fallback("observation"), start
         try:
             dist = disturbance_horizon(obs, self.forecast_steps, self.mppi.horizon)
             month = int(round(float(self.layout.get(obs, "month"))))
@@ -275,8 +311,18 @@ class PlanningAgent:
                 start if nominal is None else nominal,
                 self._generator(obs),
             )
-        except Exception:  # noqa: BLE001 - the control loop must never raise: act safely
-            return safe, fallback, start
+        except Exception:  # noqa: BLE001 - the control loop must never raise: act safely,
+            # but say so: counted, reason "error", the first traceback logged.
+            self.planning_errors += 1
+            if self.planning_errors == 1:
+                LOG.exception(
+                    "%s: planning failed at the observation of %s; acting with the building's "
+                    "schedule (fallback_reason='error'; later failures are counted in "
+                    "planning_errors, not logged)",
+                    type(self).__name__,
+                    self._when(obs),
+                )
+            return safe, fallback("error"), start
         action = plan.action.astype(np.float64)
         groups = np.flatnonzero(plan.fallback)
         if self.shared_setpoints and len(groups):
@@ -284,12 +330,13 @@ class PlanningAgent:
         elif len(groups):
             action[groups], action[groups + N_ZONES] = safe[groups], safe[groups + N_ZONES]
         if not np.all(np.isfinite(action)):
-            return safe, fallback, start
+            return safe, fallback("plan"), start
         zones = N_ZONES if self.shared_setpoints and len(groups) else len(groups)
         return (
             np.clip(action, SETPOINT_LOW, SETPOINT_HIGH),
             {
                 "fallback": bool(len(groups)),
+                "fallback_reason": "filter" if len(groups) else "none",
                 "fallback_zones": int(zones),
                 "n_trajectories": int(plan.kept.min()),
                 "sigma": float(plan.first_sigma.min()),

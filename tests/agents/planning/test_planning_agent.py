@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import inspect
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -115,3 +116,38 @@ def test_a_failing_model_gives_the_schedule(data) -> None:
     np.testing.assert_array_equal(agent.predict(obs)[0], DefaultSchedule().predict(obs)[0])
     assert agent.last_decision["fallback"]
     assert dataclasses.is_dataclass(agent.mppi)
+
+
+def test_a_planning_error_is_reported_not_a_quiet_fallback(data, caplog) -> None:
+    """A broken model acts safely, but the decision says "error", the agent counts it, and the
+    first traceback is logged (once: a broken model fails on every step)."""
+
+    class Broken:
+        def predict(self, *args):
+            raise RuntimeError("boom: a deliberately broken model")
+
+    agent = PlanningAgent(Broken(), POWER, None, MPPIConfig(**MPPI))
+    with caplog.at_level(logging.ERROR, logger="agents.planning.agent"):
+        for obs in data.observations[40:43]:
+            agent.predict(obs)
+    assert agent.last_decision["fallback_reason"] == "error"
+    assert agent.last_decision["planning_errors"] == agent.planning_errors == 3
+    errors = [r for r in caplog.records if r.levelno == logging.ERROR]
+    assert len(errors) == 1, "the traceback is logged once, later failures are counted"
+    assert errors[0].exc_info is not None and "boom" in str(errors[0].exc_info[1])
+    assert "fallback_reason='error'" in errors[0].getMessage()
+
+
+def test_fallback_reasons_name_the_cause(data) -> None:
+    obs = data.observations[40]
+    planned = PlanningAgent(Flat([0.1] * 5), POWER, None, MPPIConfig(**MPPI))
+    planned.predict(obs)
+    assert planned.last_decision["fallback_reason"] == "none"
+    filtered = PlanningAgent(Flat([0.1, 0.1, 9.0, 0.1, 0.1]), POWER, 0.5, MPPIConfig(**MPPI))
+    filtered.predict(obs)
+    assert filtered.last_decision["fallback_reason"] == "filter"
+    bad = obs.copy()
+    bad[planned.layout.index("zone_temperature_2")] = np.nan
+    planned.predict(np.stack([obs, bad]))  # a batch reports its most severe row
+    assert planned.last_decision["fallback_reason"] == "observation"
+    assert planned.planning_errors == 0
