@@ -15,7 +15,12 @@ does not depend on the model lives here, once:
 * the confidence filter ``σ₁ > ε`` per zone where a threshold is given (None: no filter, as
   "CLUE w/o CB" and DE-MBRL), and the building's schedule
   (:class:`agents.rule_based.DefaultSchedule`) for every group left without a sequence, and
-  for the whole action if the observation is not finite or planning fails;
+  for the whole action if a shared reading is not finite or planning fails;
+* per-zone sensor safety: a zone whose temperature reading is NaN or outside the observation
+  space falls back alone (reason ``"sensor"``) while the others plan. Each zone's model sees
+  only its own temperature (:mod:`agents.features`), so the bad reading is replaced by the
+  middle of the comfort band for planning and that zone's plan is discarded; with shared
+  setpoints one action serves every zone, so the whole action falls back;
 * ``last_decision``: ``fallback``, ``fallback_reason``, ``fallback_zones``,
   ``n_trajectories``, ``sigma``, ``threshold``, ``decision_ms``, ``planning_errors``;
 * no silent failures: an exception in planning still acts safely (the schedule), but it is a
@@ -41,7 +46,7 @@ from agents.features import disturbance_horizon
 from agents.planning.mppi import DynamicsModel, MPPIConfig, MPPIPlanner, RewardFn
 from agents.planning.reward import EffortPowerModel, PlanningReward
 from agents.rule_based import DefaultSchedule
-from envs import N_ZONES, SETPOINT_HIGH, SETPOINT_LOW, observation_layout
+from envs import N_ZONES, SETPOINT_HIGH, SETPOINT_LOW, comfort_band, observation_layout
 
 __all__ = [
     "FALLBACK_REASONS",
@@ -53,10 +58,12 @@ __all__ = [
 
 LOG = logging.getLogger(__name__)
 #: Why a decision fell back, most severe first (a batch reports its most severe row's):
-#: ``error`` planning raised; ``observation`` the observation is not finite; ``plan`` the plan
-#: is not finite; ``filter`` the confidence filter left some zone without a sequence;
+#: ``error`` planning raised; ``observation`` a reading every zone plans with (calendar,
+#: weather, occupancy, forecast) is not finite; ``plan`` the plan is not finite; ``sensor`` a
+#: zone's temperature reading is missing (NaN) or outside the observation space, so that zone
+#: alone falls back; ``filter`` the confidence filter left some zone without a sequence;
 #: ``none`` no fallback.
-FALLBACK_REASONS = ("error", "observation", "plan", "filter", "none")
+FALLBACK_REASONS = ("error", "observation", "plan", "sensor", "filter", "none")
 
 
 def load_checkpoint(path: Any, file_format: str, what: str, saver: str) -> dict[str, Any]:
@@ -165,6 +172,8 @@ class PlanningAgent:
         self.reward = PlanningReward(power, reward_mode, comfort_margin)
         self.planner = self._make_planner(torch.device(device))
         self._last: dict[str, Any] | None = None
+        zones = self.layout.groups["zone_temperature"]
+        self._temp_low, self._temp_high = self.layout.low[zones], self.layout.high[zones]
         #: planning calls that raised (each acted with the schedule, reason ``"error"``)
         self.planning_errors = 0
 
@@ -293,8 +302,15 @@ class PlanningAgent:
             }
 
         start = self.planner.initial_nominal(safe)
-        if not np.all(np.isfinite(obs)):
-            return safe, fallback("observation"), start
+        temps = self.layout.get(obs, "zone_temperature").copy()
+        slots = self.layout.groups["zone_temperature"]
+        bad_sensor = ~np.isfinite(temps) | (temps < self._temp_low) | (temps > self._temp_high)
+        shared = np.delete(obs, np.arange(slots.start, slots.stop))
+        if not np.all(np.isfinite(shared)) or (self.shared_setpoints and bad_sensor.any()):
+            return safe, fallback("sensor" if np.all(np.isfinite(shared)) else "observation"), start
+        if bad_sensor.any():
+            month = int(round(float(self.layout.get(obs, "month"))))
+            temps[bad_sensor] = 0.5 * sum(float(b) for b in comfort_band(month))
         try:
             dist = disturbance_horizon(obs, self.forecast_steps, self.mppi.horizon)
             month = int(round(float(self.layout.get(obs, "month"))))
@@ -304,7 +320,7 @@ class PlanningAgent:
                 reward, model = summed_reward(reward), SharedSetpoints(model)
             plan = self.planner.plan(
                 model,
-                self.layout.get(obs, "zone_temperature"),
+                temps,
                 dist,
                 reward,
                 self.threshold,
@@ -324,7 +340,7 @@ class PlanningAgent:
                 )
             return safe, fallback("error"), start
         action = plan.action.astype(np.float64)
-        groups = np.flatnonzero(plan.fallback)
+        groups = np.flatnonzero(plan.fallback | bad_sensor)
         if self.shared_setpoints and len(groups):
             action = safe.astype(np.float64)
         elif len(groups):
@@ -336,7 +352,9 @@ class PlanningAgent:
             np.clip(action, SETPOINT_LOW, SETPOINT_HIGH),
             {
                 "fallback": bool(len(groups)),
-                "fallback_reason": "filter" if len(groups) else "none",
+                "fallback_reason": (
+                    "sensor" if bad_sensor.any() else "filter" if len(groups) else "none"
+                ),
                 "fallback_zones": int(zones),
                 "n_trajectories": int(plan.kept.min()),
                 "sigma": float(plan.first_sigma.min()),

@@ -52,11 +52,19 @@ def test_plans_in_bounds_and_reports_its_decision(agent, observations) -> None:
 @pytest.mark.parametrize("bad", ["nan", "ood"])
 def test_bad_observations_get_the_fallback_not_an_exception(agent, observations, bad) -> None:
     obs = observations[30].copy()
-    if bad == "nan":
-        obs[14] = np.nan
+    if bad == "nan":  # a shared reading (the weather): every zone acts with the schedule
+        obs[5] = np.nan
         action, _ = agent.predict(obs)
         np.testing.assert_array_equal(action, _schedule(obs))
         assert agent.last_decision["fallback"]
+        assert agent.last_decision["fallback_reason"] == "observation"
+        # one zone's sensor: that zone alone acts with the schedule
+        obs = observations[30].copy()
+        obs[14] = np.nan
+        action, _ = agent.predict(obs)
+        assert action[0] == _schedule(obs)[0] and action[5] == _schedule(obs)[5]
+        assert agent.last_decision["fallback_reason"] == "sensor"
+        assert agent.last_decision["fallback_zones"] >= 1
     else:  # far outside the data: σ ≈ prior σ > ε, so every zone falls back
         obs[14:19] = 60.0
         action, _ = agent.predict(obs)

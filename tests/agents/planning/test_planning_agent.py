@@ -149,5 +149,39 @@ def test_fallback_reasons_name_the_cause(data) -> None:
     bad = obs.copy()
     bad[planned.layout.index("zone_temperature_2")] = np.nan
     planned.predict(np.stack([obs, bad]))  # a batch reports its most severe row
+    assert planned.last_decision["fallback_reason"] == "sensor"
+    bad[planned.layout.index("wind_speed")] = np.nan
+    planned.predict(np.stack([obs, bad]))
     assert planned.last_decision["fallback_reason"] == "observation"
     assert planned.planning_errors == 0
+
+
+@pytest.mark.parametrize("reading", [np.nan, 95.0, -80.0])
+def test_a_bad_zone_reading_sends_only_its_zone_to_the_schedule(data, reading) -> None:
+    obs = data.observations[40].copy()
+    agent = PlanningAgent(Flat([0.1] * 5), POWER, None, MPPIConfig(**MPPI))
+    obs[agent.layout.index("zone_temperature_2")] = reading
+    action = agent.predict(obs)[0]
+    safe = DefaultSchedule().predict(obs)[0]
+    assert action[1] == safe[1] and action[6] == safe[6], "zone 2 acts with the schedule"
+    others = [z for z in range(5) if z != 1]
+    planned = np.concatenate([action[others], action[[z + 5 for z in others]]])
+    scheduled = np.concatenate([safe[others], safe[[z + 5 for z in others]]])
+    assert not np.array_equal(planned, scheduled), "the other zones plan"
+    assert agent.last_decision["fallback_reason"] == "sensor"
+    assert agent.last_decision["fallback_zones"] == 1
+
+
+def test_a_bad_shared_reading_or_a_shared_action_falls_back_whole(data) -> None:
+    obs = data.observations[40].copy()
+    agent = PlanningAgent(Flat([0.1] * 5), POWER, None, MPPIConfig(**MPPI))
+    weather = obs.copy()
+    weather[agent.layout.index("outdoor_temperature")] = np.nan
+    np.testing.assert_array_equal(agent.predict(weather)[0], DefaultSchedule().predict(weather)[0])
+    assert agent.last_decision["fallback_reason"] == "observation"
+    assert agent.last_decision["fallback_zones"] == 5
+    shared = PlanningAgent(Flat([0.1] * 5), POWER, None, MPPIConfig(**MPPI), shared_setpoints=True)
+    obs[shared.layout.index("zone_temperature_4")] = np.nan
+    expected = DefaultSchedule(shared_setpoints=True).predict(obs)[0]
+    np.testing.assert_array_equal(shared.predict(obs)[0], expected)
+    assert shared.last_decision["fallback_reason"] == "sensor"
