@@ -16,8 +16,11 @@ from pathlib import Path
 from typing import Any
 
 from clue_gym.config_args import add_dataclass_arguments, dataclass_from_args, parse_options
-from clue_gym.harness import EnvOptions, evaluate, parse_period
 from clue_gym.metrics import DEFAULT_TOLERANCE_K
+
+# The harness (matplotlib, the agents) and the commands' option sources (torch's training config,
+# the leaderboard) are imported inside the commands that need them, and ``main`` builds only the
+# chosen command's options: ``clue-gym --help`` and usage errors start without them.
 
 __all__ = ["Command", "EvaluateArgs", "QuickArgs", "TrainArgs", "main", "register_command"]
 
@@ -191,6 +194,8 @@ def _run_agents(args: argparse.Namespace) -> int:
 
 
 def _add_evaluate(parser: argparse.ArgumentParser) -> None:
+    from clue_gym.harness import EnvOptions
+
     add_dataclass_arguments(parser, EvaluateArgs)
     parser.add_argument(
         "-O",
@@ -207,6 +212,7 @@ def _add_evaluate(parser: argparse.ArgumentParser) -> None:
 
 def _run_evaluate(ns: argparse.Namespace) -> int:
     from clue_gym.agents_registry import UnknownAgentError, agent_spec
+    from clue_gym.harness import EnvOptions, evaluate, parse_period
     from clue_gym.registration import ENV_IDS
 
     args = dataclass_from_args(EvaluateArgs, ns)
@@ -261,6 +267,7 @@ def _add_quick(parser: argparse.ArgumentParser) -> None:
 def _run_quick(ns: argparse.Namespace) -> int:
     import pandas as pd
 
+    from clue_gym.harness import evaluate, parse_period
     from clue_gym.registration import ENV_IDS
 
     args = dataclass_from_args(QuickArgs, ns)
@@ -299,6 +306,7 @@ def _run_quick(ns: argparse.Namespace) -> int:
 
 def _add_train(parser: argparse.ArgumentParser) -> None:
     from agents.model_free.train import TrainConfig
+    from clue_gym.harness import EnvOptions
 
     add_dataclass_arguments(parser, TrainConfig)
     add_dataclass_arguments(parser, TrainArgs)
@@ -309,6 +317,7 @@ def _add_train(parser: argparse.ArgumentParser) -> None:
 def _run_train(ns: argparse.Namespace) -> int:
     from agents.model_free.hyperparams import HyperparamsError
     from agents.model_free.train import TrainConfig, start_days, train
+    from clue_gym.harness import EnvOptions
     from clue_gym.registration import ENV_IDS
 
     try:
@@ -471,8 +480,13 @@ EXAMPLES = """examples:
 Run `clue-gym COMMAND --help` for a command's options."""
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The ``clue-gym`` parser with one subparser per registered command."""
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The ``clue-gym`` parser with one subparser per registered command.
+
+    Args:
+        only: build the options of this command alone (the others keep their name and help
+            line, so ``clue-gym --help`` is the same); None builds every command's options.
+    """
     parser = argparse.ArgumentParser(
         prog=PROG,
         description="clue-gym: a Gymnasium benchmark for safe model-based HVAC control in a "
@@ -483,7 +497,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for command in _COMMANDS.values():
         child = sub.add_parser(command.name, help=command.help, description=command.description)
-        command.add_arguments(child)
+        if only is None or command.name == only:
+            command.add_arguments(child)
         child.set_defaults(_run=command.run, _parser=child)
     return parser
 
@@ -494,13 +509,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     Args:
         argv: the arguments after the program name; None reads ``sys.argv[1:]``.
     """
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(only=_command_word(argv))
     ns = parser.parse_args(argv)
     try:
         return int(ns._run(ns))
     except UsageError as error:
         ns._parser.error(str(error))  # prints usage and the message, exits with code 2
     return 2
+
+
+def _command_word(argv: Sequence[str]) -> str:
+    """The subcommand in ``argv``: its first word that is not an option (``clue-gym`` itself
+    takes only ``-h``); "" when there is none (argparse then prints the usage error)."""
+    return next((word for word in argv if not word.startswith("-")), "")
 
 
 if __name__ == "__main__":

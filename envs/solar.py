@@ -19,7 +19,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-import pvlib
 
 from envs.building import Building, Window
 
@@ -74,6 +73,8 @@ def solar_gains(
         albedo: ground reflectance for the ground-reflected diffuse.
     """
     import datetime as _dt
+
+    import pvlib  # lazy: pvlib takes ~0.6 s to import, and `import envs` needs none of it
 
     tz = _dt.timezone(_dt.timedelta(hours=tz_hours))
     times = midpoints.tz_localize(tz)
