@@ -1,4 +1,5 @@
-"""CLI smoke tests: the real commands as subprocesses, at one-day budgets."""
+"""CLI tests: the real commands as subprocesses at one-day budgets (one smoke test per command),
+and the usage errors, which only check messages, through ``main`` in this process."""
 
 from __future__ import annotations
 
@@ -10,6 +11,8 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+
+from clue_gym.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 DAY = "01-09:1"
@@ -29,15 +32,23 @@ def clue_gym(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[st
     )
 
 
-def test_help_lists_commands() -> None:
+def in_process(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, str, str]:
+    """``clue-gym ARGS`` through :func:`main` here: ``(exit code, stdout, stderr)``."""
+    try:
+        code = main(list(args))
+    except SystemExit as exit_:
+        code = exit_.code if isinstance(exit_.code, int) else 1
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_help_lists_commands(capsys: pytest.CaptureFixture[str]) -> None:
     run = clue_gym("--help")
     assert run.returncode == 0, run.stderr
     for word in ("envs", "agents", "evaluate", "quick", "examples:"):
         assert word in run.stdout
-    run = clue_gym("evaluate", "--help")
-    assert (
-        run.returncode == 0 and "--forecast-steps" in run.stdout and "(default: jan)" in run.stdout
-    )
+    code, out, _ = in_process(capsys, "evaluate", "--help")
+    assert code == 0 and "--forecast-steps" in out and "(default: jan)" in out
 
 
 def test_envs_and_agents() -> None:
@@ -84,10 +95,12 @@ def test_evaluate_writes_outputs(tmp_path: Path) -> None:
         (["--reward", "comfy"], "invalid choice"),
     ],
 )
-def test_usage_errors_name_the_fix(args: list[str], message: str, tmp_path: Path) -> None:
-    run = clue_gym("evaluate", "--period", DAY, "--out", str(tmp_path), *args)
-    assert run.returncode == 2
-    assert message in run.stderr and "usage: clue-gym evaluate" in run.stderr
+def test_usage_errors_name_the_fix(
+    args: list[str], message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code, _, err = in_process(capsys, "evaluate", "--period", DAY, "--out", str(tmp_path), *args)
+    assert code == 2
+    assert message in err and "usage: clue-gym evaluate" in err
     assert not any(tmp_path.iterdir())
 
 

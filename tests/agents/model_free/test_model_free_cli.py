@@ -10,6 +10,8 @@ from pathlib import Path
 
 import pytest
 
+from clue_gym.cli import main
+
 ROOT = Path(__file__).resolve().parents[3]
 
 
@@ -74,12 +76,31 @@ def test_train_then_evaluate(tmp_path: Path) -> None:
     assert "ppo" in run.stdout
 
 
-def test_train_usage_errors(tmp_path: Path) -> None:
+def test_train_usage_error_from_the_console(tmp_path: Path) -> None:
     run = clue_gym("train", "--env", "CLUE-5Zone-Paris-v0", "--out", str(tmp_path))
     assert run.returncode == 2 and "valid envs: CLUE-5Zone-Pittsburgh-v0" in run.stderr
-    run = clue_gym("train", "--train-period", "feb", "--eval-period", "feb", "--out", str(tmp_path))
-    assert run.returncode == 2 and "widen train_period" in run.stderr
+    assert "usage: clue-gym train" in run.stderr and not any(tmp_path.iterdir())
+
+
+def _train_error(capsys: pytest.CaptureFixture[str], *args: str) -> str:
+    """``clue-gym train ARGS`` through :func:`main` in this process: exit code 2, its stderr."""
+    with pytest.raises(SystemExit) as exit_:
+        main(["train", *args])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert "usage: clue-gym train" in err
+    return err
+
+
+def test_train_usage_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = ("--out", str(tmp_path))
+    assert "valid envs: CLUE-5Zone-Pittsburgh-v0" in _train_error(
+        capsys, "--env", "CLUE-5Zone-Paris-v0", *out
+    )
+    err = _train_error(capsys, "--train-period", "feb", "--eval-period", "feb", *out)
+    assert "widen train_period" in err
     bad = tmp_path / "bad.yaml"
     bad.write_text("default:\n  learning_rat: 0.1\n")
-    run = clue_gym("train", "--hyperparams", str(bad), "--steps", "10", "--out", str(tmp_path))
-    assert run.returncode == 2 and "unknown key 'learning_rat'" in run.stderr
+    err = _train_error(capsys, "--hyperparams", str(bad), "--steps", "10", *out)
+    assert "unknown key 'learning_rat'" in err
+    assert [p.name for p in tmp_path.iterdir()] == ["bad.yaml"]
