@@ -1,4 +1,5 @@
-"""Shared fixtures of the leaderboard tests: tiny suite files and the CLI as a subprocess."""
+"""Shared fixtures of the leaderboard tests: tiny suite files, the CLI as a subprocess (the
+smoke tests) and through ``clue_gym.cli.main`` in this process (the rest: no interpreter start)."""
 
 from __future__ import annotations
 
@@ -50,6 +51,23 @@ def make_suite(tmp_path: Path) -> Callable[..., Path]:
 def clue_gym() -> Callable[..., subprocess.CompletedProcess[str]]:
     """``clue_gym(*args)``: ``python -m clue_gym ARGS`` from the repository root."""
     return _clue_gym
+
+
+@pytest.fixture
+def clue_gym_main(capsys: pytest.CaptureFixture[str]) -> Callable[..., tuple[int, str, str]]:
+    """``clue_gym_main(*args)``: ``clue-gym ARGS`` through ``main`` here, as
+    ``(exit code, stdout, stderr)``; usage errors exit with code 2 as on the console."""
+    from clue_gym.cli import main
+
+    def run(*args: str) -> tuple[int, str, str]:
+        try:
+            code = main(list(args))
+        except SystemExit as exit_:
+            code = exit_.code if isinstance(exit_.code, int) else 1
+        out, err = capsys.readouterr()
+        return code, out, err
+
+    return run
 
 
 @pytest.fixture(scope="session")

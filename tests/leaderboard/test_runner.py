@@ -50,10 +50,10 @@ def test_two_job_suite_through_the_cli(two_job_run) -> None:
 
 
 def test_only_runs_the_selected_jobs_into_the_suite_folder(
-    two_job_run, clue_gym, tmp_path: Path
+    two_job_run, clue_gym_main, tmp_path: Path
 ) -> None:
     suite, _, _ = two_job_run
-    part = clue_gym(
+    code, out, err = clue_gym_main(
         "leaderboard",
         "--suite",
         str(suite),
@@ -64,15 +64,17 @@ def test_only_runs_the_selected_jobs_into_the_suite_folder(
         "--only",
         "agent=sinergym-rbc",
     )
-    assert part.returncode == 0, part.stderr
-    assert "(1 selected by --only)" in part.stdout
+    assert code == 0, err
+    assert "(1 selected by --only)" in out
     assert [p.name.split("__")[0] for p in job_files(tmp_path / "two")] == ["sinergym-rbc"]
-    rest = clue_gym("leaderboard", "--suite", str(suite), "--out", str(tmp_path), "--jobs", "1")
-    assert "1 already finished, 1 ran ok" in rest.stdout
-    bad = clue_gym(
+    _, out, _ = clue_gym_main(
+        "leaderboard", "--suite", str(suite), "--out", str(tmp_path), "--jobs", "1"
+    )
+    assert "1 already finished, 1 ran ok" in out
+    code, _, err = clue_gym_main(
         "leaderboard", "--suite", str(suite), "--out", str(tmp_path), "--only", "agent=nobody"
     )
-    assert bad.returncode == 2 and "selects none of the 2 jobs" in bad.stderr
+    assert code == 2 and "selects none of the 2 jobs" in err
 
 
 def test_report_regenerates_tables_and_figures(two_job_run, clue_gym) -> None:
@@ -147,11 +149,13 @@ def test_failing_job_is_recorded_and_others_continue(make_suite, tmp_path: Path)
     assert "Traceback" in record["traceback"] and "FAILED" in summary.text()
 
 
-def test_exit_code_is_nonzero_only_if_every_job_failed(make_suite, clue_gym) -> None:
+def test_exit_code_is_nonzero_only_if_every_job_failed(make_suite, clue_gym_main) -> None:
     suite = make_suite("allbad", BAD_CLUE)
-    run = clue_gym("leaderboard", "--suite", str(suite), "--out", str(suite.parent / "r"))
-    assert run.returncode == 1, run.stdout + run.stderr
-    assert "1 failed" in run.stdout
+    code, out, err = clue_gym_main(
+        "leaderboard", "--suite", str(suite), "--out", str(suite.parent / "r")
+    )
+    assert code == 1, out + err
+    assert "1 failed" in out
     rule = [
         RunSummary("s", Path("."), total, skipped, ok, failed, 0.0).exit_code
         for total, skipped, ok, failed in [
@@ -165,9 +169,11 @@ def test_exit_code_is_nonzero_only_if_every_job_failed(make_suite, clue_gym) -> 
     assert rule == [1, 0, 0, 0, 0]
 
 
-def test_bad_suite_is_a_usage_error(make_suite, clue_gym) -> None:
-    run = clue_gym("leaderboard", "--suite", str(make_suite("typo", "  - agnt: clue\n")))
-    assert run.returncode == 2 and "did you mean 'agent'?" in run.stderr
+def test_bad_suite_is_a_usage_error(make_suite, clue_gym_main) -> None:
+    code, _, err = clue_gym_main(
+        "leaderboard", "--suite", str(make_suite("typo", "  - agnt: clue\n"))
+    )
+    assert code == 2 and "did you mean 'agent'?" in err
 
 
 def test_two_job_suite_on_a_local_ray(two_job_run, tmp_path: Path) -> None:
