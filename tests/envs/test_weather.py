@@ -398,18 +398,23 @@ def test_read_epw_refuses_malformed_rows(tmp_path: Path) -> None:
 
 
 def test_read_epw_accepts_both_ends_of_every_range(tmp_path: Path) -> None:
-    for name, spec in W.HOURLY_FIELDS.items():
-        if name in W.RADIATION_FIELDS:
-            continue  # the sun's height bounds them below SOLAR_MAX (test_observation_bounds)
-        for value in (spec.low, spec.high):
-            path = tmp_path / f"{name}_{value:g}.epw"
-            write_epw(path)
-            edit_cell(path, 21, spec.column, f"{value:g}")
-            if name == "dry_bulb" and value == spec.high:
-                edit_cell(path, 21, 8, "20")  # 70 °C at 70 % RH is too humid; 20 % is not
-            if name == "rel_humidity" and value == spec.high:
-                edit_cell(path, 21, 6, "10")  # 110 % at 10 °C: supersaturated, cool air
-            assert getattr(read_epw(path), name)[12] == value
+    # One file per end, each field's extreme on its own hour (the range checks are per row):
+    # two reads of a year instead of one per field and end.
+    fields = [(n, f) for n, f in W.HOURLY_FIELDS.items() if n not in W.RADIATION_FIELDS]
+    # (the sun's height bounds the radiation fields below SOLAR_MAX: test_observation_bounds)
+    for end in ("low", "high"):
+        path = tmp_path / f"{end}.epw"
+        write_epw(path)
+        for hour, (name, spec) in enumerate(fields, start=12):
+            line = 9 + hour  # 8 header lines, then hour 0
+            edit_cell(path, line, spec.column, f"{getattr(spec, end):g}")
+            if name == "dry_bulb" and end == "high":
+                edit_cell(path, line, 8, "20")  # 70 °C at 70 % RH is too humid; 20 % is not
+            if name == "rel_humidity" and end == "high":
+                edit_cell(path, line, 6, "10")  # 110 % at 10 °C: supersaturated, cool air
+        weather = read_epw(path)
+        for hour, (name, spec) in enumerate(fields, start=12):
+            assert getattr(weather, name)[hour] == getattr(spec, end), (name, end)
 
 
 def test_docstring_range_table_is_hourly_fields() -> None:
