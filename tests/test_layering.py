@@ -11,6 +11,7 @@ their module when used. See ``STYLE.md``, "Layout shows the architecture".
 from __future__ import annotations
 
 import ast
+import functools
 import re
 import textwrap
 from dataclasses import dataclass
@@ -124,9 +125,13 @@ def _literal_import(node: ast.Call) -> str | None:
 
 def imports_of(root: Path, path: Path) -> list[Import]:
     """Every import of the module at ``path`` (see the module docstring for what counts)."""
+    return list(_imports_of_source(root, path, path.read_text()))
+
+
+@functools.cache  # the repository is scanned by two tests: parse each file once per session
+def _imports_of_source(root: Path, path: Path, source: str) -> list[Import]:
     importer = module_name(root, path)
     is_package = path.name == "__init__.py"
-    source = path.read_text()
     rel = path.relative_to(root).as_posix()
     found: list[Import] = []
 
