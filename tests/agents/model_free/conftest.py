@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import functools
+import tempfile
 from collections.abc import Callable
+from pathlib import Path
 
 import pytest
 import torch
 
 import clue_gym  # noqa: F401  (registers the env ids)
 from agents.model_free import TrainConfig, TrainResult, train
+from agents.model_free.hyperparams import hyperparams_file
 
 ENV_ID = "CLUE-5Zone-Pittsburgh-v0"
 DAY = ("01-12", 1)  # a Saturday: occupied morning, setback afternoon
@@ -22,9 +25,32 @@ TINY = {
 }
 
 
+# SAC and TD3 update once per step after learning_starts (capped at half the budget: 200 updates
+# here); with the shipped minibatch of 256 those updates are most of a tiny training's ~5 s. The
+# tiny trainings use the shipped file with a minibatch of 64 (~2.5 s); the shipped values
+# themselves are checked by test_model_free_hyperparams.py.
+SMALL_BATCH = 64
+_FILES = tempfile.TemporaryDirectory(prefix="tiny-hyperparams-")
+
+
+@functools.cache
+def _small_batch_file(algo: str) -> str | None:
+    """The shipped hyperparameter file of ``algo`` with ``batch_size: 64`` (None for PPO, whose
+    rollout and minibatch are already scaled to the budget)."""
+    text = hyperparams_file(algo).read_text()
+    if algo == "ppo":
+        return None
+    shipped = "  batch_size: 256\n"
+    assert text.count(shipped) == 1, f"{algo}.yaml: expected one {shipped.strip()!r}"
+    path = Path(_FILES.name) / f"{algo}.yaml"
+    path.write_text(text.replace(shipped, f"  batch_size: {SMALL_BATCH}\n"))
+    return str(path)
+
+
 def tiny_config(algo: str, **overrides) -> TrainConfig:
     """A few-hundred-step training of ``algo`` with two held-out evaluations."""
-    return TrainConfig(algo=algo, env=ENV_ID, **{**TINY, **overrides})
+    hyperparams = {"hyperparams": _small_batch_file(algo)}
+    return TrainConfig(algo=algo, env=ENV_ID, **{**TINY, **hyperparams, **overrides})
 
 
 @pytest.fixture(scope="session", autouse=True)
