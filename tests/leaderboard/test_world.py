@@ -14,7 +14,7 @@ import envs.fingerprint as fp
 from leaderboard.jobs import read_record
 from leaderboard.runner import ignored_results, run_suite
 from leaderboard.stamp_world import StampError, _tree, main, stamp_folder
-from leaderboard.suite import Job, job_key, load_suite
+from leaderboard.suite import Job, job_key, load_suite, select_jobs
 
 ROOT = Path(__file__).resolve().parents[2]
 PAPER = ROOT / "leaderboard" / "results" / "paper"
@@ -86,8 +86,11 @@ def test_a_file_at_the_key_with_another_world_is_not_finished(two_job_run, tmp_p
     folder.mkdir()
     record["world"] = {**record["world"], "digest": "e" * 64}
     (folder / f"{job.key}.json").write_text(json.dumps(record))
-    summary = run_suite(load_suite(str(suite_path)), out=tmp_path, jobs=1, progress=False)
-    assert summary.skipped == 0 and summary.ignored[0][1] == 1
+    # only that job (the other has no file at all): it runs again
+    part = select_jobs(load_suite(str(suite_path)), (f"agent={job.agent}",))
+    assert part.jobs == (job,)
+    summary = run_suite(part, out=tmp_path, jobs=1, progress=False)
+    assert (summary.skipped, summary.ok) == (0, 1) and summary.ignored[0][1] == 1
 
 
 def test_syntax_trees_ignore_formatting_and_docstrings_only() -> None:
