@@ -18,11 +18,13 @@ ROOT = Path(__file__).resolve().parents[2]
 DAY = "01-09:1"
 
 
-def clue_gym(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
-    """Run ``python -m clue_gym.cli ARGS`` from the repository root."""
+def clue_gym(
+    *args: str, timeout: float = 120, python_flags: tuple[str, ...] = ()
+) -> subprocess.CompletedProcess[str]:
+    """Run ``python [FLAGS] -m clue_gym.cli ARGS`` from the repository root."""
     env = {**os.environ, "MPLBACKEND": "Agg"}
     return subprocess.run(
-        [sys.executable, "-m", "clue_gym.cli", *args],
+        [sys.executable, *python_flags, "-m", "clue_gym.cli", *args],
         cwd=ROOT,
         env=env,
         capture_output=True,
@@ -42,11 +44,18 @@ def in_process(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, str
     return code, out, err
 
 
+# What ``clue-gym --help`` must start without: the commands import them when they run.
+HEAVY = ("clue_gym.harness", "matplotlib", "torch", "stable_baselines3", "leaderboard", "pvlib")
+
+
 def test_help_lists_commands(capsys: pytest.CaptureFixture[str]) -> None:
-    run = clue_gym("--help")
+    run = clue_gym("--help", python_flags=("-X", "importtime"))
     assert run.returncode == 0, run.stderr
     for word in ("envs", "agents", "evaluate", "quick", "examples:"):
         assert word in run.stdout
+    imported = {line.rsplit("|", 1)[-1].strip() for line in run.stderr.splitlines()}
+    assert {"clue_gym.config_args", "envs"} <= imported  # the listing is not empty
+    assert not [m for m in imported if m.split(".")[0] in HEAVY or m in HEAVY]
     code, out, _ = in_process(capsys, "evaluate", "--help")
     assert code == 0 and "--forecast-steps" in out and "(default: jan)" in out
 
