@@ -10,6 +10,7 @@ BLAS threads are left as they are.
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -39,3 +40,20 @@ def pytest_collection_finish(session: pytest.Session) -> None:
 def pytest_runtest_setup(item: pytest.Item) -> None:
     """Back to one thread before each test (a test or a runner's worker may have set more)."""
     _one_torch_thread()
+
+
+@pytest.fixture
+def clue_gym_main(capsys: pytest.CaptureFixture[str]) -> Callable[..., tuple[int, str, str]]:
+    """``clue_gym_main(*args)``: ``clue-gym ARGS`` through ``main`` here, as
+    ``(exit code, stdout, stderr)``; usage errors exit with code 2 as on the console."""
+    from clue_gym.cli import main
+
+    def run(*args: str) -> tuple[int, str, str]:
+        try:
+            code = main(list(args))
+        except SystemExit as exit_:
+            code = exit_.code if isinstance(exit_.code, int) else 1
+        out, err = capsys.readouterr()
+        return code, out, err
+
+    return run

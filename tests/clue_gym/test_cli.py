@@ -7,12 +7,11 @@ import json
 import os
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import pandas as pd
 import pytest
-
-from clue_gym.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 DAY = "01-09:1"
@@ -34,21 +33,11 @@ def clue_gym(
     )
 
 
-def in_process(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, str, str]:
-    """``clue-gym ARGS`` through :func:`main` here: ``(exit code, stdout, stderr)``."""
-    try:
-        code = main(list(args))
-    except SystemExit as exit_:
-        code = exit_.code if isinstance(exit_.code, int) else 1
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
 # What ``clue-gym --help`` must start without: the commands import them when they run.
 HEAVY = ("clue_gym.harness", "matplotlib", "torch", "stable_baselines3", "leaderboard", "pvlib")
 
 
-def test_help_lists_commands(capsys: pytest.CaptureFixture[str]) -> None:
+def test_help_lists_commands(clue_gym_main: Callable[..., tuple[int, str, str]]) -> None:
     run = clue_gym("--help", python_flags=("-X", "importtime"))
     assert run.returncode == 0, run.stderr
     for word in ("envs", "agents", "evaluate", "quick", "examples:"):
@@ -56,7 +45,7 @@ def test_help_lists_commands(capsys: pytest.CaptureFixture[str]) -> None:
     imported = {line.rsplit("|", 1)[-1].strip() for line in run.stderr.splitlines()}
     assert {"clue_gym.config_args", "envs"} <= imported  # the listing is not empty
     assert not [m for m in imported if m.split(".")[0] in HEAVY or m in HEAVY]
-    code, out, _ = in_process(capsys, "evaluate", "--help")
+    code, out, _ = clue_gym_main("evaluate", "--help")
     assert code == 0 and "--forecast-steps" in out and "(default: jan)" in out
 
 
@@ -105,9 +94,12 @@ def test_evaluate_writes_outputs(tmp_path: Path) -> None:
     ],
 )
 def test_usage_errors_name_the_fix(
-    args: list[str], message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    args: list[str],
+    message: str,
+    tmp_path: Path,
+    clue_gym_main: Callable[..., tuple[int, str, str]],
 ) -> None:
-    code, _, err = in_process(capsys, "evaluate", "--period", DAY, "--out", str(tmp_path), *args)
+    code, _, err = clue_gym_main("evaluate", "--period", DAY, "--out", str(tmp_path), *args)
     assert code == 2
     assert message in err and "usage: clue-gym evaluate" in err
     assert not any(tmp_path.iterdir())

@@ -53,23 +53,6 @@ def clue_gym() -> Callable[..., subprocess.CompletedProcess[str]]:
     return _clue_gym
 
 
-@pytest.fixture
-def clue_gym_main(capsys: pytest.CaptureFixture[str]) -> Callable[..., tuple[int, str, str]]:
-    """``clue_gym_main(*args)``: ``clue-gym ARGS`` through ``main`` here, as
-    ``(exit code, stdout, stderr)``; usage errors exit with code 2 as on the console."""
-    from clue_gym.cli import main
-
-    def run(*args: str) -> tuple[int, str, str]:
-        try:
-            code = main(list(args))
-        except SystemExit as exit_:
-            code = exit_.code if isinstance(exit_.code, int) else 1
-        out, err = capsys.readouterr()
-        return code, out, err
-
-    return run
-
-
 @pytest.fixture(scope="session")
 def two_job_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, str]:
     """A two-job suite (the rule-based agents, one day) run once through the CLI with the
