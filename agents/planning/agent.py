@@ -174,6 +174,9 @@ class PlanningAgent:
         self._last: dict[str, Any] | None = None
         zones = self.layout.groups["zone_temperature"]
         self._temp_low, self._temp_high = self.layout.low[zones], self.layout.high[zones]
+        #: the readings every zone plans with (all but the zone temperatures)
+        self._shared_readings = np.ones(self.layout.dim, bool)
+        self._shared_readings[zones] = False
         #: planning calls that raised (each acted with the schedule, reason ``"error"``)
         self.planning_errors = 0
 
@@ -303,9 +306,8 @@ class PlanningAgent:
 
         start = self.planner.initial_nominal(safe)
         temps = self.layout.get(obs, "zone_temperature").copy()
-        slots = self.layout.groups["zone_temperature"]
         bad_sensor = ~np.isfinite(temps) | (temps < self._temp_low) | (temps > self._temp_high)
-        shared = np.delete(obs, np.arange(slots.start, slots.stop))
+        shared = obs[self._shared_readings]
         if not np.all(np.isfinite(shared)) or (self.shared_setpoints and bad_sensor.any()):
             return safe, fallback("sensor" if np.all(np.isfinite(shared)) else "observation"), start
         if bad_sensor.any():
