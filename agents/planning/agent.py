@@ -22,7 +22,17 @@ does not depend on the model lives here, once:
   middle of the comfort band for planning and that zone's plan is discarded; with shared
   setpoints one action serves every zone, so the whole action falls back;
 * ``last_decision``: ``fallback``, ``fallback_reason``, ``fallback_zones``,
-  ``n_trajectories``, ``sigma``, ``threshold``, ``decision_ms``, ``planning_errors``;
+  ``n_trajectories``, ``sigma``, ``threshold``, ``decision_ms``, ``planning_errors``, and for
+  one observation the model's one-step prediction of the action it returns:
+  ``predicted_temperature`` and ``predicted_sigma`` ``(5,)`` °C and ``flagged`` ``(5,)``
+  (``predicted_sigma > ε``; all False without a filter). The harness compares them with the
+  temperature the step ends at, which is how every episode measures the filter's precision and
+  recall (:mod:`clue_gym.metrics`);
+* learning from what happens: called one observation at a time with the recurrent state
+  carried (as the harness and SB3's ``evaluate_policy`` do), the agent hands each executed
+  transition ``(observation, action) → next observation`` to :meth:`PlanningAgent.learn`
+  before deciding on the next one (a no-op here; online CLUE adds it to its data). A new
+  episode (``episode_start``, or no state) starts with no pending transition;
 * no silent failures: an exception in planning still acts safely (the schedule), but it is a
   fallback of reason ``"error"``, counted in :attr:`PlanningAgent.planning_errors`, and its
   first traceback is logged (``logging``, at ERROR) with the observation's time, so a bug never
@@ -42,6 +52,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from agents.data import applied_action
 from agents.features import disturbance_horizon
 from agents.planning.mppi import DynamicsModel, MPPIConfig, MPPIPlanner, RewardFn
 from agents.planning.reward import EffortPowerModel, PlanningReward
@@ -179,6 +190,9 @@ class PlanningAgent:
         self._shared_readings[zones] = False
         #: planning calls that raised (each acted with the schedule, reason ``"error"``)
         self.planning_errors = 0
+        #: the last single-observation decision, awaiting the observation it leads to:
+        #: ``(observation, applied action, predicted mean (5,), predicted σ (5,))``
+        self._pending: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def _make_planner(self, device: torch.device) -> MPPIPlanner:
         """Per zone: five groups (zone z owns heating z and cooling z). Shared setpoints: one
@@ -210,6 +224,25 @@ class PlanningAgent:
             observation: ``(obs_dim,)``, finite.
         """
         return self.model
+
+    def learn(
+        self,
+        observation: np.ndarray,
+        action: np.ndarray,
+        next_observation: np.ndarray,
+        predicted: np.ndarray,
+        predicted_sigma: np.ndarray,
+    ) -> None:
+        """One executed transition, before the decision on ``next_observation`` (no-op here).
+
+        Args:
+            observation: ``(obs_dim,)`` the observation the action was decided on.
+            action: ``(10,)`` (or ``(2,)`` shared) the setpoints the env applies: the returned
+                action after the env's clipping and conflict rule.
+            next_observation: ``(obs_dim,)`` the observation the step ended with.
+            predicted, predicted_sigma: ``(5,)`` the model's one-step mean and σ (°C) of the
+                zone temperatures for ``action``, made at decision time (NaN if none).
+        """
 
     # -- the contract -------------------------------------------------------------------
     @property
@@ -255,6 +288,9 @@ class PlanningAgent:
         if plans is not None and plans.shape != (n, self.mppi.horizon, self.action_dim):
             plans, starts = None, np.ones(n, bool)
         t0 = time.perf_counter()
+        if n == 1 and not starts[0] and self._pending is not None:
+            self.learn(*self._pending[:2], batch[0], *self._pending[2:])
+        self._pending = None
         actions, records, next_plans = [], [], []
         for row, o in enumerate(batch):
             nominal = None if plans is None or starts[row] else plans[row]
@@ -263,6 +299,14 @@ class PlanningAgent:
             records.append(rec)
             next_plans.append(nxt)
         out = np.stack(actions).astype(np.float32)
+        if n == 1:
+            rec = records[0]
+            self._pending = (
+                batch[0].copy(),
+                applied_action(out[0]),
+                rec["predicted_temperature"],
+                rec["predicted_sigma"],
+            )
         self._last = {
             "fallback": any(r["fallback"] for r in records),
             "fallback_reason": min(
@@ -275,6 +319,17 @@ class PlanningAgent:
             "decision_ms": 1e3 * (time.perf_counter() - t0) / n,
             "planning_errors": self.planning_errors,
         }
+        if n == 1:
+            sigma = records[0]["predicted_sigma"]
+            self._last.update(
+                predicted_temperature=records[0]["predicted_temperature"],
+                predicted_sigma=sigma,
+                flagged=(
+                    np.zeros(N_ZONES, bool)
+                    if self.threshold is None
+                    else np.nan_to_num(sigma, nan=0.0) > self.threshold
+                ),
+            )
         return (out[0] if obs.ndim == 1 else out), (np.stack(next_plans),)
 
     def _when(self, obs: np.ndarray) -> str:
@@ -302,6 +357,8 @@ class PlanningAgent:
                 "fallback_zones": N_ZONES,
                 "n_trajectories": 0,
                 "sigma": float("nan"),
+                "predicted_temperature": np.full(N_ZONES, np.nan),
+                "predicted_sigma": np.full(N_ZONES, np.nan),
             }
 
         start = self.planner.initial_nominal(safe)
@@ -349,9 +406,16 @@ class PlanningAgent:
             action[groups], action[groups + N_ZONES] = safe[groups], safe[groups + N_ZONES]
         if not np.all(np.isfinite(action)):
             return safe, fallback("plan"), start
+        action = np.clip(action, SETPOINT_LOW, SETPOINT_HIGH)
+        try:
+            per_zone = model.inner if isinstance(model, SharedSetpoints) else model
+            predicted, predicted_sigma = self._one_step(per_zone, temps, action, dist[0])
+        except Exception:  # noqa: BLE001 - the prediction is a record, never a reason to fail
+            predicted = predicted_sigma = np.full(N_ZONES, np.nan)
+        predicted[bad_sensor] = predicted_sigma[bad_sensor] = np.nan
         zones = N_ZONES if self.shared_setpoints and len(groups) else len(groups)
         return (
-            np.clip(action, SETPOINT_LOW, SETPOINT_HIGH),
+            action,
             {
                 "fallback": bool(len(groups)),
                 "fallback_reason": (
@@ -360,6 +424,24 @@ class PlanningAgent:
                 "fallback_zones": int(zones),
                 "n_trajectories": int(plan.kept.min()),
                 "sigma": float(plan.first_sigma.min()),
+                "predicted_temperature": predicted,
+                "predicted_sigma": predicted_sigma,
             },
             plan.next_nominal,
+        )
+
+    def _one_step(
+        self, model: DynamicsModel, temps: np.ndarray, action: np.ndarray, disturbance: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The per-zone model's one-step mean and σ ``(5,)`` °C for the action the agent
+        returns, as the env will apply it (per zone, clipped, conflicts resolved)."""
+        device = self.planner.device
+        state = torch.as_tensor(temps, dtype=torch.float32, device=device)[None]
+        act = torch.as_tensor(applied_action(action), dtype=torch.float32, device=device)[None]
+        dist = torch.as_tensor(disturbance, dtype=torch.float32, device=device)
+        with torch.no_grad():
+            mean, var = model.predict(state, act, dist, 0)
+        return (
+            mean[0].double().cpu().numpy(),
+            var[0].clamp_min(0.0).sqrt().double().cpu().numpy(),
         )
