@@ -212,12 +212,27 @@ def _make_clue_no_cb(env: gym.Env, config: Any) -> Agent:
     return CLUEAgent.for_env(env, config)
 
 
+def _make_clue_static(env: gym.Env, config: Any) -> Agent:
+    from agents.clue.agent import CLUEAgent
+
+    if config.online:
+        config = dataclasses.replace(config, online=False)
+    return CLUEAgent.for_env(env, config)
+
+
 _CLUE_SMOKE = {"days": 2, "finetune_iterations": 5, "samples": 32, "horizon": 4, "inducing": 16}
 register_agent(
     "clue",
     _make_clue,
     "agents.clue.agent:CLUEConfig",
-    "CLUE: meta-learned GP dynamics, confidence-filtered MPPI, schedule fallback (7 days data)",
+    "CLUE: meta-learned GP that learns online, confidence-filtered MPPI, schedule fallback",
+    smoke=_CLUE_SMOKE,
+)
+register_agent(
+    "clue-static",
+    _make_clue_static,
+    "agents.clue.agent:CLUEConfig",
+    "CLUE fitted once on its 7 days and never updated (the model the paper starts from)",
     smoke=_CLUE_SMOKE,
 )
 register_agent(

@@ -82,6 +82,17 @@ class CLUEConfig(PlannerFields):
     """Seeds data collection, kernel learning and planning."""
     device: str = "cpu"
     """Torch device of planning ("cuda" where available)."""
+    online: bool = True
+    """Add each executed transition to the data D_B (False: the model fitted on the history
+    stays fixed, "clue-static")."""
+    max_points: int = 1344
+    """The bound on D_B per zone (14 days of 15-minute steps); see :func:`bounded_indices`."""
+    refit_every: int = 96
+    """Online steps between re-fine-tunes of the kernel (and re-translations of ε): a day."""
+    refit_iterations: int = 50
+    """Adam steps of each re-fine-tune, from the current hyperparameters."""
+    keep_informative: int = 96
+    """Of the points a trim drops, the most informative kept (pivoted Cholesky order)."""
 
     def __post_init__(self) -> None:
         if self.kernel not in ("full", "ard"):
@@ -94,6 +105,18 @@ class CLUEConfig(PlannerFields):
             raise ValueError(
                 f"days must be >= 2 (threshold translation holds out days), got {self.days}"
             )
+        if self.refit_every < 1 or self.refit_iterations < 0 or self.keep_informative < 0:
+            raise ValueError(
+                "refit_every must be >= 1, refit_iterations and keep_informative >= 0; got "
+                f"{self.refit_every}, {self.refit_iterations}, {self.keep_informative}"
+            )
+        if self.max_points < self.refit_every + self.keep_informative + 2 * STEPS_PER_DAY:
+            raise ValueError(
+                f"max_points ({self.max_points}) must leave room for a day's growth "
+                f"(refit_every {self.refit_every}), the kept informative points "
+                f"({self.keep_informative}) and two days of recent data "
+                f"({2 * STEPS_PER_DAY}); raise max_points"
+            )
 
 
 def heldout_day_predictions(
@@ -101,23 +124,34 @@ def heldout_day_predictions(
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """Each day of the history predicted by the GP conditioned on the other days.
 
+    Exact, from one Cholesky factorisation: with ``P = (K + σ_n²I)⁻¹`` and ``α = P(y − m)``,
+    the prediction of a held-out block B from the rest is ``y_B − (P_BB)⁻¹α_B`` with noisy
+    covariance ``(P_BB)⁻¹`` (the block form of Rasmussen & Williams' leave-one-out identity,
+    §5.4.2), so the latent variance is its diagonal less σ_n². One O(n³) inverse and a small
+    solve per day, instead of a factorisation per day.
+
     Returns:
         ``abs_error (5, n)`` °C and ``sigma (5, n)`` latent std °C.
     """
-    n = gp.n
-    errors, sigmas = (
-        torch.empty(N_ZONES, n, dtype=torch.float64),
-        torch.empty(N_ZONES, n, dtype=torch.float64),
-    )
-    for start in range(0, n, steps_per_day):
-        test = torch.zeros(n, dtype=torch.bool)
-        test[start : start + steps_per_day] = True
-        fold = GPDynamics(
-            gp.x_raw[:, ~test], gp.y_raw[:, ~test], gp.hyper, gp.standardizer, gp.target
+    n, h, s = gp.n, gp.hyper, gp.standardizer
+    with torch.no_grad():
+        noise = h.noise.detach()
+        k = h.covariance(gp.x, gp.x).detach() + noise[:, None, None] * torch.eye(
+            n, dtype=gp.x.dtype
         )
-        mean, var = fold.predict_exact(gp.x_raw[:, test])
-        errors[:, test] = (mean - gp.y_raw[:, test]).abs()
-        sigmas[:, test] = var.sqrt()
+        precision = torch.cholesky_inverse(torch.linalg.cholesky(k))
+        resid = gp.y - h.prior_mean().detach()[:, None]
+        alpha = (precision @ resid.unsqueeze(-1)).squeeze(-1)
+        mean = torch.empty_like(resid)
+        var = torch.empty_like(resid)
+        for start in range(0, n, steps_per_day):
+            block = slice(start, min(start + steps_per_day, n))
+            cov = torch.cholesky_inverse(torch.linalg.cholesky(precision[:, block, block]))
+            mean[:, block] = resid[:, block] - (cov @ alpha[:, block].unsqueeze(-1)).squeeze(-1)
+            var[:, block] = cov.diagonal(dim1=-2, dim2=-1) - noise[:, None]
+        mean = (mean + h.prior_mean().detach()[:, None]) * s.y_std[:, None] + s.y_mean[:, None]
+        errors = (mean - gp.y_raw).abs()
+        sigmas = var.clamp_min(0.0).sqrt() * s.y_std[:, None]
     return errors, sigmas
 
 
@@ -137,16 +171,36 @@ def _initial_hyper(config: CLUEConfig) -> tuple[KernelHyperparameters, Any, int]
     return hyper, standardizer, config.finetune_iterations
 
 
+def zone_thresholds(gp: GPDynamics, config: CLUEConfig) -> tuple[np.ndarray, np.ndarray]:
+    """ε per zone (Eq. 11 on held-out days of ``gp``'s data) and each zone's held-out one-step
+    RMS error (°C, the scale of the sensor check's residuals).
+
+    Returns:
+        ``epsilon (5,)`` and ``rms_error (5,)``.
+    """
+    errors, sigmas = heldout_day_predictions(gp)
+    epsilon = np.array(
+        [
+            translate_threshold(sigmas[z].numpy(), errors[z].numpy(), config.e_star).epsilon
+            for z in range(N_ZONES)
+        ]
+    )
+    return epsilon, errors.square().mean(-1).sqrt().numpy()
+
+
 class CLUEAgent(PlanningAgent):
     """CLUE (or CLUE w/o CB) for the five-zone env; see the module docstring.
 
     Args:
-        gp: the fitted GP dynamics model.
+        gp: the fitted GP dynamics model (its data are D_B as it starts).
         power: the planning reward's power model.
         epsilon: the first-step σ threshold per zone ``(5,)`` (°C), or one for all.
         config: the agent's config.
         forecast_steps: F of the env's observations.
         reward_mode: the env's reward mode.
+        shared_setpoints: act with 2 values.
+        rms_error: ``(5,)`` held-out one-step RMS error per zone, °C (the sensor check's
+            residual scale); None keeps the planning agent's default.
     """
 
     def __init__(
@@ -158,14 +212,10 @@ class CLUEAgent(PlanningAgent):
         forecast_steps: int = 20,
         reward_mode: str = "clue",
         shared_setpoints: bool = False,
+        rms_error: np.ndarray | None = None,
     ) -> None:
-        self.gp, self.config = gp, config
-        self.epsilon = np.broadcast_to(np.asarray(epsilon, dtype=np.float64), (N_ZONES,)).copy()
-        self.posterior = PlanningPosterior(gp, inducing=config.inducing, device=config.device)
-        if config.confidence:  # the filter's decisions stay exact, most rows skip the K·n² term
-            self.posterior.certify = torch.as_tensor(
-                self.epsilon, dtype=self.posterior.dtype, device=self.posterior.device
-            )
+        self.config = config
+        self._install(gp, epsilon)
         super().__init__(
             self.posterior,
             power,
@@ -178,6 +228,115 @@ class CLUEAgent(PlanningAgent):
             config.device,
             config.comfort_margin,
         )
+        if rms_error is not None:
+            self.residual_scale = np.asarray(rms_error, dtype=np.float64).copy()
+        #: D_B in time order (raw inputs ``(5, n, 8)``, targets ``(5, n)``); the posterior
+        #: conditions on all of it
+        self.data_x, self.data_y = gp.x_raw, gp.y_raw
+        #: online transitions added, re-fine-tunes done, transitions skipped (bad readings)
+        self.added, self.refits, self.skipped = 0, 0, 0
+        self._since_refit = 0
+
+    def _install(self, gp: GPDynamics, epsilon: float | np.ndarray) -> None:
+        """Plan with ``gp`` and the threshold ``epsilon`` from now on."""
+        config = self.config
+        self.gp = gp
+        self.epsilon = np.broadcast_to(np.asarray(epsilon, dtype=np.float64), (N_ZONES,)).copy()
+        self.posterior = PlanningPosterior(
+            gp,
+            inducing=config.inducing,
+            device=config.device,
+            capacity=config.max_points if config.online else None,
+        )
+        if config.confidence:  # the filter's decisions stay exact, most rows skip the K·n² term
+            self.posterior.certify = torch.as_tensor(
+                self.epsilon, dtype=self.posterior.dtype, device=self.posterior.device
+            )
+        self.model = self.posterior
+        self.threshold = self.epsilon.copy() if config.confidence else None
+
+    # -- learning online ----------------------------------------------------------------
+    def learn(
+        self,
+        observation: np.ndarray,
+        action: np.ndarray,
+        next_observation: np.ndarray,
+        predicted: np.ndarray,
+        predicted_sigma: np.ndarray,
+    ) -> None:
+        """Online CLUE: the executed transition joins D_B (skipped when a reading at either end
+        is not finite, is outside the observation space, or comes from a distrusted zone,
+        since a bad reading would teach the model wrong physics); every ``refit_every``
+        additions the kernel is re-fine-tuned and ε re-translated (:meth:`refit`)."""
+        if not self.config.online:
+            return
+        rows = np.stack([observation, next_observation])
+        temps = self.layout.get(rows, "zone_temperature")
+        distrusted = np.asarray(getattr(self, "distrusted", np.zeros(N_ZONES, bool)))
+        if (
+            not np.all(np.isfinite(rows))
+            or np.any((temps < self._temp_low) | (temps > self._temp_high))
+            or distrusted.any()
+        ):
+            self.skipped += 1
+            return
+        x, y = transitions(
+            observation[None], np.asarray(action)[None], temps[1:], self.forecast_steps
+        )
+        self.data_x = torch.cat([self.data_x, x], dim=1)
+        self.data_y = torch.cat([self.data_y, y], dim=1)
+        self.added += 1
+        self._since_refit += 1
+        if (
+            self._since_refit >= self.config.refit_every
+            or self.posterior.n >= self.posterior.capacity
+        ):
+            self.refit()
+        else:
+            self.posterior.append(x[:, 0], y[:, 0])
+
+    def refit(self) -> None:
+        """Trim D_B to its bound (:func:`agents.clue.online.bounded_indices`), re-fine-tune the
+        kernel from the current hyperparameters (``refit_iterations`` Adam steps on the same
+        loss), re-translate ε on held-out days of the trimmed D_B, and plan with the result."""
+        import copy
+
+        from agents.clue.online import bounded_indices
+
+        c = self.config
+        x_std = self.gp.standardizer.inputs(self.data_x)
+        keep = bounded_indices(
+            self.gp.hyper, x_std, c.max_points - c.refit_every, c.keep_informative
+        )
+        self.data_x, self.data_y = self.data_x[:, keep], self.data_y[:, keep]
+        gp = GPDynamics(
+            self.data_x,
+            self.data_y,
+            copy.deepcopy(self.gp.hyper),
+            self.gp.standardizer,
+            self.gp.target,
+        )
+        self.refits += 1
+        if c.refit_iterations:
+            gp.learn_kernel(
+                c.refit_iterations,
+                lr=c.learning_rate,
+                loss=c.loss,
+                seed=c.seed * 1_000_003 + self.refits,
+            )
+        epsilon, rms = zone_thresholds(gp, c)
+        self._install(gp, epsilon)
+        self.residual_scale = rms
+        self._since_refit = 0
+
+    def decision_extras(self) -> dict[str, Any]:
+        """``e_star`` (°C), ``dataset_points`` (D_B's size after this step's addition) and
+        ``refits`` (re-fine-tunes so far) for ``last_decision``."""
+        return {
+            "e_star": float(self.config.e_star),
+            "dataset_points": int(self.posterior.n),
+            "refits": int(self.refits),
+        }
 
     # -- construction -------------------------------------------------------------------
     @classmethod
@@ -202,19 +361,15 @@ class CLUEAgent(PlanningAgent):
             seed=config.seed,
             progress=progress,
         )
-        errors, sigmas = heldout_day_predictions(gp)
-        epsilon = np.array(
-            [
-                translate_threshold(sigmas[z].numpy(), errors[z].numpy(), config.e_star).epsilon
-                for z in range(N_ZONES)
-            ]
-        )
+        epsilon, rms = zone_thresholds(gp, config)
         temps = observation_layout(data.forecast_steps).get(data.observations, "zone_temperature")
         outdoor = observation_layout(data.forecast_steps).get(
             data.observations, "outdoor_temperature"
         )
         power = EffortPowerModel.fit(temps, data.actions, outdoor, data.power_w)
-        return cls(gp, power, epsilon, config, data.forecast_steps, reward_mode, shared_setpoints)
+        return cls(
+            gp, power, epsilon, config, data.forecast_steps, reward_mode, shared_setpoints, rms
+        )
 
     @classmethod
     def for_env(cls, env: Any, config: CLUEConfig = CLUEConfig(), progress: bool = False) -> Self:
@@ -257,8 +412,9 @@ class CLUEAgent(PlanningAgent):
                 "epsilon": torch.as_tensor(self.epsilon),
                 "hyper": self.gp.hyper.state_dict(),
                 "standardizer": self.gp.standardizer.state_dict(),
-                "x": self.gp.x_raw,
-                "y": self.gp.y_raw,
+                "x": self.data_x,
+                "y": self.data_y,
+                "rms_error": torch.as_tensor(self.residual_scale),
                 "power": self.power.state_dict(),
             },
             Path(path),
@@ -284,10 +440,11 @@ class CLUEAgent(PlanningAgent):
             blob["forecast_steps"],
             blob["reward_mode"],
             blob["shared_setpoints"],
+            blob["rms_error"].numpy() if "rms_error" in blob else None,
         )
 
     def __repr__(self) -> str:
         return (
             f"CLUEAgent(confidence={self.config.confidence}, epsilon={self.epsilon.round(3)}, "
-            f"n={self.gp.n}, prior={self.config.prior!r})"
+            f"n={self.posterior.n}, online={self.config.online}, prior={self.config.prior!r})"
         )

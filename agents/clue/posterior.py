@@ -81,6 +81,22 @@ def _inverse_transpose(chol: torch.Tensor) -> torch.Tensor:
     return torch.linalg.solve_triangular(chol, eye, upper=False).transpose(-1, -2)
 
 
+def _augmented(z: torch.Tensor) -> torch.Tensor:
+    """``log₂e·[z, 1, −½‖z‖²]ᵀ`` ``(5, d + 2, n)`` of mapped inputs ``z (5, n, d)``: log₂e
+    folded in, so the kernel is exp2 of one product (exp2 runs 4x faster than exp in this
+    torch build, at the same accuracy)."""
+    return math.log2(math.e) * torch.cat(
+        [z, torch.ones_like(z[..., :1]), -0.5 * (z**2).sum(-1, keepdim=True)], dim=-1
+    ).transpose(-1, -2)
+
+
+def _psd_root(a: torch.Tensor) -> torch.Tensor:
+    """A factor R with ``R Rᵀ = a`` for symmetric PSD ``a (..., m, m)`` (negative rounding
+    eigenvalues clipped to 0)."""
+    evals, evecs = torch.linalg.eigh(a)
+    return evecs * evals.clamp_min(0.0).sqrt().unsqueeze(-2)
+
+
 def _reduction(k: torch.Tensor, chol_t: torch.Tensor) -> torch.Tensor:
     """``k (K + σ_n²I)⁻¹ kᵀ = ‖k L⁻ᵀ‖²`` per row (the exact Eq. 5 term), for kernel rows
     ``k (..., K, n)`` and the upper factor ``chol_t = Lᵀ (..., n, n)``."""
@@ -108,9 +124,11 @@ class PlanningPosterior:
         exact_steps: int = 1,
         device: torch.device | str = "cpu",
         dtype: torch.dtype = torch.float32,
+        capacity: int | None = None,
     ) -> None:
         self.exact_steps = exact_steps
         self.device, self.dtype = torch.device(device), dtype
+        self.capacity = max(gp.n, capacity or gp.n)
         with torch.no_grad():
             self._precompute(gp, inducing, variance_inducing)
 
@@ -151,24 +169,40 @@ class PlanningPosterior:
         # θ_scale folded into the weights: k = θ_scale·e, so mean = e·(θ α) and the variance
         # reduction is ‖e·(θ L⁻ᵀ)‖², a triangular solve against Lᵀ/θ (half a dense product).
         sc = scale[:, None, None]
-        # log₂e folded in: the kernel is exp2 of one product (exp2 runs 4x faster than exp
-        # in this torch build, at the same accuracy).
-        z_aug = math.log2(math.e) * torch.cat(
-            [z, torch.ones_like(z[..., :1]), -0.5 * (z**2).sum(-1, keepdim=True)], dim=-1
-        ).transpose(-1, -2)  # (5, d + 2, n)
-        self.z_aug = z_aug.contiguous().to(self.device, self.dtype)
-        self.zu_aug = z_aug[..., :m].contiguous().to(self.device, self.dtype)
-        self.scale, self.alpha = (
-            scale.to(self.device, self.dtype),
-            (scale[:, None] * alpha).to(self.device, self.dtype),
-        )
-        self.chol_t = (chol.transpose(-1, -2) / sc).to(self.device, self.dtype)
+        self.zu_aug = _augmented(z[:, :m]).contiguous().to(self.device, self.dtype)
+        self.scale = scale.to(self.device, self.dtype)
         self.subset_chol_inv_t = (sc * _inverse_transpose(subset_chol)).to(self.device, self.dtype)
+        self.var_root = (sc * var_root).to(self.device, self.dtype)  # (5, m_v, m_v)
+        # The exact part lives in buffers of `capacity` points, filled to n, so that
+        # :meth:`append` extends it in place (the planning tensors are views of the first n).
+        zones, cap, dt = k.shape[0], self.capacity, self.dtype
+        self._z = torch.zeros(zones, cap, z.shape[-1], dtype=k.dtype)
+        self._resid = torch.zeros(zones, cap, dtype=k.dtype)
+        self._chol = torch.zeros(zones, cap, cap, dtype=k.dtype)
+        self._chol_inv = torch.zeros(zones, cap, cap, dtype=k.dtype)  # L⁻¹, lower
+        self._z[:, :n], self._resid[:, :n], self._chol[:, :n, :n] = z, resid.squeeze(-1), chol
+        self._chol_inv[:, :n, :n] = _inverse_transpose(chol).transpose(-1, -2)
+        self._z_aug_buf = torch.zeros(zones, z.shape[-1] + 2, cap, dtype=dt, device=self.device)
+        self._z_aug_buf[..., :n] = _augmented(z).to(self.device, dt)
+        self._alpha_buf = torch.zeros(zones, cap, dtype=dt, device=self.device)
+        self._alpha_buf[:, :n] = (scale[:, None] * alpha).to(self.device, dt)
+        self._chol_t_buf = torch.zeros(zones, cap, cap, dtype=dt, device=self.device)
+        self._chol_t_buf[:, :n, :n] = (chol.transpose(-1, -2) / sc).to(self.device, dt)
         # Rows the bound cannot clear are a few hundred per zone, where a dense product with
         # L⁻ᵀ beats the triangular solve on two threads; all rows (no filter) use the solve.
-        self.chol_inv_t = (sc * _inverse_transpose(chol)).to(self.device, self.dtype)
+        self._chol_inv_t_buf = torch.zeros(zones, cap, cap, dtype=dt, device=self.device)
+        self._chol_inv_t_buf[:, :n, :n] = (sc * _inverse_transpose(chol)).to(self.device, dt)
+        # DTC's sufficient statistics over the m inducing inputs, which a new point only adds
+        # to: A = K_uu + K_uf K_fu/σ_n² and c = K_uf (y − m).
+        k_uf = k[:, :m]
+        self._k_uu = k_uf[..., :m] + 1e-8 * sc * torch.eye(m, dtype=k.dtype)
+        self._dtc_a = self._k_uu + k_uf @ k_uf.transpose(-1, -2) / noise[:, None, None]
+        self._dtc_c = (k_uf @ resid).squeeze(-1)
         self.beta = (scale[:, None] * beta).to(self.device, self.dtype)  # (5, m)
-        self.var_root = (sc * var_root).to(self.device, self.dtype)  # (5, m_v, m_v)
+        self._f, self._noise, self._scale64, self._mean0 = f, noise, scale, mean0
+        self._standardizer = s
+        self.n = n
+        self._publish()
         self.prior_mean = mean0.to(self.device, self.dtype)
         self.y_mean, self.y_std = (
             s.y_mean.to(self.device, self.dtype),
@@ -177,6 +211,78 @@ class PlanningPosterior:
         self.n_inducing, self.n_variance_inducing, self.n_certify = m, mv, mc
         self.certify: torch.Tensor | None = None
         self.change = gp.target == "change"
+
+    def _publish(self) -> None:
+        """The planning tensors: views of the first n points of the buffers."""
+        n = self.n
+        self.z_aug = self._z_aug_buf[..., :n]
+        self.alpha = self._alpha_buf[:, :n]
+        self.chol_t = self._chol_t_buf[:, :n, :n]
+        self.chol_inv_t = self._chol_inv_t_buf[:, :n, :n]
+
+    @torch.no_grad()
+    def append(self, x_raw: torch.Tensor, y_raw: torch.Tensor) -> None:
+        """Condition on one more transition per zone, in O(n²): the exact posterior of the
+        first step grows by a rank-one Cholesky extension; the sparse steps keep their
+        inducing inputs and add the point to DTC's sufficient statistics.
+
+        With ``L`` the Cholesky factor of ``K + σ_n²I`` and ``k`` the new point's covariances,
+        the extended factor is ``[[L, 0], [lᵀ, d]]`` with ``l = L⁻¹k`` and
+        ``d = √(θ_scale + σ_n² − ‖l‖²)``, and its inverse gains the row ``[−lᵀL⁻¹/d, 1/d]``;
+        ``α = L⁻ᵀL⁻¹(y − m)`` is then recomputed from ``L⁻¹`` (two O(n²) products). Equal to a
+        refit on the same points up to rounding (tested); the pivot order of the first
+        points, and so the inducing inputs and the certify subset, stay those of the fit.
+
+        Args:
+            x_raw: ``(5, 8)`` raw inputs (:func:`agents.features.transitions` layout).
+            y_raw: ``(5,)`` raw targets.
+
+        Raises:
+            ValueError: the buffers are full (``capacity`` points); refit to trim.
+        """
+        n = self.n
+        if n >= self.capacity:
+            raise ValueError(
+                f"the posterior holds its capacity of {self.capacity} points; refit on a "
+                f"trimmed dataset (a new PlanningPosterior) before appending more"
+            )
+        s = self._standardizer
+        x = s.inputs(x_raw.double().unsqueeze(1)).squeeze(1)  # (5, d)
+        y = s.targets(y_raw.double().unsqueeze(1)).squeeze(1)  # (5,)
+        z_new = (x.unsqueeze(1) @ self._f).squeeze(1)  # (5, d)
+        scale, noise = self._scale64, self._noise
+        sq = (self._z[:, :n] - z_new[:, None]).square().sum(-1)
+        k_new = scale[:, None] * torch.exp(-0.5 * sq)  # (5, n)
+        chol_inv = self._chol_inv[:, :n, :n]
+        l_row = (chol_inv @ k_new.unsqueeze(-1)).squeeze(-1)  # (5, n)
+        d = (scale + noise - l_row.square().sum(-1)).clamp_min(1e-12 * scale).sqrt()  # (5,)
+        inv_row = -(l_row.unsqueeze(1) @ chol_inv).squeeze(1) / d[:, None]
+        self._z[:, n], self._resid[:, n] = z_new, y - self._mean0
+        self._chol[:, n, :n], self._chol[:, n, n] = l_row, d
+        self._chol_inv[:, n, :n], self._chol_inv[:, n, n] = inv_row, 1.0 / d
+        full_inv = self._chol_inv[:, : n + 1, : n + 1]
+        resid = self._resid[:, : n + 1].unsqueeze(-1)
+        alpha = (full_inv.transpose(-1, -2) @ (full_inv @ resid)).squeeze(-1)
+        dev, dt = self.device, self.dtype
+        sc = scale[:, None]
+        self._z_aug_buf[..., n] = _augmented(z_new.unsqueeze(1)).squeeze(-1).to(dev, dt)
+        self._alpha_buf[:, : n + 1] = (sc * alpha).to(dev, dt)
+        self._chol_t_buf[:, : n + 1, n] = (self._chol[:, n, : n + 1] / sc).to(dev, dt)
+        self._chol_inv_t_buf[:, : n + 1, n] = (sc * self._chol_inv[:, n, : n + 1]).to(dev, dt)
+        m, mv = self.n_inducing, self.n_variance_inducing
+        k_u = k_new[:, :m]
+        self._dtc_a += k_u.unsqueeze(-1) * k_u.unsqueeze(-2) / noise[:, None, None]
+        self._dtc_c += k_u * (y - self._mean0)[:, None]
+        sigma = torch.cholesky_inverse(torch.linalg.cholesky(self._dtc_a))
+        beta = (sigma @ self._dtc_c.unsqueeze(-1)).squeeze(-1) / noise[:, None]
+        self.beta = (sc * beta).to(dev, dt)
+        # The variance's first m_v inducing inputs: A's leading block is theirs.
+        sigma_v = torch.cholesky_inverse(torch.linalg.cholesky(self._dtc_a[:, :mv, :mv]))
+        k_vv = self._k_uu[:, :mv, :mv]
+        root = _psd_root(torch.cholesky_inverse(torch.linalg.cholesky(k_vv)) - sigma_v)
+        self.var_root = (scale[:, None, None] * root).to(dev, dt)
+        self.n = n + 1
+        self._publish()
 
     def certified_variance(self, k: torch.Tensor, threshold: torch.Tensor) -> torch.Tensor:
         """Latent variance ``(5, K)`` that decides ``σ > threshold`` exactly, cheaply.
@@ -223,9 +329,7 @@ class PlanningPosterior:
     def _dtc_variance(self, k_uf, noise, scale):
         """A factor R ``(5, m_v, m_v)`` with ``R Rᵀ = K_uu⁻¹ − Σ`` (the DTC variance term)."""
         sigma, k_uu = self._dtc_sigma(k_uf, noise, scale)
-        a = torch.cholesky_inverse(torch.linalg.cholesky(k_uu)) - sigma
-        evals, evecs = torch.linalg.eigh(a)
-        return evecs * evals.clamp_min(0.0).sqrt().unsqueeze(-2)
+        return _psd_root(torch.cholesky_inverse(torch.linalg.cholesky(k_uu)) - sigma)
 
     def _mapped(
         self, disturbance: torch.Tensor, state: torch.Tensor, action: torch.Tensor

@@ -244,6 +244,11 @@ class PlanningAgent:
                 zone temperatures for ``action``, made at decision time (NaN if none).
         """
 
+    def decision_extras(self) -> dict[str, Any]:
+        """Agent-specific entries of ``last_decision`` (none here; online CLUE reports its
+        data's size)."""
+        return {}
+
     # -- the contract -------------------------------------------------------------------
     @property
     def last_decision(self) -> dict[str, Any] | None:
@@ -330,6 +335,7 @@ class PlanningAgent:
                     else np.nan_to_num(sigma, nan=0.0) > self.threshold
                 ),
             )
+        self._last.update(self.decision_extras())
         return (out[0] if obs.ndim == 1 else out), (np.stack(next_plans),)
 
     def _when(self, obs: np.ndarray) -> str:

@@ -12,7 +12,10 @@ from agents.data import collect
 from agents.rule_based import DefaultSchedule
 from envs import FiveZoneEnv
 
-SMALL = CLUEConfig(days=2, finetune_iterations=5, samples=32, horizon=4, inducing=16)
+# Static (online=False): these tests call predict out of order, which online CLUE would learn from.
+SMALL = CLUEConfig(
+    days=2, finetune_iterations=5, samples=32, horizon=4, inducing=16, online=False
+)
 
 
 @pytest.fixture(scope="module")
