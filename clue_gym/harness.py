@@ -223,7 +223,10 @@ def run_episodes(
     Returns:
         One row per step: ``episode``, ``step``, ``timestamp``, the flattened ``info``
         (per-zone arrays as ``<key>_<z>``), the requested ``action_<name>`` values,
-        ``decision_ms`` and ``decision_<key>`` from ``last_decision``.
+        ``decision_ms`` and ``decision_<key>`` from ``last_decision`` (its 1-D arrays as
+        ``decision_<key>_1..n``). The decision columns of row t are the decision made for step
+        t, so ``decision_predicted_temperature_<z>`` of row t predicts ``zone_temperature_<z>``
+        of the same row (the temperature step t ends at).
     """
     from tqdm.auto import tqdm
 
@@ -274,25 +277,39 @@ def _flatten_info(info: Mapping[str, Any]) -> dict[str, Any]:
         if key == "timestamp":
             out[key] = np.datetime64(value, "ns")
             continue
-        array = np.asarray(value)
-        if array.ndim == 0 and array.dtype.kind in "biuf":
-            out[key] = array.item()
-        elif array.ndim == 1 and array.dtype.kind in "biuf":
-            out.update({f"{key}_{z}": v for z, v in enumerate(array.tolist(), start=1)})
+        out.update(_flat_columns(key, value))
     return out
 
 
+def _flat_columns(key: str, value: Any) -> dict[str, Any]:
+    """A numeric or bool scalar as ``{key: value}``, a 1-D one as ``{key_1: .., key_n: ..}``
+    (zones count from 1); anything else (text, 2-D arrays, objects) as ``{}``."""
+    array = np.asarray(value)
+    if array.dtype.kind not in "biuf":
+        return {}
+    if array.ndim == 0:
+        return {key: array.item()}
+    if array.ndim == 1:
+        return {f"{key}_{z}": v for z, v in enumerate(array.tolist(), start=1)}
+    return {}
+
+
 def _decision_columns(agent: Agent) -> dict[str, Any]:
+    """``last_decision`` as ``decision_<key>`` columns: text and numeric or bool scalars as
+    they are, 1-D numeric or bool arrays (per-zone records such as ``predicted_temperature``
+    or ``flagged``) as ``decision_<key>_1..n``; other values are left out."""
     if not isinstance(agent, SupportsLastDecision):
         return {}
     record = agent.last_decision
     if not record:
         return {}
-    return {
-        f"decision_{k}": v
-        for k, v in record.items()
-        if isinstance(v, bool | int | float | str | np.generic)
-    }
+    out: dict[str, Any] = {}
+    for key, value in record.items():
+        if isinstance(value, str):
+            out[f"decision_{key}"] = value
+        else:
+            out.update(_flat_columns(f"decision_{key}", value))
+    return out
 
 
 def _to_frame(rows: list[dict[str, Any]]) -> pd.DataFrame:

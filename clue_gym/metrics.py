@@ -15,6 +15,14 @@ column                       meaning
 ``decision_fallback``        (optional) the agent fell back to its safe controller (bool)
 ``clipped_actions``          (optional) action elements the env clipped into range
 ``setpoint_conflicts``       (optional) zones where the env resolved heating ≥ cooling
+``zone_temperature_<z>``     (optional) zone z's air temperature at the step's end, °C
+``decision_predicted_``      (optional) the agent's one-step prediction, made when deciding
+``temperature_<z>``          the step, of ``zone_temperature_<z>`` of the same row, °C (NaN:
+                             none; :class:`agents.planning.agent.PlanningAgent`)
+``decision_flagged_<z>``     (optional) the agent's confidence filter flagged zone z (bool)
+``decision_e_star``          (optional) e*, the model error (°C) the agent accepts
+``decision_fallback_``       (optional) why the agent fell back (one of
+``reason``                   :data:`agents.planning.agent.FALLBACK_REASONS`, ``"none"``)
 ===========================  ================================================================
 
 Conventions (stated once, used everywhere):
@@ -29,6 +37,22 @@ Conventions (stated once, used everywhere):
   in K·h, by the rectangle rule (each step's end-of-step violation times the step length).
 * Extensive quantities (reward, energy, K·h, clipped actions, conflicts) are per-episode means;
   rates pool all zone-steps of all episodes.
+* The flag's quality (issue #15, the filter "σ > ε" judged on the episode itself): a zone-step
+  counts where both the prediction and the realised temperature are finite (a zone whose
+  sensor failed has no prediction). Its one-step error is |predicted − realised|; it is
+  *large* when the error exceeds e* strictly, e* being ``decision_e_star`` of that step, or
+  :data:`DEFAULT_FLAG_E_STAR` = 0.5 °C (the paper's smallest e*) for an agent that reports
+  none. Precision is NaN when nothing is flagged, recall NaN when no error is large, as in
+  :mod:`agents.clue.threshold`; an agent without a filter flags nothing, so its precision is
+  NaN and its recall 0. The counts behind them (``flag_n``, ``flag_count``,
+  ``flag_positives``) are totals over all episodes, the denominators of the pooled rates.
+  Without the prediction columns (rule-based agents, logs written before them) every flag
+  field is NaN.
+* Fallback reasons: ``fallback_<reason>_rate`` is the fraction of steps whose
+  ``decision_fallback_reason`` is ``<reason>``, one per reason of
+  :data:`agents.planning.agent.FALLBACK_REASONS` but ``"none"`` (so they sum with the
+  no-fallback share to 1). They exist only for an agent that reports reasons: for others,
+  and for records written before them, :meth:`Metrics.fallback_reason_rate` is NaN.
 """
 
 from __future__ import annotations
@@ -36,12 +60,13 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 import pandas as pd
 
 __all__ = [
+    "DEFAULT_FLAG_E_STAR",
     "DEFAULT_TOLERANCE_K",
     "Comparison",
     "Metrics",
@@ -54,6 +79,12 @@ _REQUIRED = ("episode", "reward", "energy_kwh")
 
 DEFAULT_TOLERANCE_K = 0.01
 """Default violation tolerance, K (see the module docstring for why not 0.0)."""
+
+DEFAULT_FLAG_E_STAR = 0.5
+"""e* (°C) the flag is judged against when the log has no ``decision_e_star``: the smallest
+model error of the paper's Table III (:data:`agents.clue.threshold.PAPER_E_STARS`)."""
+
+_REASON_KEY = re.compile(r"^fallback_(\w+)_rate$")
 
 
 @dataclass(frozen=True)
@@ -94,13 +125,40 @@ class Metrics:
     """Zone-steps where the env resolved heating ≥ cooling setpoints, per episode."""
     tolerance: float
     """The violation tolerance (K) the rates were computed with."""
+    flag_e_star: float = math.nan
+    """e* (°C) the flag was judged against: mean ``decision_e_star``, else
+    :data:`DEFAULT_FLAG_E_STAR` (NaN without predictions)."""
+    one_step_mae: float = math.nan
+    """Mean |predicted − realised| zone temperature one step ahead, °C (NaN: no prediction)."""
+    flag_precision: float = math.nan
+    """Flagged zone-steps whose error was large / flagged zone-steps (NaN if none flagged)."""
+    flag_recall: float = math.nan
+    """Flagged large errors / large errors (NaN if no error was large)."""
+    flag_accuracy: float = math.nan
+    """Zone-steps where the flag matched "error > e*" / zone-steps judged."""
+    flag_positives: float = math.nan
+    """Zone-steps with error > e*, total over episodes."""
+    flag_count: float = math.nan
+    """Flagged zone-steps, total over episodes."""
+    flag_n: float = math.nan
+    """Zone-steps judged (finite prediction and realised temperature), total over episodes."""
+    fallback_reason_rates: tuple[tuple[str, float], ...] = ()
+    """``(reason, fraction of steps)`` per fallback reason but ``"none"``; empty for an agent
+    that reports no reasons (see the module docstring)."""
+
+    def fallback_reason_rate(self, reason: str) -> float:
+        """The fraction of steps that fell back for ``reason`` (NaN if it was not recorded)."""
+        return dict(self.fallback_reason_rates).get(reason, math.nan)
 
     def to_dict(self) -> dict[str, float | int]:
-        """Flat mapping; the per-zone tuple becomes ``discomfort_kh_zone<z>`` keys."""
+        """Flat mapping; the per-zone tuple becomes ``discomfort_kh_zone<z>`` keys and the
+        fallback reasons ``fallback_<reason>_rate`` keys."""
         out = asdict(self)
         per_zone = out.pop("discomfort_kh_per_zone")
         for z, value in enumerate(per_zone, start=1):
             out[f"discomfort_kh_zone{z}"] = value
+        for reason, rate in out.pop("fallback_reason_rates"):
+            out[f"fallback_{reason}_rate"] = rate
         return out
 
 
@@ -190,6 +248,8 @@ def compute_metrics(
         clipped_actions=_per_episode(log, "clipped_actions", n_episodes),
         setpoint_conflicts=_per_episode(log, "setpoint_conflicts", n_episodes),
         tolerance=float(tolerance),
+        **_flag_quality(log),
+        fallback_reason_rates=_reason_rates(log),
     )
 
 
@@ -206,11 +266,31 @@ def compare(metrics: Metrics, baseline: Metrics) -> Comparison:
 
 
 def metrics_from_dict(values: Mapping[str, float | int]) -> Metrics:
-    """Inverse of :meth:`Metrics.to_dict` (e.g. to read a result JSON back)."""
+    """Inverse of :meth:`Metrics.to_dict` (e.g. to read a result JSON back).
+
+    None (a result JSON's NaN) reads as NaN; fields a record written before them lacks (the
+    flag's quality, the fallback reasons) read as NaN and no reasons.
+
+    Raises:
+        ValueError: a key that is no metric (the message names it).
+    """
     values = {k: (math.nan if v is None else v) for k, v in values.items()}
     zones = sorted(k for k in values if k.startswith("discomfort_kh_zone"))
     per_zone = tuple(float(values.pop(k)) for k in sorted(zones, key=lambda k: int(k[18:])))
-    return Metrics(discomfort_kh_per_zone=per_zone, **values)  # type: ignore[arg-type]
+    reasons = tuple(
+        (m.group(1), float(values.pop(k))) for k in list(values) if (m := _REASON_KEY.match(k))
+    )
+    unknown = sorted(set(values) - {f.name for f in fields(Metrics)})
+    if unknown:
+        raise ValueError(
+            f"not metrics of clue_gym.metrics.Metrics: {unknown}; pass the dict "
+            f"Metrics.to_dict() wrote (a result JSON's 'metrics')"
+        )
+    return Metrics(
+        discomfort_kh_per_zone=per_zone,
+        fallback_reason_rates=reasons,
+        **values,  # type: ignore[arg-type]
+    )
 
 
 def _stat(values: np.ndarray, fn) -> float:
@@ -233,3 +313,68 @@ def _per_episode(log: pd.DataFrame, column: str, n_episodes: int) -> float:
 
 def _ratio(value: float, reference: float) -> float:
     return value / reference if reference and math.isfinite(reference) else math.nan
+
+
+def _flag_quality(log: pd.DataFrame) -> dict[str, float]:
+    """The flag fields of :class:`Metrics` (all NaN without prediction columns)."""
+    predicted_cols = zone_columns(log, "decision_predicted_temperature")
+    realised_cols = zone_columns(log, "zone_temperature")
+    flagged_cols = zone_columns(log, "decision_flagged")
+    if not predicted_cols:
+        return {}
+    if len(realised_cols) != len(predicted_cols) or len(flagged_cols) != len(predicted_cols):
+        raise ValueError(
+            f"the log has {len(predicted_cols)} decision_predicted_temperature_<z> columns but "
+            f"{len(realised_cols)} zone_temperature_<z> and {len(flagged_cols)} "
+            f"decision_flagged_<z>; log one of each per zone (clue_gym.harness.evaluate does)"
+        )
+    predicted = log[predicted_cols].apply(pd.to_numeric, errors="coerce").to_numpy(float)
+    realised = log[realised_cols].to_numpy(float)
+    flagged = _bools(log[flagged_cols])  # (n_steps, n_zones)
+    e_star = (
+        pd.to_numeric(log["decision_e_star"], errors="coerce").to_numpy(float)
+        if "decision_e_star" in log
+        else np.full(len(log), DEFAULT_FLAG_E_STAR)
+    )
+    e_star = np.where(np.isfinite(e_star), e_star, DEFAULT_FLAG_E_STAR)
+    judged = np.isfinite(predicted) & np.isfinite(realised)
+    error = np.abs(predicted - realised)[judged]
+    large = error > np.broadcast_to(e_star[:, None], judged.shape)[judged]
+    flag = flagged[judged]
+    n, count, positives = int(judged.sum()), int(flag.sum()), int(large.sum())
+    hits = int((flag & large).sum())
+    return {
+        "flag_e_star": float(e_star.mean()) if len(e_star) else math.nan,
+        "one_step_mae": float(error.mean()) if n else math.nan,
+        "flag_precision": hits / count if count else math.nan,
+        "flag_recall": hits / positives if positives else math.nan,
+        "flag_accuracy": float((flag == large).mean()) if n else math.nan,
+        "flag_positives": float(positives),
+        "flag_count": float(count),
+        "flag_n": float(n),
+    }
+
+
+def _bools(frame: pd.DataFrame) -> np.ndarray:
+    """Bool columns as ``(n_rows, n_cols)`` bool, also as read back from CSV text ("True",
+    "False"); blanks and anything else are False."""
+    if all(dtype.kind == "b" for dtype in frame.dtypes):
+        return frame.to_numpy(bool)
+    text = frame.astype(str).apply(lambda column: column.str.lower())
+    return text.isin(("true", "1", "1.0")).to_numpy(bool)
+
+
+def _reason_rates(log: pd.DataFrame) -> tuple[tuple[str, float], ...]:
+    """``(reason, fraction of steps)`` per fallback reason but ``"none"``; ``()`` without a
+    ``decision_fallback_reason`` column. The reasons are the planning agent's own list, read
+    only here: a log with reasons comes from a planning agent, so torch is loaded already."""
+    if "decision_fallback_reason" not in log:
+        return ()
+    from agents.planning.agent import FALLBACK_REASONS
+
+    reasons = log["decision_fallback_reason"].astype(str)
+    return tuple(
+        (reason, float((reasons == reason).mean()) if len(log) else math.nan)
+        for reason in FALLBACK_REASONS
+        if reason != "none"
+    )

@@ -16,7 +16,7 @@ from agents import DefaultSchedule, SinergymRBC
 from clue_gym.agent import Agent, SupportsLastDecision
 from clue_gym.agents_registry import UnknownAgentError
 from clue_gym.harness import EnvOptions, evaluate, parse_period
-from clue_gym.metrics import compute_metrics
+from clue_gym.metrics import DEFAULT_FLAG_E_STAR, compute_metrics
 from clue_gym.results import read_log
 
 ENV_ID = "CLUE-5Zone-Pittsburgh-v0"
@@ -49,6 +49,35 @@ class FlaggingAgent:
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         self._last = {"fallback": self.calls % 2 == 0, "sigma": 0.1 * self.calls}
+        self.calls += 1
+        return self.inner.predict(observation, state, episode_start, deterministic)
+
+
+class ArrayRecordAgent:
+    """DefaultSchedule whose ``last_decision`` holds scalars, text, per-zone arrays and values
+    the log cannot hold (a 2-D array, None, a list of text)."""
+
+    def __init__(self, env: gym.Env) -> None:
+        self.inner = DefaultSchedule.for_env(env)
+        self.calls = 0
+        self._last: dict[str, object] | None = None
+
+    @property
+    def last_decision(self) -> Mapping[str, object] | None:
+        return self._last
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        t = self.calls
+        self._last = {
+            "fallback_reason": "filter" if t % 2 else "none",
+            "e_star": np.float64(0.5),
+            "dataset_points": 100 + t,
+            "predicted_temperature": np.arange(5, dtype=float) + t,
+            "flagged": np.array([t % 2 == 0, False, False, False, True]),
+            "matrix": np.zeros((2, 2)),
+            "nothing": None,
+            "names": ["a", "b"],
+        }
         self.calls += 1
         return self.inner.predict(observation, state, episode_start, deterministic)
 
@@ -140,6 +169,59 @@ def test_last_decision_logged(env: gym.Env, tmp_path) -> None:
     assert "decision_sigma" in result.log
     assert result.metrics.fallback_rate == pytest.approx(0.5)
     assert result.config["agent"] == "flagging-agent"
+
+
+def test_array_valued_last_decision_is_flattened_per_zone(env: gym.Env) -> None:
+    log = evaluate(ArrayRecordAgent(env), gym.wrappers.TimeLimit(env, 3), baseline=False).log
+    decision = [c for c in log.columns if c.startswith("decision_") and c != "decision_ms"]
+    assert decision == [
+        "decision_fallback_reason",
+        "decision_e_star",
+        "decision_dataset_points",
+        *(f"decision_predicted_temperature_{z}" for z in range(1, 6)),
+        *(f"decision_flagged_{z}" for z in range(1, 6)),
+    ]  # the 2-D array, None and the list of text are left out
+    assert log["decision_fallback_reason"].tolist() == ["none", "filter", "none"]
+    assert log["decision_dataset_points"].tolist() == [100, 101, 102]
+    assert log["decision_predicted_temperature_1"].tolist() == [0.0, 1.0, 2.0]
+    assert log["decision_predicted_temperature_5"].tolist() == [4.0, 5.0, 6.0]
+    assert log["decision_flagged_1"].tolist() == [True, False, True]
+    assert log["decision_flagged_5"].dtype == bool
+
+
+def test_prediction_and_realised_temperature_share_a_row(env: gym.Env) -> None:
+    """The oracle predicts with the true simulator, so its prediction of row t equals row t's
+    zone_temperature (the step's end) up to float32: the columns are aligned, not shifted."""
+    from agents.oracle import OracleConfig
+    from clue_gym.agents_registry import make_agent
+
+    agent = make_agent("oracle-mpc", env, OracleConfig(days=1, samples=16, horizon=3))
+    result = evaluate(agent, gym.wrappers.TimeLimit(env, 3), baseline=False)
+    log, m = result.log, result.metrics
+    predicted = log[[f"decision_predicted_temperature_{z}" for z in range(1, 6)]].to_numpy()
+    realised = log[[f"zone_temperature_{z}" for z in range(1, 6)]].to_numpy()
+    np.testing.assert_allclose(predicted, realised, atol=1e-4)
+    assert np.abs(predicted[:-1] - realised[1:]).max() > 0.01  # the next row is another time
+    assert m.one_step_mae < 1e-4 and m.flag_n == 15 and m.flag_positives == 0
+    assert math.isnan(m.flag_recall) and m.flag_accuracy == 1.0  # no filter, no large error
+
+
+def test_clue_episode_reports_flag_quality_and_fallback_reasons() -> None:
+    from agents.clue.agent import CLUEConfig
+    from agents.planning.agent import FALLBACK_REASONS
+
+    small = CLUEConfig(days=2, finetune_iterations=5, samples=32, horizon=4, inducing=16)
+    result = evaluate("clue", ENV_ID, period=DAY, agent_config=small, baseline=False)
+    m, log = result.metrics, result.log
+    assert m.flag_n == 5 * 96 and math.isfinite(m.flag_accuracy)
+    assert 0.0 <= m.flag_accuracy <= 1.0 and m.one_step_mae < 2.0
+    # e* the agent reports (once it does), else the documented default
+    assert m.flag_e_star == (small.e_star if "decision_e_star" in log else DEFAULT_FLAG_E_STAR)
+    assert m.flag_count == log[[f"decision_flagged_{z}" for z in range(1, 6)]].to_numpy().sum()
+    assert [r for r, _ in m.fallback_reason_rates] == [r for r in FALLBACK_REASONS if r != "none"]
+    none_share = float((log["decision_fallback_reason"] == "none").mean())
+    assert sum(rate for _, rate in m.fallback_reason_rates) + none_share == pytest.approx(1.0)
+    assert m.fallback_rate == pytest.approx(1.0 - none_share)
 
 
 def test_env_instance_gets_baseline_and_rejects_period(env: gym.Env) -> None:

@@ -2,15 +2,24 @@
 
 from __future__ import annotations
 
+import json
 import math
+from pathlib import Path
 
 import pandas as pd
 import pytest
 
-from clue_gym.metrics import Metrics, compare, compute_metrics, metrics_from_dict
+from clue_gym.metrics import (
+    DEFAULT_FLAG_E_STAR,
+    Metrics,
+    compare,
+    compute_metrics,
+    metrics_from_dict,
+)
 from envs.rules import STEP_HOURS
 
 AREA = 10.0
+PAPER = Path(__file__).resolve().parents[2] / "leaderboard" / "results" / "paper"
 
 
 def tiny_log(episode: int = 0) -> pd.DataFrame:
@@ -115,3 +124,137 @@ def test_compare_and_round_trip() -> None:
     assert flat["discomfort_kh_zone1"] == pytest.approx(0.35)
     assert metrics_from_dict(flat) == m
     assert isinstance(metrics_from_dict({**flat, "fallback_rate": None}), Metrics)
+
+
+def flag_log() -> pd.DataFrame:
+    """``tiny_log`` with one-step predictions, realised temperatures and flags (two zones).
+
+    Errors |predicted − realised|, zone 1: 0.2, 1.0, – (no prediction), 0.5; zone 2: 1.0, 0.1,
+    1.0, 0.75. Flags, zone 1: F, T, T (not judged), T; zone 2: T, F, F, T.
+    """
+    log = tiny_log()
+    log["zone_temperature_1"] = [20.0, 21.0, 22.0, 23.0]
+    log["zone_temperature_2"] = [20.0, 20.0, 20.0, 20.0]
+    log["decision_predicted_temperature_1"] = [20.2, 22.0, math.nan, 23.5]
+    log["decision_predicted_temperature_2"] = [21.0, 20.1, 19.0, 20.75]
+    log["decision_flagged_1"] = [False, True, True, True]
+    log["decision_flagged_2"] = [True, False, False, True]
+    return log
+
+
+def flags(log: pd.DataFrame) -> Metrics:
+    return compute_metrics(log, step_hours=STEP_HOURS, floor_area_m2=AREA)
+
+
+def test_flag_quality_hand_computed() -> None:
+    m = flags(flag_log())
+    # 7 zone-steps judged; large (> 0.5 strictly; 0.5 itself is not): z1 s1, z2 s0, s2, s3.
+    # flagged among them: z1 s1 (hit), z1 s3 (false alarm), z2 s0 (hit), z2 s3 (hit)
+    assert (m.flag_n, m.flag_positives, m.flag_count) == (7, 4, 4)
+    assert m.flag_e_star == DEFAULT_FLAG_E_STAR == 0.5
+    assert m.flag_precision == pytest.approx(3 / 4)
+    assert m.flag_recall == pytest.approx(3 / 4)
+    assert m.flag_accuracy == pytest.approx(5 / 7)  # 3 hits + z1 s0, z2 s1 rightly unflagged
+    assert m.one_step_mae == pytest.approx((0.2 + 1.0 + 0.5 + 1.0 + 0.1 + 1.0 + 0.75) / 7)
+
+
+def test_flag_quality_uses_the_agents_e_star() -> None:
+    log = flag_log()
+    log["decision_e_star"] = 0.8  # 0.75 is no longer large
+    m = flags(log)
+    assert m.flag_e_star == pytest.approx(0.8) and m.flag_positives == 3
+    assert m.flag_precision == pytest.approx(2 / 4)
+    assert m.flag_recall == pytest.approx(2 / 3)
+    assert m.flag_accuracy == pytest.approx(4 / 7)
+
+
+def test_flag_quality_zero_denominators_are_nan() -> None:
+    log = flag_log()
+    log[["decision_flagged_1", "decision_flagged_2"]] = False  # no filter: nothing flagged
+    m = flags(log)
+    assert math.isnan(m.flag_precision) and m.flag_recall == 0.0
+    assert m.flag_accuracy == pytest.approx(3 / 7)  # the 3 small errors
+    log = flag_log()
+    log["decision_e_star"] = 5.0  # no large error
+    m = flags(log)
+    assert math.isnan(m.flag_recall) and m.flag_precision == 0.0
+    assert m.flag_accuracy == pytest.approx(3 / 7)  # the 3 unflagged of 7
+
+
+def test_flag_quality_reads_flags_as_csv_text() -> None:
+    log = flag_log()
+    for z in (1, 2):
+        log[f"decision_flagged_{z}"] = log[f"decision_flagged_{z}"].map(str).astype(object)
+    assert flags(log) == flags(flag_log())
+
+
+def test_flag_fields_nan_without_predictions() -> None:
+    m = flags(tiny_log())
+    for name in (
+        "flag_e_star",
+        "one_step_mae",
+        "flag_precision",
+        "flag_recall",
+        "flag_accuracy",
+        "flag_positives",
+        "flag_count",
+        "flag_n",
+    ):
+        assert math.isnan(getattr(m, name)), name
+    assert m.fallback_reason_rates == () and math.isnan(m.fallback_reason_rate("filter"))
+    assert not any(k.startswith("fallback_") and k != "fallback_rate" for k in m.to_dict())
+
+
+def test_flag_columns_must_match_per_zone() -> None:
+    with pytest.raises(
+        ValueError,
+        match="2 decision_predicted_temperature_<z> columns but 2 "
+        "zone_temperature_<z> and 1 decision_flagged_<z>",
+    ):
+        flags(flag_log().drop(columns=["decision_flagged_2"]))
+
+
+def test_fallback_reason_rates() -> None:
+    from agents.planning.agent import FALLBACK_REASONS
+
+    log = tiny_log()
+    log["decision_fallback_reason"] = ["none", "filter", "filter", "error"]
+    m = flags(log)
+    reasons = [r for r in FALLBACK_REASONS if r != "none"]
+    assert [r for r, _ in m.fallback_reason_rates] == reasons  # every reason, in order
+    assert m.fallback_reason_rate("filter") == pytest.approx(0.5)
+    assert m.fallback_reason_rate("error") == pytest.approx(0.25)
+    assert m.fallback_reason_rate("observation") == 0.0
+    assert sum(rate for _, rate in m.fallback_reason_rates) + 0.25 == pytest.approx(1.0)
+    flat = m.to_dict()
+    assert flat["fallback_filter_rate"] == pytest.approx(0.5) and "fallback_none_rate" not in flat
+    assert metrics_from_dict(flat).fallback_reason_rates == m.fallback_reason_rates
+
+
+def test_round_trip_with_flags_and_reasons() -> None:
+    log = flag_log()
+    log["decision_fallback_reason"] = ["none", "filter", "sensor", "none"]
+    m = flags(log)
+    assert metrics_from_dict(m.to_dict()) == m
+
+
+def test_records_written_before_the_flag_fields_still_load() -> None:
+    old = {
+        k: v
+        for k, v in flags(tiny_log()).to_dict().items()
+        if not k.startswith(("flag_", "one_step"))
+    }
+    m = metrics_from_dict(old)
+    assert math.isnan(m.flag_accuracy) and math.isnan(m.one_step_mae)
+    assert m.fallback_reason_rates == ()
+    # a committed paper-suite record (written before these fields existed)
+    record = json.loads(next(PAPER.glob("clue__*.json")).read_text())
+    m = metrics_from_dict(record["metrics"])
+    assert math.isnan(m.flag_recall) and math.isnan(m.fallback_reason_rate("filter"))
+    assert m.n_steps > 0
+
+
+def test_unknown_metric_keys_are_named() -> None:
+    flat = flags(tiny_log()).to_dict()
+    with pytest.raises(ValueError, match=r"not metrics of clue_gym.metrics.Metrics: \['bogus'\]"):
+        metrics_from_dict({**flat, "bogus": 1.0})
