@@ -2,8 +2,11 @@
 
 :func:`episode_frame` flattens records (one row per job: identity, metrics, comparison);
 :func:`aggregate` groups it; :func:`markdown_tables` prints one Markdown table per
-city-period with the :data:`TABLE_COLUMNS`; :func:`write_tables` writes ``leaderboard.csv``
-(every metric's ``_mean`` and ``_std``) and ``leaderboard.md`` beside the job files.
+city-period with the :data:`TABLE_COLUMNS`, then two suite-wide tables, one row per agent and
+city-period: the flag's quality (:data:`FLAG_COLUMNS`: precision, recall, accuracy against e*,
+one-step MAE) and the fallback reasons' rates (:func:`suite_tables`); every table is built by
+:func:`table_lines` from a column list. :func:`write_tables` writes ``leaderboard.csv`` (every
+metric's ``_mean`` and ``_std``) and ``leaderboard.md`` beside the job files.
 
 Every table is of one world: :func:`check_one_world` refuses records of two worlds (two
 fingerprints for one env id, or two buildings, sizing tables or versions across cities) and
@@ -18,7 +21,8 @@ cell shows ``mean ± std`` when there are two or more seeds and the mean alone f
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable, Mapping
+import re
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -26,12 +30,15 @@ import numpy as np
 import pandas as pd
 
 __all__ = [
+    "FLAG_COLUMNS",
     "TABLE_COLUMNS",
     "MixedWorldsError",
     "aggregate",
     "check_one_world",
     "episode_frame",
     "markdown_tables",
+    "suite_tables",
+    "table_lines",
     "write_tables",
 ]
 
@@ -49,7 +56,31 @@ TABLE_COLUMNS: tuple[tuple[str, str, str], ...] = (
     ("fallback_rate", "fallback %", "pct"),
 )
 """(metric, header, format) of the Markdown tables."""
+FLAG_COLUMNS: tuple[tuple[str, str, str], ...] = (
+    ("flag_precision", "precision", "ratio"),
+    ("flag_recall", "recall", "ratio"),
+    ("flag_accuracy", "accuracy", "ratio"),
+    ("one_step_mae", "one-step MAE °C", "ratio"),
+    ("flag_e_star", "e* °C", "ratio"),
+    ("flag_positives", "errors > e*", "num"),
+    ("flag_count", "flagged", "num"),
+    ("flag_n", "zone-steps", "num"),
+)
+"""(metric, header, format) of the flag-quality table (:mod:`clue_gym.metrics`)."""
 _FORMATS = {"num": "{:.1f}", "pct": "{:.1f}", "ratio": "{:.3f}"}
+_REASON_RATE = re.compile(r"^fallback_\w+_rate$")
+_FLAG_HEADING = (
+    "## Flag quality\n\n"
+    "The confidence filter's flag (σ > ε) against the episode's own one-step errors: precision, "
+    'recall and accuracy for "|predicted − realised| > e*" over the zone-steps with a '
+    "prediction; the counts are each job's totals (all its episodes), e* is the one the "
+    "agent reported (0.5 °C where it reports none).\n"
+)
+_REASONS_HEADING = (
+    "## Fallback reasons\n\n"
+    "Share of steps that fell back, in all and by reason (agents.planning.agent."
+    "FALLBACK_REASONS).\n"
+)
 
 
 class MixedWorldsError(ValueError):
@@ -171,31 +202,73 @@ def cell(mean: float, std: float, n: int, kind: str) -> str:
 
 
 def markdown_tables(table: pd.DataFrame, title: str = "") -> str:
-    """One Markdown table per (city, period) of an :func:`aggregate` frame."""
+    """One Markdown table per (city, period) of an :func:`aggregate` frame, then the suite's
+    flag-quality and fallback-reasons tables (:func:`suite_tables`)."""
     parts = [f"# {title}\n"] if title else []
     for (city, period), rows in table.groupby(["city", "period"], sort=False):
-        header = ["agent", "seeds", *(h for _, h, _ in TABLE_COLUMNS)]
         world, digest = rows["world"].iloc[0], rows["world_digest"].iloc[0]
         lines = [
             f"## {city}, {period}\n",
             f"World: {world} (sha256 `{digest}`)\n",
-            "| " + " | ".join(header) + " |",
-            "|" + "|".join(["---"] + ["---:"] * (len(header) - 1)) + "|",
+            *table_lines(rows, (("label", "agent"),), TABLE_COLUMNS),
         ]
-        for _, row in rows.iterrows():
-            cells = [str(row["label"]), str(int(row["n_seeds"]))]
-            for metric, _, kind in TABLE_COLUMNS:
-                cells.append(
-                    cell(
-                        row.get(f"{metric}_mean", np.nan),
-                        row.get(f"{metric}_std", np.nan),
-                        int(row["n_seeds"]),
-                        kind,
-                    )
-                )
-            lines.append("| " + " | ".join(cells) + " |")
         parts.append("\n".join(lines) + "\n")
+    parts += suite_tables(table)
     return "\n".join(parts)
+
+
+def suite_tables(table: pd.DataFrame) -> list[str]:
+    """The suite-wide tables of an :func:`aggregate` frame, one row per agent and city-period
+    (grouped by agent): the flag's quality (:data:`FLAG_COLUMNS`) and the fallback reasons
+    (``fallback_rate`` and every ``fallback_<reason>_rate`` the records carry, in their
+    order). A row whose cells would all be ``–`` (an agent without predictions or reasons, a
+    record written before them) is left out, and so is a table with no rows."""
+    reasons = tuple(
+        (metric, f"{metric[len('fallback_') : -len('_rate')]} %", "pct")
+        for metric in (c.removesuffix("_mean") for c in table.columns)
+        if _REASON_RATE.match(metric)
+    )
+    keys = (("label", "agent"), ("city", "city"), ("period", "period"))
+    by_agent = table.iloc[np.argsort(pd.factorize(table["label"])[0], kind="stable")]
+    parts = []
+    for heading, columns, shown in (
+        (_FLAG_HEADING, FLAG_COLUMNS, FLAG_COLUMNS),
+        (_REASONS_HEADING, (("fallback_rate", "fallback %", "pct"), *reasons), reasons),
+    ):
+        reported = [f"{metric}_mean" for metric, _, _ in shown if f"{metric}_mean" in table]
+        rows = by_agent[by_agent[reported].notna().any(axis=1)] if reported else by_agent[:0]
+        if len(rows):
+            parts.append("\n".join([heading, *table_lines(rows, keys, columns)]) + "\n")
+    return parts
+
+
+def table_lines(
+    rows: pd.DataFrame,
+    keys: Sequence[tuple[str, str]],
+    columns: Sequence[tuple[str, str, str]],
+) -> list[str]:
+    """A Markdown table of :func:`aggregate` rows: header, rule and one line per row.
+
+    Args:
+        rows: rows of an :func:`aggregate` frame.
+        keys: ``(column, header)`` of the rows' identity, shown as text (left-aligned).
+        columns: ``(metric, header, format)`` of the cells, :func:`cell` of ``<metric>_mean``
+            and ``<metric>_std`` (``–`` where the frame has no such metric).
+    """
+    header = [h for _, h in keys] + ["seeds"] + [h for _, h, _ in columns]
+    lines = [
+        "| " + " | ".join(header) + " |",
+        "|" + "|".join(["---"] * len(keys) + ["---:"] * (len(header) - len(keys))) + "|",
+    ]
+    for _, row in rows.iterrows():
+        n = int(row["n_seeds"])
+        cells = [str(row[k]) for k, _ in keys] + [str(n)]
+        cells += [
+            cell(row.get(f"{m}_mean", np.nan), row.get(f"{m}_std", np.nan), n, kind)
+            for m, _, kind in columns
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
 
 
 def write_tables(

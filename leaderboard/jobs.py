@@ -50,10 +50,15 @@ FORMAT = "clue-gym/leaderboard-job/1"
 LOG_SUFFIX = ".log.csv.gz"
 _LOG_COLUMNS = re.compile(
     r"^(episode|step|timestamp|reward|energy_kwh|power_w|outdoor_temperature|comfort_low|"
-    r"comfort_high|decision_ms|decision_fallback|clipped_actions|setpoint_conflicts|"
-    r"(zone_temperature|heating_setpoint|cooling_setpoint|occupied|comfort_violation)_\d+)$"
+    r"comfort_high|decision_ms|decision_fallback|decision_fallback_reason|decision_e_star|"
+    r"decision_dataset_points|clipped_actions|setpoint_conflicts|"
+    r"(zone_temperature|heating_setpoint|cooling_setpoint|occupied|comfort_violation|"
+    r"decision_predicted_temperature|decision_predicted_sigma|decision_flagged|"
+    r"decision_distrusted)_\d+)$"
 )
-"""The per-step columns kept: enough for the figures and to recompute every metric."""
+"""The per-step columns kept: enough for the figures and to recompute every metric (the
+flag's quality and the fallback reasons included, :mod:`clue_gym.metrics`), with the
+predicted σ, the online dataset's size and the distrusted zones where the agent reports them."""
 
 
 @dataclass(frozen=True)

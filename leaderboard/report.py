@@ -15,6 +15,7 @@ own jobs, in its order) and writes, beside them:
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -30,6 +31,8 @@ from leaderboard.suite import Suite
 
 __all__ = ["read_log", "table_frame", "write_report"]
 
+_BOOL_COLUMNS = re.compile(r"^decision_(fallback|(flagged|distrusted)_\d+)$")
+"""The compact log's bool columns."""
 _TABLE_METRICS = {
     "uncertainty": ("model", ("mae", "accuracy", "precision", "recall")),
     "threshold": ("e_star", ("epsilon", "accuracy", "precision", "recall")),
@@ -58,8 +61,9 @@ def read_log(directory: str | Path, key: str) -> pd.DataFrame | None:
     if not path.is_file():
         return None
     log = pd.read_csv(path, parse_dates=["timestamp"])
-    if "decision_fallback" in log:  # CSV text "True"/"False" (blank where not reported)
-        log["decision_fallback"] = log["decision_fallback"].astype(str).str.lower() == "true"
+    for column in log.columns:  # CSV text "True"/"False" (blank where not reported)
+        if _BOOL_COLUMNS.match(str(column)):
+            log[column] = log[column].astype(str).str.lower() == "true"
     return log
 
 

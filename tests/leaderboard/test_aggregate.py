@@ -17,6 +17,7 @@ from leaderboard.aggregate import (
     episode_frame,
     write_tables,
 )
+from leaderboard.jobs import read_record
 from leaderboard.report import table_frame
 
 
@@ -96,6 +97,61 @@ def test_markdown_and_csv(tmp_path: Path) -> None:
     assert "Failed jobs" in text and "boom" in text
     csv = pd.read_csv(paths["csv"])
     assert csv.loc[0, "cumulative_reward_std"] == pytest.approx(5.0)
+
+
+def flag_record(label: str, seed: int, precision: float, recall: float, **more: float) -> dict:
+    base = record(label, label, seed, -10.0, 0.1, 100.0, 0.9, fallback=0.1)
+    base["key"] += "-flags"
+    base["metrics"].update(
+        flag_precision=precision,
+        flag_recall=recall,
+        flag_accuracy=0.9,
+        one_step_mae=0.25 + 0.1 * seed,
+        flag_e_star=0.5,
+        flag_positives=10.0,
+        flag_count=4.0,
+        flag_n=480.0,
+        **more,
+    )
+    return base
+
+
+def test_flag_quality_and_fallback_reason_tables(tmp_path: Path) -> None:
+    records = [
+        flag_record("clue", 0, 0.5, 0.2, fallback_filter_rate=0.1, fallback_error_rate=0.0),
+        flag_record("clue", 1, 1.0, 0.4, fallback_filter_rate=0.3, fallback_error_rate=0.0),
+        flag_record("clue-no-cb", 0, math.nan, 0.0, fallback_filter_rate=0.0),
+        record("default-schedule", "default-schedule", 0, -30.0, 0.5, 125.0, 1.0),
+    ]
+    _, text, _ = write_tables(records, tmp_path, "t")
+    flag_table = text.split("## Flag quality\n")[1].split("## Fallback reasons\n")[0]
+    lines = [line for line in flag_table.splitlines() if line.startswith("|")]
+    assert lines == [
+        "| agent | city | period | seeds | precision | recall | accuracy | one-step MAE °C "
+        "| e* °C | errors > e* | flagged | zone-steps |",
+        "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| clue | Pittsburgh | jan | 2 | 0.750 ± 0.250 | 0.300 ± 0.100 | 0.900 ± 0.000 "
+        "| 0.300 ± 0.050 | 0.500 ± 0.000 | 10.0 ± 0.0 | 4.0 ± 0.0 | 480.0 ± 0.0 |",
+        "| clue-no-cb | Pittsburgh | jan | 1 | – | 0.000 | 0.900 | 0.250 | 0.500 | 10.0 "
+        "| 4.0 | 480.0 |",
+    ]  # the schedule reports no predictions: no row
+    reasons = text.split("## Fallback reasons\n")[1]
+    lines = [line for line in reasons.splitlines() if line.startswith("|")]
+    assert lines[0] == "| agent | city | period | seeds | fallback % | filter % | error % |"
+    assert lines[2:] == [
+        "| clue | Pittsburgh | jan | 2 | 10.0 ± 0.0 | 20.0 ± 10.0 | 0.0 ± 0.0 |",
+        "| clue-no-cb | Pittsburgh | jan | 1 | 10.0 | 0.0 | – |",
+    ]
+
+
+def test_records_without_flags_get_no_flag_tables(tmp_path: Path) -> None:
+    _, text, _ = write_tables(RECORDS, tmp_path, "t")
+    assert "## Flag quality" not in text and "## Fallback reasons" not in text
+    paper = Path(__file__).resolve().parents[2] / "leaderboard" / "results" / "paper"
+    records = [r for p in sorted(paper.glob("*.json")) if (r := read_record(p)) is not None]
+    assert len(records) > 30
+    _, text, _ = write_tables(records, tmp_path, "paper")  # written before the flag fields
+    assert "## Pittsburgh, jan" in text and "## Flag quality" not in text
 
 
 def test_tables_name_their_world(tmp_path: Path) -> None:

@@ -1,0 +1,73 @@
+"""The compact per-step log of an episode job keeps what the metrics and figures need."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from clue_gym.metrics import compute_metrics
+from envs.rules import STEP_HOURS
+from leaderboard.jobs import LOG_SUFFIX, compact_log
+from leaderboard.report import read_log
+
+ZONES = range(1, 6)
+
+
+def planning_log(steps: int = 8) -> pd.DataFrame:
+    """A planning agent's log as the harness writes it (values drawn, shapes real)."""
+    rng = np.random.default_rng(0)
+    realised = 21.0 + rng.normal(0.0, 1.0, (steps, 5))
+    log = pd.DataFrame(
+        {
+            "episode": 0,
+            "step": np.arange(steps),
+            "timestamp": pd.date_range("1991-01-09", periods=steps, freq="15min"),
+            "reward": -rng.random(steps),
+            "energy_kwh": rng.random(steps),
+            "decision_ms": 1.0 + rng.random(steps),
+            "decision_fallback": [False, True] * (steps // 2),
+            "decision_fallback_reason": ["none", "filter", "none", "sensor"] * (steps // 4),
+            "decision_e_star": 0.5,
+            "decision_dataset_points": 100 + np.arange(steps),
+            "decision_sigma": rng.random(steps),  # not kept
+            "decision_n_trajectories": 32,  # not kept
+        }
+    )
+    for z in ZONES:
+        log[f"zone_temperature_{z}"] = realised[:, z - 1]
+        log[f"comfort_violation_{z}"] = rng.random(steps) * (rng.random(steps) > 0.5)
+        log[f"occupied_{z}"] = rng.random(steps) > 0.3
+        log[f"decision_predicted_temperature_{z}"] = realised[:, z - 1] + rng.normal(0, 0.6, steps)
+        log[f"decision_predicted_sigma_{z}"] = rng.random(steps)
+        log[f"decision_flagged_{z}"] = rng.random(steps) > 0.5
+        log[f"decision_distrusted_{z}"] = [False] * (steps - 1) + [z == 3]
+        log[f"action_heating_setpoint_{z}"] = 20.0  # not kept
+    log.loc[2, "decision_predicted_temperature_4"] = np.nan  # a zone without a prediction
+    return log
+
+
+def test_compact_log_keeps_the_flag_and_reason_columns(tmp_path: Path) -> None:
+    log = planning_log()
+    (tmp_path / f"job{LOG_SUFFIX}").write_bytes(compact_log(log))
+    back = read_log(tmp_path, "job")
+    for prefix in (
+        "decision_predicted_temperature",
+        "decision_predicted_sigma",
+        "decision_flagged",
+        "decision_distrusted",
+    ):
+        assert [f"{prefix}_{z}" for z in ZONES] == [c for c in back if c.startswith(prefix)]
+    for column in ("decision_fallback_reason", "decision_e_star", "decision_dataset_points"):
+        assert back[column].tolist() == log[column].tolist(), column
+    assert "decision_sigma" not in back and "action_heating_setpoint_1" not in back
+    assert back["decision_flagged_2"].dtype == bool and back["decision_distrusted_3"].iloc[-1]
+    before = compute_metrics(log, step_hours=STEP_HOURS, floor_area_m2=100.0)
+    after = compute_metrics(back, step_hours=STEP_HOURS, floor_area_m2=100.0)
+    assert before.flag_n == after.flag_n == 39 and before.flag_count == after.flag_count
+    for name in ("flag_precision", "flag_recall", "flag_accuracy", "one_step_mae"):
+        assert getattr(after, name) == pytest.approx(getattr(before, name), rel=1e-5), name
+    assert after.fallback_reason_rates == before.fallback_reason_rates
+    assert after.fallback_reason_rate("sensor") == pytest.approx(0.25)
