@@ -37,9 +37,15 @@ from typing import Any, Self
 import numpy as np
 import torch
 
+from agents.clue.error_model import (
+    OneStepErrorModel,
+    data_features,
+    error_features,
+    setpoint_jump,
+)
 from agents.clue.gp import GPDynamics, KernelHyperparameters
 from agents.clue.posterior import DEFAULT_INDUCING, PlanningPosterior
-from agents.clue.threshold import PAPER_E_STARS, threshold_table, translate_threshold
+from agents.clue.threshold import PAPER_E_STARS, RULES, threshold_table, translate_threshold
 from agents.features import transitions
 from agents.planning.agent import PlanningAgent, load_checkpoint
 from agents.planning.mppi import PlannerFields
@@ -48,6 +54,7 @@ from envs import N_ZONES, observation_layout
 from envs.rules import STEPS_PER_DAY
 
 FORMAT = "clue-gym/clue-agent/1"
+FLAG_SIGMAS = ("gp", "gp+error")
 
 
 @dataclass(frozen=True)
@@ -93,12 +100,26 @@ class CLUEConfig(PlannerFields):
     """Adam steps of each re-fine-tune, from the current hyperparameters."""
     keep_informative: int = 96
     """Of the points a trim drops, the most informative kept (pivoted Cholesky order)."""
+    flag_sigma: str = "gp+error"
+    """The σ the filter compares with ε: "gp" (the GP's latent σ, the paper's) or
+    "gp+error" (with the one-step error model, :mod:`agents.clue.error_model`)."""
+    translation: str = "recall@accuracy"
+    """How e* becomes ε: "accuracy" (Eq. 11 as stated) or "recall@accuracy" (the most
+    cautious ε whose accuracy is at least ``min_accuracy``; :mod:`agents.clue.threshold`)."""
+    min_accuracy: float = 0.9
+    """The accuracy floor of the "recall@accuracy" translation."""
 
     def __post_init__(self) -> None:
         if self.kernel not in ("full", "ard"):
             raise ValueError(f"kernel must be 'full' or 'ard', got {self.kernel!r}")
         if self.loss not in ("mse", "mll"):
             raise ValueError(f"loss must be 'mse' or 'mll', got {self.loss!r}")
+        if self.flag_sigma not in FLAG_SIGMAS:
+            raise ValueError(f"flag_sigma must be one of {FLAG_SIGMAS}, got {self.flag_sigma!r}")
+        if self.translation not in RULES:
+            raise ValueError(f"translation must be one of {RULES}, got {self.translation!r}")
+        if not 0 < self.min_accuracy <= 1:
+            raise ValueError(f"min_accuracy must be in (0, 1], got {self.min_accuracy}")
         if self.e_star <= 0:
             raise ValueError(f"e_star must be > 0 °C, got {self.e_star}")
         if self.days < 2:
@@ -171,21 +192,52 @@ def _initial_hyper(config: CLUEConfig) -> tuple[KernelHyperparameters, Any, int]
     return hyper, standardizer, config.finetune_iterations
 
 
-def zone_thresholds(gp: GPDynamics, config: CLUEConfig) -> tuple[np.ndarray, np.ndarray]:
-    """ε per zone (Eq. 11 on held-out days of ``gp``'s data) and each zone's held-out one-step
-    RMS error (°C, the scale of the sensor check's residuals).
+def history_jumps(actions: np.ndarray | torch.Tensor) -> torch.Tensor:
+    """The setpoint jump ``(5, n)`` of each recorded step from the one before (0 first), for
+    actions ``(n, 10)`` of consecutive steps."""
+    a = torch.as_tensor(np.asarray(actions), dtype=torch.float64)
+    previous = torch.cat([a[:1], a[:-1]], dim=0)
+    return setpoint_jump(a, previous).T.contiguous()
+
+
+def flag_samples(
+    gp: GPDynamics, jump: torch.Tensor, config: CLUEConfig
+) -> tuple[torch.Tensor, torch.Tensor, OneStepErrorModel | None]:
+    """What ε is translated on: held-out-day errors ``(5, n)`` °C, the flag's σ ``(5, n)``
+    on them (the GP's, or with the error model cross-fitted by day), and the error model
+    fitted on all of D_B (None for ``flag_sigma="gp"``)."""
+    errors, sigmas = heldout_day_predictions(gp)
+    if config.flag_sigma == "gp":
+        return errors, sigmas, None
+    features = data_features(gp.x_raw, jump, errors)
+    held_out = OneStepErrorModel.cross_fitted(features, errors, STEPS_PER_DAY)
+    return errors, (sigmas.square() + held_out).sqrt(), OneStepErrorModel.fit(features, errors)
+
+
+def zone_thresholds(
+    gp: GPDynamics, jump: torch.Tensor, config: CLUEConfig
+) -> tuple[np.ndarray, np.ndarray, OneStepErrorModel | None]:
+    """ε per zone (``config.translation`` of e* on held-out days of ``gp``'s data), each
+    zone's held-out one-step RMS error (°C, the sensor check's residual scale), and the
+    filter's error model (:func:`flag_samples`).
 
     Returns:
-        ``epsilon (5,)`` and ``rms_error (5,)``.
+        ``epsilon (5,)``, ``rms_error (5,)``, the error model or None.
     """
-    errors, sigmas = heldout_day_predictions(gp)
+    errors, sigmas, model = flag_samples(gp, jump, config)
     epsilon = np.array(
         [
-            translate_threshold(sigmas[z].numpy(), errors[z].numpy(), config.e_star).epsilon
+            translate_threshold(
+                sigmas[z].numpy(),
+                errors[z].numpy(),
+                config.e_star,
+                config.translation,
+                config.min_accuracy,
+            ).epsilon
             for z in range(N_ZONES)
         ]
     )
-    return epsilon, errors.square().mean(-1).sqrt().numpy()
+    return epsilon, errors.square().mean(-1).sqrt().numpy(), model
 
 
 class CLUEAgent(PlanningAgent):
@@ -201,6 +253,8 @@ class CLUEAgent(PlanningAgent):
         shared_setpoints: act with 2 values.
         rms_error: ``(5,)`` held-out one-step RMS error per zone, °C (the sensor check's
             residual scale); None keeps the planning agent's default.
+        error_model: the filter's one-step error model (None: the GP's σ alone).
+        jump: ``(5, n)`` the setpoint jump of each of ``gp``'s points (None: zeros).
     """
 
     def __init__(
@@ -213,9 +267,15 @@ class CLUEAgent(PlanningAgent):
         reward_mode: str = "clue",
         shared_setpoints: bool = False,
         rms_error: np.ndarray | None = None,
+        error_model: OneStepErrorModel | None = None,
+        jump: torch.Tensor | None = None,
     ) -> None:
         self.config = config
-        self._install(gp, epsilon)
+        #: the previous applied setpoints ``(10,)`` (None at an episode's start) and each
+        #: zone's last realised one-step error ``(5,)`` °C: the error model's context
+        self._previous_action: torch.Tensor | None = None
+        self._previous_error = torch.zeros(N_ZONES, dtype=torch.float64)
+        self._install(gp, epsilon, error_model)
         super().__init__(
             self.posterior,
             power,
@@ -230,17 +290,21 @@ class CLUEAgent(PlanningAgent):
         )
         if rms_error is not None:
             self.residual_scale = np.asarray(rms_error, dtype=np.float64).copy()
-        #: D_B in time order (raw inputs ``(5, n, 8)``, targets ``(5, n)``); the posterior
-        #: conditions on all of it
+        self.start_episode()
+        #: D_B in time order (raw inputs ``(5, n, 8)``, targets ``(5, n)``, setpoint jumps
+        #: ``(5, n)``); the posterior conditions on all of it
         self.data_x, self.data_y = gp.x_raw, gp.y_raw
+        self.data_jump = torch.zeros_like(gp.y_raw) if jump is None else jump.double()
         #: online transitions added, re-fine-tunes done, transitions skipped (bad readings)
         self.added, self.refits, self.skipped = 0, 0, 0
         self._since_refit = 0
 
-    def _install(self, gp: GPDynamics, epsilon: float | np.ndarray) -> None:
-        """Plan with ``gp`` and the threshold ``epsilon`` from now on."""
+    def _install(
+        self, gp: GPDynamics, epsilon: float | np.ndarray, error_model: OneStepErrorModel | None
+    ) -> None:
+        """Plan with ``gp``, the threshold ``epsilon`` and ``error_model`` from now on."""
         config = self.config
-        self.gp = gp
+        self.gp, self.error_model = gp, error_model
         self.epsilon = np.broadcast_to(np.asarray(epsilon, dtype=np.float64), (N_ZONES,)).copy()
         self.posterior = PlanningPosterior(
             gp,
@@ -252,8 +316,30 @@ class CLUEAgent(PlanningAgent):
             self.posterior.certify = torch.as_tensor(
                 self.epsilon, dtype=self.posterior.dtype, device=self.posterior.device
             )
+        if error_model is not None:
+            self.posterior.first_step_noise = self._error_variance
         self.model = self.posterior
         self.threshold = self.epsilon.copy() if config.confidence else None
+
+    def _error_variance(self, state: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """r² ``(5, K)`` °C² of the error model for first steps ``state (K, 5)``, ``action
+        (K, 10)`` in the current context."""
+        assert self.error_model is not None
+        previous = action if self._previous_action is None else self._previous_action
+        jump = setpoint_jump(action, previous.to(action.dtype).to(action.device))
+        last = self._previous_error.to(action.dtype).to(action.device).expand_as(state)
+        features = error_features(state, action[:, :N_ZONES], action[:, N_ZONES:], jump, last)
+        return self.error_model.variance(features.movedim(1, 0))
+
+    def start_episode(self) -> None:
+        """A new episode: no previous setpoints; each zone's last error its typical one."""
+        self._previous_action = None
+        scale = getattr(self, "residual_scale", None)
+        self._previous_error = (
+            torch.zeros(N_ZONES, dtype=torch.float64)
+            if scale is None
+            else torch.as_tensor(np.asarray(scale, dtype=np.float64))
+        )
 
     # -- learning online ----------------------------------------------------------------
     def learn(
@@ -268,6 +354,13 @@ class CLUEAgent(PlanningAgent):
         is not finite, is outside the observation space, or comes from a distrusted zone,
         since a bad reading would teach the model wrong physics); every ``refit_every``
         additions the kernel is re-fine-tuned and ε re-translated (:meth:`refit`)."""
+        act = torch.as_tensor(np.asarray(action), dtype=torch.float64)
+        jump = setpoint_jump(act, act if self._previous_action is None else self._previous_action)
+        realised = self.layout.get(next_observation, "zone_temperature")
+        error = np.abs(realised - np.asarray(predicted, dtype=np.float64))
+        last = np.where(np.isfinite(error), error, np.asarray(self.residual_scale))
+        self._previous_action = act
+        self._previous_error = torch.as_tensor(last, dtype=torch.float64)
         if not self.config.online:
             return
         rows = np.stack([observation, next_observation])
@@ -285,6 +378,7 @@ class CLUEAgent(PlanningAgent):
         )
         self.data_x = torch.cat([self.data_x, x], dim=1)
         self.data_y = torch.cat([self.data_y, y], dim=1)
+        self.data_jump = torch.cat([self.data_jump, jump[:, None]], dim=1)
         self.added += 1
         self._since_refit += 1
         if (
@@ -309,6 +403,7 @@ class CLUEAgent(PlanningAgent):
             self.gp.hyper, x_std, c.max_points - c.refit_every, c.keep_informative
         )
         self.data_x, self.data_y = self.data_x[:, keep], self.data_y[:, keep]
+        self.data_jump = self.data_jump[:, keep]
         gp = GPDynamics(
             self.data_x,
             self.data_y,
@@ -324,8 +419,8 @@ class CLUEAgent(PlanningAgent):
                 loss=c.loss,
                 seed=c.seed * 1_000_003 + self.refits,
             )
-        epsilon, rms = zone_thresholds(gp, c)
-        self._install(gp, epsilon)
+        epsilon, rms, error_model = zone_thresholds(gp, self.data_jump, c)
+        self._install(gp, epsilon, error_model)
         self.residual_scale = rms
         self._since_refit = 0
 
@@ -361,14 +456,24 @@ class CLUEAgent(PlanningAgent):
             seed=config.seed,
             progress=progress,
         )
-        epsilon, rms = zone_thresholds(gp, config)
+        jump = history_jumps(data.actions)
+        epsilon, rms, error_model = zone_thresholds(gp, jump, config)
         temps = observation_layout(data.forecast_steps).get(data.observations, "zone_temperature")
         outdoor = observation_layout(data.forecast_steps).get(
             data.observations, "outdoor_temperature"
         )
         power = EffortPowerModel.fit(temps, data.actions, outdoor, data.power_w)
         return cls(
-            gp, power, epsilon, config, data.forecast_steps, reward_mode, shared_setpoints, rms
+            gp,
+            power,
+            epsilon,
+            config,
+            data.forecast_steps,
+            reward_mode,
+            shared_setpoints,
+            rms,
+            error_model,
+            jump,
         )
 
     @classmethod
@@ -393,11 +498,19 @@ class CLUEAgent(PlanningAgent):
             progress,
         )
 
-    def threshold_table(self, e_stars: tuple[float, ...] = PAPER_E_STARS) -> Any:
-        """The paper's Table 3 for this agent's history: e* → ε, accuracy, precision, recall
-        of ``σ > ε`` as a detector of ``|error| > e*`` on held-out days, pooled over zones."""
-        errors, sigmas = heldout_day_predictions(self.gp)
-        return threshold_table(sigmas.numpy(), errors.numpy(), e_stars)
+    def threshold_table(
+        self, e_stars: tuple[float, ...] = PAPER_E_STARS, paper: bool = False
+    ) -> Any:
+        """The paper's Table 3 for this agent's data: e* → ε, accuracy, precision, recall of
+        ``σ > ε`` as a detector of ``|error| > e*`` on held-out days, pooled over zones; with
+        this agent's flag σ and translation, or (``paper=True``) the GP's σ and Eq. 11."""
+        config = self.config
+        if paper:
+            config = dataclasses.replace(config, flag_sigma="gp", translation="accuracy")
+        errors, sigmas, _ = flag_samples(self.gp, self.data_jump[:, : self.gp.n], config)
+        return threshold_table(
+            sigmas.numpy(), errors.numpy(), e_stars, config.translation, config.min_accuracy
+        )
 
     # -- persistence --------------------------------------------------------------------
     def save(self, path: str | PathLike[str]) -> None:
@@ -415,6 +528,8 @@ class CLUEAgent(PlanningAgent):
                 "x": self.data_x,
                 "y": self.data_y,
                 "rms_error": torch.as_tensor(self.residual_scale),
+                "jump": self.data_jump,
+                "error_weights": None if self.error_model is None else self.error_model.weights,
                 "power": self.power.state_dict(),
             },
             Path(path),
@@ -441,6 +556,8 @@ class CLUEAgent(PlanningAgent):
             blob["reward_mode"],
             blob["shared_setpoints"],
             blob["rms_error"].numpy() if "rms_error" in blob else None,
+            None if blob.get("error_weights") is None else OneStepErrorModel(blob["error_weights"]),
+            blob.get("jump"),
         )
 
     def __repr__(self) -> str:

@@ -34,6 +34,7 @@ the row counts here; the bench went from 71 to 43–46 ms per decision with thes
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import torch
 
@@ -210,6 +211,9 @@ class PlanningPosterior:
         )
         self.n_inducing, self.n_variance_inducing, self.n_certify = m, mv, mc
         self.certify: torch.Tensor | None = None
+        #: input-dependent variance ``(state (K, 5), action (K, 10)) -> (5, K)`` °C² added to
+        #: the exact steps' (CLUE's error model, :mod:`agents.clue.error_model`); None: none
+        self.first_step_noise: Callable[[torch.Tensor, torch.Tensor], torch.Tensor] | None = None
         self.change = gp.target == "change"
 
     def _publish(self) -> None:
@@ -290,9 +294,9 @@ class PlanningPosterior:
         The posterior variance given a subset J of the training data (here the first
         ``CERTIFY_SUBSET`` points, the pivots) bounds the full one from above (conditioning
         on more data never adds variance). Rows whose bound is already within ``threshold``
-        (per zone, standardised σ) keep the bound; the others get the exact variance. So
-        ``σ ≤ threshold`` is decided exactly, and the reported σ is exact wherever it exceeds
-        the threshold and an upper bound elsewhere.
+        (standardised σ, per zone ``(5,)`` or per zone and row ``(5, K)``) keep the bound;
+        the others get the exact variance. So ``σ ≤ threshold`` is decided exactly, and the
+        reported σ is exact wherever it exceeds the threshold and an upper bound elsewhere.
         """
         bound = (
             self.scale[:, None]
@@ -300,7 +304,8 @@ class PlanningPosterior:
                 k[..., : self.n_certify] @ self.subset_chol_inv_t, dim=-1
             ).square()
         )
-        uncleared = bound > threshold[:, None] ** 2
+        limit = threshold if threshold.dim() == 2 else threshold[:, None]
+        uncleared = bound > limit**2
         for zi in torch.nonzero(uncleared.any(dim=-1)).squeeze(-1).tolist():
             rows = torch.nonzero(uncleared[zi]).squeeze(-1)
             exact = (
@@ -379,10 +384,15 @@ class PlanningPosterior:
             # Matrix-vector products as multiply-and-sum: batched bmm with one column runs
             # 3-5x slower here.
             mean = (k * self.alpha.unsqueeze(1)).sum(-1)
+            extra = None if self.first_step_noise is None else self.first_step_noise(state, action)
             if self.certify is None:
                 var = self.scale[:, None] - _reduction(k, self.chol_t)
-            else:
+            elif extra is None:
                 var = self.certified_variance(k, self.certify / self.y_std)
+            else:  # σ_f² = σ² + r² > ε² ⟺ σ² > ε² − r²; rows with r ≥ ε are flagged anyway
+                room = self.certify[:, None] ** 2 - extra
+                limit = torch.where(room > 0, room.clamp_min(0.0).sqrt(), torch.inf)
+                var = self.certified_variance(k, limit / self.y_std[:, None])
         else:
             k = self._kernel(zx, self.zu_aug)  # (5, K, m)
             mean = (k * self.beta.unsqueeze(1)).sum(-1)
@@ -391,4 +401,6 @@ class PlanningPosterior:
         mean = mean + self.prior_mean[:, None]
         out = (mean * self.y_std[:, None] + self.y_mean[:, None]).T
         var = var.clamp_min(0.0) * self.y_std[:, None] ** 2
+        if step < self.exact_steps and self.first_step_noise is not None:
+            var = var + extra
         return (state + out if self.change else out), var.T

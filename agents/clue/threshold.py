@@ -17,6 +17,17 @@ them, so the candidates are
 Their confusion counts come from cumulative sums over the σ-sorted samples, O(n log n) in all.
 Ties in accuracy go to the smallest ε, the more cautious flag.
 
+Two rules pick among the candidates:
+
+* ``"accuracy"`` — Eq. 11 as stated: the ε of largest accuracy.
+* ``"recall@accuracy"`` (CLUE's default) — the smallest ε (so the largest recall) whose
+  accuracy is at least ``min_accuracy`` (0.9); Eq. 11's ε if none reaches it. Why: large
+  errors are rare (3–5 % of held-out 15-minute steps at e* = 0.5 °C), so "flag nothing" is
+  already 95–97 % accurate and maximising accuracy picks an ε that flags almost nothing: the
+  paper-suite histories gave recall 0.067 at e* = 0.5 °C and no flag at all from 1 °C. An
+  engineer who states e* wants those errors caught; the accuracy floor bounds how many steps
+  the flag may cost (misses and false alarms together at most 10 %).
+
 Conventions: the error is *large* when ``abs_error > e_star`` (strictly); precision is NaN when
 nothing is flagged and recall is NaN when no error is large (both are 0/0). Inputs of any shape
 are flattened pairwise; pairs where either value is NaN or infinite are dropped and counted.
@@ -31,7 +42,16 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-__all__ = ["PAPER_E_STARS", "ThresholdResult", "threshold_table", "translate_threshold"]
+__all__ = [
+    "PAPER_E_STARS",
+    "RULES",
+    "ThresholdResult",
+    "threshold_table",
+    "translate_threshold",
+]
+
+RULES = ("accuracy", "recall@accuracy")
+DEFAULT_MIN_ACCURACY = 0.9
 
 PAPER_E_STARS: tuple[float, ...] = (0.5, 1.0, 1.5, 2.0, 2.5, 3.0)
 """The model error thresholds (°C) of the paper's Table III."""
@@ -114,9 +134,15 @@ def _prepare(sigma: np.ndarray, abs_error: np.ndarray) -> _Sorted:
     return _Sorted(s, e, unique, first, candidates, dropped)
 
 
-def _translate_sorted(data: _Sorted, e_star: float) -> ThresholdResult:
+def _translate_sorted(
+    data: _Sorted, e_star: float, rule: str, min_accuracy: float
+) -> ThresholdResult:
     if not np.isfinite(e_star) or e_star < 0:
         raise ValueError(f"e_star must be a finite model error >= 0 °C, got {e_star!r}")
+    if rule not in RULES:
+        raise ValueError(f"rule must be one of {RULES}, got {rule!r}")
+    if not 0 <= min_accuracy <= 1:
+        raise ValueError(f"min_accuracy must be in [0, 1], got {min_accuracy!r}")
     large = data.abs_error > e_star
     n = large.size
     positives_before = np.concatenate([[0], np.cumsum(large)])  # (n + 1,)
@@ -128,6 +154,10 @@ def _translate_sorted(data: _Sorted, e_star: float) -> ThresholdResult:
     if data.unique[0] == 0:
         correct[0] = -1  # flagging σ = 0 needs ε < 0
     k = int(np.argmax(correct))  # the first maximum: the smallest ε
+    if rule == "recall@accuracy":
+        enough = np.flatnonzero(correct >= min_accuracy * n)
+        if enough.size:
+            k = int(enough[0])  # the smallest such ε flags the most, so catches the most
     flagged = int(n - unflagged[k])
     tp = int(true_pos[k])
     return ThresholdResult(
@@ -143,14 +173,22 @@ def _translate_sorted(data: _Sorted, e_star: float) -> ThresholdResult:
     )
 
 
-def translate_threshold(sigma: np.ndarray, abs_error: np.ndarray, e_star: float) -> ThresholdResult:
+def translate_threshold(
+    sigma: np.ndarray,
+    abs_error: np.ndarray,
+    e_star: float,
+    rule: str = "accuracy",
+    min_accuracy: float = DEFAULT_MIN_ACCURACY,
+) -> ThresholdResult:
     """The ε whose flag σ > ε best detects errors above e* (uncertainty threshold translation,
-    CLUE paper Eq. 11).
+    CLUE paper Eq. 11; "best" by ``rule``, see the module docstring).
 
     Args:
         sigma: predicted standard deviations on historical data, any shape ``(...)``, ≥ 0.
         abs_error: the matching absolute errors |y − μ| (°C), same shape as ``sigma``.
         e_star: the acceptable model error e* (°C), ≥ 0.
+        rule: ``"accuracy"`` (Eq. 11) or ``"recall@accuracy"``.
+        min_accuracy: the accuracy floor of ``"recall@accuracy"``.
 
     Returns:
         The threshold with the flag's accuracy, precision and recall on these data.
@@ -159,11 +197,15 @@ def translate_threshold(sigma: np.ndarray, abs_error: np.ndarray, e_star: float)
         ValueError: the shapes differ, no finite pair is left, σ or the error is negative,
             or e* is not a finite number ≥ 0.
     """
-    return _translate_sorted(_prepare(sigma, abs_error), float(e_star))
+    return _translate_sorted(_prepare(sigma, abs_error), float(e_star), rule, min_accuracy)
 
 
 def threshold_table(
-    sigma: np.ndarray, abs_error: np.ndarray, e_stars: Iterable[float] = PAPER_E_STARS
+    sigma: np.ndarray,
+    abs_error: np.ndarray,
+    e_stars: Iterable[float] = PAPER_E_STARS,
+    rule: str = "accuracy",
+    min_accuracy: float = DEFAULT_MIN_ACCURACY,
 ) -> pd.DataFrame:
     """:func:`translate_threshold` for several e* at once: the paper's Table III.
 
@@ -171,12 +213,13 @@ def threshold_table(
         sigma: predicted standard deviations, any shape ``(...)``.
         abs_error: absolute errors |y − μ| (°C), same shape.
         e_stars: the model error thresholds e* (°C); default 0.5 … 3.0 in steps of 0.5.
+        rule, min_accuracy: as :func:`translate_threshold`.
 
     Returns:
         One row per e*, columns ``e_star, epsilon, accuracy, precision, recall, positives,
         flagged, n, dropped``.
     """
     data = _prepare(sigma, abs_error)
-    rows = [_translate_sorted(data, float(e)).to_dict() for e in e_stars]
+    rows = [_translate_sorted(data, float(e), rule, min_accuracy).to_dict() for e in e_stars]
     columns = [f.name for f in dataclasses.fields(ThresholdResult)]
     return pd.DataFrame(rows, columns=columns)

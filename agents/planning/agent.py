@@ -244,6 +244,10 @@ class PlanningAgent:
                 zone temperatures for ``action``, made at decision time (NaN if none).
         """
 
+    def start_episode(self) -> None:
+        """A single observation starts an episode (``episode_start``, or no state): forget
+        what belonged to the last one (a no-op here)."""
+
     def decision_extras(self) -> dict[str, Any]:
         """Agent-specific entries of ``last_decision`` (none here; online CLUE reports its
         data's size)."""
@@ -295,6 +299,8 @@ class PlanningAgent:
         t0 = time.perf_counter()
         if n == 1 and not starts[0] and self._pending is not None:
             self.learn(*self._pending[:2], batch[0], *self._pending[2:])
+        elif n == 1 and starts[0]:
+            self.start_episode()
         self._pending = None
         actions, records, next_plans = [], [], []
         for row, o in enumerate(batch):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 
 import numpy as np
@@ -90,12 +91,17 @@ def test_zero_threshold_falls_back_everywhere_and_no_confidence_never(agent, obs
 
 
 def test_warm_start_travels_in_the_recurrent_state(agent, observations) -> None:
+    twin = copy.deepcopy(agent)
     a1, state = agent.predict(observations[30], episode_start=np.array([True]))
     a2, _ = agent.predict(observations[31], state=state, episode_start=np.array([False]))
     a2_cold, _ = agent.predict(observations[31])
     assert not np.array_equal(a2, a2_cold)  # the plan carried over changes the decision
-    again, _ = agent.predict(observations[31], state=state, episode_start=np.array([False]))
-    np.testing.assert_array_equal(a2, again)  # and the decision is a function of its inputs
+    # and the same calls give the same decisions (the agent's context, the previous setpoints
+    # and error its error model reads, is part of what it carries between calls)
+    b1, state = twin.predict(observations[30], episode_start=np.array([True]))
+    b2, _ = twin.predict(observations[31], state=state, episode_start=np.array([False]))
+    np.testing.assert_array_equal(a1, b1)
+    np.testing.assert_array_equal(a2, b2)
 
 
 def test_save_load_round_trip(agent, observations, tmp_path) -> None:
