@@ -37,12 +37,7 @@ from typing import Any, Self
 import numpy as np
 import torch
 
-from agents.clue.error_model import (
-    OneStepErrorModel,
-    data_features,
-    error_features,
-    setpoint_jump,
-)
+from agents.clue.error_model import OneStepErrorModel, data_features, error_features
 from agents.clue.gp import GPDynamics, KernelHyperparameters
 from agents.clue.posterior import DEFAULT_INDUCING, PlanningPosterior
 from agents.clue.threshold import PAPER_E_STARS, RULES, threshold_table, translate_threshold
@@ -192,16 +187,8 @@ def _initial_hyper(config: CLUEConfig) -> tuple[KernelHyperparameters, Any, int]
     return hyper, standardizer, config.finetune_iterations
 
 
-def history_jumps(actions: np.ndarray | torch.Tensor) -> torch.Tensor:
-    """The setpoint jump ``(5, n)`` of each recorded step from the one before (0 first), for
-    actions ``(n, 10)`` of consecutive steps."""
-    a = torch.as_tensor(np.asarray(actions), dtype=torch.float64)
-    previous = torch.cat([a[:1], a[:-1]], dim=0)
-    return setpoint_jump(a, previous).T.contiguous()
-
-
 def flag_samples(
-    gp: GPDynamics, jump: torch.Tensor, config: CLUEConfig
+    gp: GPDynamics, config: CLUEConfig
 ) -> tuple[torch.Tensor, torch.Tensor, OneStepErrorModel | None]:
     """What ε is translated on: held-out-day errors ``(5, n)`` °C, the flag's σ ``(5, n)``
     on them (the GP's, or with the error model cross-fitted by day), and the error model
@@ -209,13 +196,13 @@ def flag_samples(
     errors, sigmas = heldout_day_predictions(gp)
     if config.flag_sigma == "gp":
         return errors, sigmas, None
-    features = data_features(gp.x_raw, jump, errors)
+    features = data_features(gp.x_raw, errors)
     held_out = OneStepErrorModel.cross_fitted(features, errors, STEPS_PER_DAY)
     return errors, (sigmas.square() + held_out).sqrt(), OneStepErrorModel.fit(features, errors)
 
 
 def zone_thresholds(
-    gp: GPDynamics, jump: torch.Tensor, config: CLUEConfig
+    gp: GPDynamics, config: CLUEConfig
 ) -> tuple[np.ndarray, np.ndarray, OneStepErrorModel | None]:
     """ε per zone (``config.translation`` of e* on held-out days of ``gp``'s data), each
     zone's held-out one-step RMS error (°C, the sensor check's residual scale), and the
@@ -224,7 +211,7 @@ def zone_thresholds(
     Returns:
         ``epsilon (5,)``, ``rms_error (5,)``, the error model or None.
     """
-    errors, sigmas, model = flag_samples(gp, jump, config)
+    errors, sigmas, model = flag_samples(gp, config)
     epsilon = np.array(
         [
             translate_threshold(
@@ -254,7 +241,6 @@ class CLUEAgent(PlanningAgent):
         rms_error: ``(5,)`` held-out one-step RMS error per zone, °C (the sensor check's
             residual scale); None keeps the planning agent's default.
         error_model: the filter's one-step error model (None: the GP's σ alone).
-        jump: ``(5, n)`` the setpoint jump of each of ``gp``'s points (None: zeros).
     """
 
     def __init__(
@@ -268,12 +254,9 @@ class CLUEAgent(PlanningAgent):
         shared_setpoints: bool = False,
         rms_error: np.ndarray | None = None,
         error_model: OneStepErrorModel | None = None,
-        jump: torch.Tensor | None = None,
     ) -> None:
         self.config = config
-        #: the previous applied setpoints ``(10,)`` (None at an episode's start) and each
-        #: zone's last realised one-step error ``(5,)`` °C: the error model's context
-        self._previous_action: torch.Tensor | None = None
+        #: each zone's last realised one-step error ``(5,)`` °C: the error model's context
         self._previous_error = torch.zeros(N_ZONES, dtype=torch.float64)
         self._install(gp, epsilon, error_model)
         super().__init__(
@@ -291,10 +274,9 @@ class CLUEAgent(PlanningAgent):
         if rms_error is not None:
             self.residual_scale = np.asarray(rms_error, dtype=np.float64).copy()
         self.start_episode()
-        #: D_B in time order (raw inputs ``(5, n, 8)``, targets ``(5, n)``, setpoint jumps
-        #: ``(5, n)``); the posterior conditions on all of it
+        #: D_B in time order (raw inputs ``(5, n, 8)``, targets ``(5, n)``); the posterior
+        #: conditions on all of it
         self.data_x, self.data_y = gp.x_raw, gp.y_raw
-        self.data_jump = torch.zeros_like(gp.y_raw) if jump is None else jump.double()
         #: online transitions added, re-fine-tunes done, transitions skipped (bad readings)
         self.added, self.refits, self.skipped = 0, 0, 0
         self._since_refit = 0
@@ -325,15 +307,12 @@ class CLUEAgent(PlanningAgent):
         """r² ``(5, K)`` °C² of the error model for first steps ``state (K, 5)``, ``action
         (K, 10)`` in the current context."""
         assert self.error_model is not None
-        previous = action if self._previous_action is None else self._previous_action
-        jump = setpoint_jump(action, previous.to(action.dtype).to(action.device))
         last = self._previous_error.to(action.dtype).to(action.device).expand_as(state)
-        features = error_features(state, action[:, :N_ZONES], action[:, N_ZONES:], jump, last)
+        features = error_features(state, action[:, :N_ZONES], action[:, N_ZONES:], last)
         return self.error_model.variance(features.movedim(1, 0))
 
     def start_episode(self) -> None:
-        """A new episode: no previous setpoints; each zone's last error its typical one."""
-        self._previous_action = None
+        """A new episode: each zone's "last error" is its typical one (held-out RMS)."""
         scale = getattr(self, "residual_scale", None)
         self._previous_error = (
             torch.zeros(N_ZONES, dtype=torch.float64)
@@ -354,12 +333,9 @@ class CLUEAgent(PlanningAgent):
         is not finite, is outside the observation space, or comes from a distrusted zone,
         since a bad reading would teach the model wrong physics); every ``refit_every``
         additions the kernel is re-fine-tuned and ε re-translated (:meth:`refit`)."""
-        act = torch.as_tensor(np.asarray(action), dtype=torch.float64)
-        jump = setpoint_jump(act, act if self._previous_action is None else self._previous_action)
         realised = self.layout.get(next_observation, "zone_temperature")
         error = np.abs(realised - np.asarray(predicted, dtype=np.float64))
         last = np.where(np.isfinite(error), error, np.asarray(self.residual_scale))
-        self._previous_action = act
         self._previous_error = torch.as_tensor(last, dtype=torch.float64)
         if not self.config.online:
             return
@@ -378,7 +354,6 @@ class CLUEAgent(PlanningAgent):
         )
         self.data_x = torch.cat([self.data_x, x], dim=1)
         self.data_y = torch.cat([self.data_y, y], dim=1)
-        self.data_jump = torch.cat([self.data_jump, jump[:, None]], dim=1)
         self.added += 1
         self._since_refit += 1
         if (
@@ -403,7 +378,6 @@ class CLUEAgent(PlanningAgent):
             self.gp.hyper, x_std, c.max_points - c.refit_every, c.keep_informative
         )
         self.data_x, self.data_y = self.data_x[:, keep], self.data_y[:, keep]
-        self.data_jump = self.data_jump[:, keep]
         gp = GPDynamics(
             self.data_x,
             self.data_y,
@@ -419,7 +393,7 @@ class CLUEAgent(PlanningAgent):
                 loss=c.loss,
                 seed=c.seed * 1_000_003 + self.refits,
             )
-        epsilon, rms, error_model = zone_thresholds(gp, self.data_jump, c)
+        epsilon, rms, error_model = zone_thresholds(gp, c)
         self._install(gp, epsilon, error_model)
         self.residual_scale = rms
         self._since_refit = 0
@@ -456,8 +430,7 @@ class CLUEAgent(PlanningAgent):
             seed=config.seed,
             progress=progress,
         )
-        jump = history_jumps(data.actions)
-        epsilon, rms, error_model = zone_thresholds(gp, jump, config)
+        epsilon, rms, error_model = zone_thresholds(gp, config)
         temps = observation_layout(data.forecast_steps).get(data.observations, "zone_temperature")
         outdoor = observation_layout(data.forecast_steps).get(
             data.observations, "outdoor_temperature"
@@ -473,7 +446,6 @@ class CLUEAgent(PlanningAgent):
             shared_setpoints,
             rms,
             error_model,
-            jump,
         )
 
     @classmethod
@@ -507,7 +479,7 @@ class CLUEAgent(PlanningAgent):
         config = self.config
         if paper:
             config = dataclasses.replace(config, flag_sigma="gp", translation="accuracy")
-        errors, sigmas, _ = flag_samples(self.gp, self.data_jump[:, : self.gp.n], config)
+        errors, sigmas, _ = flag_samples(self.gp, config)
         return threshold_table(
             sigmas.numpy(), errors.numpy(), e_stars, config.translation, config.min_accuracy
         )
@@ -528,7 +500,6 @@ class CLUEAgent(PlanningAgent):
                 "x": self.data_x,
                 "y": self.data_y,
                 "rms_error": torch.as_tensor(self.residual_scale),
-                "jump": self.data_jump,
                 "error_weights": None if self.error_model is None else self.error_model.weights,
                 "power": self.power.state_dict(),
             },
@@ -557,7 +528,6 @@ class CLUEAgent(PlanningAgent):
             blob["shared_setpoints"],
             blob["rms_error"].numpy() if "rms_error" in blob else None,
             None if blob.get("error_weights") is None else OneStepErrorModel(blob["error_weights"]),
-            blob.get("jump"),
         )
 
     def __repr__(self) -> str:

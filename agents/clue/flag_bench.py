@@ -62,7 +62,7 @@ def flag_table(
             agent = CLUEAgent.from_dataset(data, dataclasses.replace(config, days=days))
             for flag_sigma, rule in FILTERS:
                 c = dataclasses.replace(config, flag_sigma=flag_sigma, translation=rule)
-                errors, sigmas, _ = flag_samples(agent.gp, agent.data_jump, c)
+                errors, sigmas, _ = flag_samples(agent.gp, c)
                 e, s = errors.numpy(), sigmas.numpy()
                 eps = np.array(
                     [
