@@ -14,9 +14,7 @@ from agents.rule_based import DefaultSchedule
 from envs import FiveZoneEnv
 
 # Static (online=False): these tests call predict out of order, which online CLUE would learn from.
-SMALL = CLUEConfig(
-    days=2, finetune_iterations=5, samples=32, horizon=4, inducing=16, online=False
-)
+SMALL = CLUEConfig(days=2, finetune_iterations=5, samples=32, horizon=4, inducing=16, online=False)
 
 
 @pytest.fixture(scope="module")

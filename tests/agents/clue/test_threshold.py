@@ -123,3 +123,37 @@ def test_table_has_one_row_per_e_star_matching_translate() -> None:
     for row in table.itertuples():
         result = translate_threshold(sigma, abs_error, row.e_star)
         assert row.epsilon == result.epsilon and row.accuracy == result.accuracy
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_recall_at_accuracy_is_the_most_cautious_epsilon_above_the_floor(seed: int) -> None:
+    """Brute force: of all candidates with accuracy >= 0.9, the smallest ε; rare large errors
+    (5 %) make Eq. 11 flag little, the floor rule catches more of them."""
+    rng = np.random.default_rng(seed)
+    sigma = np.round(rng.gamma(2.0, 0.1, 600), 3)
+    abs_error = np.abs(rng.normal(0.0, 0.1 + 0.4 * (sigma > np.quantile(sigma, 0.9)), 600))
+    e_star = 0.5
+    result = translate_threshold(sigma, abs_error, e_star, "recall@accuracy", 0.9)
+    large = abs_error > e_star
+    candidates = np.concatenate([[0.0], np.unique(sigma)])  # "flag from each σ on"
+    ok = [c for c in candidates if np.mean((sigma > c) == large) >= 0.9]
+    flagged = sigma > result.epsilon
+    assert result.accuracy >= 0.9
+    assert flagged.sum() == (sigma > min(ok)).sum()
+    paper = translate_threshold(sigma, abs_error, e_star)
+    assert result.recall >= paper.recall and result.epsilon <= paper.epsilon
+
+
+def test_recall_at_accuracy_falls_back_to_eq_11_below_the_floor() -> None:
+    rng = np.random.default_rng(0)
+    sigma, abs_error = rng.random(200), rng.random(200)  # σ says nothing: accuracy ~0.5
+    result = translate_threshold(sigma, abs_error, 0.5, "recall@accuracy", 0.99)
+    assert result == translate_threshold(sigma, abs_error, 0.5, "accuracy")
+
+
+@pytest.mark.parametrize(
+    ("rule", "floor", "match"), [("f1", 0.9, "rule must be one of"), ("accuracy", 1.5, "min_acc")]
+)
+def test_bad_rule_or_floor_raises(rule, floor, match) -> None:
+    with pytest.raises(ValueError, match=match):
+        translate_threshold(np.ones(3), np.ones(3), 0.5, rule, floor)
