@@ -4,8 +4,9 @@ Public names: :class:`FiveZoneEnv` (:func:`unwrap_five_zone` finds it inside its
 observation/action layout (:func:`observation_layout`, :data:`ZONE_NAMES`, :func:`action_names`),
 the building metadata (:func:`load_building`), the building's own thermostat schedule
 (:func:`default_setpoints`), the weather cities, the reward's published comfort band
-(:func:`comfort_band`, :mod:`envs.reward`) and reference-building variants for meta-learning
-(:func:`building_variant`).
+(:func:`comfort_band`, :mod:`envs.reward`), reference-building variants for meta-learning
+(:func:`building_variant`) and sensor faults (:class:`SensorFault` descriptions applied by the
+:class:`SensorFaults` wrapper, :mod:`envs.faults`).
 
 ``import envs`` registers the ids ``CLUE-5Zone-<City>-v0`` (:mod:`envs.registration`, the table of
 contents: :data:`ENV_IDS`, :data:`CITY_OF_ID`). ``envs`` imports none of ``agents``,
@@ -13,6 +14,7 @@ contents: :data:`ENV_IDS`, :data:`CITY_OF_ID`). ``envs`` imports none of ``agent
 """
 
 from envs.building import DEFAULT_BUILDING, Building, load_building
+from envs.faults import FAULT_KINDS, SensorFault, SensorFaults
 from envs.fingerprint import WorldFingerprint, world_fingerprint
 from envs.five_zone_env import FiveZoneEnv, parse_period
 from envs.layout import (
@@ -43,6 +45,7 @@ __all__ = [
     "DEFAULT_BUILDING",
     "DEFAULT_FORECAST_STEPS",
     "ENV_IDS",
+    "FAULT_KINDS",
     "FORECAST_VARIABLES",
     "N_ZONES",
     "PERIODS",
@@ -54,6 +57,8 @@ __all__ = [
     "Building",
     "FiveZoneEnv",
     "ObservationLayout",
+    "SensorFault",
+    "SensorFaults",
     "WorldFingerprint",
     "action_names",
     "building_variant",
