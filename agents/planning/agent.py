@@ -21,17 +21,28 @@ does not depend on the model lives here, once:
   only its own temperature (:mod:`agents.features`), so the bad reading is replaced by the
   middle of the comfort band for planning and that zone's plan is discarded; with shared
   setpoints one action serves every zone, so the whole action falls back;
+* the sensor check (:mod:`agents.planning.sensor_check`, a departure from the paper): called
+  one observation at a time with the state carried, each zone's reading is compared with the
+  model's one-step prediction of it (the pending transition below) by a two-sided CUSUM of
+  the residual standardised by ``sqrt(σ² + r²)`` (``residual_scale`` r ``(5,)`` °C, default
+  :data:`~agents.planning.sensor_check.DEFAULT_RESIDUAL_SCALE`; an agent with held-out
+  one-step errors sets its own). A zone whose evidence passes the threshold is distrusted
+  (:attr:`PlanningAgent.distrusted`) and falls back alone (reason ``"distrust"``) until its
+  readings agree again; with shared setpoints the whole action falls back. The check
+  (:attr:`PlanningAgent.sensor_check`, replaceable) starts afresh with each episode;
 * ``last_decision``: ``fallback``, ``fallback_reason``, ``fallback_zones``,
   ``n_trajectories``, ``sigma``, ``threshold``, ``decision_ms``, ``planning_errors``, and for
   one observation the model's one-step prediction of the action it returns:
   ``predicted_temperature`` and ``predicted_sigma`` ``(5,)`` °C and ``flagged`` ``(5,)``
-  (``predicted_sigma > ε``; all False without a filter). The harness compares them with the
-  temperature the step ends at, which is how every episode measures the filter's precision and
-  recall (:mod:`clue_gym.metrics`);
+  (``predicted_sigma > ε``; all False without a filter); for any call, ``distrusted``
+  ``(5,)`` (the zones the sensor check distrusted for this decision; all False for a batch).
+  The harness compares the prediction with the temperature the step ends at, which is how
+  every episode measures the filter's precision and recall (:mod:`clue_gym.metrics`);
 * learning from what happens: called one observation at a time with the recurrent state
   carried (as the harness and SB3's ``evaluate_policy`` do), the agent hands each executed
   transition ``(observation, action) → next observation`` to :meth:`PlanningAgent.learn`
-  before deciding on the next one (a no-op here; online CLUE adds it to its data). A new
+  before deciding on the next one (a no-op here; online CLUE adds it to its data), after the
+  sensor check has judged the new readings, so ``learn`` can skip the distrusted zones. A new
   episode (``episode_start``, or no state) starts with no pending transition;
 * no silent failures: an exception in planning still acts safely (the schedule), but it is a
   fallback of reason ``"error"``, counted in :attr:`PlanningAgent.planning_errors`, and its
@@ -56,6 +67,7 @@ from agents.data import applied_action
 from agents.features import disturbance_horizon
 from agents.planning.mppi import DynamicsModel, MPPIConfig, MPPIPlanner, RewardFn
 from agents.planning.reward import EffortPowerModel, PlanningReward
+from agents.planning.sensor_check import DEFAULT_RESIDUAL_SCALE, SensorCheck
 from agents.rule_based import DefaultSchedule
 from envs import N_ZONES, SETPOINT_HIGH, SETPOINT_LOW, comfort_band, observation_layout
 
@@ -72,9 +84,10 @@ LOG = logging.getLogger(__name__)
 #: ``error`` planning raised; ``observation`` a reading every zone plans with (calendar,
 #: weather, occupancy, forecast) is not finite; ``plan`` the plan is not finite; ``sensor`` a
 #: zone's temperature reading is missing (NaN) or outside the observation space, so that zone
-#: alone falls back; ``filter`` the confidence filter left some zone without a sequence;
-#: ``none`` no fallback.
-FALLBACK_REASONS = ("error", "observation", "plan", "sensor", "filter", "none")
+#: alone falls back; ``distrust`` the sensor check distrusts a zone's readings (they disagree
+#: with the model's predictions of them), so that zone alone falls back; ``filter`` the
+#: confidence filter left some zone without a sequence; ``none`` no fallback.
+FALLBACK_REASONS = ("error", "observation", "plan", "sensor", "distrust", "filter", "none")
 
 
 def load_checkpoint(path: Any, file_format: str, what: str, saver: str) -> dict[str, Any]:
@@ -193,6 +206,12 @@ class PlanningAgent:
         #: the last single-observation decision, awaiting the observation it leads to:
         #: ``(observation, applied action, predicted mean (5,), predicted σ (5,))``
         self._pending: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
+        #: the sensor check (its ``k``, ``h``); ``SensorCheck(h=math.inf)`` switches it off
+        self.sensor_check = SensorCheck()
+        #: r_z ``(5,)`` °C, the one-step residual the model's σ leaves out (the hook for an
+        #: agent to set from its held-out one-step errors:
+        #: :func:`agents.planning.sensor_check.residual_scale_from_errors`)
+        self.residual_scale = np.full(N_ZONES, DEFAULT_RESIDUAL_SCALE)
 
     def _make_planner(self, device: torch.device) -> MPPIPlanner:
         """Per zone: five groups (zone z owns heating z and cooling z). Shared setpoints: one
@@ -244,13 +263,20 @@ class PlanningAgent:
                 zone temperatures for ``action``, made at decision time (NaN if none).
         """
 
+    @property
+    def distrusted(self) -> np.ndarray:
+        """``(5,)`` bool: the zones whose readings the sensor check distrusts now (for
+        :meth:`learn`: after the check has judged ``next_observation``)."""
+        return self.sensor_check.distrusted.copy()
+
     # -- the contract -------------------------------------------------------------------
     @property
     def last_decision(self) -> dict[str, Any] | None:
         """``fallback`` (any zone), ``fallback_reason`` (:data:`FALLBACK_REASONS`),
         ``fallback_zones``, ``n_trajectories`` (fewest kept over zones), ``sigma`` (smallest
         first-step σ sampled, °C), ``threshold`` (ε; inf without the filter), ``decision_ms``
-        (per observation), ``planning_errors`` (so far, this agent)."""
+        (per observation), ``planning_errors`` (so far, this agent), ``distrusted`` ``(5,)``
+        (the sensor check's zones; see the module docstring)."""
         return self._last
 
     @property
@@ -289,12 +315,16 @@ class PlanningAgent:
             plans, starts = None, np.ones(n, bool)
         t0 = time.perf_counter()
         if n == 1 and not starts[0] and self._pending is not None:
+            self._check_sensors(batch[0], *self._pending[2:])
             self.learn(*self._pending[:2], batch[0], *self._pending[2:])
+        elif n > 1 or starts[0]:
+            self.sensor_check.reset()
         self._pending = None
+        distrusted = self.sensor_check.distrusted.copy() if n == 1 else np.zeros(N_ZONES, bool)
         actions, records, next_plans = [], [], []
         for row, o in enumerate(batch):
             nominal = None if plans is None or starts[row] else plans[row]
-            a, rec, nxt = self._decide(o, nominal)
+            a, rec, nxt = self._decide(o, nominal, distrusted)
             actions.append(a)
             records.append(rec)
             next_plans.append(nxt)
@@ -318,6 +348,7 @@ class PlanningAgent:
             "threshold": float("inf") if self.threshold is None else float(self.threshold.min()),
             "decision_ms": 1e3 * (time.perf_counter() - t0) / n,
             "planning_errors": self.planning_errors,
+            "distrusted": distrusted,
         }
         if n == 1:
             sigma = records[0]["predicted_sigma"]
@@ -331,6 +362,17 @@ class PlanningAgent:
                 ),
             )
         return (out[0] if obs.ndim == 1 else out), (np.stack(next_plans),)
+
+    def _check_sensors(
+        self, obs: np.ndarray, predicted: np.ndarray, predicted_sigma: np.ndarray
+    ) -> None:
+        """Judge the readings of ``obs`` against the pending one-step prediction."""
+        temps = self.layout.get(obs, "zone_temperature")
+        with np.errstate(invalid="ignore"):
+            valid = np.isfinite(temps) & (temps >= self._temp_low) & (temps <= self._temp_high)
+        self.sensor_check.update(
+            temps, predicted, predicted_sigma, np.asarray(self.residual_scale, float), valid
+        )
 
     def _when(self, obs: np.ndarray) -> str:
         """``month-day hh:mm`` of an observation, for messages."""
@@ -346,7 +388,7 @@ class PlanningAgent:
         )
 
     def _decide(
-        self, obs: np.ndarray, nominal: np.ndarray | None
+        self, obs: np.ndarray, nominal: np.ndarray | None, distrusted: np.ndarray
     ) -> tuple[np.ndarray, dict[str, Any], np.ndarray]:
         safe, _ = self.fallback.predict(obs)
 
@@ -364,6 +406,7 @@ class PlanningAgent:
         start = self.planner.initial_nominal(safe)
         temps = self.layout.get(obs, "zone_temperature").copy()
         bad_sensor = ~np.isfinite(temps) | (temps < self._temp_low) | (temps > self._temp_high)
+        distrust = distrusted & ~bad_sensor  # planned like the others, its plan discarded
         shared = obs[self._shared_readings]
         if not np.all(np.isfinite(shared)) or (self.shared_setpoints and bad_sensor.any()):
             return safe, fallback("sensor" if np.all(np.isfinite(shared)) else "observation"), start
@@ -399,7 +442,7 @@ class PlanningAgent:
                 )
             return safe, fallback("error"), start
         action = plan.action.astype(np.float64)
-        groups = np.flatnonzero(plan.fallback | bad_sensor)
+        groups = np.flatnonzero(plan.fallback | bad_sensor | distrust)
         if self.shared_setpoints and len(groups):
             action = safe.astype(np.float64)
         elif len(groups):
@@ -419,7 +462,13 @@ class PlanningAgent:
             {
                 "fallback": bool(len(groups)),
                 "fallback_reason": (
-                    "sensor" if bad_sensor.any() else "filter" if len(groups) else "none"
+                    "sensor"
+                    if bad_sensor.any()
+                    else "distrust"
+                    if distrust.any()
+                    else "filter"
+                    if len(groups)
+                    else "none"
                 ),
                 "fallback_zones": int(zones),
                 "n_trajectories": int(plan.kept.min()),
