@@ -144,7 +144,7 @@ def main(argv: Sequence[str] | None = None) -> dict[str, object]:
     clean = runs["clean"]
     rms = np.sqrt(np.nanmean(np.concatenate([r.error for r in clean]) ** 2, axis=0))
     print(f"\nclean one-step residual RMS per zone (°C): {np.round(rms, 3).tolist()}")
-    print(f"\n{'':21} |" + "".join(f" {k + ':':<6} det med max miss°C |" for k in FAULTS))
+    print(f"\n{'':21} |" + "".join(f" {k:<18} |" for k in FAULTS))
     print(f"{'r':>4} {'k':>4} {'h':>4} {'false%':>6} |" + " det  med max  miss |" * len(FAULTS))
     rows = []
     for r, k, h in itertools.product(args.r, args.k, args.h):

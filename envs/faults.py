@@ -3,10 +3,10 @@
 A :class:`SensorFault` describes one fault of one zone's temperature sensor over a window of
 an episode; :class:`SensorFaults` is a Gymnasium wrapper that applies a list of them to the
 observation. Only the observation changes: the simulated building, the reward, the termination
-and every physical term in ``info`` are those of the wrapped env, step for step (the same seed
-gives the same true trajectory with or without faults, whatever the controller would do with
-them aside). The clean observation is kept in ``info["true_observation"]`` so that tests and
-analyses can compare what was read with what was there.
+and every physical term in ``info`` are those of the wrapped env, step for step (with the same
+seed and the same actions, the true trajectory is the one without faults). The clean
+observation is kept in ``info["true_observation"]`` so that tests and analyses can compare
+what was read with what was there.
 
 Fault kinds (``magnitude`` in the unit given; ``k`` counts the steps since the fault's start):
 
