@@ -31,6 +31,7 @@ import numpy as np
 
 __all__ = [
     "DECISION_KEYS",
+    "FALLBACK_REASONS",
     "Agent",
     "DecisionValue",
     "SupportsFit",
@@ -38,16 +39,31 @@ __all__ = [
     "SupportsSave",
 ]
 
-DecisionValue = bool | int | float | str
-"""A value of a ``last_decision`` record: a scalar that fits in one log column."""
+DecisionValue = bool | int | float | str | np.ndarray
+"""A value of a ``last_decision`` record: a scalar that fits in one log column, or a 1-D
+per-zone array (the harness writes it as ``<key>_1 .. <key>_5``)."""
+
+FALLBACK_REASONS = ("error", "observation", "plan", "sensor", "distrust", "filter", "none")
+"""Why a planning agent fell back, most severe first (a batch reports its most severe row's):
+``error`` planning raised; ``observation`` a reading every zone plans with (calendar, weather,
+occupancy, forecast) is not finite; ``plan`` the plan is not finite; ``sensor`` a zone's
+temperature reading is missing (NaN) or outside the observation space, so that zone alone
+falls back; ``distrust`` the sensor check distrusts a zone's readings (they keep disagreeing
+with the model's predictions of them); ``filter`` the confidence filter left some zone
+without a sequence; ``none`` no fallback."""
 
 DECISION_KEYS: Mapping[str, str] = {
     "fallback": "bool: the agent fell back to its safe controller at this step",
-    "fallback_reason": "str: why it fell back ('none' if it did not; planners: 'error', "
-    "'observation', 'plan', 'filter')",
+    "fallback_reason": "str: why it fell back, one of FALLBACK_REASONS ('none' if it did not)",
     "n_trajectories": "int: sampled trajectories kept after the safety filter",
     "sigma": "float: predicted standard deviation (°C) of the decisive quantity",
     "threshold": "float: the uncertainty threshold the decision was compared with",
+    "predicted_temperature": "(5,) °C: the model's one-step prediction for the returned action",
+    "predicted_sigma": "(5,) °C: its standard deviation (the σ the filter compares with ε)",
+    "flagged": "(5,) bool: predicted_sigma > ε for the returned action",
+    "distrusted": "(5,) bool: zones whose sensor readings the agent distrusts",
+    "e_star": "float: the acceptable one-step model error (°C) the filter was translated from",
+    "dataset_points": "int: transitions per zone the model conditions on (online CLUE)",
 }
 """Conventional ``last_decision`` keys and their meaning; agents may report others too."""
 
@@ -87,8 +103,9 @@ class SupportsLastDecision(Protocol):
     """An agent that explains its latest decision.
 
     ``last_decision`` is None before the first ``predict``; afterwards a flat mapping from
-    names (see :data:`DECISION_KEYS`) to scalars about the latest call. For a batched call the
-    record describes the batch as a whole (e.g. ``fallback`` True if any row fell back).
+    names (see :data:`DECISION_KEYS`) to scalars or per-zone arrays about the latest call.
+    For a batched call the record describes the batch as a whole (e.g. ``fallback`` True if
+    any row fell back).
     """
 
     @property

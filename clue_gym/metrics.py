@@ -22,7 +22,7 @@ column                       meaning
 ``decision_flagged_<z>``     (optional) the agent's confidence filter flagged zone z (bool)
 ``decision_e_star``          (optional) e*, the model error (°C) the agent accepts
 ``decision_fallback_``       (optional) why the agent fell back (one of
-``reason``                   :data:`agents.planning.agent.FALLBACK_REASONS`, ``"none"``)
+``reason``                   :data:`agents.protocol.FALLBACK_REASONS`, ``"none"``)
 ===========================  ================================================================
 
 Conventions (stated once, used everywhere):
@@ -50,7 +50,7 @@ Conventions (stated once, used everywhere):
   field is NaN.
 * Fallback reasons: ``fallback_<reason>_rate`` is the fraction of steps whose
   ``decision_fallback_reason`` is ``<reason>``, one per reason of
-  :data:`agents.planning.agent.FALLBACK_REASONS` but ``"none"`` (so they sum with the
+  :data:`agents.protocol.FALLBACK_REASONS` but ``"none"`` (so they sum with the
   no-fallback share to 1). They exist only for an agent that reports reasons: for others,
   and for records written before them, :meth:`Metrics.fallback_reason_rate` is NaN.
 """
@@ -64,6 +64,8 @@ from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 import pandas as pd
+
+from agents.protocol import FALLBACK_REASONS
 
 __all__ = [
     "DEFAULT_FLAG_E_STAR",
@@ -366,12 +368,9 @@ def _bools(frame: pd.DataFrame) -> np.ndarray:
 
 def _reason_rates(log: pd.DataFrame) -> tuple[tuple[str, float], ...]:
     """``(reason, fraction of steps)`` per fallback reason but ``"none"``; ``()`` without a
-    ``decision_fallback_reason`` column. The reasons are the planning agent's own list, read
-    only here: a log with reasons comes from a planning agent, so torch is loaded already."""
+    ``decision_fallback_reason`` column."""
     if "decision_fallback_reason" not in log:
         return ()
-    from agents.planning.agent import FALLBACK_REASONS
-
     reasons = log["decision_fallback_reason"].astype(str)
     return tuple(
         (reason, float((reasons == reason).mean()) if len(log) else math.nan)

@@ -205,7 +205,7 @@ def zone_thresholds(
     gp: GPDynamics, config: CLUEConfig
 ) -> tuple[np.ndarray, np.ndarray, OneStepErrorModel | None]:
     """ε per zone (``config.translation`` of e* on held-out days of ``gp``'s data), each
-    zone's held-out one-step RMS error (°C, the sensor check's residual scale), and the
+    zone's held-out one-step RMS error (°C, the error model's start-of-episode context), and the
     filter's error model (:func:`flag_samples`).
 
     Returns:
@@ -238,8 +238,8 @@ class CLUEAgent(PlanningAgent):
         forecast_steps: F of the env's observations.
         reward_mode: the env's reward mode.
         shared_setpoints: act with 2 values.
-        rms_error: ``(5,)`` held-out one-step RMS error per zone, °C (the sensor check's
-            residual scale); None keeps the planning agent's default.
+        rms_error: ``(5,)`` held-out one-step RMS error per zone, °C (the error model's "last
+            error" at an episode's start); None: 0.
         error_model: the filter's one-step error model (None: the GP's σ alone).
     """
 
@@ -271,8 +271,8 @@ class CLUEAgent(PlanningAgent):
             config.device,
             config.comfort_margin,
         )
-        if rms_error is not None:
-            self.residual_scale = np.asarray(rms_error, dtype=np.float64).copy()
+        #: held-out one-step RMS error per zone, °C (refreshed at each re-fine-tune)
+        self.rms_error = np.zeros(N_ZONES) if rms_error is None else np.asarray(rms_error, float)
         self.start_episode()
         #: D_B in time order (raw inputs ``(5, n, 8)``, targets ``(5, n)``); the posterior
         #: conditions on all of it
@@ -313,12 +313,7 @@ class CLUEAgent(PlanningAgent):
 
     def start_episode(self) -> None:
         """A new episode: each zone's "last error" is its typical one (held-out RMS)."""
-        scale = getattr(self, "residual_scale", None)
-        self._previous_error = (
-            torch.zeros(N_ZONES, dtype=torch.float64)
-            if scale is None
-            else torch.as_tensor(np.asarray(scale, dtype=np.float64))
-        )
+        self._previous_error = torch.as_tensor(self.rms_error, dtype=torch.float64)
 
     # -- learning online ----------------------------------------------------------------
     def learn(
@@ -335,7 +330,7 @@ class CLUEAgent(PlanningAgent):
         additions the kernel is re-fine-tuned and ε re-translated (:meth:`refit`)."""
         realised = self.layout.get(next_observation, "zone_temperature")
         error = np.abs(realised - np.asarray(predicted, dtype=np.float64))
-        last = np.where(np.isfinite(error), error, np.asarray(self.residual_scale))
+        last = np.where(np.isfinite(error), error, self.rms_error)
         self._previous_error = torch.as_tensor(last, dtype=torch.float64)
         if not self.config.online:
             return
@@ -395,7 +390,7 @@ class CLUEAgent(PlanningAgent):
             )
         epsilon, rms, error_model = zone_thresholds(gp, c)
         self._install(gp, epsilon, error_model)
-        self.residual_scale = rms
+        self.rms_error = rms
         self._since_refit = 0
 
     def decision_extras(self) -> dict[str, Any]:
@@ -499,7 +494,7 @@ class CLUEAgent(PlanningAgent):
                 "standardizer": self.gp.standardizer.state_dict(),
                 "x": self.data_x,
                 "y": self.data_y,
-                "rms_error": torch.as_tensor(self.residual_scale),
+                "rms_error": torch.as_tensor(self.rms_error),
                 "error_weights": None if self.error_model is None else self.error_model.weights,
                 "power": self.power.state_dict(),
             },

@@ -125,7 +125,11 @@ def test_deterministic(case: Case) -> None:
     np.testing.assert_array_equal(first, fresh)
     if isinstance(agent, SupportsLastDecision):
         record = agent.last_decision
-        assert record is None or all(np.isscalar(v) for v in record.values())
+        # scalars, or per-zone arrays the harness writes as <key>_1 .. <key>_5
+        assert record is None or all(
+            np.isscalar(v) or (isinstance(v, np.ndarray) and v.shape == (5,))
+            for v in record.values()
+        )
 
 
 def test_save_load_round_trip(case: Case, tmp_path) -> None:
