@@ -8,8 +8,8 @@ Usage::
 Each table sits in README.md right after its marker line (``<!-- headline-table -->``,
 ``<!-- clue-episodes -->``) and runs to the first blank line; ``--write`` replaces exactly that
 block, so the prose around it is left alone. Cells: occupied violation rate / kWh / cumulative
-reward (headline) or / fallback rate (CLUE's table), one row per city-month, means over the
-seeds the CSV holds; the last column names the row's world (``envs.world_fingerprint``).
+reward, one row per city-month: means over the seeds the CSV holds (headline), mean ± std
+(CLUE's table); the last column names the row's world (``envs.world_fingerprint``).
 """
 
 from __future__ import annotations
@@ -25,7 +25,8 @@ README = ROOT / "README.md"
 
 #: (column title, suite label) of the headline table, in order.
 HEADLINE_AGENTS = (
-    ("CLUE (7 d)", "clue"),
+    ("CLUE (7 d, online)", "clue"),
+    ("CLUE static (7 d)", "clue-static"),
     ("CLUE w/o CB (7 d)", "clue-no-cb"),
     ("DE-MBRL (7 d)", "de-mbrl-7d"),
     ("oracle MPC (upper bound)", "oracle-mpc (upper bound)"),
@@ -81,28 +82,50 @@ def headline_table(frame: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
+#: (column title, suite label) of CLUE's table, in order.
+CLUE_AGENTS = (
+    ("CLUE (online)", "clue"),
+    ("CLUE static", "clue-static"),
+    ("CLUE w/o CB", "clue-no-cb"),
+    ("DE-MBRL (7 d)", "de-mbrl-7d"),
+    ("DefaultSchedule", "default-schedule"),
+)
+
+
+def _spread(row: pd.Series, column: str, scale: float, digits: int) -> str:
+    """``mean ± std`` of a column (``mean`` alone for one seed)."""
+    mean, std, n = row[f"{column}_mean"], row[f"{column}_std"], int(row["n_seeds"])
+    text = f"{scale * mean:.{digits}f}"
+    return text if n < 2 or pd.isna(std) else f"{text} ± {scale * std:.{digits}f}"
+
+
+def _clue_cell(row: pd.Series | None) -> str:
+    if row is None:
+        return "–"
+    return (
+        f"{_spread(row, 'violation_rate_occupied', 100, 1)} % / "
+        f"{_spread(row, 'energy_kwh', 1, 0)} / {_spread(row, 'cumulative_reward', 1, 0)}"
+    )
+
+
 def clue_table(frame: pd.DataFrame) -> str:
-    """CLUE, its ablation and the schedule per city-month, with CLUE's fallback rate."""
+    """CLUE (online), static, w/o CB, DE-MBRL (7 d) and the schedule per city-month: occupied
+    violation rate / kWh / cumulative reward, mean ± std over the seeds, with the seed count
+    and CLUE's energy against the schedule's."""
     lines = [
-        "| city | month | CLUE | CLUE w/o CB | DefaultSchedule | CLUE reward (schedule's) "
-        "| world |",
-        "|---|---|---|---|---|---|---|",
+        "| city | month | seeds | "
+        + " | ".join(t for t, _ in CLUE_AGENTS)
+        + " | CLUE kWh vs schedule | world |",
+        "|---|---|---|" + "---|" * len(CLUE_AGENTS) + "---|---|",
     ]
     for city, month, world, by in _rows(frame):
-        clue, default = by.get("clue"), by.get("default-schedule")
-        reward = (
-            "–"
-            if clue is None or default is None
-            else (f"{clue['cumulative_reward_mean']:.0f} ({default['cumulative_reward_mean']:.0f})")
+        clue = by.get("clue")
+        seeds = "–" if clue is None else str(int(clue["n_seeds"]))
+        ratio = "–" if clue is None else _spread(clue, "energy_ratio_vs_default", 1, 3)
+        cells = [_clue_cell(by.get(label)) for _, label in CLUE_AGENTS]
+        lines.append(
+            f"| {city} | {month} | {seeds} | " + " | ".join(cells) + f" | {ratio} | {world} |"
         )
-        cells = [
-            _cell(clue, "fallback"),
-            _cell(by.get("clue-no-cb"), "fallback"),
-            _cell(default, "fallback"),
-            reward,
-            world,
-        ]
-        lines.append(f"| {city} | {month} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 

@@ -2,7 +2,8 @@
 # agent at the paper's settings, 5 seeds where results are stochastic (the MPPI planner, the
 # learned models and the SB3 training all are; the two rule-based controllers are not).
 #
-# Budgets: CLUE and CLUE w/o CB on 7 days of data; DE-MBRL on 7 days and on 183 days (the
+# Budgets: CLUE (learning online from its 7 days on), CLUE static (fitted once on the 7 days)
+# and CLUE w/o CB (online) on 7 days of data; DE-MBRL on 7 days and on 183 days (the
 # largest this machine trains in minutes; the paper's 120,000 steps = 1,250 days is
 # `options: {days: 1250, perturb: false}`); PPO 200,000 env steps (~3 min a job at ~1,250
 # steps/s), SAC 20,000 env steps (~10 min a job at ~35 steps/s), both trained inside the job.
@@ -29,6 +30,7 @@ entries:
   - agent: sinergym-rbc
     seeds: [0]
   - agent: clue
+  - agent: clue-static
   - agent: clue-no-cb
   - agent: de-mbrl
     label: de-mbrl-7d

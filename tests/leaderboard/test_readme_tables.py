@@ -25,25 +25,27 @@ def test_readme_tables_are_the_committed_paper_results():
         )
 
 
-def _row(label: str, viol: float, kwh: float, reward: float, fallback: float | None) -> dict:
+def _row(label: str, viol: float, kwh: float, reward: float, seeds: int = 1) -> dict:
     return {
         "city": "Tucson",
         "period": "jul",
         "label": label,
+        "n_seeds": seeds,
         "violation_rate_occupied_mean": viol,
+        "violation_rate_occupied_std": 0.01,
         "energy_kwh_mean": kwh,
+        "energy_kwh_std": 12.0,
         "cumulative_reward_mean": reward,
-        "fallback_rate_mean": fallback,
+        "cumulative_reward_std": 3.0,
+        "energy_ratio_vs_default_mean": kwh / 2244.0,
+        "energy_ratio_vs_default_std": 0.004,
         "world": "world v1 · 0bfd4c4b",
     }
 
 
 def test_cells_from_hand_made_rows():
     frame = pd.DataFrame(
-        [
-            _row("clue", 0.056, 1926.4, -288.2, 0.009),
-            _row("default-schedule", 0.053, 2244.0, -351.0, None),
-        ]
+        [_row("clue", 0.056, 1926.4, -288.2, 3), _row("default-schedule", 0.053, 2244.0, -351.0)]
     )
     headline = headline_table(frame).splitlines()
     assert headline[2].startswith("| Tucson | Jul | 5.6 % / 1926 / -288 | – |")
@@ -51,13 +53,13 @@ def test_cells_from_hand_made_rows():
     assert headline[0].endswith("| SinergymRBC | world |")
     clue = clue_table(frame).splitlines()[2]
     assert clue == (
-        "| Tucson | Jul | 5.6 % / 1926 / 0.9 % | – | 5.3 % / 2244 / — | -288 (-351) "
-        "| world v1 · 0bfd4c4b |"
+        "| Tucson | Jul | 3 | 5.6 ± 1.0 % / 1926 ± 12 / -288 ± 3 | – | – | – "
+        "| 5.3 % / 2244 / -351 | 0.858 ± 0.004 | world v1 · 0bfd4c4b |"
     )
 
 
 def test_tables_refuse_a_csv_without_worlds_or_with_two() -> None:
-    rows = [_row("clue", 0.05, 1.0, -1.0, None), _row("default-schedule", 0.05, 1.0, -1.0, None)]
+    rows = [_row("clue", 0.05, 1.0, -1.0), _row("default-schedule", 0.05, 1.0, -1.0)]
     with pytest.raises(ValueError, match="no world column.*stamp_world"):
         headline_table(pd.DataFrame(rows).drop(columns="world"))
     rows[1]["world"] = "world v1 · 11111111"
