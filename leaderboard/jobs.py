@@ -211,12 +211,15 @@ def _threshold(job: Job) -> tuple[dict[str, Any], None]:
     try:
         agent = make_agent(job.agent, env, config)
         table = agent.threshold_table()  # type: ignore[attr-defined]
+        paper = agent.threshold_table(paper=True)  # type: ignore[attr-defined]
     finally:
         env.close()
     return {
         "config": _config_dict(config),
         "epsilon": [float(e) for e in agent.epsilon],  # type: ignore[attr-defined]
         "table": table.to_dict(orient="records"),
+        # the same held-out days through the paper's filter: the GP's σ and Eq. 11
+        "table_paper": paper.to_dict(orient="records"),
     }, None
 
 

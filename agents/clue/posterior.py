@@ -379,12 +379,14 @@ class PlanningPosterior:
             ``mean (K, 5)`` °C and ``variance (K, 5)`` °C².
         """
         zx = self._mapped(disturbance.to(self.dtype), state, action)
+        extra: torch.Tensor | None = None
         if step < self.exact_steps:
             k = self._kernel(zx, self.z_aug)  # (5, K, n)
             # Matrix-vector products as multiply-and-sum: batched bmm with one column runs
             # 3-5x slower here.
             mean = (k * self.alpha.unsqueeze(1)).sum(-1)
-            extra = None if self.first_step_noise is None else self.first_step_noise(state, action)
+            if self.first_step_noise is not None:
+                extra = self.first_step_noise(state, action)
             if self.certify is None:
                 var = self.scale[:, None] - _reduction(k, self.chol_t)
             elif extra is None:
@@ -401,6 +403,6 @@ class PlanningPosterior:
         mean = mean + self.prior_mean[:, None]
         out = (mean * self.y_std[:, None] + self.y_mean[:, None]).T
         var = var.clamp_min(0.0) * self.y_std[:, None] ** 2
-        if step < self.exact_steps and self.first_step_noise is not None:
+        if extra is not None:
             var = var + extra
         return (state + out if self.change else out), var.T
