@@ -9,6 +9,9 @@ Prints, for Pittsburgh with 7 days of history before January (672 points per zon
   planner calling the ExactGP's ``model(x)`` at every horizon step);
 * the error of the sparse posterior used after the first step, against the exact posterior on
   the same rollouts;
+* online CLUE's own costs, apart from the decision: one transition's posterior update
+  (:meth:`PlanningPosterior.append`) as D_B grows from 672 to 1,344 points, and one daily
+  re-fine-tune (:meth:`CLUEAgent.refit`: trim, 50 Adam steps, ε, posterior) at 1,344;
 * with ``--accuracy``: one-step MAE over the 30 following days for persistence, GP from
   scratch, GP-M zero-shot and fine-tuned (both losses), and change vs next-temperature targets.
 """
@@ -107,7 +110,9 @@ def speed(threads: int, decisions: int, baseline_decisions: int) -> None:
         f"over {meta['tasks']} tasks + {meta['data_seconds']} s data, "
         f"{meta['torch_threads']} thread(s)"
     )
-    agent = CLUEAgent.from_dataset(data, CLUEConfig())
+    # static: the bench's observations come from fixed setpoints, not from the agent's actions,
+    # so an online agent would learn wrong transitions from them (online costs: online_costs)
+    agent = CLUEAgent.from_dataset(data, CLUEConfig(online=False))
     obs = _day_observations(28 + decisions)[28:]  # from 07:00
     fast = _decisions(agent, obs)
     print(
@@ -115,7 +120,7 @@ def speed(threads: int, decisions: int, baseline_decisions: int) -> None:
         f"{statistics.median(fast):.1f} ms, p90 {np.percentile(fast, 90):.1f} ms over "
         f"{len(fast)} decisions, {threads} thread(s)"
     )
-    slow_agent = CLUEAgent.from_dataset(data, CLUEConfig())
+    slow_agent = CLUEAgent.from_dataset(data, CLUEConfig(online=False))
     slow_agent.model = GPyTorchModel(slow_agent.gp)
     slow = _decisions(slow_agent, obs[:baseline_decisions])
     print(
@@ -131,6 +136,34 @@ def speed(threads: int, decisions: int, baseline_decisions: int) -> None:
         f"sparse posterior after step 1 (m={agent.posterior.n_inducing}) vs exact, along the "
         f"rollouts: mean |Δμ| {np.mean(probe.mean_err):.4f} °C, mean |Δσ| "
         f"{np.mean(probe.sigma_err):.4f} °C"
+    )
+
+
+def online_costs() -> None:
+    """The posterior update per transition from 672 to 1,344 points, and one re-fine-tune."""
+    from agents.data import collect
+
+    data = collect(CITY, days=14, before="jan", seed=0)
+    agent = CLUEAgent.from_dataset(data, CLUEConfig(days=14))
+    x, y = agent.data_x, agent.data_y
+    start = GPDynamics(x[:, :672], y[:, :672], agent.gp.hyper, agent.gp.standardizer)
+    post = PlanningPosterior(start, capacity=x.shape[1])
+    times = []
+    for i in range(672, x.shape[1]):
+        t0 = time.perf_counter()
+        post.append(x[:, i], y[:, i])
+        times.append(1e3 * (time.perf_counter() - t0))
+    print(
+        f"online update per transition: median {statistics.median(times[:50]):.1f} ms at "
+        f"672-722 points, {statistics.median(times[-50:]):.1f} ms at {x.shape[1] - 50}-"
+        f"{x.shape[1]} points"
+    )
+    t0 = time.perf_counter()
+    agent.refit()
+    print(
+        f"daily re-fine-tune at {x.shape[1]} points (trim to {agent.posterior.n}, "
+        f"{agent.config.refit_iterations} Adam steps, ε, posterior): "
+        f"{time.perf_counter() - t0:.1f} s"
     )
 
 
@@ -185,6 +218,7 @@ def main(argv: list[str] | None = None) -> None:
         f"clue-gym agents.clue.bench, {CITY}, torch {torch.__version__}, {args.threads} thread(s)"
     )
     speed(args.threads, args.decisions, args.baseline_decisions)
+    online_costs()
     if args.accuracy:
         accuracy()
 
