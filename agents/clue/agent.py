@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from collections import deque
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
@@ -45,6 +46,7 @@ from agents.features import transitions
 from agents.planning.agent import PlanningAgent, load_checkpoint
 from agents.planning.mppi import PlannerFields
 from agents.planning.reward import EffortPowerModel
+from agents.planning.sensor_check import DETECTION_STEPS
 from envs import N_ZONES, observation_layout
 from envs.rules import STEPS_PER_DAY
 
@@ -279,6 +281,8 @@ class CLUEAgent(PlanningAgent):
         self.data_x, self.data_y = gp.x_raw, gp.y_raw
         #: online transitions added, re-fine-tunes done, transitions skipped (bad readings)
         self.added, self.refits, self.skipped = 0, 0, 0
+        #: transitions ``(x, y)`` waiting for the sensor check before they join D_B
+        self._held_back: deque[tuple[torch.Tensor, torch.Tensor]] = deque()
         self._since_refit = 0
 
     def _install(
@@ -327,7 +331,13 @@ class CLUEAgent(PlanningAgent):
         """Online CLUE: the executed transition joins D_B (skipped when a reading at either end
         is not finite, is outside the observation space, or comes from a distrusted zone,
         since a bad reading would teach the model wrong physics); every ``refit_every``
-        additions the kernel is re-fine-tuned and ε re-translated (:meth:`refit`)."""
+        additions the kernel is re-fine-tuned and ε re-translated (:meth:`refit`).
+
+        A transition joins D_B only after its zones have passed the sensor check for
+        :data:`~agents.planning.sensor_check.DETECTION_STEPS` more steps: it waits in a queue,
+        and a distrust drops the queue with it. Learned at once, a stuck sensor's first
+        readings would teach the model that the zone does not move under those setpoints, and
+        the check compares the readings with that model."""
         realised = self.layout.get(next_observation, "zone_temperature")
         error = np.abs(realised - np.asarray(predicted, dtype=np.float64))
         last = np.where(np.isfinite(error), error, self.rms_error)
@@ -337,16 +347,21 @@ class CLUEAgent(PlanningAgent):
         rows = np.stack([observation, next_observation])
         temps = self.layout.get(rows, "zone_temperature")
         distrusted = np.asarray(getattr(self, "distrusted", np.zeros(N_ZONES, bool)))
-        if (
-            not np.all(np.isfinite(rows))
-            or np.any((temps < self._temp_low) | (temps > self._temp_high))
-            or distrusted.any()
+        if not np.all(np.isfinite(rows)) or np.any(
+            (temps < self._temp_low) | (temps > self._temp_high)
         ):
             self.skipped += 1
             return
-        x, y = transitions(
-            observation[None], np.asarray(action)[None], temps[1:], self.forecast_steps
+        if distrusted.any():  # what was held back may be the fault's start: dropped with it
+            self.skipped += 1 + len(self._held_back)
+            self._held_back.clear()
+            return
+        self._held_back.append(
+            transitions(observation[None], np.asarray(action)[None], temps[1:], self.forecast_steps)
         )
+        if len(self._held_back) <= DETECTION_STEPS:
+            return
+        x, y = self._held_back.popleft()
         self.data_x = torch.cat([self.data_x, x], dim=1)
         self.data_y = torch.cat([self.data_y, y], dim=1)
         self.added += 1

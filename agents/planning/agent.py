@@ -28,8 +28,13 @@ does not depend on the model lives here, once:
   :data:`~agents.planning.sensor_check.DEFAULT_RESIDUAL_SCALE`; an agent with held-out
   one-step errors sets its own). A zone whose evidence passes the threshold is distrusted
   (:attr:`PlanningAgent.distrusted`) and falls back alone (reason ``"distrust"``) until its
-  readings agree again; with shared setpoints the whole action falls back. The check
-  (:attr:`PlanningAgent.sensor_check`, replaceable) starts afresh with each episode;
+  readings agree again; with shared setpoints the whole action falls back. A second test, the
+  shadow test (:attr:`PlanningAgent.shadow_check`, scale ``shadow_scale`` r_s), compares each
+  reading with the model's open-loop prediction from the reading ``shadow_steps`` n_s steps
+  ago, chained through the applied setpoints and observed disturbances (a ring buffer of the
+  last n_s executed steps; skipped by an agent that overrides :meth:`decision_model`, whose
+  model of a past step is gone); a zone is distrusted if either test alarms. The checks
+  (replaceable) start afresh with each episode;
 * ``last_decision``: ``fallback``, ``fallback_reason``, ``fallback_zones``,
   ``n_trajectories``, ``sigma``, ``threshold``, ``decision_ms``, ``planning_errors``, and for
   one observation the model's one-step prediction of the action it returns:
@@ -58,6 +63,7 @@ from __future__ import annotations
 import logging
 import time
 import zlib
+from collections import deque
 from typing import Any
 
 import numpy as np
@@ -67,7 +73,14 @@ from agents.data import applied_action
 from agents.features import disturbance_horizon
 from agents.planning.mppi import DynamicsModel, MPPIConfig, MPPIPlanner, RewardFn
 from agents.planning.reward import EffortPowerModel, PlanningReward
-from agents.planning.sensor_check import DEFAULT_RESIDUAL_SCALE, SensorCheck
+from agents.planning.sensor_check import (
+    DEFAULT_RESIDUAL_SCALE,
+    DEFAULT_SHADOW_H,
+    DEFAULT_SHADOW_K,
+    DEFAULT_SHADOW_SCALE,
+    DEFAULT_SHADOW_STEPS,
+    SensorCheck,
+)
 from agents.protocol import FALLBACK_REASONS
 from agents.rule_based import DefaultSchedule
 from envs import N_ZONES, SETPOINT_HIGH, SETPOINT_LOW, comfort_band, observation_layout
@@ -205,6 +218,20 @@ class PlanningAgent:
         #: agent to set from its held-out one-step errors:
         #: :func:`agents.planning.sensor_check.residual_scale_from_errors`)
         self.residual_scale = np.full(N_ZONES, DEFAULT_RESIDUAL_SCALE)
+        #: the shadow check (:mod:`agents.planning.sensor_check`, "The shadow test"): the same
+        #: CUSUM rule over the n_s-step open-loop residual; ``SensorCheck(h=math.inf)`` or
+        #: ``shadow_steps = 0`` switches it off
+        self.shadow_check = SensorCheck(k=DEFAULT_SHADOW_K, h=DEFAULT_SHADOW_H)
+        #: n_s, the steps the shadow prediction runs open loop
+        self.shadow_steps = DEFAULT_SHADOW_STEPS
+        #: r_s ``(5,)`` °C, the n_s-step residual scale of a clean sensor
+        self.shadow_scale = np.full(N_ZONES, DEFAULT_SHADOW_SCALE)
+        #: ``(5,)`` °C the last shadow residual, reading − n_s-step prediction (NaN: skipped)
+        self.shadow_error = np.full(N_ZONES, np.nan)
+        #: the last n_s executed steps ``(observation, applied action)``, oldest first
+        self._shadow: deque[tuple[np.ndarray, np.ndarray]] = deque()
+        #: ``(5,)`` consecutive good readings per zone, up to the newest observation
+        self._good = np.zeros(N_ZONES, int)
 
     def _make_planner(self, device: torch.device) -> MPPIPlanner:
         """Per zone: five groups (zone z owns heating z and cooling z). Shared setpoints: one
@@ -267,9 +294,10 @@ class PlanningAgent:
 
     @property
     def distrusted(self) -> np.ndarray:
-        """``(5,)`` bool: the zones whose readings the sensor check distrusts now (for
-        :meth:`learn`: after the check has judged ``next_observation``)."""
-        return self.sensor_check.distrusted.copy()
+        """``(5,)`` bool: the zones whose readings the sensor check distrusts now, by either
+        test (one-step or shadow; for :meth:`learn`: after the check has judged
+        ``next_observation``)."""
+        return self.sensor_check.distrusted | self.shadow_check.distrusted
 
     # -- the contract -------------------------------------------------------------------
     @property
@@ -317,14 +345,18 @@ class PlanningAgent:
             plans, starts = None, np.ones(n, bool)
         t0 = time.perf_counter()
         if n == 1 and not starts[0] and self._pending is not None:
-            self._check_sensors(batch[0], *self._pending[2:])
+            self._check_sensors(batch[0], *self._pending)
             self.learn(*self._pending[:2], batch[0], *self._pending[2:])
         elif n > 1 or starts[0]:
             self.sensor_check.reset()
+            self.shadow_check.reset()
+            self._shadow.clear()
+            self._good = self._valid_readings(batch[0]).astype(int)
+            self.shadow_error = np.full(N_ZONES, np.nan)
             if n == 1:
                 self.start_episode()
         self._pending = None
-        distrusted = self.sensor_check.distrusted.copy() if n == 1 else np.zeros(N_ZONES, bool)
+        distrusted = self.distrusted if n == 1 else np.zeros(N_ZONES, bool)
         actions, records, next_plans = [], [], []
         for row, o in enumerate(batch):
             nominal = None if plans is None or starts[row] else plans[row]
@@ -368,16 +400,70 @@ class PlanningAgent:
         self._last.update(self.decision_extras())
         return (out[0] if obs.ndim == 1 else out), (np.stack(next_plans),)
 
-    def _check_sensors(
-        self, obs: np.ndarray, predicted: np.ndarray, predicted_sigma: np.ndarray
-    ) -> None:
-        """Judge the readings of ``obs`` against the pending one-step prediction."""
+    def _valid_readings(self, obs: np.ndarray) -> np.ndarray:
+        """``(5,)`` bool: the zone temperature readings that are finite and in range."""
         temps = self.layout.get(obs, "zone_temperature")
         with np.errstate(invalid="ignore"):
-            valid = np.isfinite(temps) & (temps >= self._temp_low) & (temps <= self._temp_high)
+            return np.isfinite(temps) & (temps >= self._temp_low) & (temps <= self._temp_high)
+
+    def _check_sensors(
+        self,
+        obs: np.ndarray,
+        previous: np.ndarray,
+        action: np.ndarray,
+        predicted: np.ndarray,
+        predicted_sigma: np.ndarray,
+    ) -> None:
+        """Judge the readings of ``obs``: against the pending one-step prediction, and against
+        the shadow prediction from the reading ``shadow_steps`` steps ago (``previous`` and
+        ``action``: the step that led to ``obs``)."""
+        temps = self.layout.get(obs, "zone_temperature")
+        valid = self._valid_readings(obs)
         self.sensor_check.update(
             temps, predicted, predicted_sigma, np.asarray(self.residual_scale, float), valid
         )
+        self._good = np.where(valid, self._good + 1, 0)
+        self.shadow_error = np.full(N_ZONES, np.nan)
+        n_s = int(self.shadow_steps)
+        if n_s < 1 or type(self).decision_model is not PlanningAgent.decision_model:
+            return  # off, or a model made per decision (the oracle): no model of past steps
+        self._shadow.append((previous, action))
+        while len(self._shadow) > n_s:
+            self._shadow.popleft()
+        use = valid & (self._good > n_s)
+        if len(self._shadow) < n_s or not use.any():
+            return
+        try:
+            shadow = self._shadow_prediction(obs)
+        except Exception:  # noqa: BLE001 - a check's prediction is never a reason to fail
+            return
+        self.shadow_error = np.where(use, temps - shadow, np.nan)
+        self.shadow_check.update(
+            temps, shadow, np.zeros(N_ZONES), np.asarray(self.shadow_scale, float), use
+        )
+
+    def _shadow_prediction(self, obs: np.ndarray) -> np.ndarray:
+        """``(5,)`` °C: the zone temperatures of ``obs`` predicted open loop from the readings
+        ``shadow_steps`` steps before it, through the applied setpoints and the observed
+        disturbances of each step (the model's one-step means chained, K = 1)."""
+        device = self.planner.device
+        first = self._shadow[0][0]
+        temps = self.layout.get(first, "zone_temperature").astype(np.float64)
+        if not np.all(np.isfinite(temps)):  # a bad zone is skipped; the others need a state
+            month = int(round(float(self.layout.get(first, "month"))))
+            temps[~np.isfinite(temps)] = 0.5 * sum(float(b) for b in comfort_band(month))
+        model = self.decision_model(obs)
+        state = torch.as_tensor(temps, dtype=torch.float32, device=device)[None]
+        with torch.no_grad():
+            for past, action in self._shadow:
+                dist = disturbance_horizon(past, self.forecast_steps, 1)[0]
+                state, _ = model.predict(
+                    state,
+                    torch.as_tensor(action, dtype=torch.float32, device=device)[None],
+                    torch.as_tensor(dist, dtype=torch.float32, device=device),
+                    0,
+                )
+        return state[0].double().cpu().numpy()
 
     def _when(self, obs: np.ndarray) -> str:
         """``month-day hh:mm`` of an observation, for messages."""

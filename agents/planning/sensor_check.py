@@ -25,6 +25,31 @@ A zone whose reading is NaN or outside the observation space, or whose predictio
 (NaN: the previous decision fell back as a whole, or the zone's reading was bad then), keeps
 its sums unchanged that step. A new episode starts with every zone trusted and the sums at 0.
 
+**The shadow test.** The one-step residual cannot see a stuck sensor whenever the planner,
+believing the stuck reading, picks setpoints for which the model predicts no change: the
+reading then agrees with the prediction every step, however far the truth has wandered. A
+second test compares each reading with a *shadow* prediction: the zone temperature predicted
+n_s steps ahead (:data:`DEFAULT_SHADOW_STEPS`, 2 h) open loop from the reading n_s steps ago,
+the model's one-step means chained through the setpoints actually applied and the
+disturbances actually observed (each step's from its own observation), never re-anchored on
+the readings in between:
+
+    v_z = (T_z − T̂_z^(n_s)) / r_s,z
+
+with r_s (°C, the agent's ``shadow_scale``) the n_s-step residual of a clean sensor. A second
+CUSUM of the same rule, with its own k_s and h_s, accumulates v; a zone is distrusted when
+either test alarms, and trusted again when both have cleared. The chain runs over a ring
+buffer of the last n_s (observation, applied action) pairs of the episode, K = 1 per link
+(n_s model calls a step); a zone is skipped until its last n_s + 1 readings are all finite and
+in range (a bad reading breaks its chain), and a new episode empties the buffer. An agent
+whose model is made per decision (the oracle's simulator snapshot) has no model of past steps
+and skips the shadow test.
+
+A drift is what the shadow test sees best (its reading moves n_s · 0.25 h · rate away from a
+prediction that does not follow it); a stuck sensor shows as the change the truth made over
+the n_s steps after the fault started (while the chain still starts from a true reading), or
+as any change the model expects from the stuck value under the applied setpoints.
+
 A distrusted zone falls back to the building's schedule alone (``fallback_reason
 "distrust"``); its model still predicts the schedule's action from its reading, so the check
 keeps running and can restore trust.
@@ -108,6 +133,11 @@ __all__ = [
     "DEFAULT_CUSUM_H",
     "DEFAULT_CUSUM_K",
     "DEFAULT_RESIDUAL_SCALE",
+    "DEFAULT_SHADOW_H",
+    "DEFAULT_SHADOW_K",
+    "DEFAULT_SHADOW_SCALE",
+    "DEFAULT_SHADOW_STEPS",
+    "DETECTION_STEPS",
     "SensorCheck",
     "residual_scale_from_errors",
 ]
@@ -117,8 +147,18 @@ __all__ = [
 #: :func:`residual_scale_from_errors`).
 DEFAULT_RESIDUAL_SCALE = 0.5
 #: The CUSUM slack k (in units of s) and threshold h, chosen by :mod:`agents.sensor_tuning`.
-DEFAULT_CUSUM_K = 1.5
+DEFAULT_CUSUM_K = 2.0
 DEFAULT_CUSUM_H = 5.0
+#: n_s, the steps the shadow prediction runs open loop (2 h)
+DEFAULT_SHADOW_STEPS = 8
+#: r_s, °C: the n_s-step residual of a clean sensor (the shadow test's scale)
+DEFAULT_SHADOW_SCALE = 1.0
+#: the shadow CUSUM's slack and threshold, chosen by :mod:`agents.sensor_tuning`
+DEFAULT_SHADOW_K = 1.5
+DEFAULT_SHADOW_H = 8.0
+#: the steps within which the tuned check catches most stuck sensors and 1 °C/h drifts (see
+#: the module docstring); an online learner holds a transition back this long before adding it
+DETECTION_STEPS = 16
 
 
 def residual_scale_from_errors(errors: np.ndarray, floor: float = 0.02) -> np.ndarray:

@@ -13,6 +13,7 @@ from agents.clue.gp import GPDynamics
 from agents.clue.online import bounded_indices
 from agents.clue.posterior import PlanningPosterior
 from agents.data import collect
+from agents.planning.sensor_check import DETECTION_STEPS
 from envs import FiveZoneEnv
 
 # max_points is the smallest the config allows for these refit settings (96 + 16 + 192)
@@ -120,11 +121,12 @@ def test_dataset_grows_every_step_refits_daily_and_never_passes_its_bound(data) 
     n0 = agent.posterior.n
     _, sizes = _run(agent, 3)
     assert max(sizes) <= ONLINE.max_points
-    # the first decision has nothing to learn from; then one point a step until the refit
-    # trims to max_points − refit_every
-    assert sizes[0] == n0 and sizes[1] == n0 + 1
-    assert agent.refits == (len(sizes) - 1) // ONLINE.refit_every
-    assert agent.added == len(sizes) - 1
+    # the first decision has nothing to learn from; each transition waits DETECTION_STEPS
+    # steps for the sensor check, then one point a step until the refit trims to
+    # max_points − refit_every
+    assert set(sizes[: DETECTION_STEPS + 1]) == {n0} and sizes[DETECTION_STEPS + 1] == n0 + 1
+    assert agent.refits == (len(sizes) - 1 - DETECTION_STEPS) // ONLINE.refit_every
+    assert agent.added == len(sizes) - 1 - DETECTION_STEPS and agent.skipped == 0
     assert min(sizes[100:]) >= ONLINE.max_points - ONLINE.refit_every
     assert agent.data_x.shape[1] == agent.posterior.n == agent.gp.n + agent._since_refit
     assert np.all(np.isfinite(agent.epsilon))
@@ -163,5 +165,5 @@ def test_bad_readings_never_join_the_data(data) -> None:
         obs, *_ = env.step(action)
     # transitions into, within and out of the dropout (steps 10..20 as ends) are skipped
     assert agent.skipped == 11
-    assert agent.added == env_steps - 1 - 11
+    assert agent.added == env_steps - 1 - 11 - DETECTION_STEPS
     assert torch.isfinite(agent.data_x).all()
