@@ -54,70 +54,68 @@ A distrusted zone falls back to the building's schedule alone (``fallback_reason
 "distrust"``); its model still predicts the schedule's action from its reading, so the check
 keeps running and can restore trust.
 
-**r, k and h** were chosen by ``python -m agents.sensor_tuning --config default --r 0.3 0.4 0.5
---k 0.75 1.0 1.25 1.5 --h 5 10 20`` (:mod:`agents.sensor_tuning`), on April and October of
-Pittsburgh, Tucson and New York (never January or July, the reported months), with the
-paper-sized CLUE agent (``CLUEConfig()``, fitted once on the 7 days before, no online
-learning): the false-distrust rate on clean runs (target ≤ 1 % of zone-steps) against the
-steps to detect a stuck sensor, a 1 °C/h drift and a +3 °C bias (``det``: detected within 48
-steps of the start, of 30; ``med``/``max``: delay in steps; ``miss°C``: the largest gap between
-reading and truth a missed fault reached). Its output when the defaults were set:
+**The knobs** (r, k, h of the one-step test; r_s, k_s, h_s of the shadow test) were chosen by
+``python -m agents.sensor_tuning --config default --faults stuck drift --window 32
+--max-false 0.02 --r 0.5 --k 1.5 2.0 --h 5 --rs 1.0 1.5 --ks 1.0 1.5 --hs 5 8``
+(:mod:`agents.sensor_tuning`), on April and October of Pittsburgh, Tucson and New York (never
+January or July, the reported months), with the paper-sized online CLUE agent
+(``CLUEConfig()``: learning online, its filter σ with the one-step error model), a small grid
+on a busy machine. The false-distrust rate on clean runs (share of zone-steps, 6 runs × 192
+steps × 5 zones) against the steps to detect a stuck sensor and a 1 °C/h drift (``det``:
+detected within 32 steps of the start, of 30; ``med``/``max``: delay in steps; ``miss°C``: the
+largest gap between reading and truth a missed fault reached). Its output:
 
-    clean one-step residual RMS per zone (°C): [0.399, 0.58, 0.471, 0.342, 0.29]
+    clean one-step residual RMS per zone (°C): [0.398, 0.436, 0.304, 0.238, 0.282]
+    clean 8-step shadow residual RMS per zone (°C): [1.022, 0.831, 0.649, 0.698, 0.619]
 
-                          | stuck              | drift              | bias               |
-       r    k    h false% | det  med max  miss | det  med max  miss | det  med max  miss |
-     0.3 0.75  5.0  31.84 | 23/30   5  40  4.18 | 30/30   4  11  0.00 | 30/30   0   0  0.00 |
-     0.3 0.75 10.0  30.47 | 22/30  10  44  4.49 | 30/30   6  15  0.00 | 30/30   1   9  0.00 |
-     0.3 0.75 20.0  19.79 | 16/30  12  21  5.00 | 30/30   9  22  0.00 | 29/30   4  12  3.00 |
-     0.3  1.0  5.0  21.15 | 23/30   7  41  4.18 | 30/30   5  12  0.00 | 30/30   0   0  0.00 |
-     0.3  1.0 10.0  16.42 | 19/30  10  45  5.00 | 30/30   6  15  0.00 | 30/30   1  10  0.00 |
-     0.3  1.0 20.0   9.91 | 14/30  12  24  6.93 | 29/30   9  21 12.00 | 29/30   4  14  3.00 |
-     0.3 1.25  5.0  13.00 | 22/30   7  43  4.49 | 30/30   5  14  0.00 | 30/30   0   0  0.00 |
-     0.3 1.25 10.0   9.05 | 17/30  10  48  5.00 | 30/30   7  15  0.00 | 30/30   1  10  0.00 |
-     0.3 1.25 20.0   3.56 | 14/30  12  24  6.93 | 29/30  10  27 12.00 | 29/30   4  16  3.00 |
-     0.3  1.5  5.0   7.03 | 19/30   7  45  5.00 | 30/30   6  15  0.00 | 30/30   0   0  0.00 |
-     0.3  1.5 10.0   3.66 | 15/30   8  19  6.93 | 29/30   7  16 12.00 | 29/30   1  12  3.00 |
-     0.3  1.5 20.0   2.22 | 14/30  12  26  6.93 | 29/30  10  32 12.00 | 29/30   5  16  3.00 |
-     0.4 0.75  5.0  22.19 | 22/30   7  42  4.49 | 30/30   5  14  0.00 | 30/30   0   3  0.00 |
-     0.4 0.75 10.0  17.92 | 17/30  10  47  5.00 | 30/30   7  15  0.00 | 29/30   1  10  3.00 |
-     0.4 0.75 20.0   6.79 | 14/30  12  26  6.93 | 29/30  11  26 12.00 | 29/30   6  15  3.00 |
-     0.4  1.0  5.0  11.89 | 20/30   7  48  4.49 | 30/30   6  14  0.00 | 30/30   0   4  0.00 |
-     0.4  1.0 10.0   7.45 | 15/30  10  20  6.93 | 29/30   8  16 12.00 | 29/30   1  11  3.00 |
-     0.4  1.0 20.0   3.11 | 14/30  14  26  6.93 | 29/30  11  32 12.00 | 28/30   6  16  3.00 |
-     0.4 1.25  5.0   5.42 | 16/30   7  47  6.93 | 30/30   6  15  0.00 | 30/30   0   9  0.00 |
-     0.4 1.25 10.0   2.66 | 15/30  10  20  6.93 | 29/30   8  29 12.00 | 29/30   1  12  3.00 |
-     0.4 1.25 20.0   0.75 | 14/30  15  36  6.93 | 28/30  12  27 12.00 | 28/30   6  20  3.00 |
-     0.4  1.5  5.0   2.83 | 15/30   7  12  6.93 | 29/30   7  15 12.00 | 30/30   0  12  0.00 |
-     0.4  1.5 10.0   1.61 | 15/30  11  21  6.93 | 28/30   9  17 12.00 | 29/30   1  16  3.00 |
-     0.4  1.5 20.0   0.45 | 13/30  16  44  6.93 | 26/30  12  21 12.00 | 28/30   7  26  3.00 |
-     0.5 0.75  5.0  13.99 | 19/30   9  47  4.49 | 30/30   6  14  0.00 | 30/30   0   9  0.00 |
-     0.5 0.75 10.0   7.45 | 15/30  11  20  6.93 | 29/30   8  16 12.00 | 29/30   2  11  3.00 |
-     0.5 0.75 20.0   3.09 | 14/30  15  36  6.93 | 29/30  12  33 12.00 | 28/30   7  18  3.00 |
-     0.5  1.0  5.0   5.68 | 15/30   8  18  6.93 | 29/30   7  15 12.00 | 30/30   0  10  0.00 |
-     0.5  1.0 10.0   2.64 | 14/30  11  20  6.93 | 29/30   9  31 12.00 | 29/30   3  14  3.00 |
-     0.5  1.0 20.0   0.69 | 14/30  16  46  6.93 | 26/30  13  21 12.00 | 28/30   8  24  3.00 |
-     0.5 1.25  5.0   2.24 | 15/30   8  19  6.93 | 29/30   8  34 12.00 | 30/30   1  12  0.00 |
-     0.5 1.25 10.0   0.97 | 14/30  12  24  6.93 | 28/30  10  20 12.00 | 29/30   3  16  3.00 |
-     0.5 1.25 20.0   0.00 | 12/30  16  39  6.93 | 26/30  15  22 12.00 | 27/30  10  29  3.00 |
-     0.5  1.5  5.0   0.97 | 15/30   9  21  6.93 | 28/30   8  17 12.00 | 30/30   1  16  0.00 |
-     0.5  1.5 10.0   0.40 | 13/30  12  24  6.93 | 27/30  11  19 12.00 | 28/30   4  26  3.00 |
-     0.5  1.5 20.0   0.00 | 11/30  17  29  6.93 | 26/30  16  23 12.00 | 26/30  10  34  3.00 |
+    detected within 32 steps of the start
+                                               | stuck              | drift              |
+       r    k    h   rs   ks   hs false% | det  med max  miss | det  med max  miss |
+     0.5  1.5  5.0  1.0  1.0  5.0   6.58 | 23/30  10  28  6.10 | 30/30  10  13  0.00 |
+     0.5  1.5  5.0  1.0  1.0  8.0   4.91 | 22/30  12  30  6.10 | 30/30  12  16  0.00 |
+     0.5  1.5  5.0  1.0  1.5  5.0   3.26 | 20/30  11  30  6.10 | 29/30  12  14  8.00 |
+     0.5  1.5  5.0  1.0  1.5  8.0   2.20 | 17/30  12  32  6.10 | 29/30  14  15  8.00 |
+     0.5  1.5  5.0  1.5  1.0  5.0   2.20 | 18/30  14  32  6.10 | 29/30  14  15  8.00 |
+     0.5  1.5  5.0  1.5  1.0  8.0   2.47 | 16/30  14  30  6.10 | 29/30  16  17  8.00 |
+     0.5  1.5  5.0  1.5  1.5  5.0   1.79 | 12/30  12  27  6.10 | 29/30  17  21  8.00 |
+     0.5  1.5  5.0  1.5  1.5  8.0   1.82 | 12/30  14  30  6.10 | 28/30  19  23  8.00 |
+     0.5  2.0  5.0  1.0  1.0  5.0   5.99 | 23/30  11  28  6.10 | 30/30  10  13  0.00 |
+     0.5  2.0  5.0  1.0  1.0  8.0   4.32 | 22/30  12  30  6.10 | 30/30  12  16  0.00 |
+     0.5  2.0  5.0  1.0  1.5  5.0   2.67 | 20/30  11  30  6.10 | 29/30  12  14  8.00 |
+     0.5  2.0  5.0  1.0  1.5  8.0   1.61 | 17/30  12  32  6.10 | 29/30  14  15  8.00 |
+     0.5  2.0  5.0  1.5  1.0  5.0   1.61 | 18/30  14  32  6.10 | 29/30  14  15  8.00 |
+     0.5  2.0  5.0  1.5  1.0  8.0   1.88 | 16/30  14  30  6.10 | 29/30  16  17  8.00 |
+     0.5  2.0  5.0  1.5  1.5  5.0   1.20 | 12/30  12  27  6.10 | 29/30  17  21  8.00 |
+     0.5  2.0  5.0  1.5  1.5  8.0   1.23 | 12/30  14  30  6.10 | 28/30  19  23  8.00 |
 
-    chosen: r=0.5 k=1.5 h=5.0 (offline false-distrust 0.97 %)
-    closed loop, clean runs (6 x 192 steps x 5 zones): false-distrust 0.43 % of zone-steps
+    chosen: Knobs(r=0.5, k=2.0, h=5.0, rs=1.5, ks=1.0, hs=5.0) (offline false-distrust 1.61 %)
+    closed loop, clean runs (6 x 192 steps x 5 zones): false-distrust 2.52 % of zone-steps
 
-(its last line, the run's wall time, is left out here.)
+(its last line, the run's wall time, is left out here.) The same recorded runs replayed within
+16 steps (``--load``, a wider grid, the bias fault included) give the chosen row stuck 11/30
+(median 11, max 16), drift 29/30 (median 14, max 15), bias (+3 °C) 29/30 (median 4); the
+committed bounds are :data:`DETECTION_STEPS` (drifts) and :data:`STUCK_DETECTION_STEPS`.
 
-What it shows. The closed-loop one-step residuals of that CLUE model are large (RMS 0.3–0.6 °C
-against a median predicted σ of 0.06–0.26 °C in the city-months inspected: the model's errors
-on the actions MPPI picks, which the history rarely holds), so r must be near them and k high
-for clean runs to stay trusted. A
-one-step residual sees a fault only through what the model expects to change in one step:
-a bias is caught at once (the jump), a drift once the planner acts on the drifted reading, and
-a stuck sensor only when the model expects the temperature to move (half of them, over 12 h,
-missed, while the truth wanders several °C away). When the model improves (online learning),
-rerun the command: a smaller r and k catch more.
+What it shows. **The target is not met**: at a false-distrust rate of 1.6 % offline (2.5 %
+measured in closed loop, where a falsely distrusted zone runs the schedule and its readings
+must agree again before trust returns) the check catches 60 % of stuck sensors within 32
+steps (37 % within 16) and 97 % of 1 °C/h drifts within 16; the rows that catch 77 % of stuck
+sensors distrust 6 % of clean zone-steps. The row with
+the fewest misses at ≤ 1 % offline (r_s 1.5, k_s 1.5, h_s 12, one-step k 2) catches 6/30 stuck
+and 2/30 drifts within 16 steps, so the bound was relaxed to 2 % (``--max-false 0.02``), and the
+closed-loop rate of the choice is the one reported above. The shadow residuals of a clean
+sensor are heavy-tailed (8-step RMS 0.6–1.0 °C, 99th percentile up to 6.8 °C in Pittsburgh
+April): the clean runs' false alarms come in bursts at the night setback's end and in the
+morning warm-up (03:00–06:00, 21:30–01:30), the hours whose dynamics the history covers
+least; a chain σ (the links' predicted variances summed into the scale) was tried and was
+worse at every false-alarm rate (it is largest exactly when a fault would show). A stuck
+sensor shows in the shadow residual as the change the truth makes while the chain still starts
+from a true reading, and then as the change the model expects from the stuck value under the
+applied setpoints; where the truth barely moves in the first hours the test cannot see it.
+The one-step test alone (the check before the shadow test, r 0.5, k 1.5, h 5; ``--load`` with
+r_s = 10⁹) catches, with this online CLUE, 2/30 stuck sensors, 1/30 drifts and 1/30 biases
+within 16 steps at 0.76 % false distrust: its residual is standardised by the filter's σ,
+which now includes the error model, and the planner acts on the faulty reading.
 """
 
 from __future__ import annotations
@@ -138,6 +136,7 @@ __all__ = [
     "DEFAULT_SHADOW_SCALE",
     "DEFAULT_SHADOW_STEPS",
     "DETECTION_STEPS",
+    "STUCK_DETECTION_STEPS",
     "SensorCheck",
     "residual_scale_from_errors",
 ]
@@ -152,13 +151,16 @@ DEFAULT_CUSUM_H = 5.0
 #: n_s, the steps the shadow prediction runs open loop (2 h)
 DEFAULT_SHADOW_STEPS = 8
 #: r_s, °C: the n_s-step residual of a clean sensor (the shadow test's scale)
-DEFAULT_SHADOW_SCALE = 1.0
+DEFAULT_SHADOW_SCALE = 1.5
 #: the shadow CUSUM's slack and threshold, chosen by :mod:`agents.sensor_tuning`
-DEFAULT_SHADOW_K = 1.5
-DEFAULT_SHADOW_H = 8.0
-#: the steps within which the tuned check catches most stuck sensors and 1 °C/h drifts (see
-#: the module docstring); an online learner holds a transition back this long before adding it
+DEFAULT_SHADOW_K = 1.0
+DEFAULT_SHADOW_H = 5.0
+#: the steps within which the tuned check caught 29 of 30 1 °C/h drifts (the largest delay
+#: 15; see the module docstring); an online learner holds a transition back this long
+#: before adding it
 DETECTION_STEPS = 16
+#: the steps within which it caught 18 of 30 stuck sensors (the largest delay 32)
+STUCK_DETECTION_STEPS = 32
 
 
 def residual_scale_from_errors(errors: np.ndarray, floor: float = 0.02) -> np.ndarray:

@@ -12,10 +12,13 @@ from agents.planning.agent import FALLBACK_REASONS
 from agents.planning.sensor_check import (
     DEFAULT_CUSUM_H,
     DEFAULT_CUSUM_K,
+    DETECTION_STEPS,
+    STUCK_DETECTION_STEPS,
     SensorCheck,
     residual_scale_from_errors,
 )
 from envs import N_ZONES
+from envs.rules import STEPS_PER_HOUR
 
 ZERO, ONE = np.zeros(N_ZONES), np.ones(N_ZONES)
 
@@ -100,11 +103,7 @@ def test_distrust_sits_between_sensor_and_filter() -> None:
     assert i("sensor") < i("distrust") < i("filter")
 
 
-# -- end to end: a small CLUE agent, one April day of Pittsburgh (a tuning month) ---------------
-#: (kind, start step, magnitude °C/h, steps within which zone 2 must be distrusted)
-FAULTY_DAYS = [("stuck", 36, 0.0, 16), ("drift", 44, 2.0, 12)]
-
-
+# -- the shadow test and the end to end check: a small CLUE agent, Pittsburgh in April ----------
 @pytest.fixture(scope="module")
 def clue_agent():
     from agents.clue.agent import CLUEAgent, CLUEConfig
@@ -115,40 +114,148 @@ def clue_agent():
     return CLUEAgent.from_dataset(data, small)
 
 
-@pytest.mark.parametrize(
-    ("kind", "start", "magnitude", "within"), FAULTY_DAYS, ids=["stuck", "drift"]
-)
+def _drive(agent, env, steps: int, corrupt=None) -> tuple[list, list, list]:
+    """Run ``agent`` for ``steps`` steps; the observations it saw, the applied actions and its
+    shadow residuals."""
+    from agents.data import applied_action
+
+    obs, _ = env.reset(seed=0)
+    state, seen, actions, shadow = None, [], [], []
+    for t in range(steps):
+        o = obs if corrupt is None else corrupt(obs, t)
+        action, state = agent.predict(o, state, np.array([t == 0]))
+        seen.append(o)
+        actions.append(applied_action(action))
+        shadow.append(agent.shadow_error.copy())
+        obs, *_ = env.step(action)
+    return seen, actions, shadow
+
+
+def test_the_shadow_residual_is_the_reading_less_the_chained_one_step_means(clue_agent) -> None:
+    import copy
+
+    import torch
+
+    from agents.features import disturbance_horizon
+    from envs import FiveZoneEnv
+
+    agent = copy.deepcopy(clue_agent)
+    n_s = agent.shadow_steps
+    steps = n_s + 3
+    seen, actions, shadow = _drive(agent, FiveZoneEnv("Pittsburgh", period=("04-10", 1)), steps)
+    # D_B is unchanged over these steps (learning waits for the check), so the model is the
+    # one that made the shadow predictions
+    assert not np.isfinite(np.stack(shadow[:n_s])).any()
+    temps = [agent.layout.get(o, "zone_temperature") for o in seen]
+    for t in range(n_s, steps):
+        state = torch.as_tensor(temps[t - n_s], dtype=torch.float32)[None]
+        with torch.no_grad():
+            for j in range(t - n_s, t):
+                d = disturbance_horizon(seen[j], agent.forecast_steps, 1)[0]
+                state, _ = agent.model.predict(
+                    state, torch.as_tensor(actions[j])[None], torch.as_tensor(d).float(), 0
+                )
+        np.testing.assert_allclose(shadow[t], temps[t] - state[0].double().numpy(), atol=1e-5)
+
+
+def test_a_bad_reading_breaks_the_chain_and_a_new_episode_empties_it(clue_agent) -> None:
+    import copy
+
+    from envs import FiveZoneEnv
+
+    agent = copy.deepcopy(clue_agent)
+    n_s, zones = agent.shadow_steps, agent.layout.groups["zone_temperature"]
+    bad = 12
+
+    def dropout(obs, t):
+        obs = obs.copy()
+        if t == bad:
+            obs[np.arange(obs.size)[zones][2]] = np.nan
+        return obs
+
+    env = FiveZoneEnv("Pittsburgh", period=("04-10", 1))
+    _, _, shadow = _drive(agent, env, bad + n_s + 3, dropout)
+    shadow = np.stack(shadow)
+    # zone 3 is skipped until its chain again starts at a good reading: n_s good steps after
+    assert np.isfinite(shadow[n_s:bad, 2]).all()
+    assert not np.isfinite(shadow[bad : bad + n_s + 1, 2]).any()
+    assert np.isfinite(shadow[bad + n_s + 1 :, 2]).all()
+    assert np.isfinite(shadow[n_s:, [0, 1, 3, 4]]).all()  # the other zones are not affected
+    _, _, again = _drive(agent, env, n_s + 1)  # a new episode: nothing to chain from
+    assert not np.isfinite(np.stack(again[:n_s])).any() and np.isfinite(again[n_s]).all()
+
+
+def test_an_agent_with_a_model_per_decision_skips_the_shadow_test(clue_agent) -> None:
+    import copy
+
+    from envs import FiveZoneEnv
+
+    class PerDecision(type(clue_agent)):  # as the oracle: a fresh model each decision
+        def decision_model(self, observation):
+            return self.model
+
+    agent = copy.deepcopy(clue_agent)
+    agent.__class__ = PerDecision
+    n_s = agent.shadow_steps
+    _, _, shadow = _drive(agent, FiveZoneEnv("Pittsburgh", period=("04-10", 1)), n_s + 4)
+    assert not np.isfinite(np.stack(shadow)).any()
+    assert not agent.shadow_check.upper.any() and not agent.shadow_check.lower.any()
+
+
+#: (kind, magnitude °C/h, the bound in steps): each episode has the fault on three zones at
+#: three times of the occupied day; the other two zones are clean. The bounds are the tuning's
+#: (agents.planning.sensor_check): 29 of 30 drifts caught within 16 steps, 18 of 30 stuck
+#: sensors within 32
+FAULTY_DAYS = [("stuck", 0.0, STUCK_DETECTION_STEPS), ("drift", 1.0, DETECTION_STEPS)]
+#: zone → the step its fault starts (08:00, 12:00, 16:00)
+FAULT_STARTS = {1: 8 * STEPS_PER_HOUR, 3: 12 * STEPS_PER_HOUR, 5: 16 * STEPS_PER_HOUR}
+
+
+@pytest.mark.parametrize(("kind", "magnitude", "within"), FAULTY_DAYS, ids=["stuck", "drift"])
 def test_a_faulty_sensor_sends_its_zone_alone_to_the_fallback(
-    clue_agent, kind, start, magnitude, within
+    clue_agent, kind, magnitude, within
 ) -> None:
+    import copy
+
     from agents.rule_based import DefaultSchedule
     from envs import FiveZoneEnv, SensorFault, SensorFaults
 
+    agent = copy.deepcopy(clue_agent)
     env = SensorFaults(
-        FiveZoneEnv("Pittsburgh", period=("04-10", 1)),
-        [SensorFault(kind, zone=2, start=start, magnitude=magnitude)],
+        FiveZoneEnv("Pittsburgh", period=("04-10", 2)),
+        [SensorFault(kind, zone=z, start=s, magnitude=magnitude) for z, s in FAULT_STARTS.items()],
     )
     schedule = DefaultSchedule()
+    faulty = np.array([z - 1 for z in FAULT_STARTS])
+    clean = np.setdiff1d(np.arange(N_ZONES), faulty)
     obs, _ = env.reset(seed=0)
     state, records, planned_elsewhere = None, [], 0
-    for t in range(start + within + 4):
-        action, state = clue_agent.predict(obs, state, np.array([t == 0]))
-        record = clue_agent.last_decision
+    first_alarm: int | None = None  # transitions in D_B when the first fault was caught
+    for t in range(max(FAULT_STARTS.values()) + within + 1):
+        action, state = agent.predict(obs, state, np.array([t == 0]))
+        record = agent.last_decision
         records.append(record)
         safe = schedule.predict(obs)[0]
-        if record["distrusted"][1]:
-            assert record["fallback_reason"] == "distrust"
-            assert action[1] == safe[1] and action[6] == safe[6]
-            others = np.array([0, 2, 3, 4])
+        distrusted = np.flatnonzero(record["distrusted"])
+        if len(distrusted):
+            assert record["fallback_reason"] in ("sensor", "distrust")
+            np.testing.assert_array_equal(action[distrusted], safe[distrusted])
+            np.testing.assert_array_equal(action[distrusted + N_ZONES], safe[distrusted + N_ZONES])
+            others = np.setdiff1d(np.arange(N_ZONES), distrusted)
             planned_elsewhere += int(np.any(action[others] != safe[others]))
+        if first_alarm is None and record["distrusted"].any():
+            first_alarm = agent.added
         obs, *_ = env.step(action)
     distrusted = np.stack([r["distrusted"] for r in records])
-    assert not distrusted[:start].any(), "a false distrust before the fault"
-    first = int(np.argmax(distrusted[:, 1]))
-    assert distrusted[:, 1].any() and first <= start + within, (
-        f"zone 2 distrusted at step {first if distrusted[:, 1].any() else None}, "
-        f"fault from {start}, bound {start + within}"
-    )
-    assert not distrusted[:, [0, 2, 3, 4]].any()
-    assert all(r["fallback_reason"] != "distrust" or r["distrusted"][1] for r in records)
-    assert planned_elsewhere > 0  # the other zones kept planning while zone 2 fell back
+    assert not distrusted[:, clean].any(), "a clean zone was distrusted"
+    for z, start in FAULT_STARTS.items():
+        assert not distrusted[:start, z - 1].any(), f"zone {z} distrusted before its fault"
+        hit = np.flatnonzero(distrusted[start:, z - 1])
+        assert len(hit) and hit[0] <= within, (
+            f"{kind} zone {z} from step {start}: distrusted "
+            f"{'never' if not len(hit) else f'{hit[0]} steps after'}, bound {within}"
+        )
+    assert planned_elsewhere > 0  # the other zones kept planning while a zone fell back
+    # no transition with a faulty reading (the first is number start − 1, counting from 0)
+    # joined D_B before the fault was caught: it waited, and the distrust dropped it
+    assert first_alarm is not None and first_alarm <= min(FAULT_STARTS.values()) - 1
