@@ -64,8 +64,8 @@ def test_first_step_sigma_adds_the_error_variance_and_filter_decisions_stay_exac
 def test_a_large_last_error_flags_every_sample(agent) -> None:
     obs = collect("Pittsburgh", days=1, before="apr", seed=1).observations[50]
     agent.start_episode()
-    _, calm, _ = agent._decide(obs, None)
+    _, calm, _ = agent._decide(obs, None, np.zeros(5, bool))
     assert calm["fallback_zones"] < 5
     agent._previous_error = torch.full((5,), 3.0, dtype=torch.float64)
-    _, record, _ = agent._decide(obs, None)
+    _, record, _ = agent._decide(obs, None, np.zeros(5, bool))
     assert record["fallback_zones"] == 5 and record["fallback_reason"] == "filter"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -13,7 +14,7 @@ from agents.clue.gp import GPDynamics
 from agents.clue.online import bounded_indices
 from agents.clue.posterior import PlanningPosterior
 from agents.data import collect
-from agents.planning.sensor_check import DETECTION_STEPS
+from agents.planning.sensor_check import DETECTION_STEPS, SensorCheck
 from envs import FiveZoneEnv
 
 # max_points is the smallest the config allows for these refit settings (96 + 16 + 192)
@@ -116,8 +117,16 @@ def _run(agent: CLUEAgent, days: int, fault=None) -> tuple[list, list]:
     return actions, sizes
 
 
+def _unchecked(agent: CLUEAgent) -> CLUEAgent:
+    """The sensor check off: its alarms (frequent with this small model) drop transitions,
+    which is not what these tests count (tests/agents/planning/test_sensor_check.py is)."""
+    agent.sensor_check = SensorCheck(h=math.inf)
+    agent.shadow_check = SensorCheck(h=math.inf)
+    return agent
+
+
 def test_dataset_grows_every_step_refits_daily_and_never_passes_its_bound(data) -> None:
-    agent = CLUEAgent.from_dataset(data, ONLINE)
+    agent = _unchecked(CLUEAgent.from_dataset(data, ONLINE))
     n0 = agent.posterior.n
     _, sizes = _run(agent, 3)
     assert max(sizes) <= ONLINE.max_points
@@ -147,7 +156,7 @@ def test_same_seed_same_online_episode(data) -> None:
 
 
 def test_bad_readings_never_join_the_data(data) -> None:
-    agent = CLUEAgent.from_dataset(data, ONLINE)
+    agent = _unchecked(CLUEAgent.from_dataset(data, ONLINE))
 
     def dropout(obs, step):
         obs = obs.copy()
