@@ -54,6 +54,14 @@ A distrusted zone falls back to the building's schedule alone (``fallback_reason
 "distrust"``); its model still predicts the schedule's action from its reading, so the check
 keeps running and can restore trust.
 
+**Learning online.** An agent that learns from each executed transition would learn a faulty
+sensor's readings until the check catches it, and the check compares the readings with that
+model. Online CLUE (:meth:`agents.clue.agent.CLUEAgent.learn`) therefore holds each
+transition back :data:`DETECTION_STEPS` steps and adds it only if no zone was distrusted
+meanwhile; a distrust drops the held transitions. What it does not cover: a fault caught later
+than that, and a still-faulty sensor whose zone regains trust (its readings agreeing with the
+model under the schedule) is learned again.
+
 **The knobs** (r, k, h of the one-step test; r_s, k_s, h_s of the shadow test) were chosen by
 ``python -m agents.sensor_tuning --config default --faults stuck drift --window 32
 --max-false 0.02 --r 0.5 --k 1.5 2.0 --h 5 --rs 1.0 1.5 --ks 1.0 1.5 --hs 5 8``
