@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -13,6 +14,7 @@ from agents.clue.gp import GPDynamics
 from agents.clue.online import bounded_indices
 from agents.clue.posterior import PlanningPosterior
 from agents.data import collect
+from agents.planning.sensor_check import DETECTION_STEPS, SensorCheck
 from envs import FiveZoneEnv
 
 # max_points is the smallest the config allows for these refit settings (96 + 16 + 192)
@@ -115,16 +117,25 @@ def _run(agent: CLUEAgent, days: int, fault=None) -> tuple[list, list]:
     return actions, sizes
 
 
+def _unchecked(agent: CLUEAgent) -> CLUEAgent:
+    """The sensor check off: its alarms (frequent with this small model) drop transitions,
+    which is not what these tests count (tests/agents/planning/test_sensor_check.py is)."""
+    agent.sensor_check = SensorCheck(h=math.inf)
+    agent.shadow_check = SensorCheck(h=math.inf)
+    return agent
+
+
 def test_dataset_grows_every_step_refits_daily_and_never_passes_its_bound(data) -> None:
-    agent = CLUEAgent.from_dataset(data, ONLINE)
+    agent = _unchecked(CLUEAgent.from_dataset(data, ONLINE))
     n0 = agent.posterior.n
     _, sizes = _run(agent, 3)
     assert max(sizes) <= ONLINE.max_points
-    # the first decision has nothing to learn from; then one point a step until the refit
-    # trims to max_points − refit_every
-    assert sizes[0] == n0 and sizes[1] == n0 + 1
-    assert agent.refits == (len(sizes) - 1) // ONLINE.refit_every
-    assert agent.added == len(sizes) - 1
+    # the first decision has nothing to learn from; each transition waits DETECTION_STEPS
+    # steps for the sensor check, then one point a step until the refit trims to
+    # max_points − refit_every
+    assert set(sizes[: DETECTION_STEPS + 1]) == {n0} and sizes[DETECTION_STEPS + 1] == n0 + 1
+    assert agent.refits == (len(sizes) - 1 - DETECTION_STEPS) // ONLINE.refit_every
+    assert agent.added == len(sizes) - 1 - DETECTION_STEPS and agent.skipped == 0
     assert min(sizes[100:]) >= ONLINE.max_points - ONLINE.refit_every
     assert agent.data_x.shape[1] == agent.posterior.n == agent.gp.n + agent._since_refit
     assert np.all(np.isfinite(agent.epsilon))
@@ -145,7 +156,7 @@ def test_same_seed_same_online_episode(data) -> None:
 
 
 def test_bad_readings_never_join_the_data(data) -> None:
-    agent = CLUEAgent.from_dataset(data, ONLINE)
+    agent = _unchecked(CLUEAgent.from_dataset(data, ONLINE))
 
     def dropout(obs, step):
         obs = obs.copy()
@@ -163,5 +174,5 @@ def test_bad_readings_never_join_the_data(data) -> None:
         obs, *_ = env.step(action)
     # transitions into, within and out of the dropout (steps 10..20 as ends) are skipped
     assert agent.skipped == 11
-    assert agent.added == env_steps - 1 - 11
+    assert agent.added == env_steps - 1 - 11 - DETECTION_STEPS
     assert torch.isfinite(agent.data_x).all()
