@@ -62,8 +62,19 @@ class CLUEConfig(PlannerFields):
     """Days of the target building's history (just before the evaluated period)."""
     confidence: bool = True
     """Use the first-step filter and the fallback (False: the paper's "CLUE w/o CB")."""
-    e_star: float = 0.5
-    """e*, the acceptable one-step model error (°C) translated into ε (Eq. 11)."""
+    e_star: float = 1.0
+    """e*, the acceptable one-step model error (°C) translated into ε. Chosen with
+    ``comfort_margin`` on the tuning set (``leaderboard/suites/tuning.yaml``, February and
+    August weeks; never January or July): mean occupied violation rate 7.1 / 7.5 / 7.7 / 7.1 %
+    at e* = 0.5 / 0.8 / 1.0 / 1.5 with mean energy 0.956 / 0.952 / 0.955 / 0.953 of the
+    schedule's (margin 0.5); the rule fixed before the run (lowest violation rate at mean
+    energy ≤ 0.95) picked e* = 1.0 with margin 0.25 (7.7 %, 0.941). The flag's quality at
+    the paper's e* = 0.5 is reported for every fit (Table 3)."""
+    comfort_margin: float = 0.25
+    """°C by which the planning reward narrows the comfort band on each side (see
+    :class:`~agents.planning.mppi.PlannerFields`); for CLUE chosen on the tuning set with
+    ``e_star`` (at e* = 1.0: margin 0.25 / 0.5 / 0.8 gave 7.7 / 7.7 / 7.9 % violations at
+    0.941 / 0.955 / 0.981 of the schedule's energy)."""
     prior: str = "meta"
     """"meta" (the shipped meta-learned prior), "scratch" (default initialisation), or a path."""
     finetune_iterations: int = 200

@@ -46,9 +46,14 @@ POWER = EffortPowerModel(np.ones(5), np.ones(5), np.zeros(2))
 
 def test_de_mbrl_is_clue_without_cb_with_another_model(data) -> None:
     clue = CLUEAgent.from_dataset(
-        data, CLUEConfig(days=2, finetune_iterations=3, inducing=16, confidence=False, **MPPI)
+        data,
+        CLUEConfig(
+            days=2, finetune_iterations=3, inducing=16, confidence=False, comfort_margin=0.5, **MPPI
+        ),
     )
-    de = DEMBRLAgent.from_dataset(data, DEMBRLConfig(days=2, epochs=2, hidden=(8,), **MPPI))
+    de = DEMBRLAgent.from_dataset(
+        data, DEMBRLConfig(days=2, epochs=2, hidden=(8,), comfort_margin=0.5, **MPPI)
+    )
     assert de.mppi == clue.mppi and de.threshold is None and clue.threshold is None
     np.testing.assert_array_equal(de.power.heating, clue.power.heating)  # the same reward
     obs = data.observations[::24]
