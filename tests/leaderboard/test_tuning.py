@@ -1,0 +1,31 @@
+"""CLUE's defaults are what the committed tuning suite chose, by the rule it states."""
+
+from __future__ import annotations
+
+import pytest
+
+from agents.clue.agent import CLUEConfig
+from leaderboard.suite import load_suite
+from leaderboard.tuning import MAX_ENERGY_RATIO, TUNING_DIR, tuning_table
+
+
+def test_tuning_set_never_touches_january_or_july() -> None:
+    for job in load_suite("tuning").jobs:
+        assert not job.period.startswith(("01-", "07-", "jan", "jul")), job.period
+
+
+def test_clue_defaults_are_the_tuning_suites_choice() -> None:
+    table = tuning_table(TUNING_DIR)
+    assert set(table["weeks"]) == {6}
+    eligible = table[table["eligible"] & table.index.str.startswith("clue ")]
+    assert (eligible["energy_ratio"] <= MAX_ENERGY_RATIO).all()
+    chosen = eligible["violation_rate_occupied"].idxmin()
+    jobs = {j.label: j for j in load_suite("tuning").jobs}
+    options = jobs[chosen].config()
+    config = CLUEConfig()
+    assert (config.e_star, config.comfort_margin) == (options.e_star, options.comfort_margin)
+
+
+def test_no_results_is_a_clear_error(tmp_path) -> None:
+    with pytest.raises(ValueError, match="no finished tuning jobs"):
+        tuning_table(tmp_path)
