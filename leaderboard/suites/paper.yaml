@@ -47,12 +47,12 @@ entries:
     label: sac-20k
     options: {steps: 20000}
   # Fig. 12, the knob: CLUE's e* (the error threshold translated into the filter's epsilon);
-  # e* = 0.5 is the main `clue` row.
+  # e* = 1.0 (chosen on the tuning suite) is the main `clue` row.
   - agent: clue
     label: clue
     periods: [jan]
     seeds: [0, 1, 2]
-    sweep: {e_star: [0.3, 0.8, 1.1]}
+    sweep: {e_star: [0.3, 0.5, 1.5]}
   # Fig. 9, data efficiency: cumulative reward against days of data (points equal to the main
   # rows, CLUE 7 d and DE-MBRL 7 d / 183 d, are the same jobs and run once).
   - agent: clue
