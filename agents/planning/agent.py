@@ -8,7 +8,9 @@ does not depend on the model lives here, once:
   ``(n_envs, obs_dim)``, the MPPI warm start carried as recurrent state ``(plans,)`` with
   ``plans (n_envs, H, A)``, ``episode_start`` restarting a row from the fallback action;
 * per-decision seeding: the sampling noise is seeded by ``seed`` and the observation's bytes,
-  so a decision is a pure function of (observation, state);
+  so a decision is a function of (observation, state) and of what the agent has learned and
+  checked so far (online CLUE's data, the sensor check's sums): the same calls in the same
+  order give the same decisions;
 * planning groups: per zone, five groups (zone z owns heating z and cooling z, and its
   temperature); with shared setpoints, one group over (heating, cooling), expanded to every
   zone for the model and the reward (:class:`SharedSetpoints`);
@@ -324,8 +326,9 @@ class PlanningAgent:
 
         The MPPI warm start travels as SB3 recurrent state: ``state = (plans,)`` with ``plans
         (n_envs, H, A)``; None or ``episode_start`` starts a row from the fallback action. The
-        sampling noise is seeded by ``seed`` and the observation, so a decision is a pure
-        function of (observation, state).
+        sampling noise is seeded by ``seed`` and the observation. With one observation and the
+        state carried, the transition since the last call is checked (sensor check) and handed
+        to :meth:`learn` first; the same calls in the same order give the same decisions.
         """
         obs = np.asarray(observation, dtype=np.float64)
         if obs.ndim not in (1, 2) or obs.shape[-1] != self.layout.dim:
