@@ -100,13 +100,14 @@ class CLUEConfig(PlannerFields):
     online: bool = True
     """Add each executed transition to the data D_B (False: the model fitted on the history
     stays fixed, "clue-static")."""
-    max_points: int = 1344
-    """The bound on D_B per zone (14 days of 15-minute steps); see :func:`bounded_indices`."""
-    refit_every: int = 96
+    max_points: int = 14 * STEPS_PER_DAY
+    """The bound on D_B per zone (14 days of 15-minute steps, 1,344 points); see
+    :func:`agents.clue.online.bounded_indices`."""
+    refit_every: int = STEPS_PER_DAY
     """Online steps between re-fine-tunes of the kernel (and re-translations of ε): a day."""
     refit_iterations: int = 50
     """Adam steps of each re-fine-tune, from the current hyperparameters."""
-    keep_informative: int = 96
+    keep_informative: int = STEPS_PER_DAY
     """Of the points a trim drops, the most informative kept (pivoted Cholesky order)."""
     flag_sigma: str = "gp+error"
     """The σ the filter compares with ε: "gp" (the GP's latent σ, the paper's) or
