@@ -78,8 +78,7 @@ _FLAG_HEADING = (
 )
 _REASONS_HEADING = (
     "## Fallback reasons\n\n"
-    "Share of steps that fell back, in all and by reason (agents.planning.agent."
-    "FALLBACK_REASONS).\n"
+    "Share of steps that fell back, in all and by reason (agents.protocol.FALLBACK_REASONS).\n"
 )
 
 
