@@ -57,17 +57,12 @@ def _rows(frame: pd.DataFrame) -> list[tuple[str, str, str, dict[str, pd.Series]
     return out
 
 
-def _cell(row: pd.Series | None, last: str) -> str:
+def _cell(row: pd.Series | None) -> str:
+    """``violation % / kWh / reward`` (means) of one agent's row, ``–`` without one."""
     if row is None:
         return "–"
     v, kwh = 100 * row["violation_rate_occupied_mean"], row["energy_kwh_mean"]
-    tail = {
-        "reward": f"{row['cumulative_reward_mean']:.0f}",
-        "fallback": "—"
-        if pd.isna(row["fallback_rate_mean"])
-        else f"{100 * row['fallback_rate_mean']:.1f} %",
-    }[last]
-    return f"{v:.1f} % / {kwh:.0f} / {tail}"
+    return f"{v:.1f} % / {kwh:.0f} / {row['cumulative_reward_mean']:.0f}"
 
 
 def headline_table(frame: pd.DataFrame) -> str:
@@ -77,7 +72,7 @@ def headline_table(frame: pd.DataFrame) -> str:
         "|---|---|" + "---|" * len(HEADLINE_AGENTS) + "---|",
     ]
     for city, month, world, by in _rows(frame):
-        cells = [_cell(by.get(label), "reward") for _, label in HEADLINE_AGENTS]
+        cells = [_cell(by.get(label)) for _, label in HEADLINE_AGENTS]
         lines.append(f"| {city} | {month} | " + " | ".join(cells) + f" | {world} |")
     return "\n".join(lines)
 

@@ -59,11 +59,11 @@ def test_unknown_suite_lists_the_shipped_ones() -> None:
 def test_sweep_expands_and_equal_specs_run_once(make_suite) -> None:
     entries = (
         "  - agent: clue\n"
-        "  - agent: clue\n    label: knob\n    sweep: {e_star: [0.3, 0.5, 1.1]}\n"
+        "  - agent: clue\n    label: knob\n    sweep: {e_star: [0.3, 1.0, 1.1]}\n"
         "  - agent: clue\n    label: explicit\n    options: {days: 7}\n"
     )
     suite = load_suite(str(make_suite("sweep", entries)))
-    # e_star 0.5 and days 7 are the defaults: the same job as the plain entry, run once
+    # e_star 1.0 and days 7 are the defaults: the same job as the plain entry, run once
     assert [j.label for j in suite.jobs] == ["clue", "knob e_star=0.3", "knob e_star=1.1"]
     assert dict(suite.jobs[1].options) == {"e_star": 0.3}
     assert suite.jobs[1].sweep == (("e_star", 0.3),)
@@ -108,7 +108,7 @@ def test_select_jobs_keeps_the_keys_and_matches_every_criterion() -> None:
     main = select_jobs(paper, ("label=clue", "seed=1", "city=Tucson", "period=jan"))
     assert {j.label for j in main.jobs} == {"clue"}
     knob = select_jobs(paper, ("sweep=e_star", "seed=1", "city=Tucson"))
-    assert {j.label for j in knob.jobs} == {"clue e_star=0.3", "clue e_star=0.8", "clue e_star=1.1"}
+    assert {j.label for j in knob.jobs} == {"clue e_star=0.3", "clue e_star=0.5", "clue e_star=1.5"}
     outside = select_jobs(paper, ("sweep=none",))
     assert outside.jobs and not any(j.sweep for j in outside.jobs)
     assert {j.kind for j in select_jobs(paper, ("kind=threshold",)).jobs} == {"threshold"}
