@@ -215,6 +215,19 @@ def flag_samples(
     return errors, (sigmas.square() + held_out).sqrt(), OneStepErrorModel.fit(features, errors)
 
 
+def zone_epsilons(sigma: np.ndarray, abs_error: np.ndarray, config: CLUEConfig) -> np.ndarray:
+    """ε per zone ``(5,)``: ``config``'s translation of e* on each zone's ``(5, n)`` σ and
+    absolute errors."""
+    return np.array(
+        [
+            translate_threshold(
+                sigma[z], abs_error[z], config.e_star, config.translation, config.min_accuracy
+            ).epsilon
+            for z in range(N_ZONES)
+        ]
+    )
+
+
 def zone_thresholds(
     gp: GPDynamics, config: CLUEConfig
 ) -> tuple[np.ndarray, np.ndarray, OneStepErrorModel | None]:
@@ -226,18 +239,7 @@ def zone_thresholds(
         ``epsilon (5,)``, ``rms_error (5,)``, the error model or None.
     """
     errors, sigmas, model = flag_samples(gp, config)
-    epsilon = np.array(
-        [
-            translate_threshold(
-                sigmas[z].numpy(),
-                errors[z].numpy(),
-                config.e_star,
-                config.translation,
-                config.min_accuracy,
-            ).epsilon
-            for z in range(N_ZONES)
-        ]
-    )
+    epsilon = zone_epsilons(sigmas.numpy(), errors.numpy(), config)
     return epsilon, errors.square().mean(-1).sqrt().numpy(), model
 
 

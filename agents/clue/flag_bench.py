@@ -21,9 +21,8 @@ import numpy as np
 import pandas as pd
 import torch
 
-from agents.clue.agent import CLUEAgent, CLUEConfig, flag_samples
-from agents.clue.threshold import translate_threshold
-from envs import CITIES, N_ZONES
+from agents.clue.agent import CLUEAgent, CLUEConfig, flag_samples, zone_epsilons
+from envs import CITIES
 
 FILTERS = (
     ("gp", "accuracy"),
@@ -64,12 +63,7 @@ def flag_table(
                 c = dataclasses.replace(config, flag_sigma=flag_sigma, translation=rule)
                 errors, sigmas, _ = flag_samples(agent.gp, c)
                 e, s = errors.numpy(), sigmas.numpy()
-                eps = np.array(
-                    [
-                        translate_threshold(s[z], e[z], c.e_star, rule, c.min_accuracy).epsilon
-                        for z in range(N_ZONES)
-                    ]
-                )
+                eps = zone_epsilons(s, e, c)
                 rows.append(
                     {"city": city, "history before": period, "σ": flag_sigma, "rule": rule}
                     | pooled_flag_quality(s, e, eps, c.e_star)
