@@ -179,10 +179,19 @@ class PlanningPosterior:
         zones, cap, dt = k.shape[0], self.capacity, self.dtype
         self._z = torch.zeros(zones, cap, z.shape[-1], dtype=k.dtype)
         self._resid = torch.zeros(zones, cap, dtype=k.dtype)
-        self._chol = torch.zeros(zones, cap, cap, dtype=k.dtype)
+        # L⁻¹ and L⁻ᵀ both kept row-major: each product of append is then a vector times a
+        # matrix read along its rows, 3-5x faster here than a batched matrix times a vector.
         self._chol_inv = torch.zeros(zones, cap, cap, dtype=k.dtype)  # L⁻¹, lower
-        self._z[:, :n], self._resid[:, :n], self._chol[:, :n, :n] = z, resid.squeeze(-1), chol
-        self._chol_inv[:, :n, :n] = _inverse_transpose(chol).transpose(-1, -2)
+        self._chol_inv_t = torch.zeros(zones, cap, cap, dtype=k.dtype)  # L⁻ᵀ, upper
+        self._z[:, :n], self._resid[:, :n] = z, resid.squeeze(-1)
+        inv_t = _inverse_transpose(chol)
+        self._chol_inv_t[:, :n, :n] = inv_t
+        self._chol_inv[:, :n, :n] = inv_t.transpose(-1, -2)
+        # v = L⁻¹(y − m) and α = L⁻ᵀv, updated in place by append (no full re-solve).
+        self._v = torch.zeros(zones, cap, dtype=k.dtype)
+        self._v[:, :n] = (self._chol_inv[:, :n, :n] @ resid).squeeze(-1)
+        self._alpha = torch.zeros(zones, cap, dtype=k.dtype)
+        self._alpha[:, :n] = alpha
         self._z_aug_buf = torch.zeros(zones, z.shape[-1] + 2, cap, dtype=dt, device=self.device)
         self._z_aug_buf[..., :n] = _augmented(z).to(self.device, dt)
         self._alpha_buf = torch.zeros(zones, cap, dtype=dt, device=self.device)
@@ -199,6 +208,7 @@ class PlanningPosterior:
         self._k_uu = k_uf[..., :m] + 1e-8 * sc * torch.eye(m, dtype=k.dtype)
         self._dtc_a = self._k_uu + k_uf @ k_uf.transpose(-1, -2) / noise[:, None, None]
         self._dtc_c = (k_uf @ resid).squeeze(-1)
+        self._k_vv_inv = torch.cholesky_inverse(torch.linalg.cholesky(self._k_uu[:, :mv, :mv]))
         self.beta = (scale[:, None] * beta).to(self.device, self.dtype)  # (5, m)
         self._f, self._noise, self._scale64, self._mean0 = f, noise, scale, mean0
         self._standardizer = s
@@ -232,8 +242,10 @@ class PlanningPosterior:
 
         With ``L`` the Cholesky factor of ``K + σ_n²I`` and ``k`` the new point's covariances,
         the extended factor is ``[[L, 0], [lᵀ, d]]`` with ``l = L⁻¹k`` and
-        ``d = √(θ_scale + σ_n² − ‖l‖²)``, and its inverse gains the row ``[−lᵀL⁻¹/d, 1/d]``;
-        ``α = L⁻ᵀL⁻¹(y − m)`` is then recomputed from ``L⁻¹`` (two O(n²) products). Equal to a
+        ``d = √(θ_scale + σ_n² − ‖l‖²)``, and its inverse gains the row ``[−uᵀ/d, 1/d]`` with
+        ``u = L⁻ᵀl = (K + σ_n²I)⁻¹k``. With ``v = L⁻¹(y − m)`` the new entry is
+        ``v_n = (r_n − l·v)/d``, and ``α = L⁻ᵀv`` becomes ``[α − u·v_n/d, v_n/d]`` (the
+        Schur-complement update): two O(n²) products in all, ``l`` and ``u``. Equal to a
         refit on the same points up to rounding (tested); the pivot order of the first
         points, and so the inducing inputs and the certify subset, stay those of the fit.
 
@@ -257,21 +269,23 @@ class PlanningPosterior:
         scale, noise = self._scale64, self._noise
         sq = (self._z[:, :n] - z_new[:, None]).square().sum(-1)
         k_new = scale[:, None] * torch.exp(-0.5 * sq)  # (5, n)
-        chol_inv = self._chol_inv[:, :n, :n]
-        l_row = (chol_inv @ k_new.unsqueeze(-1)).squeeze(-1)  # (5, n)
+        chol_inv, chol_inv_t = self._chol_inv[:, :n, :n], self._chol_inv_t[:, :n, :n]
+        l_row = (k_new.unsqueeze(1) @ chol_inv_t).squeeze(1)  # L⁻¹k, (5, n)
+        u = (l_row.unsqueeze(1) @ chol_inv).squeeze(1)  # L⁻ᵀL⁻¹k, (5, n)
         d = (scale + noise - l_row.square().sum(-1)).clamp_min(1e-12 * scale).sqrt()  # (5,)
-        inv_row = -(l_row.unsqueeze(1) @ chol_inv).squeeze(1) / d[:, None]
-        self._z[:, n], self._resid[:, n] = z_new, y - self._mean0
-        self._chol[:, n, :n], self._chol[:, n, n] = l_row, d
-        self._chol_inv[:, n, :n], self._chol_inv[:, n, n] = inv_row, 1.0 / d
-        full_inv = self._chol_inv[:, : n + 1, : n + 1]
-        resid = self._resid[:, : n + 1].unsqueeze(-1)
-        alpha = (full_inv.transpose(-1, -2) @ (full_inv @ resid)).squeeze(-1)
+        r_new = y - self._mean0
+        v_new = (r_new - (l_row * self._v[:, :n]).sum(-1)) / d
+        self._z[:, n], self._resid[:, n], self._v[:, n] = z_new, r_new, v_new
+        self._chol_inv[:, n, :n], self._chol_inv[:, n, n] = -u / d[:, None], 1.0 / d
+        self._chol_inv_t[:, :n, n], self._chol_inv_t[:, n, n] = -u / d[:, None], 1.0 / d
+        self._alpha[:, :n] -= u * (v_new / d)[:, None]
+        self._alpha[:, n] = v_new / d
         dev, dt = self.device, self.dtype
         sc = scale[:, None]
         self._z_aug_buf[..., n] = _augmented(z_new.unsqueeze(1)).squeeze(-1).to(dev, dt)
-        self._alpha_buf[:, : n + 1] = (sc * alpha).to(dev, dt)
-        self._chol_t_buf[:, : n + 1, n] = (self._chol[:, n, : n + 1] / sc).to(dev, dt)
+        self._alpha_buf[:, : n + 1] = (sc * self._alpha[:, : n + 1]).to(dev, dt)
+        self._chol_t_buf[:, :n, n] = (l_row / sc).to(dev, dt)
+        self._chol_t_buf[:, n, n] = (d / scale).to(dev, dt)
         self._chol_inv_t_buf[:, : n + 1, n] = (sc * self._chol_inv[:, n, : n + 1]).to(dev, dt)
         m, mv = self.n_inducing, self.n_variance_inducing
         k_u = k_new[:, :m]
@@ -282,8 +296,7 @@ class PlanningPosterior:
         self.beta = (sc * beta).to(dev, dt)
         # The variance's first m_v inducing inputs: A's leading block is theirs.
         sigma_v = torch.cholesky_inverse(torch.linalg.cholesky(self._dtc_a[:, :mv, :mv]))
-        k_vv = self._k_uu[:, :mv, :mv]
-        root = _psd_root(torch.cholesky_inverse(torch.linalg.cholesky(k_vv)) - sigma_v)
+        root = _psd_root(self._k_vv_inv - sigma_v)
         self.var_root = (scale[:, None, None] * root).to(dev, dt)
         self.n = n + 1
         self._publish()
