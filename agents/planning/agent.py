@@ -33,9 +33,10 @@ does not depend on the model lives here, once:
   readings agree again; with shared setpoints the whole action falls back. A second test, the
   shadow test (:attr:`PlanningAgent.shadow_check`, scale ``shadow_scale`` r_s), compares each
   reading with the model's open-loop prediction from the reading ``shadow_steps`` n_s steps
-  ago, chained through the applied setpoints and observed disturbances (a ring buffer of the
-  last n_s executed steps; skipped by an agent that overrides :meth:`decision_model`, whose
-  model of a past step is gone); a zone is distrusted if either test alarms. The checks
+  ago, chained through the applied setpoints and observed disturbances (the n_s open-loop
+  chains started in the last n_s steps advance together, one batched model call a step, each
+  step with the model of its time; skipped by an agent that overrides :meth:`decision_model`,
+  whose model of a past step is gone); a zone is distrusted if either test alarms. The checks
   (replaceable) start afresh with each episode;
 * ``last_decision``: ``fallback``, ``fallback_reason``, ``fallback_zones``,
   ``n_trajectories``, ``sigma``, ``threshold``, ``decision_ms``, ``planning_errors``, and for
@@ -65,7 +66,6 @@ from __future__ import annotations
 import logging
 import time
 import zlib
-from collections import deque
 from typing import Any
 
 import numpy as np
@@ -230,8 +230,9 @@ class PlanningAgent:
         self.shadow_scale = np.full(N_ZONES, DEFAULT_SHADOW_SCALE)
         #: ``(5,)`` °C the last shadow residual, reading − n_s-step prediction (NaN: skipped)
         self.shadow_error = np.full(N_ZONES, np.nan)
-        #: the last n_s executed steps ``(observation, applied action)``, oldest first
-        self._shadow: deque[tuple[np.ndarray, np.ndarray]] = deque()
+        #: the open-loop chains of the shadow test, oldest first: ``(c, 5)`` °C, chain i
+        #: started ``c − i`` steps ago from that step's readings
+        self._shadow = np.empty((0, N_ZONES))
         #: ``(5,)`` consecutive good readings per zone, up to the newest observation
         self._good = np.zeros(N_ZONES, int)
 
@@ -353,7 +354,7 @@ class PlanningAgent:
         elif n > 1 or starts[0]:
             self.sensor_check.reset()
             self.shadow_check.reset()
-            self._shadow.clear()
+            self._shadow = np.empty((0, N_ZONES))
             self._good = self._valid_readings(batch[0]).astype(int)
             self.shadow_error = np.full(N_ZONES, np.nan)
             if n == 1:
@@ -430,43 +431,50 @@ class PlanningAgent:
         n_s = int(self.shadow_steps)
         if n_s < 1 or type(self).decision_model is not PlanningAgent.decision_model:
             return  # off, or a model made per decision (the oracle): no model of past steps
-        self._shadow.append((previous, action))
-        while len(self._shadow) > n_s:
-            self._shadow.popleft()
-        use = valid & (self._good > n_s)
-        if len(self._shadow) < n_s or not use.any():
-            return
         try:
-            shadow = self._shadow_prediction(obs)
+            shadow = self._advance_shadow(previous, action, n_s)
         except Exception:  # noqa: BLE001 - a check's prediction is never a reason to fail
+            self._shadow = np.empty((0, N_ZONES))
+            return
+        use = valid & (self._good > n_s)
+        if shadow is None or not use.any():
             return
         self.shadow_error = np.where(use, temps - shadow, np.nan)
         self.shadow_check.update(
             temps, shadow, np.zeros(N_ZONES), np.asarray(self.shadow_scale, float), use
         )
 
-    def _shadow_prediction(self, obs: np.ndarray) -> np.ndarray:
-        """``(5,)`` °C: the zone temperatures of ``obs`` predicted open loop from the readings
-        ``shadow_steps`` steps before it, through the applied setpoints and the observed
-        disturbances of each step (the model's one-step means chained, K = 1)."""
-        device = self.planner.device
-        first = self._shadow[0][0]
-        temps = self.layout.get(first, "zone_temperature").astype(np.float64)
-        if not np.all(np.isfinite(temps)):  # a bad zone is skipped; the others need a state
-            month = int(round(float(self.layout.get(first, "month"))))
+    def _advance_shadow(
+        self, previous: np.ndarray, action: np.ndarray, n_s: int
+    ) -> np.ndarray | None:
+        """Start an open-loop chain from the readings of ``previous`` and advance every chain
+        one step through ``action`` and ``previous``'s disturbances (the model's one-step
+        means, all chains in one call). Returns the ``(5,)`` °C prediction of the chain that
+        has now run ``n_s`` steps (None before there is one). A zone with a bad reading
+        starts from the middle of the comfort band; ``use`` keeps it out of the test."""
+        temps = self.layout.get(previous, "zone_temperature").astype(np.float64)
+        if not np.all(np.isfinite(temps)):
+            month = int(round(float(self.layout.get(previous, "month"))))
             temps[~np.isfinite(temps)] = 0.5 * sum(float(b) for b in comfort_band(month))
-        model = self.decision_model(obs)
-        state = torch.as_tensor(temps, dtype=torch.float32, device=device)[None]
+        chains = np.concatenate([self._shadow, temps[None]])
+        device = self.planner.device
+        model = self.decision_model(previous)
+        dist = disturbance_horizon(previous, self.forecast_steps, 1)[0]
         with torch.no_grad():
-            for past, action in self._shadow:
-                dist = disturbance_horizon(past, self.forecast_steps, 1)[0]
-                state, _ = model.predict(
-                    state,
-                    torch.as_tensor(action, dtype=torch.float32, device=device)[None],
-                    torch.as_tensor(dist, dtype=torch.float32, device=device),
-                    0,
-                )
-        return state[0].double().cpu().numpy()
+            state, _ = model.predict(
+                torch.as_tensor(chains, dtype=torch.float32, device=device),
+                torch.as_tensor(action, dtype=torch.float32, device=device)[None].expand(
+                    len(chains), -1
+                ),
+                torch.as_tensor(dist, dtype=torch.float32, device=device),
+                0,
+            )
+        chains = state.double().cpu().numpy()
+        if len(chains) < n_s:
+            self._shadow = chains
+            return None
+        self._shadow = chains[len(chains) - n_s + 1 :]
+        return chains[len(chains) - n_s]
 
     def _when(self, obs: np.ndarray) -> str:
         """``month-day hh:mm`` of an observation, for messages."""
