@@ -44,6 +44,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
+from leaderboard.estimate import CostModel, RunEstimate, format_seconds
 from leaderboard.jobs import (
     FORMAT,
     JobOutcome,
@@ -91,6 +92,8 @@ class RunSummary:
         job_seconds: ``(key, seconds)`` of the jobs that ran now, slowest first.
         ignored: ``(reason, count)``: successful results of pending jobs left aside because
             they are of another world or record none (:func:`ignored_results`).
+        predicted_seconds: the wall time predicted at the start for the estimated jobs
+            (:mod:`leaderboard.estimate`); None when no pending job could be estimated.
     """
 
     suite: str
@@ -102,6 +105,7 @@ class RunSummary:
     seconds: float
     job_seconds: tuple[tuple[str, float], ...] = ()
     ignored: tuple[tuple[str, int], ...] = ()
+    predicted_seconds: float | None = None
 
     @property
     def exit_code(self) -> int:
@@ -117,6 +121,11 @@ class RunSummary:
         ]
         if self.ignored:
             lines.append(ignored_text(self.ignored))
+        if self.predicted_seconds is not None:
+            lines.append(
+                f"  wall time predicted at the start: {format_seconds(self.predicted_seconds)} "
+                f"(took {format_seconds(self.seconds)})"
+            )
         if self.job_seconds:
             total = sum(t for _, t in self.job_seconds)
             slowest = ", ".join(f"{k} {t:.0f} s" for k, t in self.job_seconds[:3])
@@ -168,6 +177,12 @@ def run_suite(
     ignored = ignored_results(directory, pending) if resume else ()
     if ignored and progress is not False:
         print(ignored_text(ignored), flush=True)
+    workers = min(jobs, len(pending)) or 1
+    estimate = RunEstimate(
+        CostModel.from_folders(_record_folders(Path(out), directory)), pending, workers
+    )
+    if pending and progress is not False:
+        print(estimate.text(), flush=True)
     t0 = time.perf_counter()
     bar = _bar(len(pending), suite.name, progress)
     ok, failed, times = 0, [], []
@@ -180,13 +195,17 @@ def run_suite(
             ok += 1
         else:
             failed.append((record["key"], str(record.get("error"))))
-        bar.set_postfix(failed=len(failed), refresh=False)
+        seconds = record.get("seconds")
+        estimate.finished(record["key"], seconds)
+        eta = format_seconds(estimate.remaining_seconds())
+        bar.set_postfix(failed=len(failed), eta=eta, refresh=False)
         bar.update(1)
         if bar.disable and progress is not False:  # no terminal: a line per job, not a bar
-            seconds = record.get("seconds")
             took = f" in {seconds:.0f} s" if seconds is not None else ""
+            left = f"; about {eta} left" if ok + len(failed) < len(pending) else ""
             print(
-                f"[{ok + len(failed)}/{len(pending)}] {record['key']}: {record['status']}{took}",
+                f"[{ok + len(failed)}/{len(pending)}] {record['key']}: {record['status']}"
+                f"{took}{left}",
                 flush=True,
             )
 
@@ -204,7 +223,18 @@ def run_suite(
         time.perf_counter() - t0,
         tuple(sorted(times, key=lambda item: -item[1])),
         ignored,
+        estimate.work_seconds / workers if estimate.work_seconds > 0 else None,
     )
+
+
+def _record_folders(out: Path, directory: Path) -> list[Path]:
+    """Where finished job files are read for the estimate: the run's folder, the other
+    suites' folders under ``out``, and the committed results (when ``out`` is elsewhere)."""
+    folders = [directory]
+    for root in dict.fromkeys([out, DEFAULT_OUT]):
+        if root.is_dir():
+            folders += [p for p in sorted(root.iterdir()) if p.is_dir() and p != directory]
+    return list(dict.fromkeys(folders))
 
 
 def ignored_results(

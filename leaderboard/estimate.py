@@ -1,0 +1,200 @@
+"""What a run will cost: each job's seconds predicted from finished job files, and the ETA.
+
+Every job file records the seconds its job took. A pending job is predicted from the finished
+jobs most like it, in this order of preference:
+
+1. the same kind, agent and options (an episode's seconds scaled by its simulated days);
+2. the same kind and agent, any options;
+3. nothing: the job is counted as unestimated, and the totals say how many were.
+
+Within each, records of the same simulated days give their median seconds; otherwise an
+episode's median seconds per simulated day is scaled to the job's days (which counts a fixed
+cost, fitting, once per day: a month predicted from 5-day jobs comes out high), and the fits of
+Table 2 and Table 3 take their median seconds. Records come from the run's own folder and
+every suite folder under the results root, so the committed results estimate a fresh
+checkout's first run.
+
+The wall-clock ETA of ``W`` workers is the remaining work over ``W`` (the pool keeps every
+worker busy until the last jobs), corrected as jobs finish by the ratio of the seconds they
+took to the seconds predicted for them: a machine twice as slow as the one that wrote the
+records doubles the ETA after the first jobs.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from envs import parse_period
+from leaderboard.suite import Job
+
+__all__ = ["CostModel", "RunEstimate", "job_days"]
+
+
+def job_days(period: str) -> float:
+    """Simulated days of a job's period (``"jan"``, ``"year"`` or ``"MM-DD:DAYS"``)."""
+    if ":" in period:
+        start, _, days = period.partition(":")
+        return float(parse_period((start, int(days)))[1]) / 96.0
+    return float(parse_period(period)[1]) / 96.0
+
+
+def _options_key(options: Any) -> str:
+    items = options.items() if isinstance(options, dict) else options
+    return json.dumps(sorted((str(k), v) for k, v in items), default=str)
+
+
+@dataclass(frozen=True)
+class _Sample:
+    kind: str
+    agent: str
+    options: str
+    days: float
+    seconds: float
+
+
+@dataclass
+class CostModel:
+    """Predicted seconds per job, from finished records (see the module docstring).
+
+    Attributes:
+        samples: one per finished record: kind, agent, options, simulated days, seconds.
+    """
+
+    samples: list[_Sample]
+
+    @classmethod
+    def from_records(cls, records: Iterable[dict[str, Any]]) -> CostModel:
+        """From job records (``status: ok`` with ``seconds`` and ``job``; others ignored)."""
+        samples = []
+        for record in records:
+            job, seconds = record.get("job"), record.get("seconds")
+            if record.get("status") != "ok" or not isinstance(job, dict):
+                continue
+            if not isinstance(seconds, int | float) or not seconds > 0:
+                continue
+            try:
+                days = job_days(str(job["period"]))
+            except (KeyError, ValueError):
+                continue
+            samples.append(
+                _Sample(
+                    str(job.get("kind", "")),
+                    str(job.get("agent", "")),
+                    _options_key(job.get("options", {})),
+                    days,
+                    float(seconds),
+                )
+            )
+        return cls(samples)
+
+    @classmethod
+    def from_folders(cls, folders: Iterable[Path]) -> CostModel:
+        """From every ``*.json`` job file in ``folders`` (unreadable files skipped)."""
+        records = []
+        for folder in folders:
+            for path in sorted(Path(folder).glob("*.json")):
+                if path.name == "suite.json":
+                    continue
+                try:
+                    records.append(json.loads(path.read_text()))
+                except (OSError, ValueError):
+                    continue
+        return cls.from_records(records)
+
+    def seconds(self, job: Job) -> float | None:
+        """Predicted seconds of ``job`` (None: no finished job like it).
+
+        Preference: the same kind, agent and options, then the same kind and agent; within
+        each, records of the same simulated days give their median seconds, other lengths
+        their median seconds per day times the job's days (episodes only: a fit's cost does
+        not grow with the evaluated period)."""
+        days = job_days(job.period)
+        options = _options_key(job.options)
+        like = [s for s in self.samples if s.kind == job.kind and s.agent == job.agent]
+        for group in ([s for s in like if s.options == options], like):
+            same = [s.seconds for s in group if abs(s.days - days) < 1e-9]
+            if same:
+                return statistics.median(same)
+            if group:
+                if job.kind != "episode":
+                    return statistics.median(s.seconds for s in group)
+                return statistics.median(s.seconds / s.days for s in group) * days
+        return None
+
+
+@dataclass
+class RunEstimate:
+    """The predicted work of a run's pending jobs and its ETA as they finish.
+
+    Args:
+        model: the cost model.
+        jobs: the pending jobs.
+        workers: jobs run at once.
+    """
+
+    model: CostModel
+    jobs: Sequence[Job]
+    workers: int
+
+    def __post_init__(self) -> None:
+        self.predicted = {j.key: self.model.seconds(j) for j in self.jobs}
+        self._done_predicted = 0.0
+        self._done_actual = 0.0
+        self._finished: set[str] = set()
+
+    @property
+    def unestimated(self) -> int:
+        """Pending jobs with no finished job like them."""
+        return sum(v is None for v in self.predicted.values())
+
+    @property
+    def work_seconds(self) -> float:
+        """Predicted worker-seconds of every estimated pending job."""
+        return sum(v for v in self.predicted.values() if v is not None)
+
+    def finished(self, key: str, seconds: float | None) -> None:
+        """Record that job ``key`` took ``seconds`` (None: unknown)."""
+        self._finished.add(key)
+        predicted = self.predicted.get(key)
+        if predicted is not None and seconds is not None and seconds > 0:
+            self._done_predicted += predicted
+            self._done_actual += float(seconds)
+
+    @property
+    def speed_ratio(self) -> float:
+        """Actual over predicted seconds of the finished estimated jobs (1 before any)."""
+        return self._done_actual / self._done_predicted if self._done_predicted > 0 else 1.0
+
+    def remaining_seconds(self) -> float:
+        """Predicted wall seconds left: remaining estimated work, corrected, over the workers."""
+        left = sum(
+            v for k, v in self.predicted.items() if v is not None and k not in self._finished
+        )
+        return left * self.speed_ratio / max(1, self.workers)
+
+    def text(self) -> str:
+        """One line: the jobs, the predicted work and wall time, and what is unestimated."""
+        hours = self.work_seconds / 3600.0
+        wall = self.work_seconds / max(1, self.workers) / 3600.0
+        line = (
+            f"{len(self.jobs)} jobs to run, about {hours:.1f} worker-hours predicted from "
+            f"finished job files ({wall:.1f} h with {self.workers} at a time)"
+        )
+        if self.unestimated:
+            line += f"; {self.unestimated} jobs have no finished job like them and are not counted"
+        return line
+
+
+def format_seconds(seconds: float) -> str:
+    """``1 h 05 min``, ``12 min`` or ``40 s``."""
+    seconds = max(0.0, seconds)
+    if seconds >= 3600:
+        return f"{int(seconds // 3600)} h {int(seconds % 3600 // 60):02d} min"
+    if seconds >= 60:
+        return f"{round(seconds / 60)} min"
+    return f"{round(seconds)} s"

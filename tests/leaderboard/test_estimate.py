@@ -1,0 +1,96 @@
+"""leaderboard.estimate: job seconds predicted from finished job files, and the run's ETA."""
+
+from __future__ import annotations
+
+import pytest
+
+from leaderboard.estimate import CostModel, RunEstimate, format_seconds, job_days
+from leaderboard.suite import Job
+
+
+def _record(agent: str, period: str, seconds: float, kind: str = "episode", **options):
+    return {
+        "status": "ok",
+        "seconds": seconds,
+        "job": {"kind": kind, "agent": agent, "period": period, "options": options},
+    }
+
+
+def _job(agent: str, period: str, kind: str = "episode", seed: int = 0, **options) -> Job:
+    return Job(kind, agent, "CLUE-5Zone-Pittsburgh-v0", period, seed, tuple(options.items()))
+
+
+def test_job_days() -> None:
+    assert job_days("jan") == 31 and job_days("jul") == 31 and job_days("year") == 365
+    assert job_days("02-04:5") == 5
+
+
+def test_same_length_records_give_their_median_and_others_scale_per_day() -> None:
+    model = CostModel.from_records(
+        [
+            _record("clue", "jan", 600.0),
+            _record("clue", "jan", 500.0),
+            _record("clue", "jan", 400.0),
+            _record("clue", "02-04:5", 150.0),
+        ]
+    )
+    assert model.seconds(_job("clue", "jul")) == 500.0
+    assert model.seconds(_job("clue", "08-05:5")) == 150.0
+    per_day = sorted([600 / 31, 500 / 31, 400 / 31, 150 / 5])
+    expected = 10 * (per_day[1] + per_day[2]) / 2  # the median per day, over 10 days
+    assert model.seconds(_job("clue", "03-01:10")) == pytest.approx(expected)
+
+
+def test_options_match_first_then_the_agent_then_nothing() -> None:
+    model = CostModel.from_records(
+        [
+            _record("de-mbrl", "jan", 300.0, days=7),
+            _record("de-mbrl", "jan", 900.0, days=183),
+            _record("threshold-clue", "jan", 40.0, kind="threshold"),
+        ]
+    )
+    assert model.seconds(_job("de-mbrl", "jan", days=183)) == 900.0
+    assert model.seconds(_job("de-mbrl", "jan", days=30)) == 600.0  # any options: the median
+    # a fit's cost does not grow with the period
+    assert model.seconds(_job("threshold-clue", "02-04:5", kind="threshold")) == 40.0
+    assert model.seconds(_job("oracle-mpc", "jan")) is None
+
+
+def test_failed_unfinished_or_malformed_records_are_ignored() -> None:
+    bad = [
+        {**_record("clue", "jan", 100.0), "status": "failed"},
+        {**_record("clue", "jan", 100.0), "seconds": None},
+        {**_record("clue", "jan", 100.0), "seconds": -1.0},
+        {"status": "ok", "seconds": 5.0, "job": "not a job"},
+        {"status": "ok", "seconds": 5.0, "job": {"kind": "episode", "agent": "clue"}},
+        {"status": "ok", "seconds": 5.0, "job": {"kind": "episode", "period": "13-40:1"}},
+    ]
+    assert CostModel.from_records(bad).samples == []
+
+
+def test_the_eta_follows_the_speed_of_the_finished_jobs() -> None:
+    model = CostModel.from_records([_record("clue", "jan", 100.0)])
+    jobs = [_job("clue", "jan", seed=s) for s in range(3)] + [_job("oracle-mpc", "jan")]
+    estimate = RunEstimate(model, jobs, workers=2)
+    assert estimate.work_seconds == 300.0 and estimate.unestimated == 1
+    assert estimate.remaining_seconds() == 150.0
+    assert "1 jobs have no finished job like them" in estimate.text()
+    estimate.finished(jobs[0].key, 200.0)  # this machine runs at half the recorded speed
+    assert estimate.speed_ratio == 2.0
+    assert estimate.remaining_seconds() == pytest.approx(2 * 100.0 * 2 / 2)
+
+
+def test_format_seconds() -> None:
+    assert format_seconds(40) == "40 s" and format_seconds(720) == "12 min"
+    assert format_seconds(3900) == "1 h 05 min" and format_seconds(-3) == "0 s"
+
+
+def test_a_rerun_predicts_its_time_from_the_first_run(two_job_run, clue_gym) -> None:
+    suite, results, _ = two_job_run
+    run = clue_gym(
+        "leaderboard", "--suite", str(suite), "--no-resume", "--jobs", "1", "--out", str(results)
+    )
+    assert run.returncode == 0, run.stderr
+    assert "2 jobs to run, about 0.0 worker-hours predicted from finished job files" in run.stdout
+    assert "wall time predicted at the start:" in run.stdout
+    assert "about" in run.stdout.split("[1/2]")[1].splitlines()[0]  # the first line has an ETA
