@@ -53,6 +53,9 @@ class LeaderboardArgs:
     """Run only the jobs matching every FIELD=V1,V2 given (fields: label, agent, kind, city,
     period, seed, sweep: a swept field or none), e.g. --only seed=0 period=jan; same files as
     the whole suite, which later skips them."""
+    estimate: bool = False
+    """Only print the predicted work of the jobs still to run (per label and in all, from
+    finished job files) and exit; runs and writes nothing."""
 
 
 @dataclass(frozen=True)
@@ -95,6 +98,12 @@ def run_leaderboard(ns: argparse.Namespace) -> int:
     except SuiteError as error:
         raise UsageError(str(error)) from None
     selected = f" ({len(part.jobs)} selected by --only)" if args.only else ""
+    if args.estimate:
+        from leaderboard.runner import estimate_suite
+
+        print(f"suite {suite.name}: {len(suite.jobs)} jobs{selected} ({suite.path})")
+        print(estimate_suite(part, out=args.out, jobs=args.jobs, resume=args.resume))
+        return 0
     print(
         f"suite {suite.name}: {len(suite.jobs)} jobs{selected}, backend {args.backend}, "
         f"{args.jobs} at a time ({suite.path})",

@@ -3,16 +3,17 @@
 Every job file records the seconds its job took. A pending job is predicted from the finished
 jobs most like it, in this order of preference:
 
-1. the same kind, agent and options (an episode's seconds scaled by its simulated days);
-2. the same kind and agent, any options;
-3. nothing: the job is counted as unestimated, and the totals say how many were.
+1. the same kind, agent, options and simulated days: their median seconds;
+2. the same kind, agent and days, any options;
+3. the same kind, agent and options, other days; then any options: an episode's median
+   seconds per simulated day scaled to the job's days (which counts a fixed cost, fitting,
+   once per day: a month predicted from 5-day jobs comes out high); a fit of Table 2 or
+   Table 3 takes their median seconds (its cost does not grow with the period);
+4. nothing: the job is counted as unestimated, and the totals say how many were.
 
-Within each, records of the same simulated days give their median seconds; otherwise an
-episode's median seconds per simulated day is scaled to the job's days (which counts a fixed
-cost, fitting, once per day: a month predicted from 5-day jobs comes out high), and the fits of
-Table 2 and Table 3 take their median seconds. Records come from the run's own folder and
-every suite folder under the results root, so the committed results estimate a fresh
-checkout's first run.
+Records come from the run's own folder, every suite folder under the results root and the
+committed results, so a fresh checkout's first run is estimated from them. They record the
+machine they ran on only by name; the ETA's correction (below) absorbs a different speed.
 
 The wall-clock ETA of ``W`` workers is the remaining work over ``W`` (the pool keeps every
 worker busy until the last jobs), corrected as jobs finish by the ratio of the seconds they
@@ -109,20 +110,22 @@ class CostModel:
     def seconds(self, job: Job) -> float | None:
         """Predicted seconds of ``job`` (None: no finished job like it).
 
-        Preference: the same kind, agent and options, then the same kind and agent; within
-        each, records of the same simulated days give their median seconds, other lengths
-        their median seconds per day times the job's days (episodes only: a fit's cost does
-        not grow with the evaluated period)."""
+        Preference: records of the same simulated days (same options, then any), which give
+        their median seconds; then other lengths (same options, then any), whose median
+        seconds per day is scaled to the job's days (episodes only: a fit's cost does not
+        grow with the evaluated period)."""
         days = job_days(job.period)
         options = _options_key(job.options)
         like = [s for s in self.samples if s.kind == job.kind and s.agent == job.agent]
-        for group in ([s for s in like if s.options == options], like):
+        groups = ([s for s in like if s.options == options], like)
+        for group in groups:
             same = [s.seconds for s in group if abs(s.days - days) < 1e-9]
             if same:
                 return statistics.median(same)
+        for group in groups:
+            if group and job.kind != "episode":
+                return statistics.median(s.seconds for s in group)
             if group:
-                if job.kind != "episode":
-                    return statistics.median(s.seconds for s in group)
                 return statistics.median(s.seconds / s.days for s in group) * days
         return None
 

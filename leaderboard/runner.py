@@ -60,6 +60,7 @@ __all__ = [
     "DEFAULT_OUT",
     "RunSummary",
     "available_cores",
+    "estimate_suite",
     "execute_failed",
     "ignored_results",
     "run_suite",
@@ -225,6 +226,32 @@ def run_suite(
         ignored,
         estimate.work_seconds / workers if estimate.work_seconds > 0 else None,
     )
+
+
+def estimate_suite(
+    suite: Suite, *, out: str | os.PathLike[str] = DEFAULT_OUT, jobs: int = 1, resume: bool = True
+) -> str:
+    """The predicted work of the suite's jobs still to run, per label and in all (the lines
+    ``clue-gym leaderboard --estimate`` prints); reads job files, writes nothing."""
+    directory = Path(out) / suite.name
+    pending = [
+        j for j in suite.jobs if not (resume and directory.is_dir() and is_finished(directory, j))
+    ]
+    model = CostModel.from_folders(_record_folders(Path(out), directory))
+    estimate = RunEstimate(model, pending, min(jobs, len(pending)) or 1)
+    lines = []
+    for label in dict.fromkeys(j.label for j in pending):
+        group = [j for j in pending if j.label == label]
+        seconds = [model.seconds(j) for j in group]
+        known = [s for s in seconds if s is not None]
+        each = f"{format_seconds(sum(known) / len(known))} each" if known else "no estimate"
+        missing = len(group) - len(known)
+        lines.append(
+            f"  {label}: {len(group)} jobs, {sum(known) / 3600:.1f} worker-hours ({each}"
+            + (f"; {missing} not estimated" if missing and known else "")
+            + ")"
+        )
+    return "\n".join([*lines, estimate.text()])
 
 
 def _record_folders(out: Path, directory: Path) -> list[Path]:

@@ -94,3 +94,15 @@ def test_a_rerun_predicts_its_time_from_the_first_run(two_job_run, clue_gym) -> 
     assert "2 jobs to run, about 0.0 worker-hours predicted from finished job files" in run.stdout
     assert "wall time predicted at the start:" in run.stdout
     assert "about" in run.stdout.split("[1/2]")[1].splitlines()[0]  # the first line has an ETA
+
+
+def test_estimate_prints_the_prediction_and_writes_nothing(two_job_run, clue_gym, tmp_path) -> None:
+    suite, results, _ = two_job_run
+    fresh = tmp_path / "fresh"
+    run = clue_gym("leaderboard", "--suite", str(suite), "--estimate", "--out", str(fresh))
+    assert run.returncode == 0, run.stderr
+    lines = run.stdout.splitlines()
+    assert lines[1].startswith("  default-schedule: 1 jobs, 0.0 worker-hours (")
+    assert "2 jobs to run" in lines[-1] and not fresh.exists()
+    done = clue_gym("leaderboard", "--suite", str(suite), "--estimate", "--out", str(results))
+    assert "0 jobs to run" in done.stdout.splitlines()[-1]  # resume: nothing left
