@@ -12,6 +12,11 @@ Prints, for Pittsburgh with 7 days of history before January (672 points per zon
 * online CLUE's own costs, apart from the decision: one transition's posterior update
   (:meth:`PlanningPosterior.append`) as D_B grows from 672 to 1,344 points, and one daily
   re-fine-tune (:meth:`CLUEAgent.refit`: trim, 50 Adam steps, ε, posterior) at 1,344;
+* how it scales with the history (``--points``, default 672 and 2,880 points a zone): the
+  fit, the decision, the update per transition and the re-fine-tune at each size. 10,000
+  points a zone do not fit this machine's 24 GiB with the exact first step: its posterior
+  keeps L⁻¹ and L⁻ᵀ in float64 and two float32 copies, 5 × n² each (12 GB at n = 10,000),
+  beside the fit's own n² matrices;
 * with ``--accuracy``: one-step MAE over the 30 following days for persistence, GP from
   scratch, GP-M zero-shot and fine-tuned (both losses), and change vs next-temperature targets.
 """
@@ -31,6 +36,7 @@ from agents.clue.meta_kernel import load_prior, prior_metadata
 from agents.clue.posterior import PlanningPosterior
 from agents.features import transitions, zone_inputs
 from envs import FiveZoneEnv
+from envs.rules import STEPS_PER_DAY
 
 CITY = "Pittsburgh"  # agents import envs only: the env by city, not by registered id
 
@@ -167,6 +173,48 @@ def online_costs() -> None:
     )
 
 
+def scaling(points: list[int], decisions: int) -> None:
+    """Fit, decision, online update and re-fine-tune at each history size (points per zone).
+
+    The agent is fitted on ``ceil(n / 96)`` days before January (``n`` rounded up to whole
+    days); decisions as in :func:`speed` (static agent, fixed-setpoint observations); the
+    update appends the last 50 transitions to a posterior of the others; the re-fine-tune
+    keeps all ``n`` (``max_points`` above them)."""
+    import math
+
+    from agents.data import collect
+
+    for n in points:
+        days = math.ceil(n / STEPS_PER_DAY)
+        data = collect(CITY, days=days, before="jan", seed=0)
+        config = CLUEConfig(days=days, online=False, max_points=(days + 2) * STEPS_PER_DAY)
+        t0 = time.perf_counter()
+        agent = CLUEAgent.from_dataset(data, config)
+        fit = time.perf_counter() - t0
+        obs = _day_observations(28 + decisions)[28:]
+        times = _decisions(agent, obs)
+        x, y = agent.data_x, agent.data_y
+        m = agent.posterior.n
+        post = PlanningPosterior(
+            GPDynamics(x[:, : m - 50], y[:, : m - 50], agent.gp.hyper, agent.gp.standardizer),
+            capacity=m,
+        )
+        update = []
+        for i in range(m - 50, m):
+            t1 = time.perf_counter()
+            post.append(x[:, i], y[:, i])
+            update.append(1e3 * (time.perf_counter() - t1))
+        t2 = time.perf_counter()
+        agent.refit()
+        refit = time.perf_counter() - t2
+        print(
+            f"n = {m} points a zone ({days} days): fit {fit:.1f} s; decision median "
+            f"{statistics.median(times):.1f} ms (p90 {np.percentile(times, 90):.1f}); online "
+            f"update {statistics.median(update):.1f} ms a transition; re-fine-tune "
+            f"({config.refit_iterations} Adam steps, ε, posterior) {refit:.1f} s"
+        )
+
+
 def accuracy() -> None:
     from agents.data import collect
 
@@ -212,6 +260,14 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--decisions", type=int, default=40)
     p.add_argument("--baseline-decisions", type=int, default=3)
     p.add_argument("--accuracy", action="store_true", help="also the one-step accuracy table")
+    p.add_argument(
+        "--points",
+        type=int,
+        nargs="*",
+        default=[672, 2880],
+        help="history sizes (points a zone) for the scaling lines (default: 672 2880; none: "
+        "skip them)",
+    )
     args = p.parse_args(argv)
     torch.set_num_threads(args.threads)
     print(
@@ -219,6 +275,9 @@ def main(argv: list[str] | None = None) -> None:
     )
     speed(args.threads, args.decisions, args.baseline_decisions)
     online_costs()
+    if args.points:
+        print("scaling with the history (fit, decision, online update, re-fine-tune):")
+        scaling(args.points, args.decisions)
     if args.accuracy:
         accuracy()
 
