@@ -64,6 +64,7 @@ DECISION_KEYS: Mapping[str, str] = {
     "distrusted": "(5,) bool: zones whose sensor readings the agent distrusts",
     "e_star": "float: the acceptable one-step model error (°C) the filter was translated from",
     "dataset_points": "int: transitions per zone the model conditions on (online CLUE)",
+    "learn_ms": "float: ms of the call spent judging and learning from the last transition",
 }
 """Conventional ``last_decision`` keys and their meaning; agents may report others too."""
 

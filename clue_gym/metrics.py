@@ -12,6 +12,7 @@ column                       meaning
 ``comfort_violation_<z>``    K outside the comfort band in zone z at the step's end (≥ 0)
 ``occupied_<z>``             zone z occupied during the step (bool)
 ``decision_ms``              (optional) wall time of the agent's ``predict`` call, ms
+``decision_learn_ms``        (optional) the part of it spent learning from the last step, ms
 ``decision_fallback``        (optional) the agent fell back to its safe controller (bool)
 ``clipped_actions``          (optional) action elements the env clipped into range
 ``setpoint_conflicts``       (optional) zones where the env resolved heating ≥ cooling
@@ -127,6 +128,9 @@ class Metrics:
     """Zone-steps where the env resolved heating ≥ cooling setpoints, per episode."""
     tolerance: float
     """The violation tolerance (K) the rates were computed with."""
+    learn_ms_mean: float = math.nan
+    """Mean ms per step of ``predict`` spent judging and learning from the last transition
+    (online CLUE's updates and re-fine-tunes, the sensor check; NaN if not logged)."""
     flag_e_star: float = math.nan
     """e* (°C) the flag was judged against: mean ``decision_e_star``, else
     :data:`DEFAULT_FLAG_E_STAR` (NaN without predictions)."""
@@ -250,6 +254,10 @@ def compute_metrics(
         clipped_actions=_per_episode(log, "clipped_actions", n_episodes),
         setpoint_conflicts=_per_episode(log, "setpoint_conflicts", n_episodes),
         tolerance=float(tolerance),
+        learn_ms_mean=_stat(
+            log["decision_learn_ms"].to_numpy(float) if "decision_learn_ms" in log else times[:0],
+            np.mean,
+        ),
         **_flag_quality(log),
         fallback_reason_rates=_reason_rates(log),
     )

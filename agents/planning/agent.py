@@ -39,7 +39,8 @@ does not depend on the model lives here, once:
   whose model of a past step is gone); a zone is distrusted if either test alarms. The checks
   (replaceable) start afresh with each episode;
 * ``last_decision``: ``fallback``, ``fallback_reason``, ``fallback_zones``,
-  ``n_trajectories``, ``sigma``, ``threshold``, ``decision_ms``, ``planning_errors``, and for
+  ``n_trajectories``, ``sigma``, ``threshold``, ``decision_ms``, ``learn_ms`` (the part of it
+  spent on the sensor check and :meth:`PlanningAgent.learn`), ``planning_errors``, and for
   one observation the model's one-step prediction of the action it returns:
   ``predicted_temperature`` and ``predicted_sigma`` ``(5,)`` °C and ``flagged`` ``(5,)``
   (``predicted_sigma > ε``; all False without a filter); for any call, ``distrusted``
@@ -351,7 +352,8 @@ class PlanningAgent:
         if n == 1 and not starts[0] and self._pending is not None:
             self._check_sensors(batch[0], *self._pending)
             self.learn(*self._pending[:2], batch[0], *self._pending[2:])
-        elif n > 1 or starts[0]:
+        learn_ms = 1e3 * (time.perf_counter() - t0)
+        if n > 1 or starts[0]:
             self.sensor_check.reset()
             self.shadow_check.reset()
             self._shadow = np.empty((0, N_ZONES))
@@ -387,6 +389,7 @@ class PlanningAgent:
             "sigma": float(min(r["sigma"] for r in records)),
             "threshold": float("inf") if self.threshold is None else float(self.threshold.min()),
             "decision_ms": 1e3 * (time.perf_counter() - t0) / n,
+            "learn_ms": learn_ms,
             "planning_errors": self.planning_errors,
             "distrusted": distrusted,
         }

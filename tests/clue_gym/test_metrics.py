@@ -89,6 +89,15 @@ def test_optional_columns_absent_give_nan() -> None:
     assert math.isnan(m.clipped_actions)
 
 
+def test_the_learning_part_of_the_decision_is_averaged_apart() -> None:
+    log = tiny_log().assign(decision_learn_ms=[0.5, 0.5, 1.0, 2.0])
+    m = compute_metrics(log, step_hours=STEP_HOURS, floor_area_m2=AREA)
+    assert m.learn_ms_mean == pytest.approx(1.0) and m.decision_ms_mean == pytest.approx(2.5)
+    assert math.isnan(
+        compute_metrics(tiny_log(), step_hours=STEP_HOURS, floor_area_m2=AREA).learn_ms_mean
+    )
+
+
 def test_never_occupied_rate_is_nan() -> None:
     log = tiny_log()
     log[["occupied_1", "occupied_2"]] = False

@@ -108,6 +108,8 @@ def _run(agent: CLUEAgent, days: int, fault=None) -> tuple[list, list]:
     while not done:
         seen = obs if fault is None else fault(obs, step)
         action, state = agent.predict(seen, state=state, episode_start=start)
+        record = agent.last_decision
+        assert 0.0 <= record["learn_ms"] <= record["decision_ms"]  # the update, timed apart
         start = np.array([False])
         obs, _, terminated, truncated, _ = env.step(action)
         actions.append(action)
