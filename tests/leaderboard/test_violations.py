@@ -1,0 +1,34 @@
+"""leaderboard.violations: occupied comfort violations by hour of the day and direction."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from leaderboard.violations import hourly_violations, main
+
+
+def _log() -> pd.DataFrame:
+    stamps = pd.date_range("1991-07-01 07:00", periods=8, freq="15min")
+    frame = {"timestamp": stamps.astype(str), "comfort_low": 23.0, "comfort_high": 26.0}
+    for z in range(1, 6):
+        frame[f"zone_temperature_{z}"] = np.full(8, 24.0)
+        frame[f"occupied_{z}"] = [False] * 4 + [True] * 4  # occupied from 08:00
+    log = pd.DataFrame(frame)
+    log.loc[0, "zone_temperature_1"] = 20.0  # unoccupied: not counted
+    log.loc[4, "zone_temperature_1"] = 22.5  # 08:00, cold
+    log.loc[5, "zone_temperature_2"] = 26.5  # 08:15, warm
+    log.loc[6, "zone_temperature_3"] = 26.005  # within the tolerance
+    return log
+
+
+def test_counts_per_hour_and_direction() -> None:
+    table = hourly_violations(_log())
+    assert list(table.index) == [8]  # hours with occupied zone-steps only
+    assert table.loc[8].to_dict() == {"occupied": 20, "cold": 1, "warm": 1}
+
+
+def test_the_committed_paper_results_are_read(capsys) -> None:
+    main(["--city", "Tucson", "--period", "jan", "--labels", "default-schedule", "clue"])
+    out = capsys.readouterr().out
+    assert "default-schedule (1) cold" in out and "clue (" in out and " all" in out
