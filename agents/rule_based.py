@@ -30,7 +30,7 @@ from envs.layout import (
 )
 from envs.rules import SUMMER_BAND, WINTER_BAND, comfort_band
 
-__all__ = ["DefaultSchedule", "SinergymRBC"]
+__all__ = ["BandedSchedule", "DefaultSchedule", "SinergymRBC"]
 
 _CALENDAR_FIELDS = ("month", "day_of_month", "hour", "day_of_week", "holiday")
 # A calendar that is certainly an occupied working hour: Monday 12:00, not a holiday.
@@ -182,6 +182,43 @@ class DefaultSchedule(_CalendarController):
             np.broadcast_to(np.asarray(heating, dtype=np.float64), n),
             np.broadcast_to(np.asarray(cooling, dtype=np.float64), n),
         )
+
+
+class BandedSchedule(DefaultSchedule):
+    """The building's schedule with every occupied zone's setpoints moved into the comfort band.
+
+    While a zone has occupants (the observation's ``occupancy``), its heating setpoint is at
+    least the band's lower edge and its cooling setpoint at most the upper edge (the month's
+    band, :func:`envs.rules.comfort_band`); unoccupied zones keep the schedule. It differs
+    from :class:`DefaultSchedule` only where the schedule itself leaves the band while people
+    are there: in summer its occupied heating setpoint, 21.1 °C, lies below the band's 23 °C,
+    so a cool morning stays cold under the schedule. With shared setpoints, any occupied zone
+    moves the shared pair. A planning agent's fallback option (``fallback="banded"``); a
+    non-finite occupancy reading counts as occupied.
+    """
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        """As :meth:`DefaultSchedule.predict`, with occupied zones held inside the band."""
+        action, state = super().predict(observation, state, episode_start, deterministic)
+        obs = np.atleast_2d(np.asarray(observation, dtype=np.float64))
+        out = np.atleast_2d(np.array(action, dtype=np.float64))
+        calendar = self._calendar(obs)
+        low, high = (np.asarray(b, float).reshape(-1, 1) for b in comfort_band(calendar["month"]))
+        occupants = self.layout.get(obs, "occupancy")
+        occupied = ~(np.nan_to_num(occupants, nan=1.0) <= 0)  # (n, 5)
+        if self.shared_setpoints:
+            occupied = occupied.any(axis=-1, keepdims=True)
+        heat, cool = out[:, : out.shape[1] // 2], out[:, out.shape[1] // 2 :]
+        heat = np.where(occupied, np.maximum(heat, low), heat)
+        cool = np.where(occupied, np.minimum(cool, high), cool)
+        banded = np.concatenate([heat, cool], axis=1).astype(np.float32)
+        return (banded[0] if np.ndim(observation) == 1 else banded), state
 
 
 class SinergymRBC(_CalendarController):

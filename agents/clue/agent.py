@@ -117,6 +117,10 @@ class CLUEConfig(PlannerFields):
     cautious ε whose accuracy is at least ``min_accuracy``; :mod:`agents.clue.threshold`)."""
     min_accuracy: float = 0.9
     """The accuracy floor of the "recall@accuracy" translation."""
+    fallback: str = "schedule"
+    """The rule-based controller that takes over: "schedule" (the building's) or "banded" (the
+    schedule with occupied zones held inside the comfort band; see
+    :class:`agents.rule_based.BandedSchedule`)."""
 
     def __post_init__(self) -> None:
         if self.kernel not in ("full", "ard"):
@@ -127,6 +131,8 @@ class CLUEConfig(PlannerFields):
             raise ValueError(f"flag_sigma must be one of {FLAG_SIGMAS}, got {self.flag_sigma!r}")
         if self.translation not in RULES:
             raise ValueError(f"translation must be one of {RULES}, got {self.translation!r}")
+        if self.fallback not in ("schedule", "banded"):
+            raise ValueError(f"fallback must be 'schedule' or 'banded', got {self.fallback!r}")
         if not 0 < self.min_accuracy <= 1:
             raise ValueError(f"min_accuracy must be in (0, 1], got {self.min_accuracy}")
         if self.e_star <= 0:
@@ -286,6 +292,7 @@ class CLUEAgent(PlanningAgent):
             config.seed,
             config.device,
             config.comfort_margin,
+            config.fallback,
         )
         #: held-out one-step RMS error per zone, °C (refreshed at each re-fine-tune)
         self.rms_error = np.zeros(N_ZONES) if rms_error is None else np.asarray(rms_error, float)

@@ -85,7 +85,7 @@ from agents.planning.sensor_check import (
     SensorCheck,
 )
 from agents.protocol import FALLBACK_REASONS
-from agents.rule_based import DefaultSchedule
+from agents.rule_based import BandedSchedule, DefaultSchedule
 from envs import N_ZONES, SETPOINT_HIGH, SETPOINT_LOW, comfort_band, observation_layout
 
 __all__ = [
@@ -154,6 +154,13 @@ def summed_reward(reward: RewardFn) -> RewardFn:
     return total
 
 
+FALLBACKS: dict[str, type[DefaultSchedule]] = {
+    "schedule": DefaultSchedule,
+    "banded": BandedSchedule,
+}
+"""The safe controllers a planning agent can fall back to, by name."""
+
+
 class PlanningAgent:
     """MPPI over a dynamics model with the schedule as fallback; see the module docstring.
 
@@ -169,6 +176,10 @@ class PlanningAgent:
         seed: seeds the sampling noise (with each observation).
         device: torch device of planning.
         comfort_margin: °C the planning reward narrows the comfort band by on each side.
+        fallback: the safe controller, one of :data:`FALLBACKS`: ``"schedule"`` (the
+            building's, :class:`~agents.rule_based.DefaultSchedule`) or ``"banded"`` (it,
+            with occupied zones held inside the comfort band,
+            :class:`~agents.rule_based.BandedSchedule`).
     """
 
     def __init__(
@@ -183,7 +194,10 @@ class PlanningAgent:
         seed: int = 0,
         device: str | torch.device = "cpu",
         comfort_margin: float = 0.0,
+        fallback: str = "schedule",
     ) -> None:
+        if fallback not in FALLBACKS:
+            raise ValueError(f"fallback must be one of {tuple(FALLBACKS)}, got {fallback!r}")
         if forecast_steps < mppi.horizon - 1:
             raise ValueError(
                 f"horizon {mppi.horizon} needs forecast_steps >= "
@@ -199,7 +213,7 @@ class PlanningAgent:
         self.layout = observation_layout(forecast_steps)
         self.shared_setpoints = bool(shared_setpoints)
         self.seed = int(seed)
-        self.fallback = DefaultSchedule(
+        self.fallback = FALLBACKS[fallback](
             forecast_steps=forecast_steps, shared_setpoints=shared_setpoints
         )
         self.reward = PlanningReward(power, reward_mode, comfort_margin)

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from agents import DefaultSchedule, SinergymRBC
+from agents.rule_based import BandedSchedule
 from envs.layout import observation_layout
 
 HOURS = np.arange(96) * 0.25  # the step starts of one day, 0.00 .. 23.75
@@ -126,7 +127,7 @@ def test_sinergym_rbc_season_switch(month: int, day: int, expected) -> None:
     np.testing.assert_array_equal(action[:, 5:], np.full((96, 5), expected[1], np.float32))
 
 
-@pytest.mark.parametrize("cls", [DefaultSchedule, SinergymRBC])
+@pytest.mark.parametrize("cls", [DefaultSchedule, SinergymRBC, BandedSchedule])
 @pytest.mark.parametrize("forecast_steps", [0, 4, 20])
 @pytest.mark.parametrize("shared", [False, True])
 def test_batched_matches_single(cls, forecast_steps: int, shared: bool) -> None:
@@ -157,3 +158,45 @@ def test_non_finite_calendar_gives_occupied_setpoints(cls) -> None:
     np.testing.assert_allclose(action[:2, 0], occupied[0], rtol=1e-6)
     np.testing.assert_allclose(action[:2, 5], occupied[1], rtol=1e-6)
     assert np.isfinite(action).all()
+
+
+def _occupied(obs: np.ndarray, zones: list[int], value: float = 5.0) -> np.ndarray:
+    layout = observation_layout(20)
+    obs = obs.copy()
+    columns = np.arange(layout.dim)[layout.groups["occupancy"]]
+    obs[:, columns[zones]] = value
+    return obs
+
+
+def test_banded_schedule_holds_occupied_zones_inside_the_band() -> None:
+    july = _occupied(observations(7, 10, 2, 0), [0, 3])  # zones 1 and 4 occupied all day
+    banded, _ = BandedSchedule().predict(july)
+    schedule, _ = DefaultSchedule().predict(july)
+    noon = int(12 / 0.25)
+    # summer band 23-26 °C: the occupied heating 21.1 rises to 23, cooling 23.9 stays
+    np.testing.assert_allclose(banded[noon, [0, 3]], 23.0)
+    np.testing.assert_allclose(banded[noon, [5, 8]], 23.9, rtol=1e-6)
+    # the empty zones keep the schedule, and the night setback 15 / 30 becomes 23 / 26 only
+    # where someone is
+    np.testing.assert_array_equal(banded[:, [1, 2, 4, 6, 7, 9]], schedule[:, [1, 2, 4, 6, 7, 9]])
+    np.testing.assert_allclose(banded[0, [0, 5]], [23.0, 26.0])
+    january = _occupied(observations(1, 9, 2, 0), [2])
+    banded, _ = BandedSchedule().predict(january)
+    np.testing.assert_allclose(banded[noon, [2, 7]], [21.1, 23.5], rtol=1e-6)  # band 20-23.5
+
+
+def test_banded_schedule_with_shared_setpoints_follows_any_occupied_zone() -> None:
+    july = _occupied(observations(7, 10, 2, 0), [4])
+    banded, _ = BandedSchedule(shared_setpoints=True).predict(july)
+    np.testing.assert_allclose(banded[48], [23.0, 23.9], rtol=1e-6)
+    nobody, _ = BandedSchedule(shared_setpoints=True).predict(observations(7, 10, 2, 0))
+    np.testing.assert_array_equal(
+        nobody, DefaultSchedule(shared_setpoints=True).predict(observations(7, 10, 2, 0))[0]
+    )
+
+
+def test_banded_schedule_counts_an_unreadable_occupancy_as_occupied() -> None:
+    july = _occupied(observations(7, 10, 2, 0), [1], np.nan)
+    banded, _ = BandedSchedule().predict(july)
+    np.testing.assert_allclose(banded[48, 1], 23.0)
+    assert np.isfinite(banded).all()

@@ -129,6 +129,25 @@ def test_config_validates() -> None:
         CLUEConfig(kernel="linear")
     with pytest.raises(ValueError, match="e_star"):
         CLUEConfig(e_star=0.0)
+    with pytest.raises(ValueError, match="fallback must be 'schedule' or 'banded'"):
+        CLUEConfig(fallback="off")
+
+
+def test_the_banded_fallback_holds_the_occupied_band(agent) -> None:
+    from agents.rule_based import BandedSchedule
+
+    banded = CLUEAgent(
+        agent.gp, agent.power, 0.0, dataclasses.replace(agent.config, fallback="banded")
+    )
+    assert isinstance(banded.fallback, BandedSchedule)
+    env = FiveZoneEnv(city="Pittsburgh", period=("07-02", 1))  # a July Tuesday, ε = 0
+    obs, _ = env.reset(seed=0)
+    for _ in range(40):  # 10:00: occupied
+        obs, *_ = env.step(_schedule(obs))
+    action, _ = banded.predict(obs)
+    assert banded.last_decision["fallback_zones"] == 5
+    np.testing.assert_array_equal(action, BandedSchedule().predict(obs)[0])
+    assert np.all(action[:5] >= 23.0)  # the schedule's 21.1 °C raised to the summer band
 
 
 def test_threshold_table_lists_the_paper_e_stars(agent) -> None:

@@ -1,0 +1,27 @@
+# The fallback's choice (issue #15), on the tuning set: never a reported month. The same weeks
+# as tuning.yaml (Mon Feb 4 - Fri Feb 8 and Mon Aug 5 - Fri Aug 9 of Pittsburgh, Tucson and New
+# York, 7 days of history before each), CLUE at its tuned e* = 1.0 and comfort margin 0.25,
+# with the controller that takes over where the filter leaves nothing: the building's schedule
+# (the default) or the schedule with occupied zones held inside the comfort band
+# (agents.rule_based.BandedSchedule). The idea came from a diagnosis of a reported month
+# (`python -m leaderboard.violations --city Pittsburgh --period jul`: CLUE's extra July
+# violations are cold, at the start of occupancy, where the filter hands over to a schedule
+# whose occupied heating setpoint, 21.1 °C, lies below the summer band's 23 °C); the choice is
+# made here, by the tuning suite's rule fixed before the run (lowest mean occupied violation
+# rate at mean energy at most 0.95x the schedule's; `python -m leaderboard.tuning --dir
+# leaderboard/results/fallback`). Both settings run at the same revision. Run with
+#   clue-gym leaderboard --suite leaderboard/suites/fallback.yaml --jobs 2
+name: fallback
+description: >
+  CLUE's fallback controller on the tuning set: the building's schedule against the schedule
+  held inside the comfort band while occupied, February and August working weeks of
+  Pittsburgh, Tucson and New York, seed 0.
+defaults:
+  cities: [Pittsburgh, Tucson, NewYork]
+  periods: ["02-04:5", "08-05:5"]
+  seeds: [0]
+entries:
+  - agent: clue
+    options: {e_star: 1.0, comfort_margin: 0.25}
+    sweep: {fallback: [schedule, banded]}
+  - agent: default-schedule
