@@ -41,6 +41,7 @@ __all__ = [
     "JobOutcome",
     "execute",
     "is_finished",
+    "settings_mismatch",
     "read_record",
     "record_world",
     "store",
@@ -51,7 +52,7 @@ LOG_SUFFIX = ".log.csv.gz"
 _LOG_COLUMNS = re.compile(
     r"^(episode|step|timestamp|reward|energy_kwh|power_w|outdoor_temperature|comfort_low|"
     r"comfort_high|decision_ms|decision_fallback|decision_fallback_reason|decision_e_star|"
-    r"decision_dataset_points|clipped_actions|setpoint_conflicts|"
+    r"decision_dataset_points|decision_learn_ms|clipped_actions|setpoint_conflicts|"
     r"(zone_temperature|heating_setpoint|cooling_setpoint|occupied|comfort_violation|"
     r"decision_predicted_temperature|decision_predicted_sigma|decision_flagged|"
     r"decision_distrusted)_\d+)$"
@@ -144,14 +145,45 @@ def record_world(record: dict[str, Any]) -> str | None:
     return digest if isinstance(digest, str) else None
 
 
+def settings_mismatch(record: dict[str, Any], job: Job) -> str | None:
+    """Why a record of ``job``'s spec did not run with ``job``'s settings; None if it did.
+
+    A job's key covers only the options its suite states that differ from the config's
+    defaults, so after a default changes, an old file still carries the key. The record's
+    config (``config.agent_config`` of an episode, ``config`` of a fit) is compared field by
+    field with :meth:`Job.config`: a differing value is a mismatch; a field the record lacks
+    was added after it ran and matches when the job has that field's default (the rule for a
+    new field: its default keeps the behaviour it had before). Records with no config (none
+    are written so) are taken as they are.
+    """
+    config = record.get("config")
+    if isinstance(config, dict) and job.kind == "episode":
+        config = config.get("agent_config")
+    if not isinstance(config, dict):
+        return None
+    wanted = _config_dict(job.config())
+    defaults = _config_dict(type(job.config())())
+    for name, value in wanted.items():
+        if name == "seed":
+            continue  # the seed is part of the key
+        if name in config:
+            if json.dumps(config[name], sort_keys=True) != json.dumps(value, sort_keys=True):
+                return f"{name}={config[name]!r}, not {value!r}"
+        elif value != defaults[name]:
+            return f"no {name} (added since), not its default {defaults[name]!r}"
+    return None
+
+
 def is_finished(directory: str | os.PathLike[str], job: Job) -> bool:
-    """Whether ``directory`` holds a successful record of ``job`` in the job's world (failed
-    ones, and ones of another world or with no world, run again)."""
+    """Whether ``directory`` holds a successful record of ``job`` in the job's world and with
+    its settings (failed ones, ones of another world or with no world, and ones that ran with
+    other settings (:func:`settings_mismatch`) run again)."""
     record = read_record(Path(directory) / f"{job.key}.json")
     return (
         record is not None
         and record.get("status") == "ok"
         and record_world(record) == job.world.digest
+        and settings_mismatch(record, job) is None
     )
 
 

@@ -52,6 +52,7 @@ from leaderboard.jobs import (
     is_finished,
     read_record,
     record_world,
+    settings_mismatch,
     store,
 )
 from leaderboard.suite import Job, Suite
@@ -64,6 +65,7 @@ __all__ = [
     "execute_failed",
     "ignored_results",
     "run_suite",
+    "stale_text",
     "suite_records",
 ]
 
@@ -270,20 +272,28 @@ def ignored_results(
     """Successful results in ``directory`` of ``jobs``' specs that resume does not reuse.
 
     A job file whose spec is one of ``jobs``' but whose world is not the job's (another
-    fingerprint, or none: written before World v1) is of another world: the job runs again.
+    fingerprint, or none: written before World v1) is of another world, and one that ran with
+    other settings (:func:`leaderboard.jobs.settings_mismatch`: a default changed since) is
+    stale: either way the job runs again.
 
     Returns:
         ``(reason, count)`` pairs, the most frequent first.
     """
-    wanted = {_spec_text(job.spec()): job.world for job in jobs}
+    wanted = {_spec_text(job.spec()): job for job in jobs}
     reasons: dict[str, int] = {}
     for path in sorted(Path(directory).glob("*.json")):
         record = read_record(path)
         if record is None or record.get("status") != "ok" or not isinstance(record["job"], dict):
             continue
-        world = wanted.get(_spec_text(record["job"]))
-        found = record_world(record)
-        if world is None or found == world.digest:
+        job = wanted.get(_spec_text(record["job"]))
+        if job is None:
+            continue
+        world, found = job.world, record_world(record)
+        if found == world.digest:
+            mismatch = settings_mismatch(record, job)
+            if mismatch is not None:
+                reason = "ran with other settings than the suite's today (a default changed)"
+                reasons[reason] = reasons.get(reason, 0) + 1
             continue
         if found is None:
             reason = "record no world fingerprint (written before World v1)"
@@ -299,8 +309,8 @@ def ignored_text(ignored: Sequence[tuple[str, int]]) -> str:
     total = sum(n for _, n in ignored)
     why = "; ".join(f"{n} {reason}" for reason, n in ignored)
     return (
-        f"  resume ignored {total} finished result{'s' * (total != 1)} of another world, "
-        f"their jobs run again: {why} (stamp verified old files with "
+        f"  resume ignored {total} finished result{'s' * (total != 1)}, their jobs run "
+        f"again: {why} (stamp verified old files of another world with "
         f"`python -m leaderboard.stamp_world FOLDER`, or move them away)"
     )
 
@@ -309,14 +319,33 @@ def _spec_text(spec: dict[str, Any]) -> str:
     return json.dumps(spec, sort_keys=True)
 
 
-def suite_records(suite: Suite, directory: str | os.PathLike[str]) -> list[dict[str, Any]]:
-    """The records of the suite's jobs found in ``directory``, in suite order."""
+def suite_records(
+    suite: Suite, directory: str | os.PathLike[str], stale: list[str] | None = None
+) -> list[dict[str, Any]]:
+    """The records of the suite's jobs found in ``directory``, in suite order; a record that
+    ran with other settings than its job's today (:func:`leaderboard.jobs.settings_mismatch`)
+    is left out, and its key and why appended to ``stale`` when given."""
     records = []
     for job in suite.jobs:
         record = read_record(Path(directory) / f"{job.key}.json")
-        if record is not None:
+        if record is None:
+            continue
+        mismatch = settings_mismatch(record, job)
+        if mismatch is None:
             records.append(record)
+        elif stale is not None:
+            stale.append(f"{job.key} ({mismatch})")
     return records
+
+
+def stale_text(stale: Sequence[str], suite: str) -> str:
+    """One line: the results left out of the tables because they ran with other settings."""
+    first = ", ".join(stale[:2]) + (", ..." if len(stale) > 2 else "")
+    return (
+        f"left out {len(stale)} result{'s' * (len(stale) != 1)} that ran with other settings "
+        f"than the suite's today (a default changed since): {first}; rerun them with "
+        f"`clue-gym leaderboard --suite {suite}`"
+    )
 
 
 # --------------------------------------------------------------------------- local

@@ -71,3 +71,59 @@ def test_compact_log_keeps_the_flag_and_reason_columns(tmp_path: Path) -> None:
         assert getattr(after, name) == pytest.approx(getattr(before, name), rel=1e-5), name
     assert after.fallback_reason_rates == before.fallback_reason_rates
     assert after.fallback_reason_rate("sensor") == pytest.approx(0.25)
+
+
+# -- a record that ran with other settings than its job's today -----------------------------
+def _clue_job(**options):
+    from leaderboard.suite import Job
+
+    return Job("episode", "clue", "CLUE-5Zone-Pittsburgh-v0", "01-07:1", 0, tuple(options.items()))
+
+
+def _record_of(job, **changed) -> dict:
+    import dataclasses
+
+    from leaderboard.jobs import FORMAT
+
+    config = {k: v for k, v in dataclasses.asdict(job.config()).items()}
+    config.update(changed)
+    return {
+        "format": FORMAT,
+        "key": job.key,
+        "status": "ok",
+        "job": job.spec(),
+        "world": job.world.to_dict(),
+        "config": {"agent_config": config},
+    }
+
+
+def test_a_changed_default_makes_a_record_stale_and_a_new_field_does_not() -> None:
+    from leaderboard.jobs import settings_mismatch
+
+    job = _clue_job()
+    assert settings_mismatch(_record_of(job), job) is None
+    assert settings_mismatch(_record_of(job, seed=7), job) is None  # the key has the seed
+    stale = _record_of(job, e_star=0.5)  # ran when e* defaulted to 0.5
+    assert settings_mismatch(stale, job) == "e_star=0.5, not 1.0"
+    older = _record_of(job)
+    del older["config"]["agent_config"]["fallback"]  # ran before the field existed
+    assert settings_mismatch(older, job) is None
+    banded = _clue_job(fallback="banded")
+    older_banded = _record_of(banded)
+    del older_banded["config"]["agent_config"]["fallback"]
+    assert "no fallback (added since)" in settings_mismatch(older_banded, banded)
+
+
+def test_resume_reruns_a_stale_record_and_says_why(tmp_path: Path) -> None:
+    import json
+
+    from leaderboard.jobs import is_finished
+    from leaderboard.runner import ignored_results
+
+    job = _clue_job()
+    (tmp_path / f"{job.key}.json").write_text(json.dumps(_record_of(job, comfort_margin=0.5)))
+    assert not is_finished(tmp_path, job)
+    ((reason, count),) = ignored_results(tmp_path, [job])
+    assert count == 1 and "ran with other settings" in reason
+    (tmp_path / f"{job.key}.json").write_text(json.dumps(_record_of(job)))
+    assert is_finished(tmp_path, job) and ignored_results(tmp_path, [job]) == ()

@@ -71,7 +71,7 @@ def test_resume_reruns_results_of_other_worlds_and_reuses_this_one(
     )
     summary = run_suite(suite, out=tmp_path, jobs=1, progress=False)
     assert (summary.skipped, summary.ok, summary.failed) == (0, 2, ())
-    assert "resume ignored 2 finished results of another world" in summary.text()
+    assert "resume ignored 2 finished results, their jobs run again" in summary.text()
     assert "1 record no world fingerprint" in summary.text()
     again = run_suite(suite, out=tmp_path, jobs=1, progress=False)
     assert (again.skipped, again.ok, again.ignored) == (2, 0, ())  # same world: reused
