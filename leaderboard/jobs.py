@@ -145,6 +145,12 @@ def record_world(record: dict[str, Any]) -> str | None:
     return digest if isinstance(digest, str) else None
 
 
+#: The value a record that lacks a config field ran with, for fields added after records were
+#: written (else the field's default today is taken): add a field here before changing its
+#: default, so the records older than the field are judged by what they ran with.
+FIELD_VALUES_BEFORE_ADDED: dict[str, Any] = {"fallback": "schedule"}
+
+
 def settings_mismatch(record: dict[str, Any], job: Job) -> str | None:
     """Why a record of ``job``'s spec did not run with ``job``'s settings; None if it did.
 
@@ -152,9 +158,10 @@ def settings_mismatch(record: dict[str, Any], job: Job) -> str | None:
     defaults, so after a default changes, an old file still carries the key. The record's
     config (``config.agent_config`` of an episode, ``config`` of a fit) is compared field by
     field with :meth:`Job.config`: a differing value is a mismatch; a field the record lacks
-    was added after it ran and matches when the job has that field's default (the rule for a
-    new field: its default keeps the behaviour it had before). Records with no config (none
-    are written so) are taken as they are.
+    was added after it ran and matches when the job has the value it ran with
+    (:data:`FIELD_VALUES_BEFORE_ADDED`, else the field's default: a new field's default keeps
+    the behaviour it had before). Records with no config (none are written so) are taken as
+    they are.
     """
     config = record.get("config")
     if isinstance(config, dict) and job.kind == "episode":
@@ -169,8 +176,10 @@ def settings_mismatch(record: dict[str, Any], job: Job) -> str | None:
         if name in config:
             if json.dumps(config[name], sort_keys=True) != json.dumps(value, sort_keys=True):
                 return f"{name}={config[name]!r}, not {value!r}"
-        elif value != defaults[name]:
-            return f"no {name} (added since), not its default {defaults[name]!r}"
+        else:
+            before = FIELD_VALUES_BEFORE_ADDED.get(name, defaults[name])
+            if json.dumps(value, sort_keys=True) != json.dumps(before, sort_keys=True):
+                return f"no {name} (added since: it ran as {before!r}), not {value!r}"
     return None
 
 

@@ -111,7 +111,9 @@ def test_a_changed_default_makes_a_record_stale_and_a_new_field_does_not() -> No
     banded = _clue_job(fallback="banded")
     older_banded = _record_of(banded)
     del older_banded["config"]["agent_config"]["fallback"]
-    assert "no fallback (added since)" in settings_mismatch(older_banded, banded)
+    assert settings_mismatch(older_banded, banded) == (
+        "no fallback (added since: it ran as 'schedule'), not 'banded'"
+    )
 
 
 def test_resume_reruns_a_stale_record_and_says_why(tmp_path: Path) -> None:
