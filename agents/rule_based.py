@@ -108,12 +108,26 @@ class _CalendarController:
         heating = np.clip(heating, SETPOINT_LOW, SETPOINT_HIGH)
         cooling = np.clip(cooling, SETPOINT_LOW, SETPOINT_HIGH)
         shape = (batch.shape[0], N_ZONES)
-        action = join_action(
+        zone_heating, zone_cooling = self._per_zone(
+            batch,
+            calendar,
             np.broadcast_to(heating[:, None], shape),
             np.broadcast_to(cooling[:, None], shape),
-            self.shared_setpoints,
         )
+        action = join_action(zone_heating, zone_cooling, self.shared_setpoints)
         return (action[0] if obs.ndim == 1 else action), state
+
+    def _per_zone(
+        self,
+        batch: np.ndarray,
+        calendar: dict[str, np.ndarray],
+        heating: np.ndarray,
+        cooling: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The ``(n, 5)`` setpoints of each zone (the calendar's, unchanged here); with shared
+        setpoints the first zone's are sent."""
+        del batch, calendar
+        return heating, cooling
 
     def _calendar(self, batch: np.ndarray) -> dict[str, np.ndarray]:
         """Calendar fields ``(n,)`` each; rows with a non-finite field become occupied noon."""
@@ -197,28 +211,23 @@ class BandedSchedule(DefaultSchedule):
     non-finite occupancy reading counts as occupied.
     """
 
-    def predict(
+    def _per_zone(
         self,
-        observation: np.ndarray,
-        state: tuple[np.ndarray, ...] | None = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
-        """As :meth:`DefaultSchedule.predict`, with occupied zones held inside the band."""
-        action, state = super().predict(observation, state, episode_start, deterministic)
-        obs = np.atleast_2d(np.asarray(observation, dtype=np.float64))
-        out = np.atleast_2d(np.array(action, dtype=np.float64))
-        calendar = self._calendar(obs)
+        batch: np.ndarray,
+        calendar: dict[str, np.ndarray],
+        heating: np.ndarray,
+        cooling: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The schedule's setpoints, occupied zones' moved inside the month's band."""
         low, high = (np.asarray(b, float).reshape(-1, 1) for b in comfort_band(calendar["month"]))
-        occupants = self.layout.get(obs, "occupancy")
+        occupants = self.layout.get(batch, "occupancy")
         occupied = ~(np.nan_to_num(occupants, nan=1.0) <= 0)  # (n, 5)
         if self.shared_setpoints:
-            occupied = occupied.any(axis=-1, keepdims=True)
-        heat, cool = out[:, : out.shape[1] // 2], out[:, out.shape[1] // 2 :]
-        heat = np.where(occupied, np.maximum(heat, low), heat)
-        cool = np.where(occupied, np.minimum(cool, high), cool)
-        banded = np.concatenate([heat, cool], axis=1).astype(np.float32)
-        return (banded[0] if np.ndim(observation) == 1 else banded), state
+            occupied = np.broadcast_to(occupied.any(axis=-1, keepdims=True), occupied.shape)
+        return (
+            np.where(occupied, np.maximum(heating, low), heating),
+            np.where(occupied, np.minimum(cooling, high), cooling),
+        )
 
 
 class SinergymRBC(_CalendarController):
