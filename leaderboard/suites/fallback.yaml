@@ -11,6 +11,12 @@
 # rate at mean energy at most 0.95x the schedule's; `python -m leaderboard.tuning --dir
 # leaderboard/results/fallback`). Both settings run at the same revision. Run with
 #   clue-gym leaderboard --suite leaderboard/suites/fallback.yaml --jobs 2
+# Round 1 (the first entry and the schedule; 7 min here, 2 workers, revisions d6e490b and
+# dd82812, the same code: the second only added results and README text): the
+# banded fallback cut the mean occupied violation rate from 11.4 to 5.0 % at 0.956x the
+# schedule's energy against 0.942x, over the rule's 0.95 cap, so the rule kept the schedule.
+# Round 2, added after round 1 and run the same way: the banded fallback with a narrower
+# planning margin (0.1 and 0 °C instead of 0.25), which saves energy; the same rule over all.
 name: fallback
 description: >
   CLUE's fallback controller on the tuning set: the building's schedule against the schedule
@@ -24,4 +30,8 @@ entries:
   - agent: clue
     options: {e_star: 1.0, comfort_margin: 0.25}
     sweep: {fallback: [schedule, banded]}
+  - agent: clue
+    label: clue banded
+    options: {e_star: 1.0, fallback: banded}
+    sweep: {comfort_margin: [0.1, 0.0]}
   - agent: default-schedule
