@@ -14,16 +14,34 @@ def test_tuning_set_never_touches_january_or_july() -> None:
         assert not job.period.startswith(("01-", "07-", "jan", "jul")), job.period
 
 
-def test_clue_defaults_are_the_tuning_suites_choice() -> None:
-    table = tuning_table(TUNING_DIR)
+def _chosen(suite: str, directory):
+    table = tuning_table(directory)
     assert set(table["weeks"]) == {6}
     eligible = table[table["eligible"] & table.index.str.startswith("clue ")]
     assert (eligible["energy_ratio"] <= MAX_ENERGY_RATIO).all()
     chosen = eligible["violation_rate_occupied"].idxmin()
-    jobs = {j.label: j for j in load_suite("tuning").jobs}
-    options = jobs[chosen].config()
+    return {j.label: j for j in load_suite(suite).jobs}[chosen].config()
+
+
+def test_clue_e_star_is_the_tuning_suites_choice() -> None:
+    assert CLUEConfig().e_star == _chosen("tuning", TUNING_DIR).e_star
+
+
+def test_clue_fallback_and_margin_are_the_fallback_suites_choice() -> None:
+    suite = TUNING_DIR.parents[2] / "leaderboard" / "suites" / "fallback.yaml"
+    options = _chosen(str(suite), TUNING_DIR.parent / "fallback")
     config = CLUEConfig()
-    assert (config.e_star, config.comfort_margin) == (options.e_star, options.comfort_margin)
+    assert (config.e_star, config.fallback, config.comfort_margin) == (
+        options.e_star,
+        options.fallback,
+        options.comfort_margin,
+    )
+
+
+def test_the_fallback_suite_never_touches_january_or_july() -> None:
+    suite = TUNING_DIR.parents[2] / "leaderboard" / "suites" / "fallback.yaml"
+    for job in load_suite(str(suite)).jobs:
+        assert not job.period.startswith(("01-", "07-", "jan", "jul")), job.period
 
 
 def test_no_results_is_a_clear_error(tmp_path) -> None:
