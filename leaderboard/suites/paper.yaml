@@ -32,6 +32,17 @@ entries:
   - agent: clue
   - agent: clue-static
   - agent: clue-no-cb
+  # CLUE before its fallback was chosen (issue #15, 3 seeds): the building's schedule as the
+  # fallback and a 0.25 °C margin, the defaults its results ran with (moved here by
+  # `python -m leaderboard.relabel` when the defaults changed).
+  - agent: clue
+    label: clue (schedule fallback)
+    options: {fallback: schedule, comfort_margin: 0.25}
+    seeds: [0, 1, 2]
+  - agent: clue-static
+    label: clue-static (schedule fallback)
+    options: {fallback: schedule, comfort_margin: 0.25}
+    seeds: [0, 1, 2]
   - agent: de-mbrl
     label: de-mbrl-7d
     options: {days: 7}
