@@ -48,7 +48,13 @@ def test_de_mbrl_is_clue_without_cb_with_another_model(data) -> None:
     clue = CLUEAgent.from_dataset(
         data,
         CLUEConfig(
-            days=2, finetune_iterations=3, inducing=16, confidence=False, comfort_margin=0.5, **MPPI
+            days=2,
+            finetune_iterations=3,
+            inducing=16,
+            confidence=False,
+            comfort_margin=0.5,
+            fallback="schedule",  # DE-MBRL's: a plan starts from the fallback's action
+            **MPPI,
         ),
     )
     de = DEMBRLAgent.from_dataset(
