@@ -106,14 +106,19 @@ def test_a_changed_default_makes_a_record_stale_and_a_new_field_does_not() -> No
     stale = _record_of(job, e_star=0.5)  # ran when e* defaulted to 0.5
     assert settings_mismatch(stale, job) == "e_star=0.5, not 1.0"
     older = _record_of(job)
-    del older["config"]["agent_config"]["fallback"]  # ran before the field existed
-    assert settings_mismatch(older, job) is None
-    banded = _clue_job(fallback="banded")
-    older_banded = _record_of(banded)
-    del older_banded["config"]["agent_config"]["fallback"]
-    assert settings_mismatch(older_banded, banded) == (
+    del older["config"]["agent_config"]["fallback"]  # ran before the field existed: as the
+    assert settings_mismatch(older, job) == (  # schedule, which is no longer the default
         "no fallback (added since: it ran as 'schedule'), not 'banded'"
     )
+    schedule = _clue_job(fallback="schedule")
+    older_schedule = _record_of(schedule)
+    del older_schedule["config"]["agent_config"]["fallback"]
+    assert settings_mismatch(older_schedule, schedule) is None
+    # a field with no recorded earlier value is judged against its default
+    newer = _record_of(job)
+    del newer["config"]["agent_config"]["min_accuracy"]
+    assert settings_mismatch(newer, job) is None
+    assert "no min_accuracy" in settings_mismatch(newer, _clue_job(min_accuracy=0.8))
 
 
 def test_resume_reruns_a_stale_record_and_says_why(tmp_path: Path) -> None:
