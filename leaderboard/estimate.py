@@ -9,7 +9,9 @@ jobs most like it, in this order of preference:
    seconds per simulated day scaled to the job's days (which counts a fixed cost, fitting,
    once per day: a month predicted from 5-day jobs comes out high); a fit of Table 2 or
    Table 3 takes their median seconds (its cost does not grow with the period);
-4. nothing: the job is counted as unestimated, and the totals say how many were.
+4. nothing: the job is counted as unestimated, and the totals say how many were; the ETA
+   counts each at the median of the estimated jobs (a guess, so that the time left never
+   leaves them out).
 
 Records come from the run's own folder, every suite folder under the results root and the
 committed results, so a fresh checkout's first run is estimated from them. They record the
@@ -146,6 +148,10 @@ class RunEstimate:
 
     def __post_init__(self) -> None:
         self.predicted = {j.key: self.model.seconds(j) for j in self.jobs}
+        known = [v for v in self.predicted.values() if v is not None]
+        #: what a job with no finished job like it counts for in the ETA: the median of the
+        #: others (0 when none is estimated)
+        self.guess = statistics.median(known) if known else 0.0
         self._done_predicted = 0.0
         self._done_actual = 0.0
         self._finished: set[str] = set()
@@ -174,9 +180,12 @@ class RunEstimate:
         return self._done_actual / self._done_predicted if self._done_predicted > 0 else 1.0
 
     def remaining_seconds(self) -> float:
-        """Predicted wall seconds left: remaining estimated work, corrected, over the workers."""
+        """Predicted wall seconds left: the remaining work (a job with nothing to go by
+        counted at :attr:`guess`), corrected by :attr:`speed_ratio`, over the workers."""
         left = sum(
-            v for k, v in self.predicted.items() if v is not None and k not in self._finished
+            self.guess if v is None else v
+            for k, v in self.predicted.items()
+            if k not in self._finished
         )
         return left * self.speed_ratio / max(1, self.workers)
 
@@ -189,7 +198,10 @@ class RunEstimate:
             f"finished job files ({wall:.1f} h with {self.workers} at a time)"
         )
         if self.unestimated:
-            line += f"; {self.unestimated} jobs have no finished job like them and are not counted"
+            line += (
+                f"; {self.unestimated} jobs have no finished job like them and are not counted "
+                f"(the ETA counts each at the median job, {format_seconds(self.guess)})"
+            )
         return line
 
 

@@ -73,11 +73,11 @@ def test_the_eta_follows_the_speed_of_the_finished_jobs() -> None:
     jobs = [_job("clue", "jan", seed=s) for s in range(3)] + [_job("oracle-mpc", "jan")]
     estimate = RunEstimate(model, jobs, workers=2)
     assert estimate.work_seconds == 300.0 and estimate.unestimated == 1
-    assert estimate.remaining_seconds() == 150.0
+    assert estimate.remaining_seconds() == 200.0  # the oracle guessed at the median, 100 s
     assert "1 jobs have no finished job like them" in estimate.text()
     estimate.finished(jobs[0].key, 200.0)  # this machine runs at half the recorded speed
     assert estimate.speed_ratio == 2.0
-    assert estimate.remaining_seconds() == pytest.approx(2 * 100.0 * 2 / 2)
+    assert estimate.remaining_seconds() == pytest.approx(2 * 300.0 / 2)
 
 
 def test_format_seconds() -> None:
