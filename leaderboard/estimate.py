@@ -33,6 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from envs import parse_period
+from envs.rules import STEPS_PER_DAY
 from leaderboard.suite import Job
 
 __all__ = ["CostModel", "RunEstimate", "job_days"]
@@ -42,8 +43,8 @@ def job_days(period: str) -> float:
     """Simulated days of a job's period (``"jan"``, ``"year"`` or ``"MM-DD:DAYS"``)."""
     if ":" in period:
         start, _, days = period.partition(":")
-        return float(parse_period((start, int(days)))[1]) / 96.0
-    return float(parse_period(period)[1]) / 96.0
+        return float(parse_period((start, int(days)))[1]) / STEPS_PER_DAY
+    return float(parse_period(period)[1]) / STEPS_PER_DAY
 
 
 def _options_key(options: Any) -> str:

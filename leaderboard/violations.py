@@ -1,7 +1,8 @@
 """When and which way agents leave the comfort band: ``python -m leaderboard.violations``.
 
 ``python -m leaderboard.violations --suite paper --city Pittsburgh --period jul`` prints, for
-each agent of that city-period with a per-step log (the job's ``.log.csv.gz``), the occupied
+each agent of that city-period with a per-step log (the job's ``.log.csv.gz``, written by the
+run but not committed: a fresh checkout reruns the jobs to get them back), the occupied
 zone-steps too cold and too warm by hour of the day, as a percentage of that hour's occupied
 zone-steps, over every seed it has. The building's schedule has no stored log (a rule-based
 job keeps none); it is rerun here, which takes a second. A diagnosis, not a tuning tool: the
@@ -89,6 +90,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     suite = load_suite(args.suite)
     directory = Path(args.out) / suite.name
     logs: dict[str, list[pd.DataFrame]] = {}
+    without: set[str] = set()
     env_id = None
     for record in suite_records(suite, directory):
         job = record.get("job", {})
@@ -104,6 +106,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         if path.is_file():
             with gzip.open(path, "rt") as handle:
                 logs.setdefault(label, []).append(pd.read_csv(handle, comment="#"))
+        else:
+            without.add(label)
     if env_id is None:
         parser.error(f"no finished episode of {args.city}, {args.period} in {directory}")
     if not args.labels or "default-schedule" in args.labels:
@@ -113,6 +117,12 @@ def main(argv: Sequence[str] | None = None) -> None:
         f"zone-steps: {args.city}, {args.period} ({directory})"
     )
     print(_table(logs))
+    missing = sorted(without - set(logs) - {"default-schedule"})
+    if missing:
+        print(
+            f"no per-step logs for: {', '.join(missing)} (logs are not committed; rerun those "
+            f"jobs, e.g. `clue-gym leaderboard --suite {suite.name} --no-resume --only ...`)"
+        )
 
 
 if __name__ == "__main__":

@@ -28,7 +28,22 @@ def test_counts_per_hour_and_direction() -> None:
     assert table.loc[8].to_dict() == {"occupied": 20, "cold": 1, "warm": 1}
 
 
-def test_the_committed_paper_results_are_read(capsys) -> None:
-    main(["--city", "Tucson", "--period", "jan", "--labels", "default-schedule", "clue"])
+def test_a_finished_job_with_its_log_is_read(tmp_path, capsys) -> None:
+    import shutil
+    from pathlib import Path
+
+    paper = Path(__file__).resolve().parents[2] / "leaderboard" / "results" / "paper"
+    records = [
+        p for p in paper.glob("clue__Tucson__jan__s0__*.json") if '"label": "clue"' in p.read_text()
+    ]
+    folder = tmp_path / "paper"
+    folder.mkdir()
+    shutil.copy(records[0], folder)
+    main(["--city", "Tucson", "--period", "jan", "--out", str(tmp_path)])
     out = capsys.readouterr().out
-    assert "default-schedule (1) cold" in out and "clue (" in out and " all" in out
+    assert "default-schedule (1) cold" in out and "no per-step logs for: clue" in out
+    log = _log().assign(comfort_low=20.0, comfort_high=23.5)
+    log.to_csv(folder / records[0].name.replace(".json", ".log.csv.gz"), index=False)
+    main(["--city", "Tucson", "--period", "jan", "--out", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert "clue (1) warm" in out and "no per-step logs" not in out

@@ -217,7 +217,6 @@ def test_a_faulty_sensor_sends_its_zone_alone_to_the_fallback(
 ) -> None:
     import copy
 
-    from agents.rule_based import DefaultSchedule
     from envs import FiveZoneEnv, SensorFault, SensorFaults
 
     agent = copy.deepcopy(clue_agent)
@@ -225,7 +224,7 @@ def test_a_faulty_sensor_sends_its_zone_alone_to_the_fallback(
         FiveZoneEnv("Pittsburgh", period=("04-10", 2)),
         [SensorFault(kind, zone=z, start=s, magnitude=magnitude) for z, s in FAULT_STARTS.items()],
     )
-    schedule = DefaultSchedule()
+    schedule = agent.fallback  # the agent's safe controller (the banded schedule by default)
     faulty = np.array([z - 1 for z in FAULT_STARTS])
     clean = np.setdiff1d(np.arange(N_ZONES), faulty)
     obs, _ = env.reset(seed=0)
