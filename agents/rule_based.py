@@ -32,6 +32,11 @@ from envs.rules import SUMMER_BAND, WINTER_BAND, comfort_band
 
 __all__ = ["BandedSchedule", "DefaultSchedule", "SinergymRBC"]
 
+Calendar = dict[str, np.ndarray]
+"""Calendar fields of a batch, ``(n,)`` each."""
+Setpoints = tuple[np.ndarray, np.ndarray]
+"""Heating and cooling setpoints of each zone, ``(n, 5)`` each."""
+
 _CALENDAR_FIELDS = ("month", "day_of_month", "hour", "day_of_week", "holiday")
 # A calendar that is certainly an occupied working hour: Monday 12:00, not a holiday.
 _OCCUPIED_CALENDAR = {
@@ -111,25 +116,18 @@ class _CalendarController:
         zone_heating, zone_cooling = self._per_zone(
             batch,
             calendar,
-            np.broadcast_to(heating[:, None], shape),
-            np.broadcast_to(cooling[:, None], shape),
+            (np.broadcast_to(heating[:, None], shape), np.broadcast_to(cooling[:, None], shape)),
         )
         action = join_action(zone_heating, zone_cooling, self.shared_setpoints)
         return (action[0] if obs.ndim == 1 else action), state
 
-    def _per_zone(
-        self,
-        batch: np.ndarray,
-        calendar: dict[str, np.ndarray],
-        heating: np.ndarray,
-        cooling: np.ndarray,
-    ) -> tuple[np.ndarray, np.ndarray]:
+    def _per_zone(self, batch: np.ndarray, calendar: Calendar, zones: Setpoints) -> Setpoints:
         """The ``(n, 5)`` setpoints of each zone (the calendar's, unchanged here); with shared
         setpoints the first zone's are sent."""
         del batch, calendar
-        return heating, cooling
+        return zones
 
-    def _calendar(self, batch: np.ndarray) -> dict[str, np.ndarray]:
+    def _calendar(self, batch: np.ndarray) -> Calendar:
         """Calendar fields ``(n,)`` each; rows with a non-finite field become occupied noon."""
         fields = {name: self.layout.get(batch, name) for name in _CALENDAR_FIELDS}
         bad = ~np.all(np.isfinite(np.stack(list(fields.values()), axis=-1)), axis=-1)
@@ -211,14 +209,9 @@ class BandedSchedule(DefaultSchedule):
     non-finite occupancy reading counts as occupied.
     """
 
-    def _per_zone(
-        self,
-        batch: np.ndarray,
-        calendar: dict[str, np.ndarray],
-        heating: np.ndarray,
-        cooling: np.ndarray,
-    ) -> tuple[np.ndarray, np.ndarray]:
+    def _per_zone(self, batch: np.ndarray, calendar: Calendar, zones: Setpoints) -> Setpoints:
         """The schedule's setpoints, occupied zones' moved inside the month's band."""
+        heating, cooling = zones
         low, high = (np.asarray(b, float).reshape(-1, 1) for b in comfort_band(calendar["month"]))
         occupants = self.layout.get(batch, "occupancy")
         occupied = ~(np.nan_to_num(occupants, nan=1.0) <= 0)  # (n, 5)
