@@ -123,6 +123,12 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     if args.threads < 1:
         parser.error(f"--threads must be >= 1, got {args.threads}")
+    from clue_gym.harness import parse_period
+
+    try:
+        parse_period(args.period)
+    except ValueError as error:
+        parser.error(f"--period: {error}")
     torch.set_num_threads(args.threads)
     print(
         f"one episode per agent: {args.city}, {args.period}, seed 0, {args.threads} torch "

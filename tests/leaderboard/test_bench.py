@@ -30,3 +30,6 @@ def test_bad_arguments_are_usage_errors(capsys) -> None:
     with pytest.raises(SystemExit) as info:
         main(["--threads", "0"])
     assert info.value.code == 2 and "--threads" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as info:
+        main(["--period", "13-01:2"])
+    assert info.value.code == 2 and "MM-DD:DAYS" in capsys.readouterr().err
