@@ -149,6 +149,7 @@ class OracleMPC(PlanningAgent):
             config.seed,
             "cpu",
             config.comfort_margin,
+            config.fallback,
         )
 
     def decision_model(self, observation: np.ndarray) -> SimulatorDynamics:

@@ -31,6 +31,7 @@ import numpy as np
 
 __all__ = [
     "DECISION_KEYS",
+    "FALLBACK_NAMES",
     "FALLBACK_REASONS",
     "Agent",
     "DecisionValue",
@@ -42,6 +43,11 @@ __all__ = [
 DecisionValue = bool | int | float | str | np.ndarray
 """A value of a ``last_decision`` record: a scalar that fits in one log column, or a 1-D
 per-zone array (the harness writes it as ``<key>_1 .. <key>_5``)."""
+
+FALLBACK_NAMES = ("banded", "schedule")
+"""The rule-based controllers a planning agent can fall back to (``fallback=`` of its config):
+``banded`` the building's schedule with occupied zones held inside the comfort band,
+``schedule`` the building's schedule as it is (:mod:`agents.rule_based`)."""
 
 FALLBACK_REASONS = ("error", "observation", "plan", "sensor", "distrust", "filter", "none")
 """Why a planning agent fell back, most severe first (a batch reports its most severe row's):

@@ -70,14 +70,6 @@ class CLUEConfig(PlannerFields):
     schedule's (margin 0.5); the rule fixed before the run (lowest violation rate at mean
     energy ≤ 0.95) picked e* = 1.0 with margin 0.25 (7.7 %, 0.941). The flag's quality at
     the paper's e* = 0.5 is reported for every fit (Table 3)."""
-    comfort_margin: float = 0.1
-    """°C by which the planning reward narrows the comfort band on each side (see
-    :class:`~agents.planning.mppi.PlannerFields`); for CLUE chosen on the tuning set: with
-    ``e_star`` first (at e* = 1.0 and the schedule as fallback, margin 0.25 / 0.5 / 0.8 gave
-    7.7 / 7.7 / 7.9 % violations at 0.941 / 0.955 / 0.981 of the schedule's energy), then with
-    ``fallback`` (``leaderboard/suites/fallback.yaml``: with the banded fallback, margin
-    0.25 / 0.1 / 0 gave 5.0 / 5.2 / 6.3 % at 0.956 / 0.946 / 0.936; 0.25 is over the 0.95
-    cap)."""
     prior: str = "meta"
     """"meta" (the shipped meta-learned prior), "scratch" (default initialisation), or a path."""
     finetune_iterations: int = 200
@@ -120,15 +112,9 @@ class CLUEConfig(PlannerFields):
     cautious ε whose accuracy is at least ``min_accuracy``; :mod:`agents.clue.threshold`)."""
     min_accuracy: float = 0.9
     """The accuracy floor of the "recall@accuracy" translation."""
-    fallback: str = "banded"
-    """The rule-based controller that takes over: "banded" (the building's schedule with
-    occupied zones held inside the comfort band, :class:`agents.rule_based.BandedSchedule`) or
-    "schedule" (the building's schedule as it is). Chosen on the tuning set
-    (``leaderboard/suites/fallback.yaml``, February and August weeks, the tuning rule): at
-    e* = 1.0, the schedule gave 11.4 % occupied violations at 0.942 of its own energy, the
-    banded fallback 5.2 % at 0.946 (margin 0.1)."""
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         if self.kernel not in ("full", "ard"):
             raise ValueError(f"kernel must be 'full' or 'ard', got {self.kernel!r}")
         if self.loss not in ("mse", "mll"):
@@ -137,8 +123,6 @@ class CLUEConfig(PlannerFields):
             raise ValueError(f"flag_sigma must be one of {FLAG_SIGMAS}, got {self.flag_sigma!r}")
         if self.translation not in RULES:
             raise ValueError(f"translation must be one of {RULES}, got {self.translation!r}")
-        if self.fallback not in ("schedule", "banded"):
-            raise ValueError(f"fallback must be 'schedule' or 'banded', got {self.fallback!r}")
         if not 0 < self.min_accuracy <= 1:
             raise ValueError(f"min_accuracy must be in (0, 1], got {self.min_accuracy}")
         if self.e_star <= 0:

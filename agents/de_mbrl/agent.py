@@ -80,6 +80,7 @@ class DEMBRLConfig(PlannerFields):
     """Torch device of training and planning ("cuda" where available)."""
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         if self.days < 1 or self.members < 1:
             raise ValueError(f"days and members must be >= 1, got {self.days}, {self.members}")
         object.__setattr__(self, "hidden", tuple(int(h) for h in self.hidden))
@@ -165,6 +166,7 @@ class DEMBRLAgent(PlanningAgent):
             config.seed,
             config.device,
             config.comfort_margin,
+            config.fallback,
         )
 
     @classmethod

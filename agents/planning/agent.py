@@ -15,8 +15,9 @@ does not depend on the model lives here, once:
   temperature); with shared setpoints, one group over (heating, cooling), expanded to every
   zone for the model and the reward (:class:`SharedSetpoints`);
 * the confidence filter ``σ₁ > ε`` per zone where a threshold is given (None: no filter, as
-  "CLUE w/o CB" and DE-MBRL), and the building's schedule
-  (:class:`agents.rule_based.DefaultSchedule`) for every group left without a sequence, and
+  "CLUE w/o CB" and DE-MBRL), and the rule-based fallback (``fallback``: by default the
+  building's schedule held inside the occupied comfort band,
+  :class:`agents.rule_based.BandedSchedule`) for every group left without a sequence, and
   for the whole action if a shared reading is not finite or planning fails;
 * per-zone sensor safety: a zone whose temperature reading is NaN or outside the observation
   space falls back alone (reason ``"sensor"``) while the others plan. Each zone's model sees
@@ -53,7 +54,7 @@ does not depend on the model lives here, once:
   before deciding on the next one (a no-op here; online CLUE adds it to its data), after the
   sensor check has judged the new readings, so ``learn`` can skip the distrusted zones. A new
   episode (``episode_start``, or no state) starts with no pending transition;
-* no silent failures: an exception in planning still acts safely (the schedule), but it is a
+* no silent failures: an exception in planning still acts safely (the fallback), but it is a
   fallback of reason ``"error"``, counted in :attr:`PlanningAgent.planning_errors`, and its
   first traceback is logged (``logging``, at ERROR) with the observation's time, so a bug never
   passes for a filter decision.
@@ -84,7 +85,7 @@ from agents.planning.sensor_check import (
     DEFAULT_SHADOW_STEPS,
     SensorCheck,
 )
-from agents.protocol import FALLBACK_REASONS
+from agents.protocol import FALLBACK_NAMES, FALLBACK_REASONS
 from agents.rule_based import BandedSchedule, DefaultSchedule
 from envs import N_ZONES, SETPOINT_HIGH, SETPOINT_LOW, comfort_band, observation_layout
 
@@ -159,10 +160,11 @@ FALLBACKS: dict[str, type[DefaultSchedule]] = {
     "banded": BandedSchedule,
 }
 """The safe controllers a planning agent can fall back to, by name."""
+assert set(FALLBACKS) == set(FALLBACK_NAMES)
 
 
 class PlanningAgent:
-    """MPPI over a dynamics model with the schedule as fallback; see the module docstring.
+    """MPPI over a dynamics model with a rule-based fallback; see the module docstring.
 
     Args:
         model: the dynamics model, per-zone actions ``(K, 10)``.
@@ -194,7 +196,7 @@ class PlanningAgent:
         seed: int = 0,
         device: str | torch.device = "cpu",
         comfort_margin: float = 0.0,
-        fallback: str = "schedule",
+        fallback: str = "banded",
     ) -> None:
         if fallback not in FALLBACKS:
             raise ValueError(f"fallback must be one of {tuple(FALLBACKS)}, got {fallback!r}")
@@ -224,7 +226,7 @@ class PlanningAgent:
         #: the readings every zone plans with (all but the zone temperatures)
         self._shared_readings = np.ones(self.layout.dim, bool)
         self._shared_readings[zones] = False
-        #: planning calls that raised (each acted with the schedule, reason ``"error"``)
+        #: planning calls that raised (each acted with the fallback, reason ``"error"``)
         self.planning_errors = 0
         #: the last single-observation decision, awaiting the observation it leads to:
         #: ``(observation, applied action, predicted mean (5,), predicted σ (5,))``
@@ -553,8 +555,8 @@ class PlanningAgent:
             self.planning_errors += 1
             if self.planning_errors == 1:
                 LOG.exception(
-                    "%s: planning failed at the observation of %s; acting with the building's "
-                    "schedule (fallback_reason='error'; later failures are counted in "
+                    "%s: planning failed at the observation of %s; acting with the fallback "
+                    "(fallback_reason='error'; later failures are counted in "
                     "planning_errors, not logged)",
                     type(self).__name__,
                     self._when(obs),

@@ -32,6 +32,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 import torch
 
+from agents.protocol import FALLBACK_NAMES
 from envs.rules import resolve_setpoint_conflicts
 
 
@@ -95,13 +96,29 @@ class PlannerFields:
     """MPPI perturbation std (°C)."""
     uncertainty_weight: float = 1e-2
     """λ of Eq. 12."""
-    comfort_margin: float = 0.5
+    comfort_margin: float = 0.1
     """°C by which the planning reward narrows the comfort band on each side (constraint
-    tightening against model error; see :mod:`agents.planning.reward`). Measured with CLUE on
-    the first 10 days of July, Pittsburgh (occupied violation rate, kWh): margin 0 10.1 %,
-    437; 0.5 6.1 %, 456; 0.8 5.7 %, 464; New York 0 7.6 %, 543; 0.5 4.8 %, 551; and of
-    January, Pittsburgh: 0 13.7 %, 1020; 0.5 14.3 %, 1029 (default schedule 37.7 %, 1032);
-    measured at revision 189b4bf, before issue #4's humidity state and two-speed DX coil."""
+    tightening against model error; see :mod:`agents.planning.reward`). Chosen with CLUE on
+    the tuning set (never January or July of the reported cities): with ``e_star``
+    (``leaderboard/suites/tuning.yaml``; at e* = 1.0 and the schedule as fallback, margin
+    0.25 / 0.5 / 0.8 gave 7.7 / 7.7 / 7.9 % occupied violations at 0.941 / 0.955 / 0.981 of
+    the schedule's energy), then with ``fallback`` (``leaderboard/suites/fallback.yaml``: with
+    the banded fallback, margin 0.25 / 0.1 / 0 gave 5.0 / 5.2 / 6.3 % at 0.956 / 0.946 /
+    0.936; 0.25 is over the rule's 0.95 cap). Every planning agent shares it, so that DE-MBRL
+    and CLUE differ in their model only; the oracle, whose model is exact, plans on the band's
+    edge (0)."""
+    fallback: str = "banded"
+    """The rule-based controller that takes over a zone the agent does not plan for: "banded"
+    (the building's schedule with occupied zones held inside the comfort band,
+    :class:`agents.rule_based.BandedSchedule`) or "schedule" (the building's schedule as it
+    is). Chosen with CLUE on the tuning set (``leaderboard/suites/fallback.yaml``, February and
+    August weeks, the tuning rule): at e* = 1.0 the schedule gave 11.4 % occupied violations
+    at 0.942 of its own energy, the banded fallback 5.2 % at 0.946 (margin 0.1). Shared by
+    every planning agent, like the margin."""
+
+    def __post_init__(self) -> None:
+        if self.fallback not in FALLBACK_NAMES:
+            raise ValueError(f"fallback must be one of {FALLBACK_NAMES}, got {self.fallback!r}")
 
     @property
     def mppi(self) -> MPPIConfig:

@@ -43,6 +43,18 @@ entries:
     label: clue-static (schedule fallback)
     options: {fallback: schedule, comfort_margin: 0.25}
     seeds: [0, 1, 2]
+  # DE-MBRL and the oracle before the planning agents shared CLUE's margin and fallback
+  # (issue #15, seed 0): DE-MBRL with the 0.5 °C margin and the schedule as fallback, the oracle
+  # with the schedule as fallback (which it never used: its model is exact), the defaults
+  # their results ran with (moved here by `python -m leaderboard.relabel`).
+  - agent: de-mbrl
+    label: de-mbrl-7d (margin 0.5, schedule fallback)
+    options: {days: 7, comfort_margin: 0.5, fallback: schedule}
+    seeds: [0]
+  - agent: oracle-mpc
+    label: oracle-mpc (upper bound, schedule fallback)
+    options: {fallback: schedule}
+    seeds: [0]
   - agent: de-mbrl
     label: de-mbrl-7d
     options: {days: 7}

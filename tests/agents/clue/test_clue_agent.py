@@ -129,7 +129,7 @@ def test_config_validates() -> None:
         CLUEConfig(kernel="linear")
     with pytest.raises(ValueError, match="e_star"):
         CLUEConfig(e_star=0.0)
-    with pytest.raises(ValueError, match="fallback must be 'schedule' or 'banded'"):
+    with pytest.raises(ValueError, match="fallback must be one of"):
         CLUEConfig(fallback="off")
 
 

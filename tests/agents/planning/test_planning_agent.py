@@ -19,7 +19,6 @@ from agents.oracle import OracleMPC
 from agents.planning.agent import PlanningAgent
 from agents.planning.mppi import MPPIConfig
 from agents.planning.reward import EffortPowerModel
-from agents.rule_based import DefaultSchedule
 
 MPPI = {"samples": 32, "horizon": 4}
 
@@ -52,15 +51,14 @@ def test_de_mbrl_is_clue_without_cb_with_another_model(data) -> None:
             finetune_iterations=3,
             inducing=16,
             confidence=False,
-            comfort_margin=0.5,
-            fallback="schedule",  # DE-MBRL's: a plan starts from the fallback's action
             **MPPI,
         ),
     )
-    de = DEMBRLAgent.from_dataset(
-        data, DEMBRLConfig(days=2, epochs=2, hidden=(8,), comfort_margin=0.5, **MPPI)
-    )
+    de = DEMBRLAgent.from_dataset(data, DEMBRLConfig(days=2, epochs=2, hidden=(8,), **MPPI))
     assert de.mppi == clue.mppi and de.threshold is None and clue.threshold is None
+    # the margin and the fallback are shared defaults, not set here to make them equal
+    assert type(de.fallback) is type(clue.fallback)
+    assert de.reward.margin == clue.reward.margin == CLUEConfig().comfort_margin
     np.testing.assert_array_equal(de.power.heating, clue.power.heating)  # the same reward
     obs = data.observations[::24]
     clue_actions, de_actions = clue.predict(obs)[0], de.predict(obs)[0]
@@ -86,7 +84,7 @@ def test_filtered_zone_falls_back_others_plan(data) -> None:
     agent = PlanningAgent(model, POWER, 0.5, MPPIConfig(**MPPI), seed=1)
     obs = data.observations[40]
     action, _ = agent.predict(obs)
-    safe = DefaultSchedule().predict(obs)[0]
+    safe = agent.fallback.predict(obs)[0]
     assert agent.last_decision["fallback_zones"] == 1
     assert action[2] == safe[2] and action[7] == safe[7]
     assert agent.last_decision["threshold"] == 0.5
@@ -117,14 +115,14 @@ def test_decisions_are_seeded_by_seed_and_observation(data) -> None:
     assert "seed" in inspect.signature(PlanningAgent).parameters
 
 
-def test_a_failing_model_gives_the_schedule(data) -> None:
+def test_a_failing_model_gives_the_fallback(data) -> None:
     class Broken:
         def predict(self, *args):
             raise RuntimeError("boom")
 
     agent = PlanningAgent(Broken(), POWER, None, MPPIConfig(**MPPI))
     obs = data.observations[40]
-    np.testing.assert_array_equal(agent.predict(obs)[0], DefaultSchedule().predict(obs)[0])
+    np.testing.assert_array_equal(agent.predict(obs)[0], agent.fallback.predict(obs)[0])
     assert agent.last_decision["fallback"]
     assert dataclasses.is_dataclass(agent.mppi)
 
@@ -168,13 +166,13 @@ def test_fallback_reasons_name_the_cause(data) -> None:
 
 
 @pytest.mark.parametrize("reading", [np.nan, 95.0, -80.0])
-def test_a_bad_zone_reading_sends_only_its_zone_to_the_schedule(data, reading) -> None:
+def test_a_bad_zone_reading_sends_only_its_zone_to_the_fallback(data, reading) -> None:
     obs = data.observations[40].copy()
     agent = PlanningAgent(Flat([0.1] * 5), POWER, None, MPPIConfig(**MPPI))
     obs[agent.layout.index("zone_temperature_2")] = reading
     action = agent.predict(obs)[0]
-    safe = DefaultSchedule().predict(obs)[0]
-    assert action[1] == safe[1] and action[6] == safe[6], "zone 2 acts with the schedule"
+    safe = agent.fallback.predict(obs)[0]
+    assert action[1] == safe[1] and action[6] == safe[6], "zone 2 acts with the fallback"
     others = [z for z in range(5) if z != 1]
     planned = np.concatenate([action[others], action[[z + 5 for z in others]]])
     scheduled = np.concatenate([safe[others], safe[[z + 5 for z in others]]])
@@ -188,11 +186,11 @@ def test_a_bad_shared_reading_or_a_shared_action_falls_back_whole(data) -> None:
     agent = PlanningAgent(Flat([0.1] * 5), POWER, None, MPPIConfig(**MPPI))
     weather = obs.copy()
     weather[agent.layout.index("outdoor_temperature")] = np.nan
-    np.testing.assert_array_equal(agent.predict(weather)[0], DefaultSchedule().predict(weather)[0])
+    np.testing.assert_array_equal(agent.predict(weather)[0], agent.fallback.predict(weather)[0])
     assert agent.last_decision["fallback_reason"] == "observation"
     assert agent.last_decision["fallback_zones"] == 5
     shared = PlanningAgent(Flat([0.1] * 5), POWER, None, MPPIConfig(**MPPI), shared_setpoints=True)
     obs[shared.layout.index("zone_temperature_4")] = np.nan
-    expected = DefaultSchedule(shared_setpoints=True).predict(obs)[0]
+    expected = shared.fallback.predict(obs)[0]
     np.testing.assert_array_equal(shared.predict(obs)[0], expected)
     assert shared.last_decision["fallback_reason"] == "sensor"
