@@ -352,7 +352,7 @@ def _run_train(ns: argparse.Namespace) -> int:
     print("wrote " + ", ".join(str(p) for p in files.values()))
     print(
         f"evaluate: clue-gym evaluate --agent {config.algo} --env {config.env} --period jan "
-        f"-O model={files['agent']}"
+        f"-O model={files['policy']}"
     )
     return 0
 
@@ -405,9 +405,11 @@ register_command(
         "Train PPO, SAC or TD3 (Stable-Baselines3) on an env: normalised observations, [-1, 1] "
         "actions mapped to °C, training episodes on random days of --train-period, periodic "
         "evaluation on the held-out --eval-period; hyperparameters from "
-        "agents/model_free/hyperparams/ALGO.yaml. Writes agent.zip (model + normalisation; "
-        "evaluate it with -O model=PATH), best_agent.zip, learning_curve.csv/png and "
-        "train.json into --out/{env}__{algo}__{seed}/ and prints the training steps/s.",
+        "agents/model_free/hyperparams/ALGO.yaml. Writes policy.npz (the policy as plain arrays; "
+        "evaluate it with -O model=PATH), agent.zip (model + normalisation, to resume "
+        "training; it loads only with -O allow_pickle=true), best_agent.zip, "
+        "learning_curve.csv/png and train.json into --out/{env}__{algo}__{seed}/ and prints "
+        "the training steps/s.",
         _add_train,
         _run_train,
     )

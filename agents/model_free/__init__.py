@@ -8,7 +8,7 @@ gives back an agent whose ``predict(raw_observation)`` answers in °C setpoints
 steps per second.
 """
 
-from agents.model_free.agent import AgentFileError, SB3Agent, SB3AgentInfo
+from agents.model_free.agent import AgentFileError, PickleRefusedError, SB3Agent, SB3AgentInfo
 from agents.model_free.factory import SB3Config, make_sb3_agent
 from agents.model_free.hyperparams import (
     ALGOS,
@@ -27,6 +27,7 @@ __all__ = [
     "HyperparamsError",
     "ObsNormalizer",
     "PPOHyperparams",
+    "PickleRefusedError",
     "SACHyperparams",
     "SB3Agent",
     "SB3AgentInfo",

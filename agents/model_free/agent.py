@@ -22,7 +22,9 @@ An agent is stored in one of two files; ``save`` and ``load`` tell them apart by
   ====================  =======================================================================
 
   Like every SB3 model file, ``model.zip`` holds cloudpickled objects (spaces, schedules) that
-  loading executes: load only agent files you trust.
+  run code as they load, so :meth:`SB3Agent.load` refuses an agent file unless the caller opts
+  in with ``allow_pickle=True`` (the CLI's and suites' ``-O allow_pickle=true``): load only
+  agent files you trust. Its meta and statistics are checked before anything is unpickled.
 
 * the **policy file** (``*.npz``, :mod:`agents.model_free.policy_file`): the file to ship. Plain
   arrays read with ``allow_pickle=False`` (nothing is unpickled), the policy rebuilt from its
@@ -53,11 +55,30 @@ __all__ = ["FORMAT", "AgentFileError", "SB3Agent", "SB3AgentInfo", "algorithm_cl
 
 FORMAT = "clue-gym/sb3-agent/1"
 MEMBERS = ("meta.json", "model.zip", "normalization.npz")
+POLICY_MEMBER = "policy.npz"
+"""The policy file in a run folder of ``clue-gym train`` (beside ``agent.zip``)."""
 TRAIN_HINT = "train one with `clue-gym train --algo ALGO --env ENV_ID --out models/`"
 
 
 class AgentFileError(ValueError):
     """An agent file that cannot be read as an :class:`SB3Agent`; the message says the fix."""
+
+
+class PickleRefusedError(AgentFileError):
+    """An agent file asked for without ``allow_pickle=True``: loading it would run the code its
+    cloudpickled objects carry."""
+
+
+def pickle_refused(file: str) -> PickleRefusedError:
+    """The one-line refusal of the agent file ``file``, with both ways on."""
+    return PickleRefusedError(
+        f"{file} is an SB3 agent file: its model.zip holds cloudpickled objects that run code "
+        f"as they load, so it is not loaded unless you trust where it came from and say so: "
+        f"SB3Agent.load(path, allow_pickle=True), or -O allow_pickle=true in the CLI and "
+        f"suites. A policy file (.npz: plain arrays, nothing runs) needs no such trust: the "
+        f"policy.npz `clue-gym train` writes beside agent.zip, or `python -m "
+        f"agents.model_free.policy_file --model {file} --allow-pickle --out NAME.npz`"
+    )
 
 
 def algorithm_class(algo: str) -> Any:
@@ -264,34 +285,59 @@ class SB3Agent:
         return out.getvalue()
 
     @classmethod
-    def load(cls, path: str | PathLike[str], device: str = "cpu") -> SB3Agent:
+    def load(
+        cls, path: str | PathLike[str], device: str = "cpu", allow_pickle: bool = False
+    ) -> SB3Agent:
         """Read a file written by :meth:`save`: a policy file when ``path`` ends in ``.npz``
-        (:func:`~agents.model_free.policy_file.load_policy`), else an agent file (or a run
-        folder holding ``agent.zip``).
+        (:func:`~agents.model_free.policy_file.load_policy`), else an agent file; a run folder
+        gives its ``policy.npz`` (else its ``agent.zip``).
+
+        Args:
+            allow_pickle: load an agent file, whose cloudpickled objects run code as they
+                load (a policy file never needs it). Only for files you trust.
 
         Raises:
             FileNotFoundError: nothing at ``path``.
+            PickleRefusedError: an agent file without ``allow_pickle=True`` (nothing ran).
             AgentFileError: not an agent (or policy) file, another format version, or parts
                 that do not fit together (each message says what to do).
         """
         file = Path(path)
+        if file.is_dir():
+            for member in (POLICY_MEMBER, "agent.zip"):
+                if (file / member).is_file():
+                    file = file / member
+                    break
         if file.suffix == ".npz":
             from agents.model_free.policy_file import load_policy
 
             return load_policy(file, device=device)
-        if file.is_dir() and (file / "agent.zip").is_file():
-            file = file / "agent.zip"
         if not file.is_file():
             raise FileNotFoundError(
-                f"no SB3 agent file at {file}; pass the agent.zip that "
-                f"`clue-gym train` wrote (or its run folder), or {TRAIN_HINT}"
+                f"no SB3 agent or policy file at {file}; pass the policy.npz or agent.zip "
+                f"that `clue-gym train` wrote (or its run folder), or {TRAIN_HINT}"
             )
-        return cls.from_bytes(file.read_bytes(), device=device, name=str(file))
+        return cls.from_bytes(
+            file.read_bytes(), device=device, name=str(file), allow_pickle=allow_pickle
+        )
 
     @classmethod
-    def from_bytes(cls, data: bytes, device: str = "cpu", name: str = "the agent file") -> Self:
-        """The agent of :meth:`to_bytes` output; ``name`` labels error messages."""
+    def from_bytes(
+        cls,
+        data: bytes,
+        device: str = "cpu",
+        name: str = "the agent file",
+        allow_pickle: bool = False,
+    ) -> Self:
+        """The agent of :meth:`to_bytes` output; ``name`` labels error messages.
+
+        Raises:
+            PickleRefusedError: without ``allow_pickle=True``, after the file's meta and
+                statistics are checked and before SB3 unpickles anything.
+        """
         meta, model_bytes, normalizer = _read(io.BytesIO(data), name)
+        if not allow_pickle:
+            raise pickle_refused(name)
         try:
             model = algorithm_class(meta["algo"]).load(io.BytesIO(model_bytes), device=device)
         except Exception as error:  # SB3 raises many kinds on a foreign or damaged zip

@@ -1,6 +1,6 @@
 """The registry's side of the model-free agents: a config and ``make_sb3_agent(env, config)``.
 
-``clue-gym evaluate --agent sac -O model=models/CLUE-5Zone-Pittsburgh-v0__sac__0/agent.zip``
+``clue-gym evaluate --agent sac -O model=models/CLUE-5Zone-Pittsburgh-v0__sac__0/policy.npz``
 loads a trained agent (and checks it fits the env); ``-O model=pretrained:NAME`` loads the policy
 file ``NAME.npz`` shipped in ``agents/model_free/pretrained/`` (its ``PROVENANCE.md`` says how
 each was trained and exported); without ``model`` the agent is trained first, in memory, on the
@@ -35,15 +35,20 @@ class SB3Config:
     """Options of the registered ``ppo``, ``sac`` and ``td3`` agents."""
 
     model: str | None = None
-    """Agent file written by `clue-gym train` (agent.zip, or its run folder), a policy file
-    (NAME.npz, from `python -m agents.model_free.policy_file`), or pretrained:NAME for the policy
-    file NAME.npz shipped in agents/model_free/pretrained/; without one the agent is trained on
-    the env first, for `steps` steps."""
+    """A policy file (NAME.npz: the policy.npz `clue-gym train` writes, or one from `python -m
+    agents.model_free.policy_file`), a run folder of `clue-gym train` (its policy.npz), an agent
+    file (agent.zip; only with ``allow_pickle``), or pretrained:NAME for the policy file NAME.npz
+    shipped in agents/model_free/pretrained/; without one the agent is trained on the env first,
+    for `steps` steps."""
     steps: int = 20_000
     """Training budget in env steps when no model is given (on one shared CPU core: PPO about
     20 s, SAC/TD3 about 10 min)."""
     seed: int = 0
     """Seed of that training."""
+    allow_pickle: bool = False
+    """Load an agent file (agent.zip) although the cloudpickled objects in its model run code
+    as they load: only for files you trust. Policy files (.npz, pretrained:NAME) never need
+    it."""
     episode_days: int = 7
     """Days per training episode of that training."""
 
@@ -58,13 +63,14 @@ def make_sb3_agent(env: Any, config: SB3Config, algo: str) -> SB3Agent:
     """The ``algo`` agent for ``env``: loaded from ``config.model`` or trained on its id.
 
     Raises:
-        FileNotFoundError, AgentFileError: a bad ``model`` file, or no shipped file of a
-            ``pretrained:NAME`` (the message lists the shipped names).
+        FileNotFoundError, AgentFileError: a bad ``model`` file, an agent file without
+            ``allow_pickle``, or no shipped file of a ``pretrained:NAME`` (the message lists
+            the shipped names).
         ValueError: the file holds another algorithm, or its spaces do not fit ``env``; or
             ``env`` was not made by ``gymnasium.make`` (no id to train on).
     """
     if config.model is not None:
-        agent = SB3Agent.load(model_path(config.model))
+        agent = SB3Agent.load(model_path(config.model), allow_pickle=config.allow_pickle)
         if agent.info.algo != algo:
             raise ValueError(
                 f"{config.model} holds a {agent.info.algo} agent; evaluate it "
@@ -130,4 +136,7 @@ def _trained(env: Any, config: SB3Config, algo: str) -> SB3Agent:
         _CACHE[key] = train(run, kwargs).agent.to_bytes()
         while len(_CACHE) > _CACHE_SIZE:
             _CACHE.popitem(last=False)
-    return SB3Agent.from_bytes(_CACHE[key], name=f"the {algo} agent trained for {spec.id}")
+    # trained in this process: its own pickles, safe to read back
+    return SB3Agent.from_bytes(
+        _CACHE[key], name=f"the {algo} agent trained for {spec.id}", allow_pickle=True
+    )

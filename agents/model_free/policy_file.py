@@ -30,7 +30,10 @@ The action space is ``Box(-1, 1, (action_dim,))``, as in training. Make one from
 or agent file (it checks the exported actions against the original's on the training env)::
 
     python -m agents.model_free.policy_file --model models/CLUE-5Zone-Pittsburgh-v0__sac__0 \\
-        --out sac.npz
+        --allow-pickle --out sac.npz
+
+(``--allow-pickle``: the agent file's cloudpickled objects run code as they load; convert only
+files you trust. ``clue-gym train`` writes ``policy.npz`` beside ``agent.zip`` already.)
 
 ``SB3Agent.load("sac.npz")`` (a ``.npz`` path) and ``SB3Agent.save("sac.npz")`` use this file.
 """
@@ -406,12 +409,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         "agent, to ship in agents/model_free/pretrained/.",
     )
     parser.add_argument("--model", required=True, help="agent.zip or the run folder holding it")
+    parser.add_argument(
+        "--allow-pickle",
+        action="store_true",
+        help="load the agent file although its cloudpickled objects run code as they load "
+        "(required: only for files you trust)",
+    )
     parser.add_argument("--out", required=True, help="the .npz policy file to write")
     parser.add_argument("--seed", type=int, default=0, help="seed of the check's env episode")
     parser.add_argument("--observations", type=int, default=64, help="observations checked")
     args = parser.parse_args(argv)
     try:
-        agent = SB3Agent.load(args.model)
+        source = Path(args.model)
+        if source.is_dir():  # the agent file, not the run folder's policy.npz
+            source = source / "agent.zip"
+        agent = SB3Agent.load(source, allow_pickle=args.allow_pickle)
         export_policy(agent, args.out)
         exported = load_policy(args.out)
     except (FileNotFoundError, ValueError) as error:  # AgentFileError is a ValueError

@@ -34,7 +34,7 @@ import gymnasium as gym
 import numpy as np
 import pandas as pd
 
-from agents.model_free.agent import SB3Agent, SB3AgentInfo, algorithm_class
+from agents.model_free.agent import POLICY_MEMBER, SB3Agent, SB3AgentInfo, algorithm_class
 from agents.model_free.curves import plot_learning_curve
 from agents.model_free.hyperparams import Algo, Hyperparams, PPOHyperparams, load_hyperparams
 from agents.model_free.normalization import ObsNormalizer
@@ -227,17 +227,21 @@ class TrainResult:
         )
 
     def save(self, out: str | Path) -> dict[str, Path]:
-        """Write ``out/{run_name}/``: agent.zip, best_agent.zip (with evaluations),
-        learning_curve.csv, learning_curve.png and train.json; returns them by kind."""
+        """Write ``out/{run_name}/``: agent.zip (to resume training; loads only with
+        ``allow_pickle``), policy.npz (its policy as plain arrays, the file to evaluate and
+        ship), best_agent.zip (with evaluations), learning_curve.csv, learning_curve.png and
+        train.json; returns them by kind."""
         folder = Path(out) / self.config.run_name
         folder.mkdir(parents=True, exist_ok=True)
         files = {
             "agent": folder / "agent.zip",
+            "policy": folder / POLICY_MEMBER,
             "curve_csv": folder / "learning_curve.csv",
             "curve_png": folder / "learning_curve.png",
             "json": folder / "train.json",
         }
         self.agent.save(files["agent"])
+        self.agent.save(files["policy"])
         if self.best_agent is not None:
             files["best_agent"] = folder / "best_agent.zip"
             self.best_agent.save(files["best_agent"])

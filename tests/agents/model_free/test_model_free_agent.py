@@ -5,6 +5,7 @@ from __future__ import annotations
 import io
 import json
 import zipfile
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -18,6 +19,7 @@ from agents.model_free import (
     ALGOS,
     AgentFileError,
     ObsNormalizer,
+    PickleRefusedError,
     SB3Agent,
     SB3Config,
     make_sb3_agent,
@@ -65,7 +67,7 @@ def test_save_load_round_trip_gives_identical_actions(
 ) -> None:
     agent = trained(algo).agent
     agent.save(tmp_path / "agent")
-    loaded = SB3Agent.load(tmp_path / "agent")
+    loaded = SB3Agent.load(tmp_path / "agent", allow_pickle=True)
     np.testing.assert_array_equal(agent.predict(observations)[0], loaded.predict(observations)[0])
     np.testing.assert_array_equal(agent.normalizer.mean, loaded.normalizer.mean)
     assert loaded.info.algo == algo and loaded.info.env_id == ENV_ID
@@ -104,13 +106,15 @@ def test_save_writes_the_run_folder(trained, tmp_path) -> None:
     files = result.save(tmp_path)
     folder = tmp_path / "CLUE-5Zone-Pittsburgh-v0__ppo__0"
     assert files["agent"] == folder / "agent.zip" and files["best_agent"].is_file()
+    assert files["policy"] == folder / "policy.npz"
     assert files["curve_png"].stat().st_size > 10_000
     curve = pd.read_csv(files["curve_csv"])
     assert list(curve.columns)[:3] == ["source", "timesteps", "episode_reward"]
     meta = json.loads(files["json"].read_text())
     assert meta["hyperparams"]["n_envs"] == 4 and meta["steps_per_second"] > 0
     assert meta["git_revision"] and meta["config"]["algo"] == "ppo"
-    assert SB3Agent.load(folder).info.timesteps == result.timesteps  # a run folder loads too
+    loaded = SB3Agent.load(folder)  # a run folder loads too: its policy file, nothing unpickled
+    assert loaded.info.timesteps == result.timesteps and not loaded.has_model
 
 
 def test_observation_of_the_wrong_size_is_a_clear_error(trained, observations) -> None:
@@ -122,7 +126,7 @@ def test_observation_of_the_wrong_size_is_a_clear_error(trained, observations) -
 
 
 def test_missing_file(tmp_path) -> None:
-    with pytest.raises(FileNotFoundError, match="no SB3 agent file.*clue-gym train"):
+    with pytest.raises(FileNotFoundError, match="no SB3 agent or policy file.*clue-gym train"):
         SB3Agent.load(tmp_path / "nothing.zip")
 
 
@@ -146,6 +150,43 @@ def _rewrite(data: bytes, **members: bytes) -> bytes:
     return out.getvalue()
 
 
+class _Touch:
+    """A pickle that creates a file as it loads: what a crafted model.zip can carry."""
+
+    def __init__(self, marker: Path) -> None:
+        self.marker = marker
+
+    def __reduce__(self):
+        return (Path.touch, (self.marker,))
+
+
+def test_a_crafted_agent_file_runs_nothing_unless_allowed(trained, tmp_path) -> None:
+    import base64
+
+    import cloudpickle
+
+    marker = tmp_path / "ran"
+    payload = base64.b64encode(cloudpickle.dumps(_Touch(marker))).decode()
+    data = {"observation_space": {":type:": "x", ":serialized:": payload}}
+    model = io.BytesIO()
+    with zipfile.ZipFile(model, "w") as archive:
+        archive.writestr("data", json.dumps(data))
+    path = tmp_path / "crafted.zip"
+    path.write_bytes(_rewrite(trained("ppo").agent.to_bytes(), model_zip=model.getvalue()))
+    env = gym.make(ENV_ID, period=DAY)
+    for load in (
+        lambda: SB3Agent.load(path),
+        lambda: SB3Agent.from_bytes(path.read_bytes()),
+        lambda: make_sb3_agent(env, SB3Config(model=str(path)), "ppo"),
+    ):
+        with pytest.raises(PickleRefusedError, match="run code.*allow_pickle=True.*policy file"):
+            load()
+        assert not marker.exists(), "the crafted pickle ran"
+    with pytest.raises(AgentFileError):  # opted in: SB3 unpickles, and the payload runs
+        SB3Agent.load(path, allow_pickle=True)
+    assert marker.exists(), "the test's payload is not a real one"
+
+
 def test_wrong_format_damaged_model_and_mismatched_parts(trained, tmp_path) -> None:
     data = trained("ppo").agent.to_bytes()
     meta = json.loads(zipfile.ZipFile(io.BytesIO(data)).read("meta.json"))
@@ -155,7 +196,7 @@ def test_wrong_format_damaged_model_and_mismatched_parts(trained, tmp_path) -> N
         SB3Agent.load(path)
     path.write_bytes(_rewrite(data, model_zip=b"garbage"))
     with pytest.raises(AgentFileError, match="not a loadable SB3 ppo model"):
-        SB3Agent.load(path)
+        SB3Agent.load(path, allow_pickle=True)
     path.write_bytes(_rewrite(data, meta_json=json.dumps({**meta, "algo": "dqn"}).encode()))
     with pytest.raises(AgentFileError, match="unknown algorithm 'dqn'"):
         SB3Agent.load(path)
@@ -163,18 +204,21 @@ def test_wrong_format_damaged_model_and_mismatched_parts(trained, tmp_path) -> N
     cut = ObsNormalizer(full.mean[:19], full.var[:19], full.count)
     path.write_bytes(_rewrite(data, normalization_npz=cut.to_bytes()))
     with pytest.raises(AgentFileError, match="mixes two trainings"):
-        SB3Agent.load(path)
+        SB3Agent.load(path, allow_pickle=True)
 
 
 def test_registry_factory_checks_algorithm_and_env(trained, tmp_path) -> None:
     path = tmp_path / "ppo.zip"
     trained("ppo").agent.save(path)
     env = gym.make(ENV_ID, period=DAY)
-    assert make_sb3_agent(env, SB3Config(model=str(path)), "ppo").info.algo == "ppo"
+    with pytest.raises(PickleRefusedError, match="allow_pickle=true"):
+        make_sb3_agent(env, SB3Config(model=str(path)), "ppo")
+    trusted = SB3Config(model=str(path), allow_pickle=True)
+    assert make_sb3_agent(env, trusted, "ppo").info.algo == "ppo"
     with pytest.raises(ValueError, match="holds a ppo agent; evaluate it with --agent ppo"):
-        make_sb3_agent(env, SB3Config(model=str(path)), "sac")
+        make_sb3_agent(env, trusted, "sac")
     small = gym.make(ENV_ID, period=DAY, forecast_steps=0)
     with pytest.raises(ValueError, match="same forecast_steps and shared_setpoints"):
-        make_sb3_agent(small, SB3Config(model=str(path)), "ppo")
+        make_sb3_agent(small, trusted, "ppo")
     with pytest.raises(ValueError, match="needs an env made by gymnasium.make"):
         make_sb3_agent(FiveZoneEnv(period=DAY), SB3Config(), "ppo")

@@ -53,6 +53,7 @@ def test_train_then_evaluate(tmp_path: Path) -> None:
     folder = tmp_path / "CLUE-5Zone-Pittsburgh-v0__ppo__1"
     for name in (
         "agent.zip",
+        "policy.npz",
         "best_agent.zip",
         "learning_curve.csv",
         "learning_curve.png",
@@ -68,7 +69,7 @@ def test_train_then_evaluate(tmp_path: Path) -> None:
         "01-09:1",
         "--no-baseline",
         "-O",
-        f"model={folder / 'agent.zip'}",
+        f"model={folder / 'policy.npz'}",
         "--out",
         str(tmp_path / "eval"),
     )

@@ -111,7 +111,7 @@ def test_export_command_checks_the_actions(trained, tmp_path) -> None:
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
     run = subprocess.run(
         [sys.executable, "-m", "agents.model_free.policy_file", "--model", str(tmp_path)]
-        + ["--out", str(tmp_path / "ppo.npz"), "--observations", "16"],
+        + ["--out", str(tmp_path / "ppo.npz"), "--observations", "16", "--allow-pickle"],
         cwd=ROOT,
         env=env,
         capture_output=True,
@@ -122,6 +122,18 @@ def test_export_command_checks_the_actions(trained, tmp_path) -> None:
     assert run.returncode == 0, run.stderr
     assert " KB" in run.stdout and "max |Δ| = 0 °C (identical)" in run.stdout
     assert (tmp_path / "ppo.npz").is_file() and "Warning" not in run.stderr
+    refused = subprocess.run(
+        [sys.executable, "-m", "agents.model_free.policy_file", "--model", str(tmp_path)]
+        + ["--out", str(tmp_path / "again.npz")],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=180,
+        check=False,
+    )
+    assert refused.returncode == 2 and "--allow-pickle" in refused.stderr.splitlines()[-1]
+    assert not (tmp_path / "again.npz").exists()
 
 
 # --------------------------------------------------------------------------- bad files
