@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from clue_gym.config_args import add_dataclass_arguments, dataclass_from_args, parse_options
-from clue_gym.metrics import DEFAULT_TOLERANCE_K
+from clue_gym.metrics import DEFAULT_TOLERANCE_K, check_tolerance
 
 # The harness (matplotlib, the agents) and the commands' option sources (torch's training config,
 # the leaderboard) are imported inside the commands that need them, and ``main`` builds only the
@@ -86,6 +86,9 @@ class EvaluateArgs:
     progress: bool | None = None
     """Show a progress bar (default: only when stderr is a terminal)."""
 
+    def __post_init__(self) -> None:
+        _check_run_args(self.tolerance, self.episodes)
+
 
 @dataclass(frozen=True)
 class QuickArgs:
@@ -101,6 +104,19 @@ class QuickArgs:
     """Folder for the per-run files and summary.csv (made if missing)."""
     progress: bool | None = None
     """Show a progress bar (default: only when stderr is a terminal)."""
+
+    def __post_init__(self) -> None:
+        _check_run_args(self.tolerance, 1)
+
+
+def _check_run_args(tolerance: float, episodes: int) -> None:
+    """The run options checked before any work (a usage error names the fix)."""
+    try:
+        check_tolerance(tolerance)
+    except ValueError as error:
+        raise UsageError(f"--{error}") from None
+    if episodes < 1:
+        raise UsageError(f"--episodes must be >= 1, got {episodes}")
 
 
 @dataclass(frozen=True)

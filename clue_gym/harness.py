@@ -32,7 +32,7 @@ import pandas as pd
 from agents.provenance import jsonable
 from clue_gym.agent import Agent, SupportsLastDecision
 from clue_gym.agents_registry import agent_spec
-from clue_gym.metrics import DEFAULT_TOLERANCE_K, Metrics, compute_metrics
+from clue_gym.metrics import DEFAULT_TOLERANCE_K, Metrics, check_tolerance, compute_metrics
 from clue_gym.results import EvalResult, git_revision, package_version
 from envs import FiveZoneEnv, unwrap_five_zone
 from envs.layout import action_names
@@ -137,6 +137,7 @@ def evaluate(
     """
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
+    tolerance = check_tolerance(tolerance)  # before the episode, not after it
     env, owned = _resolve_env(env_or_id, period, env_options)
     try:
         base = unwrap_five_zone(env)

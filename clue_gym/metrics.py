@@ -74,6 +74,7 @@ __all__ = [
     "Comparison",
     "Metrics",
     "compare",
+    "check_tolerance",
     "compute_metrics",
     "metrics_from_dict",
 ]
@@ -82,6 +83,28 @@ _REQUIRED = ("episode", "reward", "energy_kwh")
 
 DEFAULT_TOLERANCE_K = 0.01
 """Default violation tolerance, K (see the module docstring for why not 0.0)."""
+
+
+def check_tolerance(tolerance: float) -> float:
+    """``tolerance`` as a float if it is a finite number of kelvin ≥ 0.
+
+    A NaN would count no violation at all (every comparison with NaN is false) and +inf none
+    either, so both are refused rather than reported as 0 %.
+
+    Raises:
+        ValueError: not a number, not finite, or negative (the message names the fix).
+    """
+    try:
+        value = float(tolerance)
+    except (TypeError, ValueError):
+        raise ValueError(f"tolerance must be a number of kelvin >= 0, got {tolerance!r}") from None
+    if not math.isfinite(value) or value < 0:
+        raise ValueError(
+            f"tolerance must be a finite number of kelvin >= 0 (e.g. the default "
+            f"{DEFAULT_TOLERANCE_K}), got {tolerance!r}"
+        )
+    return value
+
 
 DEFAULT_FLAG_E_STAR = 0.5
 """e* (°C) the flag is judged against when the log has no ``decision_e_star``: the smallest
@@ -222,8 +245,9 @@ def compute_metrics(
             f"occupied_<z> columns (found {violation_cols}, {occupied_cols}); build it with "
             f"clue_gym.harness.evaluate or give one column per zone for both"
         )
-    if tolerance < 0 or step_hours <= 0 or floor_area_m2 <= 0:
-        raise ValueError("tolerance must be >= 0, step_hours and floor_area_m2 > 0")
+    tolerance = check_tolerance(tolerance)
+    if step_hours <= 0 or floor_area_m2 <= 0:
+        raise ValueError("step_hours and floor_area_m2 must be > 0")
     n_episodes = int(log["episode"].nunique())
     violation = log[violation_cols].to_numpy(dtype=float)  # (n_steps, n_zones)
     occupied = log[occupied_cols].to_numpy(dtype=bool)

@@ -41,10 +41,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, TypeGuard, get_args
 
-import yaml
-
 from agents.provenance import jsonable
-from clue_gym.metrics import DEFAULT_TOLERANCE_K
+from agents.yaml_data import YAMLDataError, load_yaml_file
+from clue_gym.metrics import DEFAULT_TOLERANCE_K, check_tolerance
 from envs.fingerprint import WorldFingerprint, world_fingerprint
 
 if TYPE_CHECKING:
@@ -85,6 +84,11 @@ _BUILTIN_DEFAULTS: dict[str, Any] = {
     "tolerance": DEFAULT_TOLERANCE_K,
 }
 _MONTHS = ("jan", "feb", "mar", "apr", "may", "jun", "jul", "aug", "sep", "oct", "nov", "dec")
+
+
+MAX_JOBS = 10_000
+"""The most jobs a suite may expand to (the paper suite has about 400): a sweep or a list of
+seeds that would make more is refused before a job is built, not left to exhaust memory."""
 
 
 class SuiteError(ValueError):
@@ -268,9 +272,13 @@ def load_suite(name_or_path: str) -> Suite:
     path = suite_path(name_or_path)
     where = path.name
     try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as error:
-        raise SuiteError(f"{where}: not valid YAML: {error}") from None
+        data = load_yaml_file(path)
+    except YAMLDataError as error:
+        raise SuiteError(str(error)) from None
+    except OSError as error:
+        raise SuiteError(
+            f"{where}: cannot be read ({error.strerror}); give a readable file"
+        ) from None
     if not isinstance(data, Mapping):
         raise SuiteError(f"{where}: the top level must be a mapping with keys {_TOP_KEYS}")
     _check_keys(data, _TOP_KEYS, where)
@@ -293,7 +301,7 @@ def load_suite(name_or_path: str) -> Suite:
         )
     jobs: dict[str, Job] = {}
     for i, entry in enumerate(entries):
-        for job in _expand(entry, defaults, f"{where}: entries[{i}]"):
+        for job in _expand(entry, defaults, f"{where}: entries[{i}]", MAX_JOBS - len(jobs)):
             jobs.setdefault(job.key, job)  # the same spec twice runs once (first label wins)
     return Suite(name, str(data.get("description", "")).strip(), path, tuple(jobs.values()))
 
@@ -321,8 +329,8 @@ def _as_list(value: Any, what: str, where: str) -> list[Any]:
     return values
 
 
-def _expand(entry: Any, defaults: Mapping[str, Any], where: str) -> list[Job]:
-    """The jobs of one entry: cities × periods × seeds × sweep points."""
+def _expand(entry: Any, defaults: Mapping[str, Any], where: str, room: int) -> list[Job]:
+    """The jobs of one entry: cities × periods × seeds × sweep points, at most ``room``."""
     _check_mapping(entry, "entries[i]", where)
     _check_keys(entry, _ENTRY_KEYS, where)
     kind = str(entry.get("kind", "episode"))
@@ -337,6 +345,14 @@ def _expand(entry: Any, defaults: Mapping[str, Any], where: str) -> list[Job]:
     _check_mapping(options, "options", where)
     sweep = entry.get("sweep") or {}
     _check_mapping(sweep, "sweep", where)
+    count = len(env_ids) * len(periods) * len(seeds)
+    for k, v in sweep.items():
+        count *= len(_as_list(v, f"sweep.{k}", where))
+    if count > room:
+        raise SuiteError(
+            f"{where}: expands to {count:,} jobs, over the {MAX_JOBS:,} a suite may hold "
+            f"(with the entries before it); split it into smaller suites or shorten its lists"
+        )
     points = [
         dict(zip(sweep, combo, strict=True))
         for combo in itertools.product(
@@ -362,7 +378,7 @@ def _expand(entry: Any, defaults: Mapping[str, Any], where: str) -> list[Job]:
                 tuple(point.items()),
                 _int(values["episodes"], "episodes", where),
                 _bool(values["baseline"], "baseline", where),
-                _float(values["tolerance"], "tolerance", where),
+                _tolerance(values["tolerance"], where),
             )
             try:
                 job.config()
@@ -488,6 +504,13 @@ def _float(value: Any, what: str, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise SuiteError(f"{where}: '{what}' takes a number, got {value!r}")
     return float(value)
+
+
+def _tolerance(value: Any, where: str) -> float:
+    try:
+        return check_tolerance(_float(value, "tolerance", where))
+    except ValueError as error:
+        raise SuiteError(f"{where}: {error}") from None
 
 
 def _bool(value: Any, what: str, where: str) -> bool:

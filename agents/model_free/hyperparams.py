@@ -221,13 +221,13 @@ def load_hyperparams(
         HyperparamsError: an unreadable file, no ``default`` entry, an unknown key, a wrongly
             typed or out-of-range value (the message names the file, entry and valid keys).
     """
-    import yaml
+    from agents.yaml_data import YAMLDataError, load_yaml_file
 
     cls = HYPERPARAMS[_check_algo(algo)]
     file = Path(path) if path is not None else hyperparams_file(algo)
     try:
-        data = yaml.safe_load(file.read_text())
-    except (OSError, yaml.YAMLError) as error:
+        data = load_yaml_file(file)
+    except (OSError, YAMLDataError) as error:
         raise HyperparamsError(f"cannot read hyperparameters {file}: {error}") from None
     if not isinstance(data, dict) or not isinstance(data.get("default"), dict):
         raise HyperparamsError(

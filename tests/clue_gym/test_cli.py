@@ -91,6 +91,10 @@ def test_evaluate_writes_outputs(tmp_path: Path) -> None:
         (["--period", "feb30"], "MM-DD:DAYS"),
         (["-O", "horizon=3"], "no options"),
         (["--reward", "comfy"], "invalid choice"),
+        (["--tolerance", "nan"], "--tolerance must be a finite number of kelvin >= 0"),
+        (["--tolerance", "inf"], "--tolerance must be a finite number of kelvin >= 0"),
+        (["--tolerance", "-1"], "--tolerance must be a finite number of kelvin >= 0"),
+        (["--episodes", "0"], "--episodes must be >= 1"),
     ],
 )
 def test_usage_errors_name_the_fix(
@@ -103,6 +107,19 @@ def test_usage_errors_name_the_fix(
     assert code == 2
     assert message in err and "usage: clue-gym evaluate" in err
     assert not any(tmp_path.iterdir())
+
+
+def test_a_bad_suite_file_is_a_usage_error(
+    tmp_path: Path, clue_gym_main: Callable[..., tuple[int, str, str]]
+) -> None:
+    binary = tmp_path / "binary.yaml"
+    binary.write_bytes(bytes(range(256)))
+    bomb = tmp_path / "bomb.yaml"
+    bomb.write_text("name: bomb\nentries: &e [{agent: clue}]\nmore: *e\n")
+    for path, message in ((binary, "not UTF-8 text"), (bomb, "aliases")):
+        code, _, err = clue_gym_main("leaderboard", "--suite", str(path), "--out", str(tmp_path))
+        assert code == 2 and message in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["binary.yaml", "bomb.yaml"]
 
 
 def test_quick_one_day(tmp_path: Path) -> None:

@@ -311,3 +311,8 @@ def test_plot_day_selection(rbc_result, tmp_path) -> None:
     assert len(fig.axes) == 5 + 1 + 5  # zones, power, and a twin axis per zone
     with pytest.raises(ValueError, match="1991-01-09"):
         rbc_result.plot(day="1991-02-01")
+
+
+def test_a_bad_tolerance_fails_before_the_episode() -> None:
+    with pytest.raises(ValueError, match="tolerance must be a finite number"):
+        evaluate("default-schedule", "CLUE-5Zone-Pittsburgh-v0", tolerance=float("nan"))

@@ -12,6 +12,7 @@ import pytest
 from clue_gym.metrics import (
     DEFAULT_FLAG_E_STAR,
     Metrics,
+    check_tolerance,
     compare,
     compute_metrics,
     metrics_from_dict,
@@ -62,6 +63,15 @@ def test_hand_computed_episode() -> None:
     assert m.fallback_rate == pytest.approx(0.25)
     assert m.clipped_actions == 3 and m.setpoint_conflicts == 1
     assert m.tolerance == 0.01  # DEFAULT_TOLERANCE_K
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf, -0.01, "warm", None])
+def test_a_tolerance_that_would_hide_violations_is_refused(bad) -> None:
+    with pytest.raises(ValueError, match="tolerance must be a"):
+        check_tolerance(bad)
+    with pytest.raises(ValueError, match="tolerance must be a"):
+        compute_metrics(tiny_log(), step_hours=STEP_HOURS, floor_area_m2=AREA, tolerance=bad)
+    assert check_tolerance(0) == 0.0 and check_tolerance(0.5) == 0.5
 
 
 def test_tolerance_changes_rates_not_integrals() -> None:

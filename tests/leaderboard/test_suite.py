@@ -42,6 +42,9 @@ def test_shipped_suites_load() -> None:
         ("  - kind: threshold\n    agent: sinergym-rbc\n", "needs a CLUE agent"),
         ("  - kind: episodes\n    agent: clue\n", "kind 'episodes' is not one of"),
         ("  - agent: de-mbrl\n    options: {members: 0}\n", "must be >= 1"),
+        ("  - agent: clue\n    tolerance: .nan\n", "tolerance must be a finite number"),
+        ("  - agent: clue\n    tolerance: .inf\n", "tolerance must be a finite number"),
+        ("  - agent: clue\n    tolerance: -0.5\n", "kelvin >= 0"),
     ],
 )
 def test_mistakes_name_the_entry_and_the_fix(make_suite, entries: str, message: str) -> None:
@@ -49,6 +52,22 @@ def test_mistakes_name_the_entry_and_the_fix(make_suite, entries: str, message: 
     with pytest.raises(SuiteError, match="bad.yaml: entries\\[0\\]") as error:
         load_suite(str(path))
     assert message in str(error.value)
+
+
+def test_a_suite_that_would_explode_is_refused_fast(make_suite, tmp_path) -> None:
+    seeds = ", ".join(str(s) for s in range(100))
+    sweep = "{" + ", ".join(f"k{i}: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]" for i in range(9)) + "}"
+    path = make_suite("huge", f"  - agent: clue\n    seeds: [{seeds}]\n    sweep: {sweep}\n")
+    with pytest.raises(SuiteError, match=r"expands to 100,000,000,000 jobs, over the 10,000"):
+        load_suite(str(path))  # counted, not built: no memory, no hang
+    bomb = tmp_path / "bomb.yaml"
+    bomb.write_text("name: bomb\nentries: &e [{agent: clue}]\nother: *e\n")
+    with pytest.raises(SuiteError, match="bomb.yaml: .*alias"):
+        load_suite(str(bomb))
+    binary = tmp_path / "binary.yaml"
+    binary.write_bytes(bytes(range(256)))
+    with pytest.raises(SuiteError, match="binary.yaml: not UTF-8 text"):
+        load_suite(str(binary))
 
 
 def test_unknown_suite_lists_the_shipped_ones() -> None:
