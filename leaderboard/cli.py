@@ -86,7 +86,7 @@ def run_leaderboard(ns: argparse.Namespace) -> int:
     """
     from clue_gym.cli import UsageError
     from leaderboard.aggregate import write_tables
-    from leaderboard.runner import run_suite, stale_text, suite_records
+    from leaderboard.runner import left_out_text, run_suite, suite_records
     from leaderboard.suite import SuiteError, load_suite, select_jobs
 
     args = dataclass_from_args(LeaderboardArgs, ns)
@@ -119,10 +119,10 @@ def run_leaderboard(ns: argparse.Namespace) -> int:
         ray_address=args.ray_address,
         progress=args.progress,
     )
-    stale: list[str] = []
-    records = suite_records(suite, summary.directory, stale)
-    if stale:
-        print(stale_text(stale, suite.name))
+    left_out: list[str] = []
+    records = suite_records(suite, summary.directory, left_out)
+    if left_out:
+        print(left_out_text(left_out, suite.name))
     _, text, paths = write_tables(
         records,
         summary.directory,

@@ -183,14 +183,54 @@ def settings_mismatch(record: dict[str, Any], job: Job) -> str | None:
     return None
 
 
+#: The metrics every successful episode record carries, each a number: a record without them
+#: would count as a seed with nothing to count, and a text in one would blank its column.
+EPISODE_METRICS = (
+    "n_steps",
+    "cumulative_reward",
+    "energy_kwh",
+    "violation_rate_occupied",
+    "violation_rate",
+)
+
+
+def record_problem(record: dict[str, Any]) -> str | None:
+    """What makes a job file's record unfit for the tables (None: nothing).
+
+    Checked before aggregation: ``status`` is ``ok`` or ``failed``, ``job`` a mapping, and a
+    successful episode's ``metrics`` a mapping of numbers or nulls (an undefined value, such
+    as a rule-based agent's fallback rate, or an occupied rate of a period never occupied)
+    holding :data:`EPISODE_METRICS`.
+    """
+    if record.get("status") not in ("ok", "failed"):
+        return f"status {record.get('status')!r} is neither 'ok' nor 'failed'"
+    job = record.get("job")
+    if not isinstance(job, dict):
+        return "no 'job' mapping"
+    if record["status"] != "ok" or job.get("kind", "episode") != "episode":
+        return None
+    metrics = record.get("metrics")
+    if not isinstance(metrics, dict):
+        return "a successful episode without a 'metrics' mapping"
+    missing = [name for name in EPISODE_METRICS if name not in metrics]
+    if missing:
+        return f"metrics lack {', '.join(missing)}"
+    for name, value in metrics.items():
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int | float)):
+            return f"metric {name!r} is {value!r}, not a number"
+    return None
+
+
 def is_finished(directory: str | os.PathLike[str], job: Job) -> bool:
     """Whether ``directory`` holds a successful record of ``job`` in the job's world and with
-    its settings (failed ones, ones of another world or with no world, and ones that ran with
-    other settings (:func:`settings_mismatch`) run again)."""
+    its settings (failed ones, malformed ones (:func:`record_problem`), ones of another world
+    or with no world, and ones that ran with other settings (:func:`settings_mismatch`) run
+    again)."""
     record = read_record(Path(directory) / f"{job.key}.json")
     return (
         record is not None
         and record.get("status") == "ok"
+        and record_problem(record) is None
         and record_world(record) == job.world.digest
         and settings_mismatch(record, job) is None
     )

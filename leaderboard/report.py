@@ -26,7 +26,7 @@ import pandas as pd
 from leaderboard import figures
 from leaderboard.aggregate import cell, episode_frame, write_tables
 from leaderboard.jobs import LOG_SUFFIX
-from leaderboard.runner import stale_text, suite_records
+from leaderboard.runner import left_out_text, suite_records
 from leaderboard.suite import Suite
 
 __all__ = ["read_log", "table_frame", "write_report"]
@@ -42,10 +42,10 @@ _TABLE_METRICS = {
 def write_report(suite: Suite, directory: str | Path) -> list[Path]:
     """Write every table and figure the suite's records support; returns the paths."""
     folder = Path(directory)
-    stale: list[str] = []
-    records = suite_records(suite, folder, stale)
-    if stale:
-        print(stale_text(stale, suite.name))
+    left_out: list[str] = []
+    records = suite_records(suite, folder, left_out)
+    if left_out:
+        print(left_out_text(left_out, suite.name))
     _, _, paths = write_tables(records, folder, f"Leaderboard: suite {suite.name}")
     written = [paths["csv"], paths["md"]]
     for kind, name in (("uncertainty", "table2"), ("threshold", "table3")):

@@ -51,6 +51,7 @@ from leaderboard.jobs import (
     execute,
     is_finished,
     read_record,
+    record_problem,
     record_world,
     settings_mismatch,
     store,
@@ -65,7 +66,7 @@ __all__ = [
     "execute_failed",
     "ignored_results",
     "run_suite",
-    "stale_text",
+    "left_out_text",
     "suite_records",
 ]
 
@@ -288,6 +289,10 @@ def ignored_results(
         job = wanted.get(_spec_text(record["job"]))
         if job is None:
             continue
+        if record_problem(record) is not None:
+            reason = "are malformed (`clue-gym report` names what is wrong)"
+            reasons[reason] = reasons.get(reason, 0) + 1
+            continue
         world, found = job.world, record_world(record)
         if found == world.digest:
             mismatch = settings_mismatch(record, job)
@@ -320,31 +325,36 @@ def _spec_text(spec: dict[str, Any]) -> str:
 
 
 def suite_records(
-    suite: Suite, directory: str | os.PathLike[str], stale: list[str] | None = None
+    suite: Suite, directory: str | os.PathLike[str], left_out: list[str] | None = None
 ) -> list[dict[str, Any]]:
-    """The records of the suite's jobs found in ``directory``, in suite order; a record that
-    ran with other settings than its job's today (:func:`leaderboard.jobs.settings_mismatch`)
-    is left out, and its key and why appended to ``stale`` when given."""
+    """The records of the suite's jobs found in ``directory``, in suite order, checked first.
+
+    A malformed record (:func:`leaderboard.jobs.record_problem`) and one that ran with other
+    settings than its job's today (:func:`leaderboard.jobs.settings_mismatch`) are left out,
+    each appended to ``left_out`` (when given) as its key and why.
+    """
     records = []
     for job in suite.jobs:
         record = read_record(Path(directory) / f"{job.key}.json")
         if record is None:
             continue
-        mismatch = settings_mismatch(record, job)
-        if mismatch is None:
+        problem = record_problem(record)
+        mismatch = None if problem else settings_mismatch(record, job)
+        if problem is None and mismatch is None:
             records.append(record)
-        elif stale is not None:
-            stale.append(f"{job.key} ({mismatch})")
+        elif left_out is not None:
+            why = f"malformed: {problem}" if problem else f"ran with other settings: {mismatch}"
+            left_out.append(f"{job.key} ({why})")
     return records
 
 
-def stale_text(stale: Sequence[str], suite: str) -> str:
-    """One line: the results left out of the tables because they ran with other settings."""
-    first = ", ".join(stale[:2]) + (", ..." if len(stale) > 2 else "")
+def left_out_text(left_out: Sequence[str], suite: str) -> str:
+    """One line: the results :func:`suite_records` left out of the tables, and why."""
+    first = ", ".join(left_out[:2]) + (", ..." if len(left_out) > 2 else "")
     return (
-        f"left out {len(stale)} result{'s' * (len(stale) != 1)} that ran with other settings "
-        f"than the suite's today (a default changed since): {first}; rerun them with "
-        f"`clue-gym leaderboard --suite {suite}`"
+        f"left out {len(left_out)} result{'s' * (len(left_out) != 1)} of the tables: {first}; "
+        f"rerun them with `clue-gym leaderboard --suite {suite}` (it reruns malformed results "
+        f"and those a changed default made stale), or move their files away"
     )
 
 

@@ -10,7 +10,7 @@ import pytest
 
 from clue_gym.metrics import compute_metrics
 from envs.rules import STEP_HOURS
-from leaderboard.jobs import LOG_SUFFIX, compact_log
+from leaderboard.jobs import EPISODE_METRICS, LOG_SUFFIX, compact_log
 from leaderboard.report import read_log
 
 ZONES = range(1, 6)
@@ -94,6 +94,7 @@ def _record_of(job, **changed) -> dict:
         "job": job.spec(),
         "world": job.world.to_dict(),
         "config": {"agent_config": config},
+        "metrics": {name: 1.0 for name in EPISODE_METRICS},
     }
 
 
@@ -134,3 +135,37 @@ def test_resume_reruns_a_stale_record_and_says_why(tmp_path: Path) -> None:
     assert count == 1 and "ran with other settings" in reason
     (tmp_path / f"{job.key}.json").write_text(json.dumps(_record_of(job)))
     assert is_finished(tmp_path, job) and ignored_results(tmp_path, [job]) == ()
+
+
+@pytest.mark.parametrize(
+    ("change", "problem"),
+    [
+        ({"metrics": None}, "without a 'metrics' mapping"),
+        ({"metrics": {}}, "metrics lack n_steps, cumulative_reward"),
+        ({"metrics": {n: 1.0 for n in EPISODE_METRICS} | {"energy_kwh": "12"}}, "'energy_kwh'"),
+        ({"metrics": {n: True for n in EPISODE_METRICS}}, "True, not a number"),
+        ({"status": "done"}, "status 'done' is neither"),
+        ({"job": "clue"}, "no 'job' mapping"),
+    ],
+)
+def test_a_malformed_record_is_named_left_out_and_rerun(tmp_path: Path, change, problem) -> None:
+    import json
+
+    from leaderboard.jobs import is_finished, record_problem
+    from leaderboard.runner import ignored_results, left_out_text, suite_records
+    from leaderboard.suite import Suite
+
+    job = _clue_job()
+    good = _record_of(job)
+    assert record_problem(good) is None
+    bad = {**good, **change}
+    assert problem in (record_problem(bad) or "")
+    (tmp_path / f"{job.key}.json").write_text(json.dumps(bad))
+    left_out: list[str] = []
+    assert suite_records(Suite("s", "", tmp_path, (job,)), tmp_path, left_out) == []
+    assert left_out == [f"{job.key} (malformed: {record_problem(bad)})"]
+    assert "left out 1 result of the tables" in left_out_text(left_out, "s")
+    assert not is_finished(tmp_path, job)
+    if bad["status"] == "ok" and isinstance(bad["job"], dict):
+        ((reason, count),) = ignored_results(tmp_path, [job])
+        assert count == 1 and "malformed" in reason
