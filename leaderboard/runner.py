@@ -14,6 +14,11 @@
   job and a rerun makes no duplicate. A successful result of the same job from another world,
   or one that records no world (written before World v1), is treated as missing: the job runs
   again, and the summary says how many such files were ignored and why.
+* **One runner per job.** A runner claims each job it runs with a lock file in the results
+  folder (:mod:`leaderboard.locks`); a second runner on the same folder leaves the claimed
+  jobs to the first and says so, and a killed runner's locks are taken over (its pid is gone).
+  A local worker ends within a second of its runner's death, however the runner died, so no
+  orphaned worker runs a dead runner's queue.
 * **Failures.** A job that raises is recorded (``status: "failed"``, traceback) and the other
   jobs go on. A worker process that dies (e.g. out of memory) fails its job the same way.
 * **Exit code** (:attr:`RunSummary.exit_code`): **1 only if every job of the suite failed**,
@@ -56,6 +61,7 @@ from leaderboard.jobs import (
     settings_mismatch,
     store,
 )
+from leaderboard.locks import JobLocks
 from leaderboard.suite import Job, Suite
 
 __all__ = [
@@ -98,6 +104,8 @@ class RunSummary:
             they are of another world or record none (:func:`ignored_results`).
         predicted_seconds: the wall time predicted at the start for the estimated jobs
             (:mod:`leaderboard.estimate`); None when no pending job could be estimated.
+        elsewhere: unfinished jobs another live runner had claimed (:mod:`leaderboard.locks`),
+            left to it.
     """
 
     suite: str
@@ -110,18 +118,21 @@ class RunSummary:
     job_seconds: tuple[tuple[str, float], ...] = ()
     ignored: tuple[tuple[str, int], ...] = ()
     predicted_seconds: float | None = None
+    elsewhere: int = 0
 
     @property
     def exit_code(self) -> int:
-        """1 if every job of the suite failed (no successful result at all), else 0."""
-        return 1 if self.total and self.ok + self.skipped == 0 else 0
+        """1 if every job of the suite failed (no successful result at all, and none left to
+        another runner), else 0."""
+        return 1 if self.total and self.ok + self.skipped + self.elsewhere == 0 else 0
 
     def text(self) -> str:
         """A few lines for the end of the run."""
         lines = [
             f"suite {self.suite}: {self.total} jobs, {self.skipped} already finished, "
-            f"{self.ok} ran ok, {len(self.failed)} failed in {self.seconds:.0f} s; "
-            f"files in {self.directory}/"
+            f"{self.ok} ran ok, {len(self.failed)} failed in {self.seconds:.0f} s"
+            + (f", {self.elsewhere} left to another runner" if self.elsewhere else "")
+            + f"; files in {self.directory}/"
         ]
         if self.ignored:
             lines.append(ignored_text(self.ignored))
@@ -181,6 +192,55 @@ def run_suite(
     ignored = ignored_results(directory, pending) if resume else ()
     if ignored and progress is not False:
         print(ignored_text(ignored), flush=True)
+    locks = JobLocks(directory)
+    try:
+        return _run_claimed(
+            suite,
+            out,
+            directory,
+            pending,
+            locks,
+            ignored,
+            jobs,
+            backend,
+            resume,
+            ray_address,
+            progress,
+        )
+    finally:
+        locks.release_all()
+
+
+def _run_claimed(
+    suite: Suite,
+    out: str | os.PathLike[str],
+    directory: Path,
+    unfinished: list[Job],
+    locks: JobLocks,
+    ignored: tuple[tuple[str, int], ...],
+    jobs: int,
+    backend: Literal["local", "ray"],
+    resume: bool,
+    ray_address: str | None,
+    progress: bool | None,
+) -> RunSummary:
+    """:func:`run_suite` for the jobs this runner claims (:mod:`leaderboard.locks`)."""
+    pending, elsewhere = [], []
+    for job in unfinished:
+        holder = locks.claim(job.key)
+        if holder is not None:
+            elsewhere.append(holder)
+        elif resume and is_finished(directory, job):  # another runner finished it just now
+            locks.release(job.key)
+        else:
+            pending.append(job)
+    if elsewhere and progress is not False:
+        holders = ", ".join(dict.fromkeys(elsewhere))
+        print(
+            f"  {len(elsewhere)} job{'s' * (len(elsewhere) != 1)} left to another runner on "
+            f"this folder ({holders}): it is running them",
+            flush=True,
+        )
     workers = min(jobs, len(pending)) or 1
     estimate = RunEstimate(
         CostModel.from_folders(_record_folders(Path(out), directory)), pending, workers
@@ -199,6 +259,7 @@ def run_suite(
             ok += 1
         else:
             failed.append((record["key"], str(record.get("error"))))
+        locks.release(record["key"])
         seconds = record.get("seconds")
         estimate.finished(record["key"], seconds)
         eta = format_seconds(estimate.remaining_seconds())
@@ -221,13 +282,14 @@ def run_suite(
         suite.name,
         directory,
         len(suite.jobs),
-        len(suite.jobs) - len(pending),
+        len(suite.jobs) - len(unfinished),
         ok,
         tuple(failed),
         time.perf_counter() - t0,
         tuple(sorted(times, key=lambda item: -item[1])),
         ignored,
         estimate.work_seconds / workers if estimate.work_seconds > 0 else None,
+        len(elsewhere),
     )
 
 
@@ -376,7 +438,10 @@ def _run_local(
     with (
         _thread_env(threads),
         ProcessPoolExecutor(
-            max_workers=workers, mp_context=context, initializer=_init_worker, initargs=(threads,)
+            max_workers=workers,
+            mp_context=context,
+            initializer=_init_worker,
+            initargs=(threads, os.getpid()),
         ) as pool,
     ):
         futures = {
@@ -393,20 +458,34 @@ def _run_local(
             raise
 
 
-def _init_worker(threads: int) -> None:
-    """Worker start: the thread variables, before the job imports NumPy or torch.
+def _init_worker(threads: int, runner_pid: int | None = None) -> None:
+    """Worker start: the thread variables, before the job imports NumPy or torch, and a
+    watch on the runner.
 
     torch takes its intra-op thread count from ``OMP_NUM_THREADS`` when it is imported, so
     the job's torch runs with ``threads`` threads (each record's ``torch_threads`` shows it);
-    a process that already imported torch (a reused Ray worker) is set directly.
+    a process that already imported torch (a reused Ray worker) is set directly. A local
+    worker ends within a second of its runner (``runner_pid``) dying, however it died
+    (``kill -9`` included): a pool's workers otherwise outlive it and run its queue.
     """
     import sys
+    import threading
+
+    if runner_pid is not None:
+        threading.Thread(target=_exit_with, args=(runner_pid,), daemon=True).start()
 
     for var in _THREAD_VARS:
         os.environ[var] = str(threads)
     torch = sys.modules.get("torch")
     if torch is not None:
         torch.set_num_threads(threads)
+
+
+def _exit_with(runner_pid: int) -> None:
+    """End this worker once its parent is no longer ``runner_pid`` (the runner died)."""
+    while os.getppid() == runner_pid:
+        time.sleep(1.0)
+    os._exit(3)
 
 
 def _execute_and_store(job: Job, suite: str, directory: str) -> dict[str, Any]:

@@ -139,6 +139,86 @@ def test_killed_runner_loses_nothing_and_duplicates_nothing(make_suite, tmp_path
     assert len(after) == 3 and all(after[name] == t for name, t in finished.items())
 
 
+def _runner(suite: Path, out: Path) -> subprocess.Popen[bytes]:
+    """``clue-gym leaderboard --suite SUITE --jobs 1`` in its own session, output dropped."""
+    return subprocess.Popen(
+        [sys.executable, "-m", "clue_gym", "leaderboard", "--suite", str(suite), "--jobs", "1"]
+        + ["--out", str(out)],
+        cwd=ROOT,
+        env={**os.environ, "OMP_NUM_THREADS": "1"},
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+
+
+def _wait_for(condition, seconds: float) -> bool:
+    deadline = time.monotonic() + seconds
+    while not condition() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return bool(condition())
+
+
+def _children(pid: int) -> list[int]:
+    """The pids whose parent is ``pid`` (Linux's /proc)."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            found.append(int(stat.parent.name))
+    return found
+
+
+def _group_alive(pgid: int) -> bool:
+    try:
+        os.killpg(pgid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+THREE_JOBS = TWO_JOBS + "  - agent: default-schedule\n    seeds: [1]\n"
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads Linux's /proc")
+def test_workers_end_with_their_runner_and_its_locks_are_recovered(
+    make_suite, tmp_path: Path
+) -> None:
+    suite, out = make_suite("orphans", THREE_JOBS), tmp_path / "results"
+    process = _runner(suite, out)
+    folder = out / "orphans"
+    assert _wait_for(lambda: len(list(folder.glob(".*.lock"))) == 3, 90), "no job claimed"
+    assert _wait_for(lambda: _children(process.pid), 60), "no worker started"
+    os.kill(process.pid, signal.SIGKILL)  # the runner alone: its pool's worker is orphaned
+    process.wait()
+    assert _wait_for(lambda: not _group_alive(process.pid), 10), "a worker outlived its runner"
+    assert list(folder.glob(".*.lock")), "the killed runner's locks are left behind"
+    summary = run_suite(load_suite(str(suite)), out=out, jobs=1, progress=False)
+    assert summary.ok + summary.skipped == 3 and summary.elsewhere == 0  # stale: taken over
+    assert not list(folder.glob(".*.lock")) and len(job_files(folder)) == 3
+
+
+def test_two_runners_on_one_folder_run_each_job_once(make_suite, tmp_path: Path) -> None:
+    suite, out = make_suite("twice", THREE_JOBS), tmp_path / "results"
+    first = _runner(suite, out)
+    folder = out / "twice"
+    try:
+        assert _wait_for(lambda: len(list(folder.glob(".*.lock"))) == 3, 90), "no job claimed"
+        second = run_suite(load_suite(str(suite)), out=out, jobs=1, progress=False)
+        assert second.ok == 0 and second.elsewhere + second.skipped == 3
+        assert second.exit_code == 0 and "left to another runner" in second.text()
+        assert first.wait(timeout=300) == 0
+    finally:
+        if first.poll() is None:
+            os.killpg(first.pid, signal.SIGKILL)
+    records = [json.loads(p.read_text()) for p in job_files(folder)]
+    assert len(records) == 3 and all(r["status"] == "ok" for r in records)
+    assert not list(folder.glob(".*.lock"))
+
+
 def test_failing_job_is_recorded_and_others_continue(make_suite, tmp_path: Path) -> None:
     suite = load_suite(str(make_suite("mixed", "  - agent: default-schedule\n" + BAD_CLUE)))
     summary = run_suite(suite, out=tmp_path, jobs=2, progress=False)
