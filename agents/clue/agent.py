@@ -127,6 +127,13 @@ class CLUEConfig(PlannerFields):
             raise ValueError(f"min_accuracy must be in (0, 1], got {self.min_accuracy}")
         if self.e_star <= 0:
             raise ValueError(f"e_star must be > 0 °C, got {self.e_star}")
+        if self.inducing < 1 or self.finetune_iterations < 0 or self.scratch_iterations < 0:
+            raise ValueError(
+                "inducing must be >= 1, finetune_iterations and scratch_iterations >= 0; got "
+                f"{self.inducing}, {self.finetune_iterations}, {self.scratch_iterations}"
+            )
+        if not self.learning_rate > 0:
+            raise ValueError(f"learning_rate must be > 0, got {self.learning_rate}")
         if self.days < 2:
             raise ValueError(
                 f"days must be >= 2 (threshold translation holds out days), got {self.days}"

@@ -84,6 +84,9 @@ class DEMBRLConfig(PlannerFields):
         if self.days < 1 or self.members < 1:
             raise ValueError(f"days and members must be >= 1, got {self.days}, {self.members}")
         object.__setattr__(self, "hidden", tuple(int(h) for h in self.hidden))
+        if not self.hidden or min(self.hidden) < 1:
+            raise ValueError(f"hidden must hold layer widths >= 1, got {self.hidden}")
+        self.training  # noqa: B018 - TrainingConfig checks its own fields, before any data
 
     @property
     def training(self) -> TrainingConfig:

@@ -32,6 +32,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 import torch
 
+from agents.planning.reward import check_comfort_margin
 from agents.protocol import FALLBACK_NAMES
 from envs.rules import resolve_setpoint_conflicts
 
@@ -78,6 +79,8 @@ class MPPIConfig:
             raise ValueError("temperature and noise_std must be > 0")
         if not 0 < self.gamma <= 1:
             raise ValueError(f"gamma must be in (0, 1], got {self.gamma}")
+        if self.uncertainty_weight < 0:
+            raise ValueError(f"uncertainty_weight must be >= 0, got {self.uncertainty_weight}")
 
 
 @dataclass(frozen=True)
@@ -117,6 +120,9 @@ class PlannerFields:
     every planning agent, like the margin."""
 
     def __post_init__(self) -> None:
+        """Check every planner field now, before an agent collects data or fits a model."""
+        self.mppi  # noqa: B018 - MPPIConfig checks its own fields
+        check_comfort_margin(self.comfort_margin)
         if self.fallback not in FALLBACK_NAMES:
             raise ValueError(f"fallback must be one of {FALLBACK_NAMES}, got {self.fallback!r}")
 

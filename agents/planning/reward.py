@@ -115,6 +115,14 @@ class EffortPowerModel:
         return cls(*(state[k].numpy() for k in ("heating", "cooling", "base")))
 
 
+def check_comfort_margin(margin: float) -> None:
+    """Raise ``ValueError`` unless 0 ≤ ``margin`` < 1 °C (the bands are 3 °C wide)."""
+    if not 0.0 <= margin < 1.0:
+        raise ValueError(
+            f"comfort_margin must be in [0, 1) °C (the bands are 3 °C wide), got {margin}"
+        )
+
+
 @dataclass(frozen=True)
 class PlanningReward:
     """Builds the per-decision reward function of the planner.
@@ -130,10 +138,7 @@ class PlanningReward:
     margin: float = 0.0
 
     def __post_init__(self) -> None:
-        if not 0.0 <= self.margin < 1.0:
-            raise ValueError(
-                f"comfort margin must be in [0, 1) °C (the bands are 3 °C wide), got {self.margin}"
-            )
+        check_comfort_margin(self.margin)
 
     def for_decision(self, month: int, occupants: np.ndarray, device: torch.device):
         """The reward function over a horizon.

@@ -95,6 +95,8 @@ def test_evaluate_writes_outputs(tmp_path: Path) -> None:
         (["--tolerance", "inf"], "--tolerance must be a finite number of kelvin >= 0"),
         (["--tolerance", "-1"], "--tolerance must be a finite number of kelvin >= 0"),
         (["--episodes", "0"], "--episodes must be >= 1"),
+        (["--agent", "clue", "-O", "samples=-5"], "samples and horizon must be >= 1"),
+        (["--agent", "de-mbrl", "-O", "epochs=0"], "epochs and batch_size must be >= 1"),
     ],
 )
 def test_usage_errors_name_the_fix(

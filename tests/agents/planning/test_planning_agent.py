@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import logging
+import re
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +16,7 @@ import agents
 from agents.clue.agent import CLUEAgent, CLUEConfig
 from agents.data import collect
 from agents.de_mbrl.agent import DEMBRLAgent, DEMBRLConfig
-from agents.oracle import OracleMPC
+from agents.oracle import OracleConfig, OracleMPC
 from agents.planning.agent import PlanningAgent
 from agents.planning.mppi import MPPIConfig
 from agents.planning.reward import EffortPowerModel
@@ -194,3 +195,39 @@ def test_a_bad_shared_reading_or_a_shared_action_falls_back_whole(data) -> None:
     expected = shared.fallback.predict(obs)[0]
     np.testing.assert_array_equal(shared.predict(obs)[0], expected)
     assert shared.last_decision["fallback_reason"] == "sensor"
+
+
+BAD_PLANNER_OPTIONS = [
+    ({"samples": -5}, "samples and horizon must be >= 1"),
+    ({"horizon": 0}, "samples and horizon must be >= 1"),
+    ({"temperature": 0.0}, "temperature and noise_std must be > 0"),
+    ({"noise_std": -1.0}, "temperature and noise_std must be > 0"),
+    ({"gamma": 1.5}, "gamma must be in (0, 1]"),
+    ({"uncertainty_weight": -1.0}, "uncertainty_weight must be >= 0"),
+    ({"comfort_margin": 2.0}, "comfort_margin must be in [0, 1)"),
+    ({"fallback": "off"}, "fallback must be one of"),
+]
+
+
+@pytest.mark.parametrize(("options", "message"), BAD_PLANNER_OPTIONS)
+@pytest.mark.parametrize("config", [CLUEConfig, DEMBRLConfig, OracleConfig])
+def test_bad_planner_options_fail_when_the_config_is_made(config, options, message) -> None:
+    # the config, not the planner built after minutes of data collection, refuses them
+    with pytest.raises(ValueError, match=re.escape(message)):
+        config(**options)
+
+
+@pytest.mark.parametrize(
+    ("config", "options", "message"),
+    [
+        (CLUEConfig, {"inducing": 0}, "inducing must be >= 1"),
+        (CLUEConfig, {"finetune_iterations": -1}, "finetune_iterations"),
+        (CLUEConfig, {"learning_rate": 0.0}, "learning_rate must be > 0"),
+        (DEMBRLConfig, {"hidden": ()}, "hidden must hold layer widths"),
+        (DEMBRLConfig, {"epochs": 0}, "epochs and batch_size must be >= 1"),
+        (DEMBRLConfig, {"weight_decay": -1.0}, "weight_decay >= 0"),
+    ],
+)
+def test_bad_model_options_fail_when_the_config_is_made(config, options, message) -> None:
+    with pytest.raises(ValueError, match=re.escape(message)):
+        config(**options)
