@@ -41,6 +41,25 @@ class ObsNormalizer:
                 f"mean and var must be (obs_dim,) of one shape, got "
                 f"{self.mean.shape} and {self.var.shape}"
             )
+        # statistics a training run cannot produce would act wrongly without a word (a NaN
+        # mean maps every reading to the running mean; a negative variance to NaN)
+        bad = [
+            name
+            for name, ok in (
+                ("mean", np.isfinite(self.mean).all()),
+                ("var", np.isfinite(self.var).all() and (self.var >= 0).all()),
+                ("count", np.isfinite(self.count) and self.count > 0),
+                ("clip_obs", np.isfinite(self.clip_obs) and self.clip_obs > 0),
+                ("epsilon", np.isfinite(self.epsilon) and self.epsilon > 0),
+            )
+            if not ok
+        ]
+        if bad:
+            raise ValueError(
+                f"observation statistics {', '.join(bad)} not as a training run writes them "
+                "(finite; var >= 0; count, clip_obs, epsilon > 0): the file is damaged or "
+                "edited, export it again from its run"
+            )
 
     @property
     def obs_dim(self) -> int:

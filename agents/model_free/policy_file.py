@@ -68,7 +68,8 @@ __all__ = ["FORMAT", "export_policy", "load_policy", "main"]
 FORMAT = "clue-gym/sb3-policy/1"
 EXPORT_HINT = (
     "export one from its agent.zip with `python -m agents.model_free.policy_file "
-    "--model AGENT_ZIP_OR_RUN_FOLDER --out NAME.npz`"
+    "--model AGENT_ZIP_OR_RUN_FOLDER --allow-pickle --out NAME.npz` (an agent file you "
+    "trust)"
 )
 NORMALIZER_FIELDS = tuple(f.name for f in dataclasses.fields(ObsNormalizer))
 SPACE_MEMBERS = ("observation_space.low", "observation_space.high")
@@ -335,6 +336,11 @@ def _policy(arrays: Mapping[str, Any], meta: Mapping[str, Any], file: Path, devi
             f"normalizer.*, observation_space.*, policy.*); {EXPORT_HINT}"
         )
     low, high = (np.asarray(arrays[name], dtype=np.float32) for name in SPACE_MEMBERS)
+    if np.isnan(low).any() or np.isnan(high).any() or (low > high).any():
+        raise AgentFileError(
+            f"{file}: its observation space bounds are NaN or have low > high; the file is "
+            f"damaged or edited; re-export it: {EXPORT_HINT}"
+        )
     action_space = spaces.Box(-1.0, 1.0, (meta["action_dim"],), dtype=np.float32)
     try:
         kwargs = {**spec["kwargs"], "activation_fn": _activation(spec["kwargs"])}
@@ -377,6 +383,17 @@ def _load_parameters(policy: Any, arrays: Mapping[str, Any], algo: str, file: Pa
         for k, v in saved.items()
         if k in state and tuple(np.shape(v)) != tuple(state[k].shape)
     }
+    not_finite = sorted(
+        f"policy.{k}"
+        for k, v in saved.items()
+        if np.asarray(v).dtype.kind not in "fiub" or not np.isfinite(np.asarray(v)).all()
+    )
+    if not_finite:
+        raise AgentFileError(
+            f"{file}: parameters that are not finite numbers ({', '.join(not_finite[:3])}"
+            f"{', ...' if len(not_finite) > 3 else ''}): the file is damaged or edited; "
+            f"re-export it: {EXPORT_HINT}"
+        )
     if unexpected or missing or wrong:
         problems = [
             f"unexpected parameters {unexpected}" if unexpected else "",

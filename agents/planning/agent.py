@@ -356,6 +356,9 @@ class PlanningAgent:
             )
         batch = np.atleast_2d(obs)
         n = len(batch)
+        if n == 0:  # a vector env with no live rows: nothing to decide, nothing to learn
+            empty = np.zeros((0, self.mppi.horizon, self.action_dim), np.float32)
+            return np.zeros((0, self.action_dim), np.float32), (empty,)
         starts = (
             np.ones(n, bool)
             if state is None or episode_start is None

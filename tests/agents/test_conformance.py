@@ -140,3 +140,8 @@ def test_save_load_round_trip(case: Case, tmp_path) -> None:
     agent.save(path)
     loaded = type(agent).load(path)
     np.testing.assert_array_equal(case.batch(), loaded.predict(observations, deterministic=True)[0])
+
+
+def test_an_empty_batch_gives_an_empty_batch(case: Case) -> None:
+    action, _ = case.agent.predict(case.observations[:0], deterministic=True)
+    assert action.shape == (0, action_dim(case.env)) and action.dtype == np.float32

@@ -198,6 +198,27 @@ def test_mismatched_shapes_and_keys(ppo_file, tmp_path) -> None:
         load_policy(_write(tmp_path / "f.npz", members, policy=odd))
 
 
+@pytest.mark.parametrize(
+    ("member", "edit", "message"),
+    [
+        ("normalizer.mean", lambda a: np.where(np.arange(a.size) == 3, np.nan, a), "mean"),
+        ("normalizer.var", lambda a: -a, "var"),
+        ("normalizer.count", lambda a: np.array(0.0), "count"),
+        ("normalizer.clip_obs", lambda a: np.array(np.inf), "clip_obs"),
+        ("policy.value_net.weight", lambda a: a * np.nan, "not finite numbers"),
+        ("observation_space.low", lambda a: a + np.inf, "low > high"),
+    ],
+)
+def test_statistics_and_parameters_that_no_training_writes(
+    ppo_file, tmp_path, member, edit, message
+) -> None:
+    members = _members(ppo_file)
+    edited = {**members, member: edit(np.asarray(members[member]))}
+    with pytest.raises(AgentFileError, match=message) as error:
+        load_policy(_write(tmp_path / "bad.npz", edited))
+    assert "re-export" in str(error.value) or "export it again" in str(error.value)
+
+
 def test_sac_file_without_its_actor(trained, tmp_path) -> None:
     export_policy(trained("sac").agent, tmp_path / "sac.npz")
     members = _members(tmp_path / "sac.npz")
