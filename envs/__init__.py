@@ -14,7 +14,15 @@ contents: :data:`ENV_IDS`, :data:`CITY_OF_ID`). ``envs`` imports none of ``agent
 """
 
 from envs.building import DEFAULT_BUILDING, Building, load_building
-from envs.faults import FAULT_KINDS, SensorFault, SensorFaults
+from envs.faults import (
+    ACTUATOR_FAULT_KINDS,
+    FAULT_KINDS,
+    FAULT_SENSORS,
+    ActuatorFault,
+    ActuatorFaults,
+    SensorFault,
+    SensorFaults,
+)
 from envs.fingerprint import WorldFingerprint, world_fingerprint
 from envs.five_zone_env import FiveZoneEnv, parse_period
 from envs.layout import (
@@ -45,7 +53,9 @@ __all__ = [
     "DEFAULT_BUILDING",
     "DEFAULT_FORECAST_STEPS",
     "ENV_IDS",
+    "ACTUATOR_FAULT_KINDS",
     "FAULT_KINDS",
+    "FAULT_SENSORS",
     "FORECAST_VARIABLES",
     "N_ZONES",
     "PERIODS",
@@ -57,6 +67,8 @@ __all__ = [
     "Building",
     "FiveZoneEnv",
     "ObservationLayout",
+    "ActuatorFault",
+    "ActuatorFaults",
     "SensorFault",
     "SensorFaults",
     "WorldFingerprint",

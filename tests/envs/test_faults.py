@@ -6,7 +6,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from envs import FiveZoneEnv, SensorFault, SensorFaults, observation_layout
+from envs import (
+    ActuatorFault,
+    ActuatorFaults,
+    FiveZoneEnv,
+    SensorFault,
+    SensorFaults,
+    observation_layout,
+)
 from envs.rules import STEP_HOURS
 
 STEPS = 12
@@ -141,3 +148,75 @@ def test_bad_descriptions_are_one_line_value_errors(kwargs, message) -> None:
 def test_a_list_of_something_else_is_a_type_error() -> None:
     with pytest.raises(TypeError, match="faults must be SensorFault descriptions"):
         SensorFaults(_env(), [("stuck", 2)])  # type: ignore[list-item]
+
+
+@pytest.mark.parametrize(
+    ("fault", "elements"),
+    [
+        (SensorFault("constant", 3, 2, 6, 5.0, sensor="occupancy"), ["occupancy_3"]),
+        (
+            SensorFault("dropout", None, 4, sensor="weather"),
+            ["outdoor_temperature", "outdoor_humidity", "wind_speed", "solar_radiation"],
+        ),
+        (
+            SensorFault("bias", None, 0, None, 2.5, sensor="outdoor_temperature"),
+            ["outdoor_temperature"],
+        ),
+        (
+            SensorFault("noise", None, 1, None, 3.0, sensor="forecast_outdoor_temperature"),
+            [n for n in LAYOUT.names if n.startswith("forecast_outdoor_temperature_")],
+        ),
+    ],
+)
+def test_building_sensors_fail_only_where_described(clean, fault, elements) -> None:
+    seen, true, infos, rewards = _run(SensorFaults(_env(), [fault]))
+    _, clean_true, _, clean_rewards = clean
+    np.testing.assert_array_equal(true, clean_true)  # the world is untouched
+    assert rewards == clean_rewards
+    index = [LAYOUT.index(n) for n in elements]
+    other = np.setdiff1d(np.arange(LAYOUT.dim), index)
+    np.testing.assert_array_equal(seen[:, other], clean_true[:, other])
+    window = [fault.active(t) for t in range(STEPS + 1)]
+    changed = ~np.isclose(seen[:, index], clean_true[:, index], equal_nan=False).all(axis=1)
+    assert changed[window].all() and not changed[~np.array(window)].any()
+    if fault.kind == "constant":
+        assert (seen[window][:, index] == 5.0).all()  # reads people in an empty zone
+
+
+def test_actuator_faults_change_what_the_building_runs() -> None:
+    ignore = ActuatorFault("ignore", zone=2, start=3, duration=4)
+    clamp = ActuatorFault("clamp", zone=4, start=0, low=18.0, high=20.0)
+    env = ActuatorFaults(_env(), [ignore, clamp])
+    env.reset(seed=0)
+    for t, action in enumerate(ACTIONS):
+        _, _, _, _, info = env.step(action)
+        np.testing.assert_array_equal(info["commanded_action"], action)
+        expected = action.copy()
+        expected[[3, 8]] = np.clip(action[[3, 8]], 18.0, 20.0)
+        if ignore.active(t):
+            expected[[1, 6]] = ACTIONS[2][[1, 6]]  # held at what ran before the fault
+        assert info["active_actuator_faults"] == ((0, 1) if ignore.active(t) else (1,))
+        # the building ran the faulty setpoints (its info is the truth)
+        np.testing.assert_allclose(info["heating_setpoint"], expected[:5])
+        np.testing.assert_allclose(info["cooling_setpoint"], expected[5:])
+    with pytest.raises(ValueError, match="shared_setpoints=False"):
+        ActuatorFaults(FiveZoneEnv("Pittsburgh", period=("04-10", 1), shared_setpoints=True), [])
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda: SensorFault("dropout", 2, sensor="weather"), "leave zone None"),
+        (lambda: SensorFault("bias", None, magnitude=1.0, sensor="weather"), "takes the kinds"),
+        (lambda: SensorFault("stuck", None, sensor="occupancy"), "zone must be an integer"),
+        (lambda: SensorFault("stuck", 1, sensor="thermostat"), "sensor must be one of"),
+        (lambda: ActuatorFault("stick", 1), "kind must be one of"),
+        (lambda: ActuatorFault("clamp", 1, low=22.0, high=20.0), "low <= high"),
+        (lambda: ActuatorFault("clamp", 1, low=float("nan"), high=20.0), "low <= high"),
+        (lambda: ActuatorFault("ignore", 1, low=18.0), "takes no low/high"),
+        (lambda: ActuatorFault("ignore", 6), "zone must be an integer 1..5"),
+    ],
+)
+def test_bad_fault_descriptions_name_the_fix(make, message) -> None:
+    with pytest.raises(ValueError, match=message):
+        make()
