@@ -9,9 +9,11 @@ BLAS threads are left as they are.
 
 from __future__ import annotations
 
+import json
 import sys
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -42,6 +44,67 @@ def pytest_runtest_setup(item: pytest.Item) -> None:
     _one_torch_thread()
 
 
+# -- the bad inputs the tests try --------------------------------------------------------------
+# Every ``with pytest.raises(...)`` that catches its exception and every usage error (exit 2)
+# of ``clue_gym_main`` is a bad input the suite tries; the summary prints how many, and how many
+# of their messages are not one line (the project's rule: one line naming the problem and fix).
+_BAD_INPUTS: dict[str, Any] = {"tried": 0, "multi_line": []}
+_real_raises = pytest.raises
+
+
+def _record_bad_input(message: str, where: str) -> None:
+    _BAD_INPUTS["tried"] += 1
+    if "\n" in message.strip():
+        _BAD_INPUTS["multi_line"].append(where)
+
+
+class _CountedRaises:
+    def __init__(self, context: Any) -> None:
+        self.context = context
+
+    def __enter__(self) -> Any:
+        return self.context.__enter__()
+
+    def __exit__(self, kind: Any, error: Any, tb: Any) -> Any:
+        caught = self.context.__exit__(kind, error, tb)
+        if caught and error is not None:
+            _record_bad_input(str(error), type(error).__name__)
+        return caught
+
+
+def _counting_raises(expected: Any, *args: Any, **kwargs: Any) -> Any:
+    if args:  # the call form, pytest.raises(E, func, ...): not counted
+        return _real_raises(expected, *args, **kwargs)
+    return _CountedRaises(_real_raises(expected, **kwargs))
+
+
+pytest.raises = _counting_raises  # type: ignore[assignment]
+
+
+def pytest_sessionfinish(session: pytest.Session) -> None:
+    workeroutput = getattr(session.config, "workeroutput", None)
+    if workeroutput is not None:  # an xdist worker: hand the counts to the controller
+        workeroutput["bad_inputs"] = json.dumps(_BAD_INPUTS)
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_testnodedown(node: Any, error: Any) -> None:
+    counts = json.loads(getattr(node, "workeroutput", {}).get("bad_inputs", "null") or "null")
+    if counts:
+        _BAD_INPUTS["tried"] += counts["tried"]
+        _BAD_INPUTS["multi_line"] += counts["multi_line"]
+
+
+def pytest_terminal_summary(terminalreporter: Any) -> None:
+    tried, multi = _BAD_INPUTS["tried"], _BAD_INPUTS["multi_line"]
+    if tried:
+        terminalreporter.write_line(
+            f"bad inputs tried: {tried}, each refused with the error its test expects; "
+            f"{len(multi)} of the messages span more than one line"
+            + (f" ({', '.join(sorted(set(multi)))})" if multi else "")
+        )
+
+
 @pytest.fixture
 def clue_gym_main(capsys: pytest.CaptureFixture[str]) -> Callable[..., tuple[int, str, str]]:
     """``clue_gym_main(*args)``: ``clue-gym ARGS`` through ``main`` here, as
@@ -54,6 +117,8 @@ def clue_gym_main(capsys: pytest.CaptureFixture[str]) -> Callable[..., tuple[int
         except SystemExit as exit_:
             code = exit_.code if isinstance(exit_.code, int) else 1
         out, err = capsys.readouterr()
+        if code == 2:  # a usage error: the last line is the message
+            _record_bad_input(err.strip().splitlines()[-1] if err.strip() else "", "usage")
         return code, out, err
 
     return run
