@@ -109,6 +109,16 @@ class QuickArgs:
         _check_run_args(self.tolerance, 1)
 
 
+def _env_options(ns: argparse.Namespace) -> Any:
+    """The env options of the command line (a bad one is a usage error)."""
+    from clue_gym.harness import EnvOptions
+
+    try:
+        return dataclass_from_args(EnvOptions, ns)
+    except ValueError as error:
+        raise UsageError(str(error)) from None
+
+
 def _check_run_args(tolerance: float, episodes: int) -> None:
     """The run options checked before any work (a usage error names the fix)."""
     try:
@@ -228,11 +238,11 @@ def _add_evaluate(parser: argparse.ArgumentParser) -> None:
 
 def _run_evaluate(ns: argparse.Namespace) -> int:
     from clue_gym.agents_registry import UnknownAgentError, agent_spec
-    from clue_gym.harness import EnvOptions, evaluate, parse_period
+    from clue_gym.harness import evaluate, parse_period
     from clue_gym.registration import ENV_IDS
 
     args = dataclass_from_args(EvaluateArgs, ns)
-    env_options = dataclass_from_args(EnvOptions, ns)
+    env_options = _env_options(ns)
     try:
         spec = agent_spec(args.agent)
         if args.env not in ENV_IDS:
@@ -333,7 +343,6 @@ def _add_train(parser: argparse.ArgumentParser) -> None:
 def _run_train(ns: argparse.Namespace) -> int:
     from agents.model_free.hyperparams import HyperparamsError
     from agents.model_free.train import TrainConfig, start_days, train
-    from clue_gym.harness import EnvOptions
     from clue_gym.registration import ENV_IDS
 
     try:
@@ -347,7 +356,9 @@ def _run_train(ns: argparse.Namespace) -> int:
     except ValueError as error:
         raise UsageError(str(error)) from None
     args = dataclass_from_args(TrainArgs, ns)
-    env_options = dataclass_from_args(EnvOptions, ns)
+    env_options = _env_options(ns)
+    if env_options.faults is not None:
+        raise UsageError("--faults applies to evaluate (a fault scenario to test an agent in)")
     try:
         result = train(config, env_options.to_kwargs())
     except HyperparamsError as error:

@@ -61,10 +61,23 @@ class EnvOptions:
     """Days simulated under the default schedule before the period, to settle the state."""
     holidays: tuple[str, ...] = ()
     """Extra holidays as "MM-DD"; they follow the weekend/holiday thermostat schedule."""
+    faults: str | None = None
+    """A fault scenario of envs.faults.FAULT_SCENARIOS (e.g. temperature-stuck) wrapped around
+    the env: sensors or a thermostat fail from the second day's 08:00."""
+
+    def __post_init__(self) -> None:
+        from envs.faults import FAULT_SCENARIOS
+
+        if self.faults is not None and self.faults not in FAULT_SCENARIOS:
+            raise ValueError(
+                f"unknown fault scenario {self.faults!r}; known: {', '.join(FAULT_SCENARIOS)}"
+            )
 
     def to_kwargs(self) -> dict[str, Any]:
-        """The ``gymnasium.make`` keywords."""
-        return dataclasses.asdict(self)
+        """The ``gymnasium.make`` keywords (the fault scenario is a wrapper, not one)."""
+        kwargs = dataclasses.asdict(self)
+        kwargs.pop("faults")
+        return kwargs
 
 
 def parse_period(text: str | Period) -> Period:
@@ -149,6 +162,8 @@ def evaluate(
         config = _run_config(
             env, base, agent_name, config_dict, seed, episodes, tolerance, baseline
         )
+        if env_options.faults is not None:
+            config["faults"] = env_options.faults
         result = EvalResult(
             run_name=run_name(config["env_id"], agent_name, config["period"], seed),
             config=config,
@@ -340,7 +355,12 @@ def _resolve_env(
                 f"(`clue-gym envs` lists them)"
             )
         period = parse_period("jan" if period is None else period)
-        return gym.make(env_or_id, period=period, **env_options.to_kwargs()), True
+        env = gym.make(env_or_id, period=period, **env_options.to_kwargs())
+        if env_options.faults is not None:
+            from envs.faults import with_faults
+
+            env = with_faults(env, env_options.faults)
+        return env, True
     if period is not None or env_options != EnvOptions():
         raise ValueError(
             "period and env_options apply only to an env id; an env instance "

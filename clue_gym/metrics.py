@@ -76,6 +76,7 @@ __all__ = [
     "compare",
     "check_tolerance",
     "compute_metrics",
+    "fault_detection_hours",
     "metrics_from_dict",
 ]
 
@@ -104,6 +105,32 @@ def check_tolerance(tolerance: float) -> float:
             f"{DEFAULT_TOLERANCE_K}), got {tolerance!r}"
         )
     return value
+
+
+def fault_detection_hours(
+    log: pd.DataFrame, start: int, zone: int | None, step_hours: float
+) -> float:
+    """Hours from a fault's first faulty step ``start`` to the first decision that reacts to
+    it: the zone distrusted (``decision_distrusted_<zone>``) or a fallback for a bad reading
+    (``decision_fallback_reason`` ``sensor`` or ``observation``); NaN if no decision does, or
+    the agent reports no such columns (rule-based and model-free agents).
+
+    Args:
+        log: one episode's per-step log (row t: the decision on observation t).
+        start: the first faulty observation's step.
+        zone: the faulty zone (1..5), or None for a building-wide sensor.
+        step_hours: Δt.
+    """
+    after = log.iloc[start:]
+    reacted = pd.Series(False, index=after.index)
+    column = f"decision_distrusted_{zone}"
+    if zone is not None and column in after:
+        reacted |= after[column].astype(bool)
+    if "decision_fallback_reason" in after:
+        reacted |= after["decision_fallback_reason"].astype(str).isin(("sensor", "observation"))
+    if not reacted.any():
+        return math.nan
+    return float(int(np.argmax(reacted.to_numpy())) * step_hours)
 
 
 DEFAULT_FLAG_E_STAR = 0.5

@@ -77,11 +77,14 @@ from envs.unwrap import unwrap_five_zone
 __all__ = [
     "ACTUATOR_FAULT_KINDS",
     "FAULT_KINDS",
+    "FAULT_SCENARIOS",
     "FAULT_SENSORS",
     "ActuatorFault",
     "ActuatorFaults",
     "SensorFault",
     "SensorFaults",
+    "scenario_onset",
+    "with_faults",
 ]
 
 #: The sensor fault kinds, and whether each takes a magnitude.
@@ -400,3 +403,61 @@ class ActuatorFaults(gym.Wrapper):
         info["commanded_action"] = commanded
         info["active_actuator_faults"] = tuple(active)
         return obs, reward, terminated, truncated, info
+
+
+# -- named scenarios -------------------------------------------------------------------------
+#: The step a scenario's fault starts: 08:00 of the episode's second day, the morning a
+#: controller must warm or cool a zone for its occupants.
+SCENARIO_START = 96 + 32
+#: The zone a zone fault hits (the core zone: no exterior wall, so it drifts least by itself).
+SCENARIO_ZONE = 5
+
+FAULT_SCENARIOS: dict[str, tuple[SensorFault | ActuatorFault, ...]] = {
+    "temperature-stuck": (SensorFault("stuck", SCENARIO_ZONE, SCENARIO_START),),
+    "temperature-drift": (SensorFault("drift", SCENARIO_ZONE, SCENARIO_START, None, 1.0),),
+    "temperature-bias": (SensorFault("bias", SCENARIO_ZONE, SCENARIO_START, None, 3.0),),
+    "temperature-noise": (SensorFault("noise", SCENARIO_ZONE, SCENARIO_START, None, 1.0),),
+    "temperature-dropout": (SensorFault("dropout", SCENARIO_ZONE, SCENARIO_START, 96),),
+    "occupancy-empty": (
+        SensorFault("constant", SCENARIO_ZONE, SCENARIO_START, None, 0.0, "occupancy"),
+    ),
+    "weather-station-down": (SensorFault("dropout", None, SCENARIO_START, 96, 0.0, "weather"),),
+    "forecast-bias": (
+        SensorFault("bias", None, SCENARIO_START, None, 5.0, "forecast_outdoor_temperature"),
+    ),
+    "thermostat-ignores": (ActuatorFault("ignore", SCENARIO_ZONE, SCENARIO_START),),
+    "thermostat-clamped": (
+        ActuatorFault("clamp", SCENARIO_ZONE, SCENARIO_START, None, 18.0, 22.0),
+    ),
+}
+"""The fault scenarios of the ``faults`` suite by name: each starts at :data:`SCENARIO_START`
+(the second day's 08:00) and hits zone :data:`SCENARIO_ZONE` where it is a zone's: a stuck,
+1 °C/h drifting, +3 °C biased, 1 °C noisy or (for a day) dropped temperature sensor; an
+occupancy sensor that reads the zone empty; the weather station down for a day; a forecast
+5 °C too warm; a thermostat that ignores new setpoints or clamps them into 18–22 °C."""
+
+
+def with_faults(env: gym.Env, scenario: str) -> gym.Env:
+    """``env`` with the faults of the scenario named ``scenario`` (:data:`FAULT_SCENARIOS`).
+
+    Raises:
+        ValueError: an unknown name (the message lists the scenarios).
+    """
+    if scenario not in FAULT_SCENARIOS:
+        raise ValueError(
+            f"unknown fault scenario {scenario!r}; known: {', '.join(FAULT_SCENARIOS)}"
+        )
+    faults = FAULT_SCENARIOS[scenario]
+    sensors = [f for f in faults if isinstance(f, SensorFault)]
+    actuators = [f for f in faults if isinstance(f, ActuatorFault)]
+    if actuators:
+        env = ActuatorFaults(env, actuators)
+    if sensors:
+        env = SensorFaults(env, sensors)
+    return env
+
+
+def scenario_onset(scenario: str) -> tuple[int, int | None]:
+    """``(first faulty step, zone or None)`` of the scenario named ``scenario``."""
+    fault = FAULT_SCENARIOS[scenario][0]
+    return fault.start, fault.zone

@@ -128,10 +128,12 @@ def check_one_world(records: Iterable[Mapping[str, Any]]) -> dict[str, dict[str,
     return worlds
 
 
-def episode_frame(records: Iterable[Mapping[str, Any]]) -> pd.DataFrame:
+def episode_frame(records: Iterable[Mapping[str, Any]], with_faults: bool = False) -> pd.DataFrame:
     """One row per successful episode record: ``key, label, agent, city, period, seed,
-    env_id, world, world_digest, in_sweep, sweep_keys`` (the swept fields, comma-joined) and the
-    metrics and comparison fields.
+    env_id, world, world_digest, in_sweep, sweep_keys`` (the swept fields, comma-joined),
+    ``faults`` (the fault scenario, "" for none) and the metrics and comparison fields.
+    Episodes run with a fault scenario are left out unless ``with_faults`` (they belong to the
+    safety table, :mod:`leaderboard.safety`, not beside the fault-free ones).
 
     Raises:
         MixedWorldsError: the records are not of one world (:func:`check_one_world`).
@@ -145,6 +147,8 @@ def episode_frame(records: Iterable[Mapping[str, Any]]) -> pd.DataFrame:
         job = record.get("job", {})
         if record.get("status") != "ok" or job.get("kind") != "episode":
             continue
+        if job.get("faults") and not with_faults:
+            continue
         row = {
             "key": record["key"],
             "label": record.get("label") or job["agent"],
@@ -157,6 +161,7 @@ def episode_frame(records: Iterable[Mapping[str, Any]]) -> pd.DataFrame:
             "world_digest": record["world"]["digest"],
             "in_sweep": bool(record.get("sweep")),
             "sweep_keys": ",".join(sorted(record.get("sweep") or {})),
+            "faults": job.get("faults") or "",
         }
         row.update(record.get("metrics") or {})
         row.update(record.get("comparison") or {})

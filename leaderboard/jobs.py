@@ -240,7 +240,9 @@ def is_finished(directory: str | os.PathLike[str], job: Job) -> bool:
 
 
 def _episode(job: Job) -> tuple[dict[str, Any], bytes]:
-    from clue_gym.harness import evaluate, parse_period
+    from clue_gym.harness import EnvOptions, evaluate, parse_period
+    from clue_gym.metrics import fault_detection_hours
+    from envs.faults import scenario_onset
 
     result = evaluate(
         job.agent,
@@ -248,15 +250,24 @@ def _episode(job: Job) -> tuple[dict[str, Any], bytes]:
         period=parse_period(job.period),
         seed=job.seed,
         episodes=job.episodes,
+        env_options=EnvOptions(faults=job.faults),
         agent_config=job.config(),
         tolerance=job.tolerance,
         baseline=job.baseline,
         progress=False,
     )
+    metrics: dict[str, Any] = dict(result.metrics.to_dict())
+    if job.faults is not None:  # the first episode's (each starts the fault the same way)
+        first = result.log[result.log["episode"] == result.log["episode"].min()]
+        start, zone = scenario_onset(job.faults)
+        hours = fault_detection_hours(
+            first.reset_index(drop=True), start, zone, float(result.config["step_hours"])
+        )
+        metrics["fault_detection_h"] = None if math.isnan(hours) else hours
     payload = {
         "run_name": result.run_name,
         "config": dict(result.config),
-        "metrics": result.metrics.to_dict(),
+        "metrics": metrics,
         "baseline": result.baseline.to_dict() if result.baseline else None,
         "comparison": result.comparison.to_dict() if result.comparison else None,
     }

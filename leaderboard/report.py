@@ -54,6 +54,15 @@ def write_report(suite: Suite, directory: str | Path) -> list[Path]:
             table.to_csv(folder / f"{name}.csv", index=False)
             (folder / f"{name}.md").write_text(table_markdown(table, kind))
             written += [folder / f"{name}.csv", folder / f"{name}.md"]
+    from leaderboard.safety import safety_frame, safety_markdown
+
+    safety, unpaired = safety_frame(records)
+    if not safety.empty:
+        safety.to_csv(folder / "safety.csv", index=False)
+        (folder / "safety.md").write_text(
+            f"# Safety table: suite {suite.name}\n\n" + safety_markdown(safety, unpaired)
+        )
+        written += [folder / "safety.csv", folder / "safety.md"]
     written += _figures(records, folder)
     return written
 

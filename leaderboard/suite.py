@@ -73,7 +73,7 @@ SELECT_FIELDS = ("label", "agent", "kind", "city", "period", "seed", "sweep")
 THRESHOLD_AGENTS = ("clue", "clue-no-cb")
 
 _TOP_KEYS = ("name", "description", "defaults", "entries")
-_DEFAULT_KEYS = ("cities", "periods", "seeds", "episodes", "baseline", "tolerance")
+_DEFAULT_KEYS = ("cities", "periods", "seeds", "episodes", "baseline", "tolerance", "faults")
 _ENTRY_KEYS = ("kind", "agent", "label", "options", "sweep", *_DEFAULT_KEYS)
 _BUILTIN_DEFAULTS: dict[str, Any] = {
     "cities": ["Pittsburgh", "Tucson", "NewYork"],
@@ -82,6 +82,7 @@ _BUILTIN_DEFAULTS: dict[str, Any] = {
     "episodes": 1,
     "baseline": True,
     "tolerance": DEFAULT_TOLERANCE_K,
+    "faults": [None],
 }
 _MONTHS = ("jan", "feb", "mar", "apr", "may", "jun", "jul", "aug", "sep", "oct", "nov", "dec")
 
@@ -114,6 +115,8 @@ class Job:
         episodes: episodes per evaluation.
         baseline: run the DefaultSchedule for the ``*_vs_default`` comparison.
         tolerance: comfort tolerance, K.
+        faults: the fault scenario the env runs with (:data:`envs.faults.FAULT_SCENARIOS`;
+            None: none, and then not part of the spec, so fault-free keys are unchanged).
     """
 
     kind: JobKind
@@ -127,6 +130,7 @@ class Job:
     episodes: int = 1
     baseline: bool = True
     tolerance: float = DEFAULT_TOLERANCE_K
+    faults: str | None = None
 
     @property
     def city(self) -> str:
@@ -140,6 +144,8 @@ class Job:
         out = dataclasses.asdict(self)
         out.pop("label")
         out.pop("sweep")
+        if out["faults"] is None:
+            out.pop("faults")
         out["options"] = {k: jsonable(v) for k, v in self.options}
         return out
 
@@ -341,11 +347,12 @@ def _expand(entry: Any, defaults: Mapping[str, Any], where: str, room: int) -> l
     env_ids = [_env_id(c, where) for c in _as_list(values["cities"], "cities", where)]
     periods = [_period(p, kind, where) for p in _as_list(values["periods"], "periods", where)]
     seeds = [_int(s, "seeds", where) for s in _as_list(values["seeds"], "seeds", where)]
+    scenarios = [_scenario(f, where) for f in _as_list(values["faults"], "faults", where)]
     options = entry.get("options") or {}
     _check_mapping(options, "options", where)
     sweep = entry.get("sweep") or {}
     _check_mapping(sweep, "sweep", where)
-    count = len(env_ids) * len(periods) * len(seeds)
+    count = len(env_ids) * len(periods) * len(seeds) * len(scenarios)
     for k, v in sweep.items():
         count *= len(_as_list(v, f"sweep.{k}", where))
     if count > room:
@@ -366,7 +373,7 @@ def _expand(entry: Any, defaults: Mapping[str, Any], where: str, room: int) -> l
         typed = _typed_options(kind, agent, {**options, **point}, where)
         suffix = " ".join(f"{k}={v}" for k, v in point.items())
         label = f"{base_label} {suffix}".strip()
-        for env_id, period, seed in itertools.product(env_ids, periods, seeds):
+        for env_id, period, seed, scenario in itertools.product(env_ids, periods, seeds, scenarios):
             job = Job(
                 kind,
                 agent,
@@ -379,6 +386,7 @@ def _expand(entry: Any, defaults: Mapping[str, Any], where: str, room: int) -> l
                 _int(values["episodes"], "episodes", where),
                 _bool(values["baseline"], "baseline", where),
                 _tolerance(values["tolerance"], where),
+                scenario,
             )
             try:
                 job.config()
@@ -504,6 +512,17 @@ def _float(value: Any, what: str, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise SuiteError(f"{where}: '{what}' takes a number, got {value!r}")
     return float(value)
+
+
+def _scenario(value: Any, where: str) -> str | None:
+    from envs.faults import FAULT_SCENARIOS
+
+    if value is None or value in FAULT_SCENARIOS:
+        return value
+    raise SuiteError(
+        f"{where}: unknown fault scenario {value!r}; known: null (none), "
+        f"{', '.join(FAULT_SCENARIOS)}"
+    )
 
 
 def _tolerance(value: Any, where: str) -> float:

@@ -95,6 +95,7 @@ def test_evaluate_writes_outputs(tmp_path: Path) -> None:
         (["--tolerance", "inf"], "--tolerance must be a finite number of kelvin >= 0"),
         (["--tolerance", "-1"], "--tolerance must be a finite number of kelvin >= 0"),
         (["--episodes", "0"], "--episodes must be >= 1"),
+        (["--faults", "fire"], "unknown fault scenario 'fire'; known: temperature-stuck"),
         (["--agent", "clue", "-O", "samples=-5"], "samples and horizon must be >= 1"),
         (["--agent", "de-mbrl", "-O", "epochs=0"], "epochs and batch_size must be >= 1"),
     ],

@@ -316,3 +316,25 @@ def test_plot_day_selection(rbc_result, tmp_path) -> None:
 def test_a_bad_tolerance_fails_before_the_episode() -> None:
     with pytest.raises(ValueError, match="tolerance must be a finite number"):
         evaluate("default-schedule", "CLUE-5Zone-Pittsburgh-v0", tolerance=float("nan"))
+
+
+def test_a_fault_scenario_wraps_the_env_and_is_recorded() -> None:
+    two_days = ("01-14", 2)
+    clean = evaluate("default-schedule", "CLUE-5Zone-Pittsburgh-v0", period=two_days)
+    clamped = evaluate(
+        "default-schedule",
+        "CLUE-5Zone-Pittsburgh-v0",
+        period=two_days,
+        env_options=EnvOptions(faults="thermostat-clamped"),
+    )
+    assert clamped.config["faults"] == "thermostat-clamped" and "faults" not in clean.config
+    assert clamped.metrics.energy_kwh != clean.metrics.energy_kwh  # the building ran it
+    blind = evaluate(
+        "default-schedule",
+        "CLUE-5Zone-Pittsburgh-v0",
+        period=two_days,
+        env_options=EnvOptions(faults="temperature-stuck"),
+    )
+    assert blind.metrics.energy_kwh == clean.metrics.energy_kwh  # a schedule reads no sensor
+    with pytest.raises(ValueError, match="unknown fault scenario 'fire'; known: temperature"):
+        EnvOptions(faults="fire")

@@ -43,6 +43,7 @@ def test_shipped_suites_load() -> None:
         ("  - kind: episodes\n    agent: clue\n", "kind 'episodes' is not one of"),
         ("  - agent: de-mbrl\n    options: {members: 0}\n", "must be >= 1"),
         ("  - agent: clue\n    tolerance: .nan\n", "tolerance must be a finite number"),
+        ("  - agent: clue\n    faults: [sensor-on-fire]\n", "unknown fault scenario"),
         ("  - agent: clue\n    tolerance: .inf\n", "tolerance must be a finite number"),
         ("  - agent: clue\n    tolerance: -0.5\n", "kelvin >= 0"),
     ],
