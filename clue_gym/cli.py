@@ -9,6 +9,7 @@ the docstring under the field (or ``field(metadata={"help": ...})``). Later subc
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -238,7 +239,7 @@ def _add_evaluate(parser: argparse.ArgumentParser) -> None:
 
 def _run_evaluate(ns: argparse.Namespace) -> int:
     from clue_gym.agents_registry import UnknownAgentError, agent_spec
-    from clue_gym.harness import evaluate, parse_period
+    from clue_gym.harness import SetupError, evaluate, parse_period
     from clue_gym.registration import ENV_IDS
 
     args = dataclass_from_args(EvaluateArgs, ns)
@@ -253,20 +254,25 @@ def _run_evaluate(ns: argparse.Namespace) -> int:
         period = parse_period(args.period)
         # the agent's own config dataclass, known only at run time (evaluate takes Any)
         config: Any = parse_options(spec.resolve_config_cls(), ns.agent_option)
+        _check_plot_day(args.plot_day, args.env, period)
     except (UnknownAgentError, ValueError) as error:
         raise UsageError(str(error)) from None
-    result = evaluate(
-        args.agent,
-        args.env,
-        period=period,
-        seed=args.seed,
-        episodes=args.episodes,
-        env_options=env_options,
-        agent_config=config,
-        tolerance=args.tolerance,
-        baseline=args.baseline,
-        progress=args.progress,
-    )
+    _check_out(Path(args.out))
+    try:
+        result = evaluate(
+            args.agent,
+            args.env,
+            period=period,
+            seed=args.seed,
+            episodes=args.episodes,
+            env_options=env_options,
+            agent_config=config,
+            tolerance=args.tolerance,
+            baseline=args.baseline,
+            progress=args.progress,
+        )
+    except SetupError as error:  # a bad model file, option or device: before any episode
+        raise UsageError(str(error)) from None
     files = _save(result, Path(args.out), args.plot_day)
     print(format_table([result.summary()]))
     print()
@@ -275,7 +281,50 @@ def _run_evaluate(ns: argparse.Namespace) -> int:
     return 0
 
 
+def _check_plot_day(day: str | None, env_id: str, period: Any) -> None:
+    """A ``--plot-day`` that is a date inside the period (any year: the TMY year's calendar
+    day is plotted), checked before the episode runs."""
+    if day is None:
+        return
+    import datetime
+
+    from envs import parse_period as env_period
+
+    try:
+        when = datetime.date.fromisoformat(day)
+    except ValueError:
+        raise ValueError(f"--plot-day takes a date as YYYY-MM-DD, got {day!r}") from None
+    start, steps, _ = env_period(period)
+    year = datetime.date(2001, 1, 1)  # a 365-day year, as the TMY year is
+    first = year + datetime.timedelta(days=int(start) // 96)
+    last = first + datetime.timedelta(days=max(int(steps) // 96, 1) - 1)
+    inside = (when.month, when.day) != (2, 29) and first <= when.replace(year=2001) <= last
+    if not inside:
+        raise ValueError(
+            f"--plot-day {day} is not a day of the period; pick one from "
+            f"{first:%m-%d} to {last:%m-%d} (any year)"
+        )
+
+
+def _check_out(out: Path) -> None:
+    """``--out`` made (with its parents) and writable before any work."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / f".clue-gym-write-test-{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as error:
+        raise UsageError(
+            f"--out {out} is not a writable folder ({error.strerror}); give another --out"
+        ) from None
+
+
 def _save(result: Any, out: Path, day: str | None) -> dict[str, Path]:
+    if day is not None:  # the calendar day in the log's own year
+        import datetime
+
+        year = int(result.log["timestamp"].iloc[0].year)
+        day = datetime.date.fromisoformat(day).replace(year=year).isoformat()
     files = result.save(out, plot=False)
     png = out / f"{result.run_name}.png"
     result.plot(png, day=day)

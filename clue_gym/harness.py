@@ -37,7 +37,15 @@ from clue_gym.results import EvalResult, git_revision, package_version
 from envs import FiveZoneEnv, unwrap_five_zone
 from envs.layout import action_names
 
-__all__ = ["EnvOptions", "EvalResult", "Period", "evaluate", "parse_period", "run_episodes"]
+__all__ = [
+    "EnvOptions",
+    "EvalResult",
+    "Period",
+    "SetupError",
+    "evaluate",
+    "parse_period",
+    "run_episodes",
+]
 
 Period = str | tuple[str, int]
 """``"jan"``..``"dec"``, ``"year"``, or ``(start "MM-DD", days)``."""
@@ -78,6 +86,11 @@ class EnvOptions:
         kwargs = dataclasses.asdict(self)
         kwargs.pop("faults")
         return kwargs
+
+
+class SetupError(ValueError):
+    """The env or the agent could not be built (a bad option, file or device): raised by
+    :func:`evaluate` before any episode runs, with the cause's one-line message."""
 
 
 def parse_period(text: str | Period) -> Period:
@@ -151,10 +164,16 @@ def evaluate(
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
     tolerance = check_tolerance(tolerance)  # before the episode, not after it
-    env, owned = _resolve_env(env_or_id, period, env_options)
+    try:
+        env, owned = _resolve_env(env_or_id, period, env_options)
+    except (ValueError, OSError) as error:  # the env's own checks: a bad option or file
+        raise SetupError(f"cannot make the env: {error}") from error
     try:
         base = unwrap_five_zone(env)
-        agent_name, agent, config_dict = _resolve_agent(agent, env, agent_config)
+        try:
+            agent_name, agent, config_dict = _resolve_agent(agent, env, agent_config)
+        except (ValueError, OSError) as error:  # a bad model file, option or device
+            raise SetupError(f"cannot build the agent: {error}") from error
         step_hours, floor_area = float(base.step_hours), float(base.floor_area_m2)
         log = run_episodes(
             agent, env, seed=seed, episodes=episodes, progress=progress, desc=agent_name

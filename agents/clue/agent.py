@@ -44,7 +44,7 @@ from agents.clue.posterior import DEFAULT_INDUCING, PlanningPosterior
 from agents.clue.threshold import PAPER_E_STARS, RULES, threshold_table, translate_threshold
 from agents.features import transitions
 from agents.planning.agent import PlanningAgent, load_checkpoint
-from agents.planning.mppi import PlannerFields
+from agents.planning.mppi import PlannerFields, check_device
 from agents.planning.reward import EffortPowerModel
 from agents.planning.sensor_check import DETECTION_STEPS
 from envs import N_ZONES, observation_layout
@@ -115,6 +115,7 @@ class CLUEConfig(PlannerFields):
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        check_device(self.device)
         if self.kernel not in ("full", "ard"):
             raise ValueError(f"kernel must be 'full' or 'ard', got {self.kernel!r}")
         if self.loss not in ("mse", "mll"):

@@ -37,7 +37,7 @@ from agents.de_mbrl.ensemble import (
 )
 from agents.features import N_FEATURES, Standardizer, transitions
 from agents.planning.agent import PlanningAgent, load_checkpoint
-from agents.planning.mppi import PlannerFields
+from agents.planning.mppi import PlannerFields, check_device
 from agents.planning.reward import EffortPowerModel
 from envs import N_ZONES, observation_layout
 
@@ -81,6 +81,7 @@ class DEMBRLConfig(PlannerFields):
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        check_device(self.device)
         if self.days < 1 or self.members < 1:
             raise ValueError(f"days and members must be >= 1, got {self.days}, {self.members}")
         object.__setattr__(self, "hidden", tuple(int(h) for h in self.hidden))

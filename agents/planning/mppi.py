@@ -83,6 +83,20 @@ class MPPIConfig:
             raise ValueError(f"uncertainty_weight must be >= 0, got {self.uncertainty_weight}")
 
 
+def check_device(device: str) -> None:
+    """Raise ``ValueError`` unless torch can use ``device`` here (a CUDA device on a build or
+    machine without CUDA fails at once, not after minutes of data collection)."""
+    try:
+        where = torch.device(device)
+    except (RuntimeError, TypeError) as error:
+        raise ValueError(f"device {device!r} is not a torch device ({error})") from None
+    if where.type == "cuda" and not torch.cuda.is_available():
+        raise ValueError(
+            f"device {device!r}: this torch has no CUDA device (a CPU build, or no GPU); "
+            f"use device=cpu"
+        )
+
+
 @dataclass(frozen=True)
 class PlannerFields:
     """The MPPI fields every model-based agent's config carries (inherit from this)."""

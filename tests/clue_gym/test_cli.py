@@ -96,6 +96,12 @@ def test_evaluate_writes_outputs(tmp_path: Path) -> None:
         (["--tolerance", "-1"], "--tolerance must be a finite number of kelvin >= 0"),
         (["--episodes", "0"], "--episodes must be >= 1"),
         (["--faults", "fire"], "unknown fault scenario 'fire'; known: temperature-stuck"),
+        (["--agent", "ppo", "-O", "model=/nonexistent.npz"], "cannot build the agent: no policy"),
+        (["--agent", "ppo", "-O", "model=pretrained:ppo-tucson"], "shipped: pretrained:ppo-"),
+        (["--plot-day", "2020-13-01"], "--plot-day takes a date as YYYY-MM-DD"),
+        (["--plot-day", "2021-03-01"], "is not a day of the period; pick one from 01-09"),
+        (["--forecast-steps", "-3"], "cannot make the env: forecast_steps must be"),
+        (["--agent", "clue", "-O", "device=tpu9"], "device 'tpu9' is not a torch device"),
         (["--agent", "clue", "-O", "samples=-5"], "samples and horizon must be >= 1"),
         (["--agent", "de-mbrl", "-O", "epochs=0"], "epochs and batch_size must be >= 1"),
     ],
@@ -110,6 +116,15 @@ def test_usage_errors_name_the_fix(
     assert code == 2
     assert message in err and "usage: clue-gym evaluate" in err
     assert not any(tmp_path.iterdir())
+
+
+def test_an_unwritable_out_is_a_usage_error_before_the_run(
+    tmp_path: Path, clue_gym_main: Callable[..., tuple[int, str, str]]
+) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    code, _, err = clue_gym_main("evaluate", "--period", DAY, "--out", str(blocker / "sub"))
+    assert code == 2 and "is not a writable folder" in err and "give another --out" in err
 
 
 def test_a_bad_suite_file_is_a_usage_error(
