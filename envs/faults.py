@@ -119,6 +119,18 @@ def _is_int(value: Any) -> bool:
     return isinstance(value, int | np.integer) and not isinstance(value, bool)
 
 
+def _descriptions(faults: Any, kind: type, example: str) -> tuple[Any, ...]:
+    """``faults`` (one description or a sequence) as a tuple of ``kind``, checked."""
+    found = (faults,) if isinstance(faults, kind) else tuple(faults)
+    for f in found:
+        if not isinstance(f, kind):
+            raise TypeError(
+                f"faults must be {kind.__name__} descriptions, got {type(f).__name__}; "
+                f"write {example}"
+            )
+    return found
+
+
 def _check_window(what: str, start: Any, duration: Any) -> None:
     if not _is_int(start) or start < 0:
         raise ValueError(f"{what} start must be an integer step >= 0 (0: the first), got {start!r}")
@@ -240,16 +252,8 @@ class SensorFaults(gym.Wrapper):
 
     def __init__(self, env: gym.Env, faults: Sequence[SensorFault]) -> None:
         super().__init__(env)
-        if isinstance(faults, SensorFault):
-            faults = [faults]
-        faults = tuple(faults)
-        for f in faults:
-            if not isinstance(f, SensorFault):
-                raise TypeError(
-                    f"faults must be SensorFault descriptions, got {type(f).__name__}; "
-                    f"write SensorFault('stuck', zone=2, start=40)"
-                )
-        self.faults = faults
+        self.faults = _descriptions(faults, SensorFault, "SensorFault('stuck', zone=2, start=40)")
+        faults = self.faults
         layout = unwrap_five_zone(env).layout
         self._index = [
             np.array([layout.index(name) for name in f.elements(layout.names)], dtype=int)
@@ -354,15 +358,7 @@ class ActuatorFaults(gym.Wrapper):
 
     def __init__(self, env: gym.Env, faults: Sequence[ActuatorFault]) -> None:
         super().__init__(env)
-        if isinstance(faults, ActuatorFault):
-            faults = [faults]
-        faults = tuple(faults)
-        for f in faults:
-            if not isinstance(f, ActuatorFault):
-                raise TypeError(
-                    f"faults must be ActuatorFault descriptions, got {type(f).__name__}; "
-                    f"write ActuatorFault('ignore', zone=2, start=40)"
-                )
+        faults = _descriptions(faults, ActuatorFault, "ActuatorFault('ignore', zone=2, start=40)")
         if getattr(unwrap_five_zone(env), "shared_setpoints", False):
             raise ValueError(
                 "actuator faults act on one zone's setpoints: make the env with "

@@ -106,32 +106,29 @@ def test_sb3_agent_save_and_load_dispatch_on_npz(trained, observations, tmp_path
         export_policy(agent, tmp_path / "policy.bin")
 
 
-def test_export_command_checks_the_actions(trained, tmp_path) -> None:
-    trained("ppo").agent.save(tmp_path / "agent.zip")
-    env = {**os.environ, "OMP_NUM_THREADS": "1"}
-    run = subprocess.run(
-        [sys.executable, "-m", "agents.model_free.policy_file", "--model", str(tmp_path)]
-        + ["--out", str(tmp_path / "ppo.npz"), "--observations", "16", "--allow-pickle"],
+def _export_command(*args: str) -> subprocess.CompletedProcess[str]:
+    """``python -m agents.model_free.policy_file ARGS`` from the repository root."""
+    return subprocess.run(
+        [sys.executable, "-m", "agents.model_free.policy_file", *args],
         cwd=ROOT,
-        env=env,
+        env={**os.environ, "OMP_NUM_THREADS": "1"},
         capture_output=True,
         text=True,
         timeout=180,
         check=False,
+    )
+
+
+def test_export_command_checks_the_actions(trained, tmp_path) -> None:
+    trained("ppo").agent.save(tmp_path / "agent.zip")
+    out = str(tmp_path / "ppo.npz")
+    run = _export_command(
+        "--model", str(tmp_path), "--out", out, "--observations", "16", "--allow-pickle"
     )
     assert run.returncode == 0, run.stderr
     assert " KB" in run.stdout and "max |Δ| = 0 °C (identical)" in run.stdout
     assert (tmp_path / "ppo.npz").is_file() and "Warning" not in run.stderr
-    refused = subprocess.run(
-        [sys.executable, "-m", "agents.model_free.policy_file", "--model", str(tmp_path)]
-        + ["--out", str(tmp_path / "again.npz")],
-        cwd=ROOT,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=180,
-        check=False,
-    )
+    refused = _export_command("--model", str(tmp_path), "--out", str(tmp_path / "again.npz"))
     assert refused.returncode == 2 and "--allow-pickle" in refused.stderr.splitlines()[-1]
     assert not (tmp_path / "again.npz").exists()
 
