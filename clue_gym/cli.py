@@ -289,6 +289,7 @@ def _check_plot_day(day: str | None, env_id: str, period: Any) -> None:
     import datetime
 
     from envs import parse_period as env_period
+    from envs.rules import STEPS_PER_DAY
 
     try:
         when = datetime.date.fromisoformat(day)
@@ -296,8 +297,8 @@ def _check_plot_day(day: str | None, env_id: str, period: Any) -> None:
         raise ValueError(f"--plot-day takes a date as YYYY-MM-DD, got {day!r}") from None
     start, steps, _ = env_period(period)
     year = datetime.date(2001, 1, 1)  # a 365-day year, as the TMY year is
-    first = year + datetime.timedelta(days=int(start) // 96)
-    last = first + datetime.timedelta(days=max(int(steps) // 96, 1) - 1)
+    first = year + datetime.timedelta(days=int(start) // STEPS_PER_DAY)
+    last = first + datetime.timedelta(days=max(int(steps) // STEPS_PER_DAY, 1) - 1)
     inside = (when.month, when.day) != (2, 29) and first <= when.replace(year=2001) <= last
     if not inside:
         raise ValueError(

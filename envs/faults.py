@@ -71,7 +71,7 @@ import gymnasium as gym
 import numpy as np
 
 from envs.layout import N_ZONES
-from envs.rules import STEP_HOURS
+from envs.rules import STEP_HOURS, STEPS_PER_DAY, STEPS_PER_HOUR
 from envs.unwrap import unwrap_five_zone
 
 __all__ = [
@@ -404,7 +404,7 @@ class ActuatorFaults(gym.Wrapper):
 # -- named scenarios -------------------------------------------------------------------------
 #: The step a scenario's fault starts: 08:00 of the episode's second day, the morning a
 #: controller must warm or cool a zone for its occupants.
-SCENARIO_START = 96 + 32
+SCENARIO_START = STEPS_PER_DAY + 8 * STEPS_PER_HOUR
 #: The zone a zone fault hits (the core zone: no exterior wall, so it drifts least by itself).
 SCENARIO_ZONE = 5
 
@@ -413,11 +413,13 @@ FAULT_SCENARIOS: dict[str, tuple[SensorFault | ActuatorFault, ...]] = {
     "temperature-drift": (SensorFault("drift", SCENARIO_ZONE, SCENARIO_START, None, 1.0),),
     "temperature-bias": (SensorFault("bias", SCENARIO_ZONE, SCENARIO_START, None, 3.0),),
     "temperature-noise": (SensorFault("noise", SCENARIO_ZONE, SCENARIO_START, None, 1.0),),
-    "temperature-dropout": (SensorFault("dropout", SCENARIO_ZONE, SCENARIO_START, 96),),
+    "temperature-dropout": (SensorFault("dropout", SCENARIO_ZONE, SCENARIO_START, STEPS_PER_DAY),),
     "occupancy-empty": (
         SensorFault("constant", SCENARIO_ZONE, SCENARIO_START, None, 0.0, "occupancy"),
     ),
-    "weather-station-down": (SensorFault("dropout", None, SCENARIO_START, 96, 0.0, "weather"),),
+    "weather-station-down": (
+        SensorFault("dropout", None, SCENARIO_START, STEPS_PER_DAY, 0.0, "weather"),
+    ),
     "forecast-bias": (
         SensorFault("bias", None, SCENARIO_START, None, 5.0, "forecast_outdoor_temperature"),
     ),

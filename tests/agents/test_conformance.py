@@ -13,6 +13,7 @@ freshly built agent) and ``save``.
 
 from __future__ import annotations
 
+import inspect
 from dataclasses import dataclass, field
 
 import gymnasium as gym
@@ -138,7 +139,10 @@ def test_save_load_round_trip(case: Case, tmp_path) -> None:
         pytest.skip(f"{type(agent).__name__} does not declare SupportsSave")
     path = tmp_path / "agent"
     agent.save(path)
-    loaded = type(agent).load(path)
+    load = type(agent).load
+    # the file this test just wrote is trusted: an SB3 agent file loads only when told so
+    trusted = {"allow_pickle": True} if "allow_pickle" in inspect.signature(load).parameters else {}
+    loaded = load(path, **trusted)
     np.testing.assert_array_equal(case.batch(), loaded.predict(observations, deterministic=True)[0])
 
 

@@ -6,7 +6,7 @@ import dataclasses
 import json
 from pathlib import Path
 
-from leaderboard.jobs import FORMAT, LOG_SUFFIX, is_finished
+from leaderboard.jobs import EPISODE_METRICS, FORMAT, LOG_SUFFIX, is_finished
 from leaderboard.relabel import relabel
 from leaderboard.suite import Job
 
@@ -27,7 +27,7 @@ def _write(folder: Path, job: Job, **ran_with) -> None:
         "job": job.spec(),
         "world": job.world.to_dict(),
         "config": {"agent_config": config},
-        "metrics": {"violation_rate_occupied": 0.07},
+        "metrics": {name: 0.07 for name in EPISODE_METRICS},
     }
     (folder / f"{job.key}.json").write_text(json.dumps(record))
     (folder / f"{job.key}{LOG_SUFFIX}").write_bytes(b"log")

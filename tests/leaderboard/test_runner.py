@@ -225,7 +225,7 @@ def test_failing_job_is_recorded_and_others_continue(make_suite, tmp_path: Path)
     assert summary.ok == 1 and len(summary.failed) == 1 and summary.exit_code == 0
     key, error = summary.failed[0]
     record = json.loads((tmp_path / "mixed" / f"{key}.json").read_text())
-    assert record["status"] == "failed" and "FileNotFoundError" in record["error"]
+    assert record["status"] == "failed" and "no kernel prior at /nonexistent" in record["error"]
     assert "Traceback" in record["traceback"] and "FAILED" in summary.text()
 
 

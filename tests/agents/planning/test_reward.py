@@ -36,7 +36,7 @@ def test_margin_narrows_the_band_on_both_sides() -> None:
 
 
 def test_margin_out_of_range_is_a_clear_error() -> None:
-    with pytest.raises(ValueError, match="comfort margin"):
+    with pytest.raises(ValueError, match="comfort_margin must be in"):
         PlanningReward(ZERO_POWER, "clue", -0.1)
-    with pytest.raises(ValueError, match="comfort margin"):
+    with pytest.raises(ValueError, match="comfort_margin must be in"):
         PlanningReward(ZERO_POWER, "clue", 1.5)
