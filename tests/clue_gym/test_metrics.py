@@ -267,7 +267,8 @@ def test_records_written_before_the_flag_fields_still_load() -> None:
     assert math.isnan(m.flag_accuracy) and math.isnan(m.one_step_mae)
     assert m.fallback_reason_rates == ()
     # a committed paper-suite record (written before these fields existed)
-    record = json.loads(next(PAPER.glob("de-mbrl__*.json")).read_text())
+    records = (json.loads(p.read_text()) for p in sorted(PAPER.glob("default-schedule__*.json")))
+    record = next(r for r in records if "flag_recall" not in r["metrics"])
     m = metrics_from_dict(record["metrics"])
     assert math.isnan(m.flag_recall) and math.isnan(m.fallback_reason_rate("filter"))
     assert m.n_steps > 0

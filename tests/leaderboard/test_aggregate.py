@@ -149,8 +149,8 @@ def test_records_without_flags_get_no_flag_tables(tmp_path: Path) -> None:
     assert "## Flag quality" not in text and "## Fallback reasons" not in text
     paper = Path(__file__).resolve().parents[2] / "leaderboard" / "results" / "paper"
     records = [r for p in sorted(paper.glob("*.json")) if (r := read_record(p)) is not None]
-    # the records written before the flag fields (every agent's but CLUE's, issue #15's)
-    old = [r for r in records if not str(r.get("label", "")).startswith("clue")]
+    # the records written before the flag fields (issue #15's)
+    old = [r for r in records if "flag_n" not in (r.get("metrics") or {})]
     assert len(old) >= 24
     _, text, _ = write_tables(old, tmp_path, "paper")
     assert "## Pittsburgh, jan" in text and "## Flag quality" not in text
