@@ -150,6 +150,7 @@ class OracleMPC(PlanningAgent):
             "cpu",
             config.comfort_margin,
             config.fallback,
+            config.band_sample,
         )
 
     def decision_model(self, observation: np.ndarray) -> SimulatorDynamics:

@@ -148,7 +148,7 @@ def record_world(record: dict[str, Any]) -> str | None:
 #: The value a record that lacks a config field ran with, for fields added after records were
 #: written (else the field's default today is taken): add a field here before changing its
 #: default, so the records older than the field are judged by what they ran with.
-FIELD_VALUES_BEFORE_ADDED: dict[str, Any] = {"fallback": "schedule"}
+FIELD_VALUES_BEFORE_ADDED: dict[str, Any] = {"fallback": "schedule", "band_sample": False}
 
 
 def settings_mismatch(record: dict[str, Any], job: Job) -> str | None:

@@ -291,6 +291,7 @@ class CLUEAgent(PlanningAgent):
             config.device,
             config.comfort_margin,
             config.fallback,
+            config.band_sample,
         )
         #: held-out one-step RMS error per zone, °C (refreshed at each re-fine-tune)
         self.rms_error = np.zeros(N_ZONES) if rms_error is None else np.asarray(rms_error, float)

@@ -171,6 +171,7 @@ class DEMBRLAgent(PlanningAgent):
             config.device,
             config.comfort_margin,
             config.fallback,
+            config.band_sample,
         )
 
     @classmethod

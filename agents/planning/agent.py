@@ -182,6 +182,8 @@ class PlanningAgent:
             building's, :class:`~agents.rule_based.DefaultSchedule`) or ``"banded"`` (it,
             with occupied zones held inside the comfort band,
             :class:`~agents.rule_based.BandedSchedule`).
+        band_sample: one of the K samples is the nominal plan held inside the planning band on
+            forecast-occupied steps (:meth:`~agents.planning.mppi.MPPIPlanner.band_sample`).
     """
 
     def __init__(
@@ -197,6 +199,7 @@ class PlanningAgent:
         device: str | torch.device = "cpu",
         comfort_margin: float = 0.0,
         fallback: str = "banded",
+        band_sample: bool = True,
     ) -> None:
         if fallback not in FALLBACKS:
             raise ValueError(f"fallback must be one of {tuple(FALLBACKS)}, got {fallback!r}")
@@ -219,6 +222,7 @@ class PlanningAgent:
             forecast_steps=forecast_steps, shared_setpoints=shared_setpoints
         )
         self.reward = PlanningReward(power, reward_mode, comfort_margin)
+        self.band_sample = bool(band_sample)
         self.planner = self._make_planner(torch.device(device))
         self._last: dict[str, Any] | None = None
         zones = self.layout.groups["zone_temperature"]
@@ -544,14 +548,23 @@ class PlanningAgent:
             model = self.decision_model(obs)
             if self.shared_setpoints:
                 reward, model = summed_reward(reward), SharedSetpoints(model)
+            nominal = start if nominal is None else nominal
+            candidate = (
+                self.planner.band_sample(
+                    nominal, self.reward.occupied_steps(dist[:, 4:]), *self.reward.band(month)
+                )
+                if self.band_sample
+                else None
+            )
             plan = self.planner.plan(
                 model,
                 temps,
                 dist,
                 reward,
                 self.threshold,
-                start if nominal is None else nominal,
+                nominal,
                 self._generator(obs),
+                candidate,
             )
         except Exception:  # noqa: BLE001 - the control loop must never raise: act safely,
             # but say so: counted, reason "error", the first traceback logged.

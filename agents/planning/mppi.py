@@ -9,9 +9,26 @@ One decision (paper §"Confidence-based Control"):
 2. **Roll out** each sequence through a dynamics model (:class:`DynamicsModel`), propagating
    the predicted mean, with the observation's forecast as the disturbances.
 3. **Filter** (confidence on): drop every sequence whose first-step σ exceeds ε.
+   *Band sample* (a departure, below): the first sample is not random but the nominal plan
+   held inside the planning band on the steps the forecast says are occupied.
 4. **Score** the rest by Eq. 12, ``Σ_{t=1..H} γᵗ (r_t − λ σ_t)``.
 5. **Update** by Eq. 13: ``μ ← μ + Σ_k w_k δ_k / Σ_k w_k`` with ``w_k = exp(S_k / η)``
    (shifted by max S_k for numerical range), and act on ``μ[0]``.
+
+The band sample. A heating setpoint below the zone's temperature costs nothing and changes
+nothing, while one above it is charged as effort, so through the afternoon of a cooling day
+MPPI's update walks the nominal heating setpoint down to 16-18 °C; when the evening (or the
+morning's first occupied hour) then needs it at the band's 23 °C, that is 3-4 noise standard
+deviations away, no sample reaches it, and the plan lets the zone fall out of the band with
+the model predicting exactly that (on the August tuning week of Pittsburgh, most of online
+CLUE's occupied violations were cold ones at 20:00-20:45 whose *predicted* temperature was
+already below the band). So one of the K sequences is the nominal plan with, on each
+forecast-occupied step, the heating setpoint raised to at least the planning band's lower
+edge and the cooling setpoint lowered to at most its upper edge (:meth:`MPPIPlanner.band_sample`;
+``band_sample=False`` in :class:`PlannerFields` turns it off). It is scored, filtered and
+weighted like every other sample, so it moves the plan only where it scores best. Injecting a
+structured sequence among MPPI's samples is a common practice (the unperturbed nominal, or an
+ancillary controller's plan); the paper's MPPI samples only around the nominal.
 
 Groups. When the objective and the model separate into independent parts (CLUE's per-zone GPs
 with a per-zone reward), the planner solves each *group* of action elements on its own scores:
@@ -124,6 +141,10 @@ class PlannerFields:
     0.936; 0.25 is over the rule's 0.95 cap). Every planning agent shares it, so that DE-MBRL
     and CLUE differ in their model only; the oracle, whose model is exact, plans on the band's
     edge (0)."""
+    band_sample: bool = True
+    """Replace the first of the K samples with the nominal plan held inside the planning band
+    on forecast-occupied steps (the module docstring, "The band sample"). Shared by every
+    planning agent."""
     fallback: str = "banded"
     """The rule-based controller that takes over a zone the agent does not plan for: "banded"
     (the building's schedule with occupied zones held inside the comfort band,
@@ -236,13 +257,42 @@ class MPPIPlanner:
             )
             * c.noise_std
         )
-        actions = torch.minimum(torch.maximum(mu + noise, self.low), self.high)
+        actions = self._feasible(mu + noise)
+        return actions, actions - mu
+
+    def _feasible(self, actions: torch.Tensor) -> torch.Tensor:
+        """Sequences ``(..., A)`` clipped to the bounds, conflicts resolved by the midpoint."""
+        actions = torch.minimum(torch.maximum(actions, self.low), self.high)
         if self.pairs is not None:
             h, k = self.pairs[:, 0], self.pairs[:, 1]
             actions[..., h], actions[..., k] = resolve_setpoint_conflicts(
                 actions[..., h], actions[..., k], where=torch.where
             )
-        return actions, actions - mu
+        return actions
+
+    def band_sample(
+        self, nominal: np.ndarray, occupied: np.ndarray, low: float, high: float
+    ) -> np.ndarray:
+        """The nominal plan held inside a band on occupied steps (the module docstring).
+
+        Args:
+            nominal: ``(H, A)`` the plan.
+            occupied: ``(H,)`` bool, the steps to hold.
+            low, high: the band (°C): each (heating, cooling) pair of the conflict pairs gets
+                heating ≥ ``low`` and cooling ≤ ``high`` on occupied steps.
+
+        Returns:
+            ``(H, A)``; the nominal itself where the planner has no heating/cooling pairs.
+        """
+        out = np.array(nominal, dtype=np.float32, copy=True)
+        if self.pairs is None:
+            return out
+        pairs = self.pairs.cpu().numpy()
+        rows = np.asarray(occupied, bool)
+        heat, cool = out[:, pairs[:, 0]], out[:, pairs[:, 1]]
+        out[:, pairs[:, 0]] = np.where(rows[:, None], np.maximum(heat, low), heat)
+        out[:, pairs[:, 1]] = np.where(rows[:, None], np.minimum(cool, high), cool)
+        return out
 
     def _grouped(self, values: torch.Tensor) -> torch.Tensor:
         """Largest value per group, ``(K, S)`` → ``(K, G)``."""
@@ -263,6 +313,7 @@ class MPPIPlanner:
         epsilon: float | np.ndarray | None,
         nominal: np.ndarray,
         generator: torch.Generator,
+        candidate: np.ndarray | None = None,
     ) -> Plan:
         """One MPPI decision.
 
@@ -277,6 +328,9 @@ class MPPIPlanner:
             nominal: ``(H, A)`` the plan to perturb (previous ``next_nominal``, or
                 :meth:`initial_nominal`).
             generator: the random stream of this decision.
+            candidate: ``(H, A)`` a sequence that replaces the first random sample (clipped to
+                the bounds and conflict-resolved like the others), e.g. :meth:`band_sample`;
+                None keeps all K random.
 
         Returns:
             The :class:`Plan`.
@@ -289,6 +343,13 @@ class MPPIPlanner:
                 f"got {tuple(mu.shape)}"
             )
         actions, delta = self._sample(mu, generator)
+        if candidate is not None:
+            first = self._feasible(
+                torch.as_tensor(candidate, dtype=torch.float32, device=self.device)
+            )
+            if first.shape != mu.shape:
+                raise ValueError(f"candidate must be {tuple(mu.shape)}, got {tuple(first.shape)}")
+            actions[0], delta[0] = first, first - mu
         x = torch.as_tensor(state, dtype=torch.float32, device=self.device).expand(c.samples, -1)
         dist = torch.as_tensor(disturbances, dtype=torch.float32, device=self.device)
         score = torch.zeros(c.samples, self.n_groups, device=self.device)

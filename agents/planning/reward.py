@@ -140,6 +140,17 @@ class PlanningReward:
     def __post_init__(self) -> None:
         check_comfort_margin(self.margin)
 
+    def band(self, month: int) -> tuple[float, float]:
+        """The planning band of ``month``: the comfort band narrowed by the margin, °C."""
+        low, high = (float(v) for v in comfort_band(month))
+        return low + self.margin, high - self.margin
+
+    @staticmethod
+    def occupied_steps(occupants: np.ndarray) -> np.ndarray:
+        """``(H,)`` bool: the steps of an ``(H, 5)`` occupant forecast the reward weighs as
+        occupied (any zone has occupants, as the env's reward)."""
+        return np.asarray(occupants).sum(axis=-1) > 0
+
     def for_decision(self, month: int, occupants: np.ndarray, device: torch.device):
         """The reward function over a horizon.
 
@@ -151,10 +162,9 @@ class PlanningReward:
         Returns:
             ``reward(step, state, next_state, action) -> (K, 5)``.
         """
-        low, high = (float(v) for v in comfort_band(month))
-        low, high = low + self.margin, high - self.margin
+        low, high = self.band(month)
         w_occ, w_free = REWARD_WEIGHTS[self.mode]
-        occupied = np.asarray(occupants).sum(axis=-1) > 0
+        occupied = self.occupied_steps(occupants)
         w = torch.as_tensor(np.where(occupied, w_occ, w_free), dtype=torch.float32, device=device)
 
         def reward(

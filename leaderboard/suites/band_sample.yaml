@@ -1,0 +1,34 @@
+# The band sample of the MPPI planner (issue #15; agents/planning/mppi.py, "The band sample"),
+# on the tuning set: never a reported month. The same weeks as tuning.yaml and fallback.yaml
+# (Mon Feb 4 - Fri Feb 8 and Mon Aug 5 - Fri Aug 9 of Pittsburgh, Tucson and New York, 7 days
+# of history before each), seed 0. The idea came from a diagnosis of the August week of
+# Pittsburgh (a tuning week): most of online CLUE's occupied violations were cold ones at
+# 20:00-20:45 that the model itself predicted, the nominal heating setpoint having drifted to
+# 16-18 °C through the afternoon, out of the samples' reach. Online CLUE and the static one,
+# with and without the band sample, at the current margin (0.1) and fallback (banded); online
+# CLUE with the band sample at margin 0.25 as well, since a held band is cheaper to hold with a
+# wider margin than a random sample. The rule, fixed before the run, as the tuning suite's:
+# the lowest mean occupied violation rate over the six weeks among the clue settings whose
+# mean energy is at most 0.95x the schedule's (`python -m leaderboard.tuning --dir
+# leaderboard/results/band_sample`). Every option pinned, so the file keeps its meaning when
+# the defaults change. Run with
+#   clue-gym leaderboard --suite leaderboard/suites/band_sample.yaml --jobs 2
+name: band_sample
+description: >
+  MPPI's band sample on the tuning set: online and static CLUE with and without it, February
+  and August working weeks of Pittsburgh, Tucson and New York, seed 0.
+defaults:
+  cities: [Pittsburgh, Tucson, NewYork]
+  periods: ["02-04:5", "08-05:5"]
+  seeds: [0]
+entries:
+  - agent: clue
+    options: {e_star: 1.0, fallback: banded, comfort_margin: 0.1}
+    sweep: {band_sample: [false, true]}
+  - agent: clue
+    label: clue margin 0.25
+    options: {e_star: 1.0, fallback: banded, comfort_margin: 0.25, band_sample: true}
+  - agent: clue-static
+    options: {e_star: 1.0, fallback: banded, comfort_margin: 0.1}
+    sweep: {band_sample: [false, true]}
+  - agent: default-schedule
