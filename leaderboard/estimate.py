@@ -150,12 +150,22 @@ class RunEstimate:
     def __post_init__(self) -> None:
         self.predicted = {j.key: self.model.seconds(j) for j in self.jobs}
         known = [v for v in self.predicted.values() if v is not None]
-        #: what a job with no finished job like it counts for in the ETA: the median of the
-        #: others (0 when none is estimated)
-        self.guess = statistics.median(known) if known else 0.0
+        #: the median predicted job (None when no job is estimated)
+        self._median = statistics.median(known) if known else None
         self._done_predicted = 0.0
         self._done_actual = 0.0
+        #: seconds of every finished job of this run, estimated or not
+        self._took: list[float] = []
         self._finished: set[str] = set()
+
+    @property
+    def guess(self) -> float | None:
+        """What a job with no finished job like it counts for in the ETA, in this machine's
+        seconds: the median predicted job, corrected by :attr:`speed_ratio`; with none
+        estimated, the mean of this run's finished jobs; None before either exists."""
+        if self._median is not None:
+            return self._median * self.speed_ratio
+        return statistics.fmean(self._took) if self._took else None
 
     @property
     def unestimated(self) -> int:
@@ -170,6 +180,8 @@ class RunEstimate:
     def finished(self, key: str, seconds: float | None) -> None:
         """Record that job ``key`` took ``seconds`` (None: unknown)."""
         self._finished.add(key)
+        if seconds is not None and seconds > 0:
+            self._took.append(float(seconds))
         predicted = self.predicted.get(key)
         if predicted is not None and seconds is not None and seconds > 0:
             self._done_predicted += predicted
@@ -180,15 +192,17 @@ class RunEstimate:
         """Actual over predicted seconds of the finished estimated jobs (1 before any)."""
         return self._done_actual / self._done_predicted if self._done_predicted > 0 else 1.0
 
-    def remaining_seconds(self) -> float:
-        """Predicted wall seconds left: the remaining work (a job with nothing to go by
-        counted at :attr:`guess`), corrected by :attr:`speed_ratio`, over the workers."""
-        left = sum(
-            self.guess if v is None else v
-            for k, v in self.predicted.items()
-            if k not in self._finished
-        )
-        return left * self.speed_ratio / max(1, self.workers)
+    def remaining_seconds(self) -> float | None:
+        """Predicted wall seconds left: the remaining work, corrected by :attr:`speed_ratio`
+        (a job with nothing to go by counted at :attr:`guess`), over the workers; None while
+        an unestimated job is pending and nothing has finished to guess it from."""
+        pending = [v for k, v in self.predicted.items() if k not in self._finished]
+        guess = self.guess
+        if guess is None and any(v is None for v in pending):
+            return None
+        known = sum(v for v in pending if v is not None) * self.speed_ratio
+        unknown = sum(guess for v in pending if v is None) if guess is not None else 0.0
+        return (known + unknown) / max(1, self.workers)
 
     def text(self) -> str:
         """One line: the jobs, the predicted work and wall time, and what is unestimated."""
@@ -199,9 +213,14 @@ class RunEstimate:
             f"finished job files ({wall:.1f} h with {self.workers} at a time)"
         )
         if self.unestimated:
+            at = (
+                f"the median job, {format_seconds(self._median)}"
+                if self._median is not None
+                else "the mean of this run's first finished jobs"
+            )
             line += (
                 f"; {self.unestimated} jobs have no finished job like them and are not counted "
-                f"(the ETA counts each at the median job, {format_seconds(self.guess)})"
+                f"(the ETA counts each at {at})"
             )
         return line
 

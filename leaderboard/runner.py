@@ -262,7 +262,8 @@ def _run_claimed(
         locks.release(record["key"])
         seconds = record.get("seconds")
         estimate.finished(record["key"], seconds)
-        eta = format_seconds(estimate.remaining_seconds())
+        left_s = estimate.remaining_seconds()
+        eta = "unknown" if left_s is None else format_seconds(left_s)
         bar.set_postfix(failed=len(failed), eta=eta, refresh=False)
         bar.update(1)
         if bar.disable and progress is not False:  # no terminal: a line per job, not a bar

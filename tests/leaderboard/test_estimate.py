@@ -80,6 +80,15 @@ def test_the_eta_follows_the_speed_of_the_finished_jobs() -> None:
     assert estimate.remaining_seconds() == pytest.approx(2 * 300.0 / 2)
 
 
+def test_with_nothing_to_go_by_the_eta_waits_for_the_first_jobs() -> None:
+    jobs = [_job("oracle-mpc", "jan", seed=s) for s in range(3)]
+    estimate = RunEstimate(CostModel.from_records([]), jobs, workers=2)
+    assert estimate.remaining_seconds() is None  # not "0 s"
+    assert "0 s" not in estimate.text() and "first finished jobs" in estimate.text()
+    estimate.finished(jobs[0].key, 50.0)
+    assert estimate.remaining_seconds() == pytest.approx(2 * 50.0 / 2)
+
+
 def test_format_seconds() -> None:
     assert format_seconds(40) == "40 s" and format_seconds(720) == "12 min"
     assert format_seconds(3900) == "1 h 05 min" and format_seconds(-3) == "0 s"

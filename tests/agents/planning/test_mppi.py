@@ -137,3 +137,60 @@ def test_actions_respect_bounds_and_heating_below_cooling() -> None:
     )
     assert (actions >= 15).all() and (actions <= 30).all()
     assert (actions[..., 0] <= actions[..., 1]).all()
+
+
+class CoolingDownZone:
+    """An ideal thermostat in a zone that loses 0.5 K a step: x' = clip(x − 0.5, h, c)."""
+
+    def predict(self, state, action, disturbance, step):
+        mean = torch.minimum(torch.maximum(state - 0.5, action[:, :1]), action[:, 1:])
+        return mean, torch.zeros_like(mean)
+
+
+def _cold_penalty(step, state, next_state, action):
+    """Below 23 °C costs 1 per K; heating effort 0.01 per K (the planning reward's shape)."""
+    return -(23.0 - next_state).clamp_min(0.0) - 0.01 * (action[:, :1] - state).clamp_min(0.0)
+
+
+def test_band_sample_holds_the_band_on_occupied_steps_only() -> None:
+    planner = MPPIPlanner(
+        MPPIConfig(horizon=4),
+        np.full(2, 15.0),
+        np.full(2, 30.0),
+        conflict_pairs=np.array([[0, 1]]),
+    )
+    nominal = planner.initial_nominal(np.array([16.0, 28.0]))
+    occupied = np.array([False, True, True, False])
+    held = planner.band_sample(nominal, occupied, 23.1, 25.9)
+    np.testing.assert_allclose(held[:, 0], [16.0, 23.1, 23.1, 16.0])
+    np.testing.assert_allclose(held[:, 1], [28.0, 25.9, 25.9, 28.0])
+    np.testing.assert_array_equal(nominal[:, 0], 16.0)  # the nominal is left as it was
+
+
+@pytest.mark.parametrize("with_band_sample", [False, True])
+def test_band_sample_reaches_a_setpoint_random_samples_miss(with_band_sample: bool) -> None:
+    """A heating setpoint at 16 °C while the zone cools towards the band's 23 °C: 4.7 noise
+    σ away, so no random sample heats in time and the plan lets the zone go cold; with the
+    band sample the first action holds the band."""
+    planner = MPPIPlanner(
+        MPPIConfig(samples=1000, horizon=6, noise_std=1.5, uncertainty_weight=0.0),
+        np.full(2, 15.0),
+        np.full(2, 30.0),
+        conflict_pairs=np.array([[0, 1]]),
+    )
+    nominal = planner.initial_nominal(np.array([16.0, 28.0]))
+    candidate = planner.band_sample(nominal, np.ones(6, bool), 23.1, 25.9)
+    plan = planner.plan(
+        CoolingDownZone(),
+        np.array([23.3]),
+        np.zeros((6, 1)),
+        _cold_penalty,
+        None,
+        nominal,
+        torch.Generator().manual_seed(5),
+        candidate if with_band_sample else None,
+    )
+    if with_band_sample:
+        assert plan.action[0] == pytest.approx(23.1, abs=0.05)
+    else:
+        assert plan.action[0] < 22.8  # the next state, x − 0.5 = 22.8, is below the band
