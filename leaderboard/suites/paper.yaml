@@ -55,6 +55,26 @@ entries:
     label: oracle-mpc (upper bound, schedule fallback)
     options: {fallback: schedule}
     seeds: [0]
+  # The planning agents before MPPI's band sample (issue #15; chosen on the tuning weeks,
+  # leaderboard/suites/band_sample.yaml): CLUE and CLUE static seeds 0-2, DE-MBRL and the
+  # oracle seed 0, at the shared margin and banded fallback (moved here by
+  # `python -m leaderboard.relabel` when the default changed).
+  - agent: clue
+    label: clue (no band sample)
+    options: {band_sample: false}
+    seeds: [0, 1, 2]
+  - agent: clue-static
+    label: clue-static (no band sample)
+    options: {band_sample: false}
+    seeds: [0, 1, 2]
+  - agent: de-mbrl
+    label: de-mbrl-7d (no band sample)
+    options: {days: 7, band_sample: false}
+    seeds: [0]
+  - agent: oracle-mpc
+    label: oracle-mpc (upper bound, no band sample)
+    options: {band_sample: false}
+    seeds: [0]
   - agent: de-mbrl
     label: de-mbrl-7d
     options: {days: 7}
