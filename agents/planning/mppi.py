@@ -144,7 +144,9 @@ class PlannerFields:
     band_sample: bool = True
     """Replace the first of the K samples with the nominal plan held inside the planning band
     on forecast-occupied steps (the module docstring, "The band sample"). Shared by every
-    planning agent."""
+    planning agent. Chosen with CLUE on the tuning set (``leaderboard/suites/band_sample.yaml``,
+    the tuning rule): 4.4 % occupied violations with it against 5.2 % without, at 0.947 and
+    0.946 of the schedule's energy."""
     fallback: str = "banded"
     """The rule-based controller that takes over a zone the agent does not plan for: "banded"
     (the building's schedule with occupied zones held inside the comfort band,

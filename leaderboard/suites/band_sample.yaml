@@ -13,6 +13,10 @@
 # leaderboard/results/band_sample`). Every option pinned, so the file keeps its meaning when
 # the defaults change. Run with
 #   clue-gym leaderboard --suite leaderboard/suites/band_sample.yaml --jobs 2
+# (13 min here, 2 workers, revision 8572b41; the committed results/band_sample/ are its
+# output). Its verdict: the band sample at margin 0.1, 4.4 % occupied violations against 5.2 %
+# without it, at 0.947 against 0.946 of the schedule's energy (margin 0.25: 3.8 % at 0.952,
+# over the cap); the static CLUE 6.3 against 8.0 %.
 name: band_sample
 description: >
   MPPI's band sample on the tuning set: online and static CLUE with and without it, February
