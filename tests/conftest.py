@@ -55,7 +55,7 @@ _real_raises = pytest.raises
 def _record_bad_input(message: str, where: str) -> None:
     _BAD_INPUTS["tried"] += 1
     if "\n" in message.strip():
-        _BAD_INPUTS["multi_line"].append(where)
+        _BAD_INPUTS["multi_line"].append(f"{where}: {message.strip().splitlines()[0][:70]}")
 
 
 class _CountedRaises:
@@ -101,7 +101,7 @@ def pytest_terminal_summary(terminalreporter: Any) -> None:
         terminalreporter.write_line(
             f"bad inputs tried: {tried}, each refused with the error its test expects; "
             f"{len(multi)} of the messages span more than one line"
-            + (f" ({', '.join(sorted(set(multi)))})" if multi else "")
+            + (f" ({'; '.join(sorted(set(multi)))})" if multi else "")
         )
 
 

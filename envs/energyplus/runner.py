@@ -253,12 +253,21 @@ def _check_errors(out: Path, returncode: int, log: str) -> None:
     lines = text.splitlines()
     first = next((i for i, line in enumerate(lines) if _SEVERE.search(line)), None)
     if first is not None:
-        quoted = "\n".join(lines[first : first + 8])
-        raise EnergyPlusError(f"EnergyPlus reported severe errors (see {err}):\n{quoted}")
-    if returncode != 0:
         raise EnergyPlusError(
-            f"EnergyPlus exited with code {returncode}; its last output:\n{log[-2000:]}"
+            f"EnergyPlus reported severe errors: {_one_line(lines[first : first + 8])} "
+            f"(the whole report: {err})"
         )
+    if returncode != 0:
+        tail = _one_line(log.splitlines()[-8:])
+        raise EnergyPlusError(f"EnergyPlus exited with code {returncode}; its last output: {tail}")
+
+
+def _one_line(lines: list[str], limit: int = 600) -> str:
+    """Report lines joined into one (the continuation markers ``**   ~~~   **`` dropped), cut
+    at ``limit`` characters: errors here are one line, the file keeps the rest."""
+    parts = [re.sub(r"^\s*\*\*\s*(~~~)?\s*\*\*\s*", "", line).strip() for line in lines]
+    text = " / ".join(p for p in parts if p)
+    return text if len(text) <= limit else text[: limit - 1] + "…"
 
 
 def _step_starts(stamps: pd.Series) -> pd.DatetimeIndex:
