@@ -20,6 +20,7 @@ agent field), the git revision, version, host, torch threads, start and end time
 
 from __future__ import annotations
 
+import dataclasses
 import datetime as dt
 import gzip
 import io
@@ -34,6 +35,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from agents.planning.mppi import PlannerFields
 from leaderboard.suite import Job
 
 __all__ = [
@@ -151,6 +153,11 @@ def record_world(record: dict[str, Any]) -> str | None:
 FIELD_VALUES_BEFORE_ADDED: dict[str, Any] = {"fallback": "schedule", "band_sample": False}
 
 
+#: The config fields only the MPPI planner reads (:class:`agents.planning.mppi.PlannerFields`):
+#: they shape decisions, not a fitted model, so a fit job's record is not stale for them.
+_PLANNER_ONLY = frozenset(f.name for f in dataclasses.fields(PlannerFields))
+
+
 def settings_mismatch(record: dict[str, Any], job: Job) -> str | None:
     """Why a record of ``job``'s spec did not run with ``job``'s settings; None if it did.
 
@@ -173,6 +180,8 @@ def settings_mismatch(record: dict[str, Any], job: Job) -> str | None:
     for name, value in wanted.items():
         if name == "seed":
             continue  # the seed is part of the key
+        if job.kind != "episode" and name in _PLANNER_ONLY:
+            continue  # a fit (Table 3's) never plans: the planner's fields cannot change it
         if name in config:
             if json.dumps(config[name], sort_keys=True) != json.dumps(value, sort_keys=True):
                 return f"{name}={config[name]!r}, not {value!r}"

@@ -122,6 +122,28 @@ def test_a_changed_default_makes_a_record_stale_and_a_new_field_does_not() -> No
     assert "no min_accuracy" in settings_mismatch(newer, _clue_job(min_accuracy=0.8))
 
 
+def test_a_fit_is_not_stale_for_a_planner_field() -> None:
+    """Table 3's fit never plans: a record from before the band sample (or with another
+    margin) still matches; an episode's does not."""
+    from leaderboard.jobs import settings_mismatch
+    from leaderboard.suite import Job
+
+    fit = Job("threshold", "clue", "CLUE-5Zone-Pittsburgh-v0", "jan", 0, ())
+    record = _record_of(fit, comfort_margin=0.5)
+    record["config"] = record["config"]["agent_config"]  # a fit's record holds the config
+    del record["config"]["band_sample"]
+    assert settings_mismatch(record, fit) is None
+    assert "e_star" in settings_mismatch(
+        {**record, "config": {**record["config"], "e_star": 2.0}}, fit
+    )
+    episode = _clue_job()
+    older = _record_of(episode)
+    del older["config"]["agent_config"]["band_sample"]
+    assert settings_mismatch(older, episode) == (
+        "no band_sample (added since: it ran as False), not True"
+    )
+
+
 def test_resume_reruns_a_stale_record_and_says_why(tmp_path: Path) -> None:
     import json
 
