@@ -8,6 +8,7 @@ parser, and this module imports the runner and the plots only when a command run
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -97,6 +98,11 @@ def run_leaderboard(ns: argparse.Namespace) -> int:
         part = select_jobs(suite, args.only) if args.only else suite
     except SuiteError as error:
         raise UsageError(str(error)) from None
+    if args.backend == "ray" and importlib.util.find_spec("ray") is None:
+        raise UsageError(
+            "--backend ray needs Ray, which is not installed: pip install 'clue-gym[ray]' "
+            "(or run with --backend local)"
+        )
     selected = f" ({len(part.jobs)} selected by --only)" if args.only else ""
     if args.estimate:
         from leaderboard.runner import estimate_suite

@@ -140,6 +140,20 @@ def test_a_bad_suite_file_is_a_usage_error(
     assert sorted(p.name for p in tmp_path.iterdir()) == ["binary.yaml", "bomb.yaml"]
 
 
+def test_the_ray_backend_without_ray_is_a_usage_error_that_writes_nothing(
+    tmp_path: Path, clue_gym_main: Callable[..., tuple[int, str, str]], monkeypatch
+) -> None:
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util, "find_spec", lambda name, *a: None if name == "ray" else real(name, *a)
+    )
+    code, _, err = clue_gym_main("leaderboard", "--backend", "ray", "--out", str(tmp_path))
+    assert code == 2 and "needs Ray" in err and "--backend local" in err
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_quick_one_day(tmp_path: Path) -> None:
     run = clue_gym("quick", "--period", DAY, "--out", str(tmp_path))
     assert run.returncode == 0, run.stderr
