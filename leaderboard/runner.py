@@ -42,6 +42,8 @@ import contextlib
 import json
 import multiprocessing
 import os
+import signal
+import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -193,22 +195,43 @@ def run_suite(
     if ignored and progress is not False:
         print(ignored_text(ignored), flush=True)
     locks = JobLocks(directory)
+    with _terminate_as_exit():
+        try:
+            return _run_claimed(
+                suite,
+                out,
+                directory,
+                pending,
+                locks,
+                ignored,
+                jobs,
+                backend,
+                resume,
+                ray_address,
+                progress,
+            )
+        finally:
+            locks.release_all()
+
+
+@contextlib.contextmanager
+def _terminate_as_exit() -> Iterator[None]:
+    """SIGTERM (``kill``, a scheduler's stop) ends the run as Ctrl-C does: as an exception, so
+    the runner's ``finally`` drops its job locks and stops its workers, where the default
+    action would end the process on the spot and leave its locks for the next run to judge
+    stale. Only the main thread can set a handler; elsewhere this does nothing."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def stop(signum: int, frame: Any) -> None:
+        raise SystemExit(128 + signum)
+
+    previous = signal.signal(signal.SIGTERM, stop)
     try:
-        return _run_claimed(
-            suite,
-            out,
-            directory,
-            pending,
-            locks,
-            ignored,
-            jobs,
-            backend,
-            resume,
-            ray_address,
-            progress,
-        )
+        yield
     finally:
-        locks.release_all()
+        signal.signal(signal.SIGTERM, previous)
 
 
 def _run_claimed(
@@ -454,8 +477,11 @@ def _run_local(
                     done(future.result())
                 except Exception as error:  # the worker died: record it like a failure
                     done(_record_crash(futures[future], suite, directory, error))
-        except BaseException:
+        except BaseException:  # Ctrl-C or SIGTERM (_terminate_as_exit): stop the jobs too,
+            # or leaving the pool's block would wait for the running ones to finish
             pool.shutdown(wait=False, cancel_futures=True)
+            for process in list(getattr(pool, "_processes", {}).values()):
+                process.terminate()
             raise
 
 

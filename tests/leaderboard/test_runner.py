@@ -201,6 +201,21 @@ def test_workers_end_with_their_runner_and_its_locks_are_recovered(
     assert not list(folder.glob(".*.lock")) and len(job_files(folder)) == 3
 
 
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads Linux's /proc")
+def test_a_terminated_runner_stops_its_workers_and_drops_its_locks(
+    make_suite, tmp_path: Path
+) -> None:
+    suite, out = make_suite("terminated", THREE_JOBS), tmp_path / "results"
+    process = _runner(suite, out)
+    folder = out / "terminated"
+    assert _wait_for(lambda: len(list(folder.glob(".*.lock"))) == 3, 90), "no job claimed"
+    assert _wait_for(lambda: _children(process.pid), 60), "no worker started"
+    os.kill(process.pid, signal.SIGTERM)  # kill, as a scheduler stops a job
+    assert process.wait(timeout=30) != 0
+    assert _wait_for(lambda: not _group_alive(process.pid), 10), "a worker outlived its runner"
+    assert not list(folder.glob(".*.lock")), "the terminated runner left its locks"
+
+
 def test_two_runners_on_one_folder_run_each_job_once(make_suite, tmp_path: Path) -> None:
     suite, out = make_suite("twice", THREE_JOBS), tmp_path / "results"
     first = _runner(suite, out)
