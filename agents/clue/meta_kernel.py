@@ -237,12 +237,28 @@ def prior_metadata(path: Path | None = None) -> dict:
 
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description="Meta kernel learning (CLUE Algorithm 1).")
-    p.add_argument("--out", type=Path, default=PRIOR_PATH, help="where to write the prior")
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("results") / PRIOR_PATH.name,
+        help="where to write the prior (default: results/, outside the package)",
+    )
+    p.add_argument(
+        "--write",
+        action="store_true",
+        help=f"overwrite the shipped prior ({PRIOR_PATH.relative_to(PRIOR_PATH.parents[3])})",
+    )
     p.add_argument("--iterations", type=int, default=MetaConfig.iterations)
     p.add_argument("--kernel", choices=("full", "ard"), default="full")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=int, default=1, help="torch threads")
     args = p.parse_args(argv)
+    if args.write:
+        args.out = PRIOR_PATH
+    try:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        p.error(f"--out {args.out}: cannot make its folder ({error.strerror}); give another --out")
     torch.set_num_threads(args.threads)
     config = MetaConfig(iterations=args.iterations, kernel=args.kernel, seed=args.seed)
     t0 = time.perf_counter()
