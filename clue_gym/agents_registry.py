@@ -199,24 +199,10 @@ register_agent(
 
 
 def _make_clue(env: gym.Env, config: Any) -> Agent:
+    """CLUE and its two variants: the config class (``CLUEStaticConfig``, ``CLUENoCBConfig``)
+    fixes what makes each one."""
     from agents.clue.agent import CLUEAgent
 
-    return CLUEAgent.for_env(env, config)
-
-
-def _make_clue_no_cb(env: gym.Env, config: Any) -> Agent:
-    from agents.clue.agent import CLUEAgent
-
-    if config.confidence:
-        config = dataclasses.replace(config, confidence=False)
-    return CLUEAgent.for_env(env, config)
-
-
-def _make_clue_static(env: gym.Env, config: Any) -> Agent:
-    from agents.clue.agent import CLUEAgent
-
-    if config.online:
-        config = dataclasses.replace(config, online=False)
     return CLUEAgent.for_env(env, config)
 
 
@@ -225,20 +211,20 @@ register_agent(
     "clue",
     _make_clue,
     "agents.clue.agent:CLUEConfig",
-    "CLUE: meta-learned GP that learns online, confidence-filtered MPPI, schedule fallback",
+    "CLUE: meta-learned GP that learns online, confidence-filtered MPPI, banded fallback",
     smoke=_CLUE_SMOKE,
 )
 register_agent(
     "clue-static",
-    _make_clue_static,
-    "agents.clue.agent:CLUEConfig",
+    _make_clue,
+    "agents.clue.agent:CLUEStaticConfig",
     "CLUE fitted once on its 7 days and never updated (the model the paper starts from)",
     smoke=_CLUE_SMOKE,
 )
 register_agent(
     "clue-no-cb",
-    _make_clue_no_cb,
-    "agents.clue.agent:CLUEConfig",
+    _make_clue,
+    "agents.clue.agent:CLUENoCBConfig",
     "CLUE w/o CB: the same GP and MPPI without the confidence filter and fallback",
     smoke=_CLUE_SMOKE,
 )

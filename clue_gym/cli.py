@@ -211,8 +211,10 @@ def _run_agents(args: argparse.Namespace) -> int:
         print(f"{name}\n    {spec.description}")
         cls = spec.resolve_config_cls()
         docs = field_docs(cls)
+        fixed = getattr(cls, "FIXED", ())
         for f in dataclasses.fields(cls):
-            print(f"    -O {f.name}=...  {docs.get(f.name, '')} (default: {f.default!r})")
+            if f.name not in fixed:  # what defines the agent is not an option of it
+                print(f"    -O {f.name}=...  {docs.get(f.name, '')} (default: {f.default!r})")
     print("\nuse: clue-gym evaluate --agent NAME [-O KEY=VALUE ...]")
     return 0
 

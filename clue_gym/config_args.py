@@ -31,7 +31,20 @@ _FALSE = {"0", "false", "no", "off"}
 
 @functools.cache
 def field_docs(cls: type) -> dict[str, str]:
-    """The docstring under each field of dataclass ``cls`` (metadata ``help`` wins)."""
+    """The docstring under each field of dataclass ``cls`` and of the dataclasses it inherits
+    from (a subclass's own wins; metadata ``help`` wins over both)."""
+    docs: dict[str, str] = {}
+    for klass in reversed(cls.__mro__):
+        if dataclasses.is_dataclass(klass):
+            docs.update(_own_field_docs(klass))
+    for f in dataclasses.fields(cls):
+        if "help" in f.metadata:
+            docs[f.name] = str(f.metadata["help"])
+    return docs
+
+
+def _own_field_docs(cls: type) -> dict[str, str]:
+    """The docstrings under the fields a class body itself declares."""
     docs: dict[str, str] = {}
     try:
         tree = ast.parse(textwrap.dedent(inspect.getsource(cls)))
@@ -47,9 +60,6 @@ def field_docs(cls: type) -> dict[str, str]:
             and isinstance(following.value.value, str)
         ):
             docs[node.target.id] = " ".join(following.value.value.split())
-    for f in dataclasses.fields(cls):
-        if "help" in f.metadata:
-            docs[f.name] = str(f.metadata["help"])
     return docs
 
 

@@ -177,11 +177,14 @@ def settings_mismatch(record: dict[str, Any], job: Job) -> str | None:
         return None
     wanted = _config_dict(job.config())
     defaults = _config_dict(type(job.config())())
+    fixed = getattr(type(job.config()), "FIXED", ())
     for name, value in wanted.items():
         if name == "seed":
             continue  # the seed is part of the key
         if job.kind != "episode" and name in _PLANNER_ONLY:
             continue  # a fit (Table 3's) never plans: the planner's fields cannot change it
+        if name in fixed:
+            continue  # what defines the agent (clue-static's online=False): not a setting
         if name in config:
             if json.dumps(config[name], sort_keys=True) != json.dumps(value, sort_keys=True):
                 return f"{name}={config[name]!r}, not {value!r}"

@@ -33,7 +33,7 @@ from collections import deque
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
-from typing import Any, Self
+from typing import Any, ClassVar, Self
 
 import numpy as np
 import torch
@@ -150,6 +150,40 @@ class CLUEConfig(PlannerFields):
                 f"(refit_every {self.refit_every}), the kept informative points "
                 f"({self.keep_informative}) and two days of recent data "
                 f"({2 * STEPS_PER_DAY}); raise max_points"
+            )
+
+
+@dataclass(frozen=True)
+class CLUEStaticConfig(CLUEConfig):
+    """The config of ``clue-static``: CLUE's, with the model fitted once (``online`` False,
+    fixed: the agent is defined by it; ``clue`` is the online one)."""
+
+    online: bool = False
+    """Fixed at False: the model fitted on the history stays as it is."""
+    FIXED: ClassVar[tuple[str, ...]] = ("online",)
+    """Fields the agent is defined by: not settable, and not a setting a result differs in."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.online:
+            raise ValueError("clue-static never learns online; online=True is the agent clue")
+
+
+@dataclass(frozen=True)
+class CLUENoCBConfig(CLUEConfig):
+    """The config of ``clue-no-cb`` (the paper's "CLUE w/o CB"): CLUE's, without the
+    confidence filter and fallback (``confidence`` False, fixed)."""
+
+    confidence: bool = False
+    """Fixed at False: every sampled sequence is scored; no fallback."""
+    FIXED: ClassVar[tuple[str, ...]] = ("confidence",)
+    """Fields the agent is defined by: not settable, and not a setting a result differs in."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.confidence:
+            raise ValueError(
+                "clue-no-cb runs without the confidence filter; confidence=True is the agent clue"
             )
 
 

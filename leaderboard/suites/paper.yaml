@@ -37,23 +37,24 @@ entries:
   # `python -m leaderboard.relabel` when the defaults changed).
   - agent: clue
     label: clue (schedule fallback)
-    options: {fallback: schedule, comfort_margin: 0.25}
+    options: {fallback: schedule, comfort_margin: 0.25, band_sample: false}
     seeds: [0, 1, 2]
   - agent: clue-static
     label: clue-static (schedule fallback)
-    options: {fallback: schedule, comfort_margin: 0.25}
+    options: {fallback: schedule, comfort_margin: 0.25, band_sample: false}
     seeds: [0, 1, 2]
   # DE-MBRL and the oracle before the planning agents shared CLUE's margin and fallback
   # (issue #15, seed 0): DE-MBRL with the 0.5 °C margin and the schedule as fallback, the oracle
   # with the schedule as fallback (which it never used: its model is exact), the defaults
-  # their results ran with (moved here by `python -m leaderboard.relabel`).
+  # their results ran with (moved here by `python -m leaderboard.relabel`). All four ran before
+  # the band sample (`band_sample: false`, added to them when it became the default).
   - agent: de-mbrl
     label: de-mbrl-7d (margin 0.5, schedule fallback)
-    options: {days: 7, comfort_margin: 0.5, fallback: schedule}
+    options: {days: 7, comfort_margin: 0.5, fallback: schedule, band_sample: false}
     seeds: [0]
   - agent: oracle-mpc
     label: oracle-mpc (upper bound, schedule fallback)
-    options: {fallback: schedule}
+    options: {fallback: schedule, band_sample: false}
     seeds: [0]
   # The planning agents before MPPI's band sample (issue #15; chosen on the tuning weeks,
   # leaderboard/suites/band_sample.yaml): CLUE and CLUE static seeds 0-2, DE-MBRL and the

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -12,6 +13,7 @@ import pytest
 import clue_gym  # noqa: F401
 from agents import DefaultSchedule, SinergymRBC
 from clue_gym import agents_registry as registry
+from clue_gym.agents_registry import agent_spec
 from clue_gym.config_args import parse_options
 
 README = Path(__file__).resolve().parents[2] / "README.md"
@@ -96,3 +98,31 @@ def test_readme_agents_table_matches_registry() -> None:
         "README's agents table must list the registered agents in registration order; "
         "update it from `clue-gym agents`"
     )
+
+
+@pytest.mark.parametrize(
+    ("agent", "field"), [("clue-static", "online"), ("clue-no-cb", "confidence")]
+)
+def test_a_variant_states_what_defines_it_and_refuses_the_opposite(agent: str, field: str) -> None:
+    """clue-static's config says online=False (its results record what ran), and asking it
+    for online=True is an error naming the agent that does that, not a silent override."""
+    from leaderboard.jobs import settings_mismatch
+    from leaderboard.suite import Job
+
+    cls = agent_spec(agent).resolve_config_cls()
+    assert getattr(cls(), field) is False and field in cls.FIXED
+    with pytest.raises(ValueError, match="is the agent clue"):
+        cls(**{field: True})
+    job = Job("episode", agent, "CLUE-5Zone-Pittsburgh-v0", "jan", 0, ())
+    config = dataclasses.asdict(job.config())
+    record = {"config": {"agent_config": {**config, field: True}}}  # written before the fix
+    assert settings_mismatch(record, job) is None
+
+
+def test_agents_lists_inherited_option_docs_and_not_fixed_fields(capsys) -> None:
+    from clue_gym.cli import main
+
+    assert main(["agents"]) == 0
+    out = capsys.readouterr().out
+    static = out[out.index("\nclue-static\n") : out.index("\nclue-no-cb\n")]
+    assert "-O samples=...  K, MPPI samples." in static and "-O online=" not in static
