@@ -81,10 +81,14 @@ def _counting_raises(expected: Any, *args: Any, **kwargs: Any) -> Any:
 pytest.raises = _counting_raises  # type: ignore[assignment]
 
 
+@pytest.hookimpl(trylast=True)
 def pytest_sessionfinish(session: pytest.Session) -> None:
     workeroutput = getattr(session.config, "workeroutput", None)
     if workeroutput is not None:  # an xdist worker: hand the counts to the controller
         workeroutput["bad_inputs"] = json.dumps(_BAD_INPUTS)
+    elif _BAD_INPUTS["multi_line"] and session.exitstatus == pytest.ExitCode.OK:
+        # the rule is one line: a message that spans more fails the run (the summary names it)
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
 
 
 @pytest.hookimpl(optionalhook=True)
@@ -101,6 +105,7 @@ def pytest_terminal_summary(terminalreporter: Any) -> None:
         terminalreporter.write_line(
             f"bad inputs tried: {tried}, each refused with the error its test expects; "
             f"{len(multi)} of the messages span more than one line"
+            + (" (which fails the run)" if multi else "")
             + (f" ({'; '.join(sorted(set(multi)))})" if multi else "")
         )
 

@@ -121,7 +121,8 @@ def load_checkpoint(path: Any, file_format: str, what: str, saver: str) -> dict[
     try:
         blob = torch.load(p, weights_only=True)
     except Exception as exc:  # noqa: BLE001 - any unreadable file gets the same advice
-        raise ValueError(f"{p} is not a {what} file ({exc}); write one with {saver}") from exc
+        why = " ".join(str(exc).split())[:200]  # torch's message spans lines: one line here
+        raise ValueError(f"{p} is not a {what} file ({why}); write one with {saver}") from exc
     if not isinstance(blob, dict) or blob.get("format") != file_format:
         raise ValueError(
             f"{p} is not a {what} file (format {file_format!r} expected); write one with {saver}"
