@@ -3,8 +3,9 @@
 Every file carries the full run config, the seed, the package version, the git revision and the
 world the run simulated (``world``: :func:`envs.world_fingerprint`'s record; results of two
 worlds are not comparable), so any row of a table can be rerun from its own file. The log CSV
-starts with one comment line ``# clue-gym: {json}`` holding that metadata; :func:`read_log`
-reads both back.
+is plain CSV (``pandas.read_csv(path)`` reads it as it is); its metadata is in the JSON beside
+it with the same name (``<run>.json``); :func:`read_log` reads both back, and still reads the
+CSVs of earlier versions, which carried the metadata in a first ``# clue-gym: {json}`` line.
 """
 
 from __future__ import annotations
@@ -125,11 +126,13 @@ class EvalResult:
         return path
 
     def to_csv(self, path: str | PathLike[str]) -> Path:
-        """Write the per-step log as CSV, after one ``# clue-gym: {metadata}`` line."""
+        """Write the per-step log as plain CSV; its metadata goes to the JSON beside it
+        (``path`` with suffix ``.json``; :meth:`to_json` writes that file with the metrics)."""
         path = Path(path)
-        with path.open("w", newline="") as handle:
-            handle.write(_CSV_MARK + json.dumps(_finite(self.metadata())) + "\n")
-            self.log.to_csv(handle, index=False)
+        self.log.to_csv(path, index=False)
+        sidecar, metadata = path.with_suffix(".json"), _finite(self.metadata())
+        if _metadata_of(sidecar) != json.loads(json.dumps(metadata)):  # keep to_json's file
+            sidecar.write_text(json.dumps(metadata, indent=2) + "\n")
         return path
 
     def plot(
@@ -172,17 +175,43 @@ class EvalResult:
 
 
 def read_log(path: str | PathLike[str]) -> tuple[pd.DataFrame, dict[str, Any]]:
-    """Read a log CSV written by :meth:`EvalResult.to_csv`: ``(log, metadata)``."""
+    """Read a log CSV written by :meth:`EvalResult.to_csv` and the metadata beside it (the
+    ``.json`` of the same name): ``(log, metadata)``.
+
+    Raises:
+        ValueError: no metadata (neither the JSON beside it nor, as earlier versions wrote,
+            a first ``# clue-gym:`` line): not a file :meth:`EvalResult.to_csv` wrote.
+    """
     path = Path(path)
     with path.open() as handle:
         first = handle.readline()
-        if not first.startswith(_CSV_MARK):
-            raise ValueError(
-                f"{path} does not start with {_CSV_MARK!r}; it was not written by EvalResult.to_csv"
+        if first.startswith(_CSV_MARK):  # written before the metadata moved to the JSON
+            return pd.read_csv(handle, parse_dates=["timestamp"]), json.loads(
+                first[len(_CSV_MARK) :]
             )
-        metadata = json.loads(first[len(_CSV_MARK) :])
-        log = pd.read_csv(handle, parse_dates=["timestamp"])
-    return log, metadata
+    sidecar = path.with_suffix(".json")
+    metadata = _metadata_of(sidecar)
+    if metadata is None:
+        raise ValueError(
+            f"{path} has no metadata ({sidecar.name} beside it is missing or is not a "
+            f"clue-gym result); it was not written by EvalResult.to_csv"
+        )
+    return pd.read_csv(path, parse_dates=["timestamp"]), metadata
+
+
+_METADATA_KEYS = ("run_name", "config", "clue_gym_version", "git_revision", "world")
+
+
+def _metadata_of(path: Path) -> dict[str, Any] | None:
+    """The metadata part of a result JSON (:meth:`EvalResult.metadata`'s keys); None when the
+    file is missing, not JSON or not a result's."""
+    try:
+        payload = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(payload, dict) or not all(k in payload for k in _METADATA_KEYS):
+        return None
+    return {k: payload[k] for k in _METADATA_KEYS}
 
 
 def package_version() -> str:

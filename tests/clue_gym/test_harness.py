@@ -8,6 +8,7 @@ from collections.abc import Mapping
 
 import gymnasium as gym
 import numpy as np
+import pandas as pd
 import pytest
 
 import clue_gym
@@ -303,6 +304,15 @@ def test_files_carry_config_version_revision_and_world(rbc_result, tmp_path) -> 
     again = compute_metrics(log, step_hours=0.25, floor_area_m2=463.6)
     assert again.energy_kwh == pytest.approx(rbc_result.metrics.energy_kwh)
     assert again.discomfort_kh == pytest.approx(rbc_result.metrics.discomfort_kh)
+    plain = pd.read_csv(files["csv"])  # as any CSV: no comment line to skip
+    assert list(plain.columns) == list(rbc_result.log.columns) and len(plain) == 96
+    legacy = tmp_path / "legacy.csv"  # the format before the metadata moved to the JSON
+    legacy.write_text("# clue-gym: " + json.dumps(meta) + "\n" + files["csv"].read_text())
+    assert read_log(legacy)[1] == meta
+    alone = tmp_path / "alone.csv"
+    alone.write_text(files["csv"].read_text())
+    with pytest.raises(ValueError, match="alone.json beside it is missing"):
+        read_log(alone)
 
 
 def test_plot_day_selection(rbc_result, tmp_path) -> None:
