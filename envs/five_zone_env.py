@@ -127,7 +127,8 @@ class FiveZoneEnv(gym.Env):
 
     ## Arguments
     ``city`` (Pittsburgh, Tucson, NewYork or a reference city key) or ``weather`` (any EPW
-    path); ``period`` ("year", "jan".."dec", or ``(start "MM-DD" | day of year, days)``);
+    path); ``period`` ("year", the default, "jan".."dec", or ``(start "MM-DD" | day of year,
+    days)``; ``clue-gym evaluate`` defaults to "jan");
     ``forecast_steps`` (20); ``forecast_noise`` (False); ``weather_noise`` (False);
     ``shared_setpoints`` (False); ``reward`` ("clue" | "sinergym"); ``warmup_days`` (7);
     ``holidays`` (extra "MM-DD" holidays; the building defines none); ``building`` (a data
