@@ -1,4 +1,4 @@
-"""The ``clue-gym`` command line: envs, agents, evaluate, quick, train, leaderboard, report.
+"""The ``clue-gym`` command line: envs, agents, evaluate, baselines, train, leaderboard, report.
 
 Each subcommand is one :class:`Command` in a table (:func:`register_command`), and its options
 are generated from frozen config dataclasses: one ``--flag`` per field, the help text taken from
@@ -23,7 +23,7 @@ from clue_gym.metrics import DEFAULT_TOLERANCE_K, check_tolerance
 # the leaderboard) are imported inside the commands that need them, and ``main`` builds only the
 # chosen command's options: ``clue-gym --help`` and usage errors start without them.
 
-__all__ = ["Command", "EvaluateArgs", "QuickArgs", "TrainArgs", "main", "register_command"]
+__all__ = ["Command", "EvaluateArgs", "BaselinesArgs", "TrainArgs", "main", "register_command"]
 
 PROG = "clue-gym"
 
@@ -92,8 +92,8 @@ class EvaluateArgs:
 
 
 @dataclass(frozen=True)
-class QuickArgs:
-    """Options of ``clue-gym quick``."""
+class BaselinesArgs:
+    """Options of ``clue-gym baselines``."""
 
     period: str = "jan"
     """Simulated period: a month (jan .. dec), year, or MM-DD:DAYS (01-09:1 is one day)."""
@@ -101,7 +101,7 @@ class QuickArgs:
     """Seed of every run."""
     tolerance: float = DEFAULT_TOLERANCE_K
     """Comfort tolerance, K: a zone-step is a violation when more than this outside the band."""
-    out: str = "results/quick"
+    out: str = "results/baselines"
     """Folder for the per-run files and summary.csv (made if missing)."""
     progress: bool | None = None
     """Show a progress bar (default: only when stderr is a terminal)."""
@@ -139,7 +139,7 @@ class TrainArgs:
     learning_curve.csv/png, train.json); made if missing."""
 
 
-QUICK_AGENTS = ("default-schedule", "sinergym-rbc")
+BASELINE_AGENTS = ("default-schedule", "sinergym-rbc")
 
 # Columns of the printed summary table: (summary key, header, format).
 TABLE_COLUMNS: tuple[tuple[str, str, str], ...] = (
@@ -335,20 +335,20 @@ def _save(result: Any, out: Path, day: str | None) -> dict[str, Path]:
     return files
 
 
-# --------------------------------------------------------------------------- quick
+# --------------------------------------------------------------------------- baselines
 
 
-def _add_quick(parser: argparse.ArgumentParser) -> None:
-    add_dataclass_arguments(parser, QuickArgs)
+def _add_baselines(parser: argparse.ArgumentParser) -> None:
+    add_dataclass_arguments(parser, BaselinesArgs)
 
 
-def _run_quick(ns: argparse.Namespace) -> int:
+def _run_baselines(ns: argparse.Namespace) -> int:
     import pandas as pd
 
     from clue_gym.harness import evaluate, parse_period
     from clue_gym.registration import ENV_IDS
 
-    args = dataclass_from_args(QuickArgs, ns)
+    args = dataclass_from_args(BaselinesArgs, ns)
     try:
         period = parse_period(args.period)
     except ValueError as error:
@@ -357,7 +357,7 @@ def _run_quick(ns: argparse.Namespace) -> int:
     rows = []
     for env_id in ENV_IDS:
         default = None
-        for name in QUICK_AGENTS:  # default-schedule first: the others reuse it as baseline
+        for name in BASELINE_AGENTS:  # default-schedule first: the others reuse it as baseline
             result = evaluate(
                 name,
                 env_id,
@@ -468,13 +468,13 @@ register_command(
 )
 register_command(
     Command(
-        "quick",
+        "baselines",
         "the rule-based controllers in the three cities, one table",
         "Evaluate the two rule-based controllers (default-schedule, sinergym-rbc) in Pittsburgh, "
         "Tucson and New York over January and print one table; per-run files and summary.csv go "
         "into --out.",
-        _add_quick,
-        _run_quick,
+        _add_baselines,
+        _run_baselines,
     )
 )
 register_command(
@@ -549,13 +549,13 @@ register_command(
 
 
 EXAMPLES = """examples:
-  clue-gym quick                     rule-based controllers, three cities, January
+  clue-gym leaderboard --suite quick --jobs 2   the main job: every agent family, three cities
+  clue-gym baselines                 the rule-based controllers alone, three cities, January
   clue-gym envs                      the env ids and their cities
   clue-gym agents                    the agent names and their options
   clue-gym evaluate --agent sinergym-rbc --env CLUE-5Zone-Tucson-v0 --period jul
   clue-gym evaluate --agent default-schedule --period 01-09:1 --out results/
   clue-gym train --algo sac --env CLUE-5Zone-Pittsburgh-v0 --steps 200000 --seed 0 --out models/
-  clue-gym leaderboard --suite quick --jobs 2   every agent family, three cities, resumable
   clue-gym report --suite quick      the paper's figures and tables from the job files
 
 Run `clue-gym COMMAND --help` for a command's options."""
@@ -571,7 +571,8 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog=PROG,
         description="clue-gym: a Gymnasium benchmark for safe model-based HVAC control in a "
-        "five-zone office building (CLUE). Start with `clue-gym quick`.",
+        "five-zone office building (CLUE). Start with `clue-gym leaderboard --suite quick "
+        "--jobs 2` (the README's main job).",
         epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

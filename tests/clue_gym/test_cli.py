@@ -40,7 +40,7 @@ HEAVY = ("clue_gym.harness", "matplotlib", "torch", "stable_baselines3", "leader
 def test_help_lists_commands(clue_gym_main: Callable[..., tuple[int, str, str]]) -> None:
     run = clue_gym("--help", python_flags=("-X", "importtime"))
     assert run.returncode == 0, run.stderr
-    for word in ("envs", "agents", "evaluate", "quick", "examples:"):
+    for word in ("envs", "agents", "evaluate", "baselines", "examples:"):
         assert word in run.stdout
     imported = {line.rsplit("|", 1)[-1].strip() for line in run.stderr.splitlines()}
     assert {"clue_gym.config_args", "envs"} <= imported  # the listing is not empty
@@ -154,8 +154,8 @@ def test_the_ray_backend_without_ray_is_a_usage_error_that_writes_nothing(
     assert list(tmp_path.iterdir()) == []
 
 
-def test_quick_one_day(tmp_path: Path) -> None:
-    run = clue_gym("quick", "--period", DAY, "--out", str(tmp_path))
+def test_baselines_one_day(tmp_path: Path) -> None:
+    run = clue_gym("baselines", "--period", DAY, "--out", str(tmp_path))
     assert run.returncode == 0, run.stderr
     summary = pd.read_csv(tmp_path / "summary.csv")
     assert len(summary) == 6
