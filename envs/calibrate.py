@@ -1,9 +1,9 @@
 """Calibrate the RC building against EnergyPlus: ``python -m envs.calibrate``.
 
-Needs the ``energyplus`` extra (``pip install -e '.[energyplus]'``) and the source EPW files
-(``../shared/data/weather`` beside the checkout, see ``envs.energyplus.find_epw``), unless the
-EnergyPlus reference runs are already in ``envs/buildings/energyplus_reference/`` (shipped:
-hourly zone temperatures, HVAC electricity and occupancy of each run, with provenance).
+Needs the ``energyplus`` extra (``pip install -e '.[energyplus]'``; the source EPW files ship
+with the package, see ``envs.weather.city_epw``), unless the EnergyPlus reference runs are
+already in ``envs/buildings/energyplus_reference/`` (shipped: hourly zone temperatures, HVAC
+electricity and occupancy of each run, with provenance).
 
 What is fitted (bounded multiplicative scales on the epJSON-derived values, log-parameterised,
 with a weak prior towards 1, i.e. the epJSON): zone air capacity (furniture), zone mass

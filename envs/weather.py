@@ -305,6 +305,49 @@ def load_city(key: str) -> HourlyWeather:
     return _load_npz(city_key(key))
 
 
+EPW_DIR = Path(__file__).resolve().parent / "data" / "epw"
+"""The source EPW files of the shipped cities, xz-compressed (``<source name>.xz``)."""
+
+
+def city_epw(key: str) -> Path:
+    """The source EPW file of a shipped city, for programs that read EPW files themselves
+    (EnergyPlus, the derivation scripts, tests).
+
+    The repository ships each source EPW xz-compressed in ``envs/data/epw/``; this unpacks it
+    once into the user's cache (``$XDG_CACHE_HOME/clue-gym/epw``, else ``~/.cache``; never into
+    the checkout) and checks it byte for byte against the SHA-256 its npz records.
+
+    Raises:
+        UnknownCityError: ``key`` is not a shipped city.
+        FileNotFoundError: the compressed file is missing from this install.
+    """
+    import hashlib
+    import lzma
+    import os
+
+    location = load_city(key).location
+    packed = EPW_DIR / f"{location.source}.xz"
+    if not packed.is_file():
+        raise FileNotFoundError(
+            f"the shipped EPW of {location.key} ({packed}) is missing from this install; "
+            f"reinstall clue-gym"
+        )
+    with np.load(DATA_DIR / f"{location.key}.npz", allow_pickle=False) as npz:
+        expected = str(npz["sha256"])
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "clue-gym" / "epw"
+    target = cache / location.source
+    if target.is_file() and hashlib.sha256(target.read_bytes()).hexdigest() == expected:
+        return target
+    data = lzma.decompress(packed.read_bytes())
+    if hashlib.sha256(data).hexdigest() != expected:
+        raise ValueError(f"{packed} does not unpack to the EPW its npz was made from; reinstall")
+    cache.mkdir(parents=True, exist_ok=True)
+    tmp = target.with_name(f".{target.name}.tmp-{os.getpid()}")
+    tmp.write_bytes(data)
+    os.replace(tmp, target)  # atomic: parallel workers never read half a file
+    return target
+
+
 def _energy_conserving(hourly: np.ndarray, mid: np.ndarray, steps_per_hour: int) -> np.ndarray:
     """Hourly means (n,) -> step means (n * steps_per_hour,) whose hourly means are ``hourly``."""
     n = hourly.shape[0]

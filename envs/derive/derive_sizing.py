@@ -76,7 +76,7 @@ def main(argv: list[str] | None = None) -> None:
         "--epw-dir",
         type=Path,
         action="append",
-        help="folder holding the source EPW files (default: ../shared/data/weather)",
+        help="folder holding the source EPW files (default: the copies the package ships)",
     )
     args = p.parse_args(argv)
     search = tuple(args.epw_dir) if args.epw_dir else None

@@ -49,8 +49,8 @@ from envs.layout import N_ZONES, ZONE_NAMES
 _REPO = Path(__file__).resolve().parents[2]
 #: The shipped building model (a byte-for-byte copy of Sinergym's 5ZoneAutoDXVAV.epJSON).
 BUILDING_EPJSON = Path(__file__).resolve().parents[1] / "buildings" / "5ZoneAutoDXVAV.epJSON"
-#: Where :func:`find_epw` looks by default: the shared data folder next to the repository.
-DEFAULT_EPW_DIRS: tuple[Path, ...] = (_REPO.parent / "shared" / "data" / "weather",)
+#: Folders :func:`find_epw` looks in before the EPW files the package ships (none by default).
+DEFAULT_EPW_DIRS: tuple[Path, ...] = ()
 PLENUM = "PLENUM-1"
 _NODES = {
     "supply_air_temperature": "VAV Sys 1 Outlet Node",
@@ -101,29 +101,24 @@ def energyplus_available() -> bool:
 
 
 def find_epw(key: str, search: tuple[Path, ...] = DEFAULT_EPW_DIRS) -> Path:
-    """The source EPW file of a shipped weather city (the repository ships only npz files).
+    """The source EPW file of a shipped weather city.
 
     Args:
         key: a city key of :data:`envs.weather.CITIES` (e.g. ``"Pittsburgh"``).
-        search: folders to look in, first match wins.
+        search: folders to look in first, first match wins; then the copy the package ships
+            (:func:`envs.weather.city_epw`).
 
     Raises:
         KeyError: ``key`` is not a shipped city.
-        FileNotFoundError: the EPW is in none of the folders.
     """
-    from envs.weather import load_city
+    from envs.weather import city_epw, load_city
 
     name = load_city(key).location.source
     for folder in search:
         path = Path(folder) / name
         if path.is_file():
             return path
-    where = ", ".join(str(Path(f)) for f in search)
-    raise FileNotFoundError(
-        f"EPW file {name!r} of city {key!r} not found in: {where}; pass "
-        "search=(folder,) with a folder that holds it, or an EPW path to "
-        "run_energyplus"
-    )
+    return city_epw(key)
 
 
 def _canmet() -> types.ModuleType:

@@ -14,7 +14,6 @@ from envs.layout import observation_layout
 
 HOURS = np.arange(96) * 0.25  # the step starts of one day, 0.00 .. 23.75
 EPJSON = Path(__file__).resolve().parents[2] / "envs" / "buildings" / "5ZoneAutoDXVAV.epJSON"
-SHARED_EPJSON = Path("/work/shared/data/buildings/5ZoneAutoDXVAV.epJSON")
 
 # The epJSON Htg-SetP-Sch / Clg-SetP-Sch as (until hour, heating, cooling), transcribed.
 WEEKDAY = ((7.0, 12.8, 40.0), (18.0, 21.1, 23.9), (24.0, 12.8, 40.0))
@@ -51,10 +50,7 @@ def clipped(values: np.ndarray) -> np.ndarray:
 
 def test_transcription_matches_epjson_file() -> None:
     """The profiles above are the file's own (WeekDays / WeekEnds Holiday / AllOtherDays)."""
-    path = EPJSON if EPJSON.exists() else SHARED_EPJSON
-    if not path.exists():
-        pytest.skip("5ZoneAutoDXVAV.epJSON not available")
-    compact = json.loads(path.read_text())["Schedule:Compact"]
+    compact = json.loads(EPJSON.read_text())["Schedule:Compact"]
 
     def profile(name: str, day_type: str) -> list[tuple[float, float]]:
         fields = [f["field"] for f in compact[name]["data"]]

@@ -67,10 +67,7 @@ ROUNDING = 1e-9
 
 @pytest.fixture(scope="module")
 def epw() -> Path:
-    try:
-        return find_epw("Pittsburgh")
-    except FileNotFoundError as err:
-        pytest.skip(str(err))
+    return find_epw("Pittsburgh")
 
 
 @pytest.fixture(scope="module")
@@ -214,10 +211,13 @@ def test_schedule_arrays_are_read_only() -> None:
         schedule.heating[0, 0] = 30.0
 
 
-def test_find_epw_names_file_and_folders(tmp_path: Path) -> None:
-    with pytest.raises(FileNotFoundError, match=r"USA_PA_Pittsburgh.*TMY3\.epw.*") as err:
-        find_epw("Pittsburgh", search=(tmp_path,))
-    assert str(tmp_path) in str(err.value)
+def test_find_epw_prefers_a_given_folder_then_the_shipped_copy(tmp_path: Path) -> None:
+    shipped = find_epw("Pittsburgh", search=(tmp_path,))  # nothing there: the package's copy
+    assert shipped.name == "USA_PA_Pittsburgh-Allegheny.County.AP.725205_TMY3.epw"
+    assert not shipped.is_relative_to(Path(__file__).resolve().parents[2])  # not the checkout
+    own = tmp_path / shipped.name
+    own.write_bytes(shipped.read_bytes())
+    assert find_epw("Pittsburgh", search=(tmp_path,)) == own
 
 
 def test_missing_weather_file(tmp_path: Path) -> None:

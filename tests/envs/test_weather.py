@@ -22,13 +22,10 @@ from envs.weather import (
     to_steps,
 )
 
-SHARED_WEATHER = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "weather"
-needs_shared = pytest.mark.skipif(not SHARED_WEATHER.is_dir(), reason="no ../shared/data/weather")
-
 
 def source_epw(key: str) -> Path:
-    """The source EPW of a shipped city, from the metadata stored in its npz."""
-    return SHARED_WEATHER / load_city(key).location.source
+    """The source EPW of a shipped city: the copy the package ships (envs/data/epw/)."""
+    return W.city_epw(key)
 
 
 def write_epw(path: Path, year: int = 1991, n_rows: int | None = None) -> HourlyWeather:
@@ -119,7 +116,6 @@ def test_load_city_key_matching() -> None:
         load_city("Atlantis")
 
 
-@needs_shared
 @pytest.mark.parametrize("key", CITIES)
 def test_shipped_matches_source_epw(key: str) -> None:
     src = source_epw(key)
