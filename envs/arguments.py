@@ -148,7 +148,12 @@ def check_period(period: object) -> tuple[int, int, str]:
             f"1..{DAYS_PER_YEAR}, got {_given(start)}"
         )
     n_days = check_int("period days", days, 1, MAX_PERIOD_DAYS)
-    return (doy - 1) * STEPS_PER_DAY, n_days * STEPS_PER_DAY, f"{doy:03d}+{n_days}d"
+    # the label of file names and tables, as the leaderboard's job keys write a period
+    # (``01-07+5d``: ':' is not allowed in every file system's names)
+    month = next(m for m in range(12) if doy <= sum(MONTH_DAYS[: m + 1]))
+    day = doy - sum(MONTH_DAYS[:month])
+    label = f"{month + 1:02d}-{day:02d}+{n_days}d"
+    return (doy - 1) * STEPS_PER_DAY, n_days * STEPS_PER_DAY, label
 
 
 def check_holidays(holidays: object) -> tuple[str, ...]:

@@ -76,7 +76,7 @@ def test_evaluate_writes_outputs(tmp_path: Path) -> None:
     assert run.returncode == 0, run.stderr
     assert "sinergym-rbc" in run.stdout and "energy_ratio_vs_default" in run.stdout
     names = sorted(p.name for p in tmp_path.iterdir())
-    stem = "CLUE-5Zone-Tucson-v0__sinergym-rbc__009+1d__3"
+    stem = "CLUE-5Zone-Tucson-v0__sinergym-rbc__01-09+1d__3"
     assert names == [f"{stem}.csv", f"{stem}.json", f"{stem}.png"]
     payload = json.loads((tmp_path / f"{stem}.json").read_text())
     assert payload["config"]["seed"] == 3 and payload["git_revision"]
