@@ -11,13 +11,14 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import textwrap
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from clue_gym.config_args import add_dataclass_arguments, dataclass_from_args, parse_options
-from clue_gym.metrics import DEFAULT_TOLERANCE_K, check_tolerance
+from clue_gym.metrics import DEFAULT_TOLERANCE_K, check_tolerance, column_legend
 
 # The harness (matplotlib, the agents) and the commands' option sources (torch's training config,
 # the leaderboard) are imported inside the commands that need them, and ``main`` builds only the
@@ -170,7 +171,8 @@ def format_table(rows: Sequence[dict[str, Any]]) -> str:
         for r in cells
     ]
     lines.insert(1, "  ".join("-" * w for w in widths))
-    return "\n".join(lines)
+    legend = column_legend([(key, header) for key, header, _ in TABLE_COLUMNS])
+    return "\n".join([*lines, "", *textwrap.wrap(legend, 100, subsequent_indent="  ")])
 
 
 def _cell(value: Any, fmt: str) -> str:

@@ -60,7 +60,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, fields
 
 import numpy as np
@@ -75,6 +75,7 @@ __all__ = [
     "Metrics",
     "compare",
     "check_tolerance",
+    "column_legend",
     "compute_metrics",
     "fault_detection_hours",
     "metrics_from_dict",
@@ -84,6 +85,33 @@ _REQUIRED = ("episode", "reward", "energy_kwh")
 
 DEFAULT_TOLERANCE_K = 0.01
 """Default violation tolerance, K (see the module docstring for why not 0.0)."""
+
+#: What each metric a table shows means, in one line (the legend printed under the tables).
+METRIC_MEANINGS: dict[str, str] = {
+    "cumulative_reward": "the env's reward summed over the period (paper Eq. 2; higher is better)",
+    "violation_rate_occupied": (
+        "share of occupied zone-steps more than the tolerance (default 0.01 K) outside the "
+        "comfort band"
+    ),
+    "violation_rate": (
+        "the same over all zone-steps, unoccupied included (mostly the planned night setback)"
+    ),
+    "discomfort_kh": "kelvin-hours outside the band over all hours (mostly the night setback)",
+    "discomfort_occupied_kh": "kelvin-hours outside the band while occupied",
+    "energy_kwh": "HVAC electricity over the period",
+    "energy_kwh_per_m2": "the same per m² of conditioned floor",
+    "energy_ratio_vs_default": "energy over the building's default schedule's, same period",
+    "decision_ms_mean": "mean wall time of one decision (this machine)",
+    "decision_ms_median": "median wall time of one decision (this machine)",
+    "fallback_rate": "share of steps on which some zone was handed to the fallback controller",
+}
+
+
+def column_legend(columns: Sequence[tuple[str, str]]) -> str:
+    """``header: meaning; ...`` for ``(metric, header)`` pairs with a known meaning, one line
+    starting with ``columns:`` (the legend under a table)."""
+    parts = [f"{header}: {METRIC_MEANINGS[m]}" for m, header in columns if m in METRIC_MEANINGS]
+    return "columns: " + "; ".join(parts) if parts else ""
 
 
 def check_tolerance(tolerance: float) -> float:

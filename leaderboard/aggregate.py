@@ -29,6 +29,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from clue_gym.metrics import column_legend
+
 __all__ = [
     "FLAG_COLUMNS",
     "TABLE_COLUMNS",
@@ -215,6 +217,9 @@ def markdown_tables(table: pd.DataFrame, title: str = "") -> str:
             f"## {city}, {period}\n",
             f"World: {world} (sha256 `{digest}`)\n",
             *table_lines(rows, (("label", "agent"),), TABLE_COLUMNS),
+            "",
+            column_legend([(m, h) for m, h, _ in TABLE_COLUMNS]) + "; seeds: how many runs "
+            "the mean ± std is over (population std)",
         ]
         parts.append("\n".join(lines) + "\n")
     parts += suite_tables(table)

@@ -278,3 +278,19 @@ def test_unknown_metric_keys_are_named() -> None:
     flat = flags(tiny_log()).to_dict()
     with pytest.raises(ValueError, match=r"not metrics of clue_gym.metrics.Metrics: \['bogus'\]"):
         metrics_from_dict({**flat, "bogus": 1.0})
+
+
+def test_every_printed_table_column_has_a_meaning() -> None:
+    """The legend under the tables covers each metric column of the CLI's and the
+    leaderboard's tables (a new column without a meaning fails here)."""
+    from clue_gym.cli import TABLE_COLUMNS as CLI_COLUMNS
+    from clue_gym.cli import format_table
+    from clue_gym.metrics import METRIC_MEANINGS, column_legend
+    from leaderboard.aggregate import TABLE_COLUMNS as BOARD_COLUMNS
+
+    metrics = [m for m, _, _ in CLI_COLUMNS if m not in ("city", "agent")]
+    metrics += [m for m, _, _ in BOARD_COLUMNS]
+    assert not [m for m in metrics if m not in METRIC_MEANINGS]
+    text = format_table([{"city": "Tucson", "agent": "clue", "energy_kwh": 1.0}])
+    assert "columns: energy kWh: HVAC electricity" in " ".join(text.split())
+    assert column_legend([("no_such_metric", "x")]) == ""

@@ -178,7 +178,9 @@ def test_period_of_the_wrong_value(value: object, message: str) -> None:
 def test_period_forms() -> None:
     assert check_period("JAN") == (0, 31 * STEPS_PER_DAY, "jan")
     assert check_period("year") == (0, YEAR_STEPS, "year")
-    assert check_period(["01-09", 2]) == check_period((9, 2)) == (8 * STEPS_PER_DAY, 192, "01-09+2d")
+    assert (
+        check_period(["01-09", 2]) == check_period((9, 2)) == (8 * STEPS_PER_DAY, 192, "01-09+2d")
+    )
     assert check_period(("01-09", np.int64(2)))[1] == 2 * STEPS_PER_DAY
     assert check_period((np.int32(9), 2))[0] == 8 * STEPS_PER_DAY
 
