@@ -67,7 +67,9 @@ def _year(
     base = load_building(building_path)
     hourly = read_epw(weather_key) if weather_key.endswith(".epw") else load_city(weather_key)
     # EnergyPlus sizes the HVAC at the weather's site (envs.sizing).
-    building = sized_for_site(base, hourly.location.key, hourly.location.elevation)
+    building = sized_for_site(
+        base, hourly.location.key, hourly.location.elevation, hourly.location.latitude
+    )
     return (
         building,
         make_plant(building),

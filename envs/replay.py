@@ -66,7 +66,9 @@ def replay(
             f"setpoints must be ({YEAR_STEPS}, {N_ZONES}) arrays, got "
             f"{heating.shape} and {cooling.shape}"
         )
-    building = sized_for_site(building, weather.location.key, weather.location.elevation)
+    building = sized_for_site(
+        building, weather.location.key, weather.location.elevation, weather.location.latitude
+    )
     plant = make_plant(building)
     year = year_inputs(building, weather, (), solar=solar)
     warm = WARMUP_DAYS * STEPS_PER_DAY

@@ -15,9 +15,12 @@ weather city (``python -m envs.derive.derive_sizing`` regenerates it from Energy
 its own volumes at 1.204 kg/m³ with it (:func:`envs.thermal.site_flow_factor`), so that the
 terminals' and the outdoor air's mass flows are EnergyPlus's.
 
-Choices: the table applies only to a building derived from the same epJSON (``source_sha256``);
-a weather file outside the table (an EPW path) keeps the building file's own ``[sizing]``
-(EnergyPlus's Pittsburgh sizing for the shipped building), converted at its site's density.
+Choices: the table applies only to a building derived from the same epJSON (``source_sha256``).
+A weather file of a site outside the table (an EPW path of another station) takes the row of
+the shipped site nearest in latitude (the design days are the epJSON's, so the site enters
+EnergyPlus's sizing through its sun, i.e. its latitude, and its density, which is the file's
+own here), with a warning naming that site; without a latitude it keeps the building file's
+own ``[sizing]`` (EnergyPlus's Pittsburgh sizing for the shipped building), with a warning too.
 The DX coil's rated flows stay EnergyPlus volumes (its curves and bypass factor were
 calibrated that way).
 """
@@ -26,6 +29,7 @@ from __future__ import annotations
 
 import dataclasses
 import tomllib
+import warnings
 from functools import lru_cache
 from pathlib import Path
 
@@ -59,13 +63,17 @@ def site_sizing_table(path: str | Path = SITE_SIZING) -> tuple[str, dict[str, di
     return sha, {k: v for k, v in raw.items() if k != "meta"}
 
 
-def sized_for_site(building: Building, site: str, elevation: float) -> Building:
+def sized_for_site(
+    building: Building, site: str, elevation: float, latitude: float | None = None
+) -> Building:
     """The building with its HVAC sized as EnergyPlus sizes it at ``site``.
 
     Args:
         building: a building not yet sized for a site (``sizing["site"]`` is ``""``).
         site: the weather's city key (``envs.weather.Location.key``).
         elevation: the site's elevation, m (sets ``sizing["air_density"]``).
+        latitude: the site's latitude, °; picks the nearest shipped site's row when ``site``
+            has none (the module docstring).
 
     Raises:
         ValueError: the building is already sized for another site, or the site's row of
@@ -80,10 +88,37 @@ def sized_for_site(building: Building, site: str, elevation: float) -> Building:
             "building as loaded (envs.building.load_building)"
         )
     sha, table = site_sizing_table()
-    row = table.get(site, {}) if sha and sha == building.source_sha256 else {}
+    table = table if sha and sha == building.source_sha256 else {}
+    source = site
+    if table and site not in table:
+        nearest = _nearest_site(tuple(table), latitude)
+        if nearest is None:
+            warnings.warn(
+                f"no EnergyPlus sizing for weather site {site!r} and no latitude to pick a "
+                f"shipped one by: it keeps the building file's own sizing",
+                stacklevel=3,
+            )
+        else:
+            source = nearest
+            warnings.warn(
+                f"no EnergyPlus sizing for weather site {site!r}: its HVAC is sized as at "
+                f"{source!r}, the shipped site nearest in latitude (envs.sizing)",
+                stacklevel=3,
+            )
+    row = table.get(source, {})
     sizing = replace_params(
         building.sizing,
         {**row, "site": site, "air_density": standard_air_density(elevation)},
-        source=f"{SITE_SIZING} [{site}]",
+        source=f"{SITE_SIZING} [{source}]",
     )
     return dataclasses.replace(building, sizing=sizing)
+
+
+def _nearest_site(sites: tuple[str, ...], latitude: float | None) -> str | None:
+    """The shipped weather site of ``sites`` nearest to ``latitude`` (None without one)."""
+    if latitude is None:
+        return None
+    from envs.weather import CITIES, load_city
+
+    shipped = [k for k in sites if k in CITIES]
+    return min(shipped, key=lambda k: abs(load_city(k).location.latitude - latitude), default=None)

@@ -112,3 +112,15 @@ def test_derived_row_matches_a_fresh_energyplus_run():
         np.testing.assert_allclose(value, table["NewYork"][key], rtol=1e-5, err_msg=key)
     assert elevation == load_city("NewYork").location.elevation
     assert density == pytest.approx(standard_air_density(elevation), abs=5e-4)
+
+
+def test_an_unshipped_site_is_sized_as_the_shipped_one_nearest_in_latitude_and_says_so():
+    _, table = site_sizing_table()
+    with pytest.warns(UserWarning, match=r"'Somewhere'.*sized as at 'Tucson'"):
+        sited = sized_for_site(load_building(), "Somewhere", 700.0, latitude=32.0)
+    for key, value in table["Tucson"].items():
+        assert sited.sizing[key] == pytest.approx(value), key
+    assert sited.sizing["site"] == "Somewhere"  # the site itself, with its own density
+    assert sited.sizing["air_density"] == pytest.approx(standard_air_density(700.0))
+    with pytest.warns(UserWarning, match="no latitude"):
+        sized_for_site(load_building(), "Somewhere", 700.0)
