@@ -289,7 +289,8 @@ def stamp_folder(
             continue
         stamps.append(stamp)
     if refused:
-        raise StampError(f"{len(refused)} job files refused:\n  " + "\n  ".join(refused))
+        more = f"; and {len(refused) - 3} more" if len(refused) > 3 else ""
+        raise StampError(f"{len(refused)} job files refused: " + "; ".join(refused[:3]) + more)
     lines = [f"{s.path.name} -> {s.new_key}.json: " + "; ".join(s.notes) for s in stamps]
     if dry_run or not stamps:
         return lines + [
