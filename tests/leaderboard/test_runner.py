@@ -183,37 +183,36 @@ def _group_alive(pgid: int) -> bool:
 THREE_JOBS = TWO_JOBS + "  - agent: default-schedule\n    seeds: [1]\n"
 
 
-@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads Linux's /proc")
-def test_workers_end_with_their_runner_and_its_locks_are_recovered(
-    make_suite, tmp_path: Path
-) -> None:
-    suite, out = make_suite("orphans", THREE_JOBS), tmp_path / "results"
+def _runner_with_a_worker(make_suite, tmp_path: Path, name: str):
+    """A runner on a three-job suite, once it has claimed every job and started a worker:
+    ``(suite path, results root, results folder, process)``."""
+    suite, out = make_suite(name, THREE_JOBS), tmp_path / "results"
     process = _runner(suite, out)
-    folder = out / "orphans"
+    folder = out / name
     assert _wait_for(lambda: len(list(folder.glob(".*.lock"))) == 3, 90), "no job claimed"
     assert _wait_for(lambda: _children(process.pid), 60), "no worker started"
-    os.kill(process.pid, signal.SIGKILL)  # the runner alone: its pool's worker is orphaned
-    process.wait()
+    return suite, out, folder, process
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads Linux's /proc")
+@pytest.mark.parametrize("stop", [signal.SIGKILL, signal.SIGTERM], ids=["kill-9", "kill"])
+def test_a_stopped_runners_workers_end_with_it_and_its_locks_are_dropped_or_recovered(
+    make_suite, tmp_path: Path, stop: signal.Signals
+) -> None:
+    """``kill -9`` on the runner alone orphans its pool's worker: the worker ends within a
+    second and the next run takes the stale locks over. ``kill`` (SIGTERM, as a scheduler
+    stops a job) ends the run as Ctrl-C does: its workers stop and its locks go."""
+    suite, out, folder, process = _runner_with_a_worker(make_suite, tmp_path, stop.name.lower())
+    os.kill(process.pid, stop)
+    assert process.wait(timeout=30) != 0
     assert _wait_for(lambda: not _group_alive(process.pid), 10), "a worker outlived its runner"
+    if stop == signal.SIGTERM:
+        assert not list(folder.glob(".*.lock")), "the terminated runner left its locks"
+        return
     assert list(folder.glob(".*.lock")), "the killed runner's locks are left behind"
     summary = run_suite(load_suite(str(suite)), out=out, jobs=1, progress=False)
     assert summary.ok + summary.skipped == 3 and summary.elsewhere == 0  # stale: taken over
     assert not list(folder.glob(".*.lock")) and len(job_files(folder)) == 3
-
-
-@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads Linux's /proc")
-def test_a_terminated_runner_stops_its_workers_and_drops_its_locks(
-    make_suite, tmp_path: Path
-) -> None:
-    suite, out = make_suite("terminated", THREE_JOBS), tmp_path / "results"
-    process = _runner(suite, out)
-    folder = out / "terminated"
-    assert _wait_for(lambda: len(list(folder.glob(".*.lock"))) == 3, 90), "no job claimed"
-    assert _wait_for(lambda: _children(process.pid), 60), "no worker started"
-    os.kill(process.pid, signal.SIGTERM)  # kill, as a scheduler stops a job
-    assert process.wait(timeout=30) != 0
-    assert _wait_for(lambda: not _group_alive(process.pid), 10), "a worker outlived its runner"
-    assert not list(folder.glob(".*.lock")), "the terminated runner left its locks"
 
 
 def test_two_runners_on_one_folder_run_each_job_once(make_suite, tmp_path: Path) -> None:
