@@ -75,7 +75,13 @@ import torch
 
 from agents.data import applied_action
 from agents.features import disturbance_horizon
-from agents.planning.mppi import DynamicsModel, MPPIConfig, MPPIPlanner, RewardFn
+from agents.planning.mppi import (
+    DynamicsModel,
+    MPPIConfig,
+    MPPIPlanner,
+    PlannerFields,
+    RewardFn,
+)
 from agents.planning.reward import EffortPowerModel, PlanningReward
 from agents.planning.sensor_check import (
     DEFAULT_RESIDUAL_SCALE,
@@ -199,8 +205,8 @@ class PlanningAgent:
         seed: int = 0,
         device: str | torch.device = "cpu",
         comfort_margin: float = 0.0,
-        fallback: str = "banded",
-        band_sample: bool = True,
+        fallback: str = PlannerFields.fallback,
+        band_sample: bool = PlannerFields.band_sample,
     ) -> None:
         if fallback not in FALLBACKS:
             raise ValueError(f"fallback must be one of {tuple(FALLBACKS)}, got {fallback!r}")
