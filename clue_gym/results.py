@@ -164,10 +164,9 @@ class EvalResult:
         """Write ``<run_name>.csv``, ``.json`` and (with ``plot``) ``.png`` into ``out_dir``."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        files = {
-            "csv": self.to_csv(out / f"{self.run_name}.csv"),
-            "json": self.to_json(out / f"{self.run_name}.json"),
-        }
+        # the JSON first: to_csv then finds its metadata there and does not write it again
+        json_path = self.to_json(out / f"{self.run_name}.json")
+        files = {"csv": self.to_csv(out / f"{self.run_name}.csv"), "json": json_path}
         if plot:
             self.plot(out / f"{self.run_name}.png")
             files["png"] = out / f"{self.run_name}.png"

@@ -175,9 +175,10 @@ def settings_mismatch(record: dict[str, Any], job: Job) -> str | None:
         config = config.get("agent_config")
     if not isinstance(config, dict):
         return None
-    wanted = _config_dict(job.config())
-    defaults = _config_dict(type(job.config())())
-    fixed = getattr(type(job.config()), "FIXED", ())
+    config_now = job.config()
+    wanted = _config_dict(config_now)
+    defaults = _config_dict(type(config_now)())
+    fixed = getattr(type(config_now), "FIXED", ())
     for name, value in wanted.items():
         if name == "seed":
             continue  # the seed is part of the key
