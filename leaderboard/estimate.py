@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import json
 import statistics
+import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -157,6 +158,9 @@ class RunEstimate:
         #: seconds of every finished job of this run, estimated or not
         self._took: list[float] = []
         self._finished: set[str] = set()
+        #: (monotonic time, remaining wall seconds then) of the last start or finished job:
+        #: the countdown of :meth:`remaining_at`
+        self._anchor: tuple[float, float | None] = (time.monotonic(), self.remaining_seconds())
 
     @property
     def guess(self) -> float | None:
@@ -186,6 +190,7 @@ class RunEstimate:
         if predicted is not None and seconds is not None and seconds > 0:
             self._done_predicted += predicted
             self._done_actual += float(seconds)
+        self._anchor = (time.monotonic(), self.remaining_seconds())
 
     @property
     def speed_ratio(self) -> float:
@@ -203,6 +208,18 @@ class RunEstimate:
         known = sum(v for v in pending if v is not None) * self.speed_ratio
         unknown = sum(guess for v in pending if v is None) if guess is not None else 0.0
         return (known + unknown) / max(1, self.workers)
+
+    def remaining_at(self, now: float) -> float | None:
+        """:meth:`remaining_seconds` counted down since the last finished job (or the start),
+        at ``now`` (``time.monotonic()``): the running jobs work while nothing finishes, so the
+        ETA moves from the first second. Never below 0 (a job running past its prediction
+        holds it at 0 until it finishes); None as :meth:`remaining_seconds`."""
+        since, left = self._anchor
+        return None if left is None else max(0.0, left - (now - since))
+
+    def running(self) -> int:
+        """Jobs running now: the workers, or the jobs left when fewer."""
+        return min(max(1, self.workers), len(self.jobs) - len(self._finished))
 
     def text(self) -> str:
         """One line: the jobs, the predicted work and wall time, and what is unestimated."""

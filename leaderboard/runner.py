@@ -285,9 +285,8 @@ def _run_claimed(
         locks.release(record["key"])
         seconds = record.get("seconds")
         estimate.finished(record["key"], seconds)
-        left_s = estimate.remaining_seconds()
-        eta = "unknown" if left_s is None else format_seconds(left_s)
-        bar.set_postfix(failed=len(failed), eta=eta, refresh=False)
+        eta = _eta_text(estimate)
+        _bar_status(bar, estimate, len(failed), refresh=False)
         bar.update(1)
         if bar.disable and progress is not False:  # no terminal: a line per job, not a bar
             took = f" in {seconds:.0f} s" if seconds is not None else ""
@@ -298,7 +297,7 @@ def _run_claimed(
                 flush=True,
             )
 
-    with bar:
+    with bar, _refreshing(bar, lambda: _bar_status(bar, estimate, len(failed))):
         if pending:
             run = _run_local if backend == "local" else _run_ray
             run(pending, suite.name, directory, jobs, done, ray_address)
@@ -626,10 +625,56 @@ def _write_manifest(suite: Suite, directory: Path) -> None:
     os.replace(tmp, directory / "suite.json")
 
 
+def _eta_text(estimate: RunEstimate) -> str:
+    left = estimate.remaining_at(time.monotonic())
+    if left is None:
+        return "unknown"
+    return format_seconds(left) if left >= 1.0 else "overdue"  # running past the prediction
+
+
+def _bar_status(bar: Any, estimate: RunEstimate, failed: int, refresh: bool = True) -> None:
+    """The bar's postfix: jobs running, failed so far, and the ETA counting down."""
+    bar.set_postfix(
+        running=estimate.running(), failed=failed, eta=_eta_text(estimate), refresh=refresh
+    )
+
+
+@contextlib.contextmanager
+def _refreshing(bar: Any, update: Callable[[], None], every: float = 1.0) -> Iterator[None]:
+    """Call ``update`` every ``every`` seconds while the block runs (a visible bar only), so
+    the ETA and the running jobs show from the first second, not from the first finished
+    job."""
+    if bar.disable:
+        yield
+        return
+    stop = threading.Event()
+
+    def loop() -> None:
+        update()
+        while not stop.wait(every):
+            update()
+
+    thread = threading.Thread(target=loop, daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        thread.join()
+
+
 def _bar(total: int, desc: str, progress: bool | None) -> Any:
     import sys
 
     from tqdm.auto import tqdm
 
     disable = not sys.stderr.isatty() if progress is None else not progress
-    return tqdm(total=total, desc=desc, unit="job", disable=disable)
+    # tqdm's own rate and remaining time are left out: the postfix carries the suite's ETA,
+    # from its cost estimates, which tqdm's count of finished jobs cannot give early on
+    return tqdm(
+        total=total,
+        desc=desc,
+        unit="job",
+        disable=disable,
+        bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} [{elapsed}{postfix}]",
+    )

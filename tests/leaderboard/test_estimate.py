@@ -89,6 +89,39 @@ def test_with_nothing_to_go_by_the_eta_waits_for_the_first_jobs() -> None:
     assert estimate.remaining_seconds() == pytest.approx(2 * 50.0 / 2)
 
 
+def test_the_eta_counts_down_from_the_first_second() -> None:
+    model = CostModel.from_records([_record("clue", "jan", 100.0)])
+    jobs = [_job("clue", "jan", seed=s) for s in range(4)]
+    estimate = RunEstimate(model, jobs, workers=2)
+    since = estimate._anchor[0]
+    assert estimate.remaining_at(since) == 200.0 and estimate.running() == 2
+    assert estimate.remaining_at(since + 50.0) == 150.0  # no job finished, the clock moved
+    assert estimate.remaining_at(since + 500.0) == 0.0  # past its prediction: held at 0
+    for job in jobs[:3]:
+        estimate.finished(job.key, 100.0)
+    assert estimate.running() == 1 and estimate.remaining_at(estimate._anchor[0]) == 50.0
+
+
+def test_the_job_bar_shows_the_running_jobs_and_eta_before_any_job_ends() -> None:
+    from leaderboard.runner import _bar_status, _refreshing
+
+    class Bar:
+        disable = False
+
+        def __init__(self) -> None:
+            self.postfix: list[dict[str, object]] = []
+
+        def set_postfix(self, refresh: bool = True, **fields: object) -> None:
+            self.postfix.append(fields)
+
+    model = CostModel.from_records([_record("clue", "jan", 600.0)])
+    estimate = RunEstimate(model, [_job("clue", "jan", seed=s) for s in range(2)], workers=2)
+    bar = Bar()
+    with _refreshing(bar, lambda: _bar_status(bar, estimate, 0), every=0.01):
+        pass
+    assert bar.postfix[0] == {"running": 2, "failed": 0, "eta": "10 min"}
+
+
 def test_format_seconds() -> None:
     assert format_seconds(40) == "40 s" and format_seconds(720) == "12 min"
     assert format_seconds(3900) == "1 h 05 min" and format_seconds(-3) == "0 s"
