@@ -30,6 +30,7 @@ from typing import Any
 
 import gymnasium as gym
 
+from agents.progress import build_progress
 from clue_gym.agent import Agent
 from envs.rules import SUMMER_BAND, WINTER_BAND
 
@@ -203,7 +204,7 @@ def _make_clue(env: gym.Env, config: Any) -> Agent:
     fixes what makes each one."""
     from agents.clue.agent import CLUEAgent
 
-    return CLUEAgent.for_env(env, config)
+    return CLUEAgent.for_env(env, config, progress=build_progress())
 
 
 _CLUE_SMOKE = {"days": 2, "finetune_iterations": 5, "samples": 32, "horizon": 4, "inducing": 16}
@@ -233,13 +234,13 @@ register_agent(
 def _make_de_mbrl(env: gym.Env, config: Any) -> Agent:
     from agents.de_mbrl.agent import DEMBRLAgent
 
-    return DEMBRLAgent.for_env(env, config)
+    return DEMBRLAgent.for_env(env, config, progress=build_progress())
 
 
 def _make_oracle_mpc(env: gym.Env, config: Any) -> Agent:
     from agents.oracle import OracleMPC
 
-    return OracleMPC.for_env(env, config)
+    return OracleMPC.for_env(env, config, progress=build_progress())
 
 
 register_agent(

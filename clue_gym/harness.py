@@ -29,6 +29,7 @@ import gymnasium as gym
 import numpy as np
 import pandas as pd
 
+from agents.progress import showing_build_progress
 from agents.provenance import jsonable
 from clue_gym.agent import Agent, SupportsLastDecision
 from clue_gym.agents_registry import agent_spec
@@ -171,7 +172,9 @@ def evaluate(
     try:
         base = unwrap_five_zone(env)
         try:
-            agent_name, agent, config_dict = _resolve_agent(agent, env, agent_config)
+            # the build's own bars (collection, fitting, training) when the episode's is shown
+            with showing_build_progress(not _progress_disabled(progress)):
+                agent_name, agent, config_dict = _resolve_agent(agent, env, agent_config)
         except (ValueError, OSError) as error:  # a bad model file, option or device
             raise SetupError(f"cannot build the agent: {error}") from error
         step_hours, floor_area = float(base.step_hours), float(base.floor_area_m2)

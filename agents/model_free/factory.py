@@ -19,6 +19,7 @@ from typing import Any, cast
 
 from agents.model_free.agent import SB3Agent
 from agents.model_free.hyperparams import ALGOS, Algo
+from agents.progress import build_progress
 
 __all__ = ["PRETRAINED_DIR", "SB3Config", "make_sb3_agent", "model_path", "pretrained_names"]
 
@@ -131,7 +132,7 @@ def _trained(env: Any, config: SB3Config, algo: str) -> SB3Agent:
             seed=config.seed,
             episode_days=config.episode_days,
             eval_freq=0,
-            progress=False,
+            progress=build_progress(),
         )
         _CACHE[key] = train(run, kwargs).agent.to_bytes()
         while len(_CACHE) > _CACHE_SIZE:
