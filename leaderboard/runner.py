@@ -108,6 +108,8 @@ class RunSummary:
             (:mod:`leaderboard.estimate`); None when no pending job could be estimated.
         elsewhere: unfinished jobs another live runner had claimed (:mod:`leaderboard.locks`),
             left to it.
+        label_seconds: ``(label, jobs, seconds)`` of the jobs that ran now, by label, most
+            time first: where the time went.
     """
 
     suite: str
@@ -121,6 +123,7 @@ class RunSummary:
     ignored: tuple[tuple[str, int], ...] = ()
     predicted_seconds: float | None = None
     elsewhere: int = 0
+    label_seconds: tuple[tuple[str, int, float], ...] = ()
 
     @property
     def exit_code(self) -> int:
@@ -147,6 +150,13 @@ class RunSummary:
             total = sum(t for _, t in self.job_seconds)
             slowest = ", ".join(f"{k} {t:.0f} s" for k, t in self.job_seconds[:3])
             lines.append(f"  job time {total:.0f} s in all; slowest: {slowest}")
+        if self.label_seconds:
+            share = sum(t for _, _, t in self.label_seconds) or 1.0
+            where = ", ".join(
+                f"{label} {format_seconds(t)} ({n} job{'s' * (n != 1)}, {100 * t / share:.0f} %)"
+                for label, n, t in self.label_seconds
+            )
+            lines.append(f"  where the job time went: {where}")
         for key, error in self.failed:
             lines.append(f"  FAILED {key}: {error} (traceback in {key}.json)")
         return "\n".join(lines)
@@ -273,11 +283,15 @@ def _run_claimed(
     t0 = time.perf_counter()
     bar = _bar(len(pending), suite.name, progress)
     ok, failed, times = 0, [], []
+    by_label: dict[str, list[Any]] = {}
 
     def done(record: dict[str, Any]) -> None:
         nonlocal ok
         if record.get("seconds") is not None:
             times.append((record["key"], float(record["seconds"])))
+            spent = by_label.setdefault(str(record.get("label") or record["key"]), [0, 0.0])
+            spent[0] += 1
+            spent[1] += float(record["seconds"])
         if record["status"] == "ok":
             ok += 1
         else:
@@ -313,6 +327,9 @@ def _run_claimed(
         ignored,
         estimate.work_seconds / workers if estimate.work_seconds > 0 else None,
         len(elsewhere),
+        tuple(
+            sorted(((k, int(n), float(t)) for k, (n, t) in by_label.items()), key=lambda i: -i[2])
+        ),
     )
 
 
@@ -517,7 +534,7 @@ def _exit_with(runner_pid: int) -> None:
 def _execute_and_store(job: Job, suite: str, directory: str) -> dict[str, Any]:
     outcome = execute(job, suite)
     store(outcome, directory)
-    return {k: outcome.record[k] for k in ("key", "status", "error", "seconds")}
+    return {k: outcome.record.get(k) for k in ("key", "label", "status", "error", "seconds")}
 
 
 def _record_crash(job: Job, suite: str, directory: Path, error: BaseException) -> dict[str, Any]:

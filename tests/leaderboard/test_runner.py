@@ -288,3 +288,12 @@ def test_two_job_suite_on_a_local_ray(two_job_run, tmp_path: Path) -> None:
         assert {k: remote["metrics"][k] for k in same} == {k: expected[k] for k in same}
         with gzip.open(tmp_path / "two" / f"{remote['key']}{LOG_SUFFIX}") as handle:
             assert len(pd.read_csv(handle)) == 96
+
+
+def test_the_summary_says_where_the_job_time_went(make_suite, tmp_path) -> None:
+    suite = load_suite(make_suite("where", THREE_JOBS))
+    summary = run_suite(suite, out=tmp_path, jobs=1, progress=False)
+    labels = {label: n for label, n, _ in summary.label_seconds}
+    assert labels == {j.label: sum(k.label == j.label for k in suite.jobs) for j in suite.jobs}
+    assert "where the job time went: " in summary.text()
+    assert all(t > 0 for _, _, t in summary.label_seconds)
