@@ -105,19 +105,33 @@ def _zone_panel(
     end: np.ndarray,
     fallback: np.ndarray | None,
 ) -> Axes:
-    """One zone's temperature, band, setpoints and fallback shading; returns the outdoor twin axis.
+    """One zone's temperature, band (shaded where occupied), setpoints and fallback shading;
+    returns the outdoor twin axis.
 
     ``start``/``end``: ``(n_steps,)`` datetime64 step starts and ends; ``fallback``: ``(n_steps,)``.
     """
+    # The band counts only while the zone is occupied (the metrics' occupied rate): shade it
+    # there, and draw its edges thin elsewhere, so the night setback is not read as failure.
+    occupied = (
+        rows[f"occupied_{z}"].to_numpy(bool)
+        if f"occupied_{z}" in rows
+        else np.ones(len(rows), bool)
+    )
+    low, high = rows["comfort_low"].to_numpy(float), rows["comfort_high"].to_numpy(float)
+    # each step drawn over [start, end) exactly: its two edges, its value at both
+    edges = np.column_stack([start, end]).ravel()
     ax.fill_between(
-        end,
-        rows["comfort_low"].to_numpy(float),
-        rows["comfort_high"].to_numpy(float),
-        step="pre",
+        edges,
+        np.repeat(low, 2),
+        np.repeat(high, 2),
+        where=np.repeat(occupied, 2),
         color="tab:green",
         alpha=0.15,
-        label="comfort band",
+        lw=0,
+        label="comfort band (occupied)",
     )
+    for edge in (low, high):  # the band's edges, thin, where it does not count
+        ax.plot(edges, np.repeat(np.where(occupied, np.nan, edge), 2), color="tab:green", lw=0.6)
     for kind, color in (("heating", "tab:red"), ("cooling", "tab:blue")):
         ax.step(
             start,

@@ -31,10 +31,20 @@ def _figure(width: float = 8.0, height: float = 4.0) -> Figure:
     return fig
 
 
+def _spread(frame: pd.DataFrame, by: list[str], metric: str) -> pd.DataFrame:
+    """Mean and std over seeds per group, the std the tables report (population, ddof=0),
+    NaN where a group has one seed (a spread of one run is not a spread)."""
+    stats = frame.groupby(by, sort=False)[metric].agg(["mean", "count"])
+    stats["std"] = frame.groupby(by, sort=False)[metric].std(ddof=0)
+    stats.loc[stats["count"] < 2, "std"] = np.nan
+    return stats
+
+
 def per_city_bars(
     frame: pd.DataFrame, metric: str, ylabel: str, path: Path, scale: float = 1.0
 ) -> Path | None:
-    """Grouped bars: x = city, one bar per label, one panel per period; error bars = std.
+    """Grouped bars: x = city, one bar per label, one panel per period; error bars = std over
+    seeds (none for one seed), values written on bars too short to see.
 
     Args:
         frame: one row per job (``city, period, label, seed, <metric>``).
@@ -44,6 +54,17 @@ def per_city_bars(
         path: the PNG.
         scale: multiplies the values (100 for percent).
     """
+    fig = city_bars_figure(frame, metric, ylabel, scale)
+    if fig is None:
+        return None
+    fig.savefig(path, dpi=110)
+    return path
+
+
+def city_bars_figure(
+    frame: pd.DataFrame, metric: str, ylabel: str, scale: float = 1.0
+) -> Figure | None:
+    """The figure of :func:`per_city_bars` (None when there is nothing to plot)."""
     if frame.empty or metric not in frame:
         return None
     periods = list(dict.fromkeys(frame["period"]))
@@ -51,21 +72,35 @@ def per_city_bars(
     axes = np.atleast_1d(fig.subplots(1, len(periods), squeeze=False)[0])
     for ax, period in zip(axes, periods, strict=True):
         part = frame[frame["period"] == period]
-        stats = part.groupby(["city", "label"], sort=False)[metric].agg(["mean", "std"])
+        stats = _spread(part, ["city", "label"], metric)
         cities = list(dict.fromkeys(part["city"]))
         labels = list(dict.fromkeys(part["label"]))
         width = 0.8 / max(len(labels), 1)
+        top = float(np.nanmax(np.abs(stats["mean"].to_numpy(float)))) * scale if len(stats) else 0
         for i, label in enumerate(labels):
-            means = [stats["mean"].get((c, label), np.nan) * scale for c in cities]
-            stds = [stats["std"].get((c, label), np.nan) * scale for c in cities]
+            means = np.array([stats["mean"].get((c, label), np.nan) * scale for c in cities])
+            stds = np.array([stats["std"].get((c, label), np.nan) * scale for c in cities])
             x = np.arange(len(cities)) + (i - (len(labels) - 1) / 2) * width
-            ax.bar(x, means, width, yerr=np.nan_to_num(stds), label=label, capsize=2)
+            bars = ax.bar(x, means, width, label=label)
+            spread = np.isfinite(stds)  # one seed: no error bar (nothing to show)
+            if spread.any():
+                ax.errorbar(
+                    x[spread],
+                    means[spread],
+                    yerr=stds[spread],
+                    fmt="none",
+                    ecolor="k",
+                    capsize=2,
+                    lw=1,
+                )
+            # a bar too short to see gets its value written, so 0 reads as 0, not as missing
+            small = [f"{v:.1f}" if np.isfinite(v) and abs(v) < 0.02 * top else "" for v in means]
+            ax.bar_label(bars, small, fontsize="x-small", padding=1)
         ax.set_xticks(np.arange(len(cities)), cities)
         ax.set_title(period)
         ax.set_ylabel(ylabel)
     axes[-1].legend(fontsize="small", loc="best")
-    fig.savefig(path, dpi=110)
-    return path
+    return fig
 
 
 def knob_sweep(frame: pd.DataFrame, configs: Mapping[str, Mapping], path: Path) -> Path | None:
@@ -132,11 +167,11 @@ def data_efficiency(frame: pd.DataFrame, configs: Mapping[str, Mapping], path: P
         for agent, part in group.groupby("agent", sort=False):
             if part["days"].nunique() < 2:
                 continue
-            stats = part.groupby("days")["cumulative_reward"].agg(["mean", "std"])
+            stats = _spread(part, ["days"], "cumulative_reward")
             ax.errorbar(
                 stats.index,
                 stats["mean"],
-                yerr=np.nan_to_num(stats["std"]),
+                yerr=np.nan_to_num(stats["std"]),  # one seed: 0, no bar
                 marker="o",
                 capsize=2,
                 label=agent,

@@ -7,6 +7,7 @@ import math
 from collections.abc import Mapping
 
 import gymnasium as gym
+import matplotlib.dates as mdates
 import numpy as np
 import pandas as pd
 import pytest
@@ -321,6 +322,16 @@ def test_plot_day_selection(rbc_result, tmp_path) -> None:
     assert len(fig.axes) == 5 + 1 + 5  # zones, power, and a twin axis per zone
     with pytest.raises(ValueError, match="1991-01-09"):
         rbc_result.plot(day="1991-02-01")
+    # the comfort band is shaded only over the steps zone 1 is occupied, to the minute
+    log = rbc_result.log
+    stamps = pd.to_datetime(log["timestamp"])
+    occupied = stamps[log["occupied_1"].to_numpy(bool)]
+    assert 0 < len(occupied) < len(log)
+    (band,) = [c for c in fig.axes[0].collections if c.get_label().startswith("comfort band")]
+    xs = np.concatenate([p.vertices[:, 0] for p in band.get_paths()])
+    first = mdates.date2num(occupied.min())
+    last = mdates.date2num(occupied.max() + pd.Timedelta(minutes=15))
+    assert xs.min() == pytest.approx(first) and xs.max() == pytest.approx(last)
 
 
 def test_a_bad_tolerance_fails_before_the_episode() -> None:
