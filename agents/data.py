@@ -252,21 +252,37 @@ class Dataset:
 
 
 # -- periods ----------------------------------------------------------------------------------
+def history_limit(period: str | tuple) -> int:
+    """The most days of history :func:`training_period` gives before ``period``: the year's
+    365 less the period's own days. The TMY year is the only year there is, so a longer
+    history would wrap around into the evaluated days, whose weather the episode then replays
+    (0 for ``"year"``: no day is left that the episode does not run)."""
+    _, steps, _ = parse_period(period)
+    return _YEAR_DAYS - -(-steps // _STEPS_PER_DAY)
+
+
 def training_period(period: str | tuple, days: int) -> tuple[int, int]:
     """The ``days`` days just before ``period``, wrapping around the TMY year.
 
     Args:
         period: as the env takes it: ``"year"``, ``"jan"`` … ``"dec"`` or ``(start, days)``
             with start ``"MM-DD"`` or a 1-based day of the year.
-        days: how many days of history, 1..365. (For ``"year"`` or other periods longer than
-            ``365 - days`` days the history overlaps the evaluated period: the TMY year is
-            the only year there is.)
+        days: how many days of history, 1..:func:`history_limit` (the history never contains
+            an evaluated day; :func:`agents.de_mbrl.data.collect_history` gives longer ones).
 
     Returns:
         ``(start day of the year (1-based), days)``, a period the env accepts.
     """
     if isinstance(days, bool) or not isinstance(days, int | np.integer) or not 1 <= days <= 365:
         raise ValueError(f"days must be an integer in 1..365, got {days!r}")
+    limit = history_limit(period)
+    if days > limit:
+        raise ValueError(
+            f"days={days} of history before {period!r} would wrap around the TMY year into the "
+            f"evaluated days (the weather repeats every year): at most {limit}; longer "
+            f"histories come from agents.de_mbrl.data.collect_history, which leaves the "
+            f"evaluated days out of every repeated year"
+        )
     start_step, _, _ = parse_period(period)
     start_day = (start_step // _STEPS_PER_DAY - int(days)) % _YEAR_DAYS + 1
     return int(start_day), int(days)

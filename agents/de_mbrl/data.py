@@ -1,13 +1,19 @@
 """Histories longer than the TMY year, for DE-MBRL's 183 days to 120,000 steps (~3.4 years).
 
-:func:`agents.data.collect` records at most one year: the weather file holds one. Longer
-histories repeat it: year 0 is exactly ``collect(env, days=min(days, 365), before=period,
-seed=seed)`` (the same data CLUE would get for those days), and every earlier "year" i ≥ 1
-records the remaining days (at most 365 each) again just before the evaluated period, with
-the env's weather noise switched on and seed ``seed + i``, so the setpoint overrides and the
-outdoor temperature and humidity (Sinergym-style Ornstein–Uhlenbeck noise) differ from year
-to year. Chunks are concatenated oldest first, so the history always ends just before the
-evaluated period.
+:func:`agents.data.collect` records at most the year less the evaluated days
+(:func:`agents.data.history_limit`: 334 days before January, 334 before July): the weather file
+holds one year, and a longer window would wrap around into the evaluated days, which the
+episode then replays with the same weather (a leak). Longer histories repeat the year in
+chunks of at most that many days (:func:`history_chunks`): chunk 0 is exactly
+``collect(env, days=min(days, limit), before=period, seed=seed)`` (the same data CLUE would get
+for those days), and every earlier "year" i ≥ 1 records the next days again just before the
+evaluated period, with the env's weather noise switched on and seed ``seed + i``, so the
+setpoint overrides and the outdoor temperature and humidity (Sinergym-style Ornstein–Uhlenbeck
+noise) differ from year to year. No chunk contains an evaluated calendar day (tested for 7,
+183, 365 and 1,250 days before January and July). The days just before the period (the env's
+warm-up days) are history: the building ran them under its schedule before the agent took
+over, as in the paper's 7 days. Chunks are concatenated oldest first, so the history always
+ends just before the evaluated period.
 """
 
 from __future__ import annotations
@@ -16,10 +22,10 @@ from typing import Any
 
 import numpy as np
 
-from agents.data import Dataset, collect, env_period
+from agents.data import Dataset, collect, env_period, history_limit
 from envs import CITIES
 
-__all__ = ["YEAR_DAYS", "collect_history"]
+__all__ = ["YEAR_DAYS", "collect_history", "history_chunks"]
 
 YEAR_DAYS = 365
 
@@ -49,6 +55,22 @@ def _chunk_env(env: Any, repeat: int) -> tuple[Any, dict[str, Any] | None]:
     }
 
 
+def history_chunks(before: str | tuple, days: int) -> list[int]:
+    """The days of each repeated year of a ``days``-day history before ``before``, newest
+    first: as many chunks of :func:`agents.data.history_limit` days (at most
+    :data:`YEAR_DAYS`) as it takes, so none wraps into the evaluated days."""
+    if days < 1:
+        raise ValueError(f"days must be >= 1, got {days}")
+    cap = min(YEAR_DAYS, history_limit(before))
+    if cap < 1:
+        raise ValueError(
+            f"no day of the TMY year is left before {before!r} that the episode does not "
+            f"run; evaluate a shorter period to have a history"
+        )
+    full, rest = divmod(int(days), cap)
+    return [cap] * full + ([rest] if rest else [])
+
+
 def collect_history(
     env: Any, days: int, seed: int = 0, perturb: bool = True, progress: bool = False
 ) -> Dataset:
@@ -68,9 +90,8 @@ def collect_history(
     if days < 1:
         raise ValueError(f"days must be >= 1, got {days}")
     before = env_period(env)
-    chunks, left, repeat = [], int(days), 0
-    while left > 0:
-        n = min(left, YEAR_DAYS)
+    chunks = []
+    for repeat, n in enumerate(history_chunks(before, days)):
         source, kwargs = _chunk_env(env, repeat)
         chunks.append(
             collect(
@@ -83,7 +104,6 @@ def collect_history(
                 progress=progress,
             )
         )
-        left, repeat = left - n, repeat + 1
     if len(chunks) == 1:
         return chunks[0]
     chunks.reverse()  # oldest first

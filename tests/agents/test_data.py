@@ -18,6 +18,7 @@ from agents.data import (
     applied_action,
     collect,
     env_period,
+    history_limit,
     training_period,
 )
 from envs import FiveZoneEnv, observation_layout
@@ -42,12 +43,12 @@ def setpoint_pairs(data: Dataset) -> np.ndarray:
     ("period", "days", "expected"),
     [
         ("jan", 7, (359, 7)),  # Dec 25
-        ("year", 1, (365, 1)),
+        ("jan", 334, (32, 334)),  # Feb 1 - Dec 31: all the year but January
         ("feb", 7, (25, 7)),  # Jan 25
         ("jul", 30, (152, 30)),  # Jun 1
         (("03-01", 3), 2, (58, 2)),  # Feb 27
         ((5, 10), 5, (365, 5)),  # Jan 5 - 5 days = Dec 31
-        ((1, 31), 365, (1, 365)),
+        ((1, 31), 334, (32, 334)),
     ],
 )
 def test_training_period(period, days, expected) -> None:
@@ -58,6 +59,16 @@ def test_training_period(period, days, expected) -> None:
 def test_training_period_rejects_bad_days(days) -> None:
     with pytest.raises(ValueError, match="days"):
         training_period("jan", days)
+
+
+@pytest.mark.parametrize(
+    ("period", "days", "limit"),
+    [("jan", 335, 334), ("jul", 365, 334), ("year", 1, 0), (("12-20", 20), 346, 345)],
+)
+def test_a_history_never_wraps_into_the_evaluated_days(period, days, limit) -> None:
+    with pytest.raises(ValueError, match="wrap around the TMY year into the evaluated days"):
+        training_period(period, days)
+    assert history_limit(period) == limit
 
 
 def test_training_period_rejects_bad_period() -> None:

@@ -80,6 +80,23 @@ def test_history_beyond_a_year_repeats_it_with_new_seeds(monkeypatch) -> None:
     env.close()
 
 
+@pytest.mark.parametrize("month", ["jan", "jul"])
+@pytest.mark.parametrize("days", [7, 183, 365, 1250])
+def test_no_chunk_of_a_long_history_contains_an_evaluated_day(month: str, days: int) -> None:
+    from agents.data import training_period
+    from envs import parse_period
+
+    start, steps, _ = parse_period(month)
+    evaluated = {(start // 96 + d) % 365 for d in range(steps // 96)}  # 0-based days
+    chunks = history.history_chunks(month, days)
+    assert sum(chunks) == days and all(1 <= n <= 334 for n in chunks)
+    for n in chunks:
+        first, length = training_period(month, n)
+        covered = {(first - 1 + d) % 365 for d in range(length)}
+        assert not covered & evaluated
+        assert (first - 1 + length) % 365 == start // 96  # ends the day before the period
+
+
 @pytest.mark.gpu
 def test_trains_and_plans_on_cuda(data) -> None:
     torch = pytest.importorskip("torch")
