@@ -151,6 +151,7 @@ class OracleMPC(PlanningAgent):
             config.comfort_margin,
             config.fallback,
             config.band_sample,
+            hemisphere=getattr(base, "hemisphere", "north"),
         )
 
     def decision_model(self, observation: np.ndarray) -> SimulatorDynamics:

@@ -28,7 +28,7 @@ from envs.layout import (
     join_action,
     observation_layout,
 )
-from envs.rules import SUMMER_BAND, WINTER_BAND, comfort_band
+from envs.rules import HEMISPHERES, SUMMER_BAND, WINTER_BAND, comfort_band
 
 __all__ = ["BandedSchedule", "DefaultSchedule", "SinergymRBC"]
 
@@ -52,11 +52,18 @@ class _CalendarController:
     """Shared plumbing: shapes, calendar reading and action assembly (not public)."""
 
     def __init__(
-        self, forecast_steps: int = DEFAULT_FORECAST_STEPS, shared_setpoints: bool = False
+        self,
+        forecast_steps: int = DEFAULT_FORECAST_STEPS,
+        shared_setpoints: bool = False,
+        hemisphere: str = "north",
     ) -> None:
+        if hemisphere not in HEMISPHERES:
+            raise ValueError(f"hemisphere must be one of {HEMISPHERES}, got {hemisphere!r}")
         self.layout: ObservationLayout = observation_layout(forecast_steps)
         self.forecast_steps = int(forecast_steps)
         self.shared_setpoints = bool(shared_setpoints)
+        #: the comfort band's seasons (the env's ``hemisphere``; :func:`envs.rules.comfort_band`)
+        self.hemisphere = hemisphere
 
     @classmethod
     def for_env(cls, env: Any) -> Self:
@@ -64,7 +71,8 @@ class _CalendarController:
 
         Args:
             env: the environment; its ``unwrapped.layout.forecast_steps`` and
-                ``unwrapped.shared_setpoints`` fix the observation and action shapes.
+                ``unwrapped.shared_setpoints`` fix the observation and action shapes, its
+                ``unwrapped.hemisphere`` (north where it has none) the comfort band's seasons.
         """
         base = getattr(env, "unwrapped", env)
         try:
@@ -76,7 +84,8 @@ class _CalendarController:
                 f".shared_setpoints), got {type(base).__name__}; build the controller "
                 f"directly with {cls.__name__}(forecast_steps=..., shared_setpoints=...)"
             ) from None
-        return cls(forecast_steps=forecast_steps, shared_setpoints=shared)
+        hemisphere = getattr(base, "hemisphere", "north")
+        return cls(forecast_steps=forecast_steps, shared_setpoints=shared, hemisphere=hemisphere)
 
     @property
     def action_dim(self) -> int:
@@ -143,7 +152,7 @@ class _CalendarController:
     def __repr__(self) -> str:
         return (
             f"{type(self).__name__}(forecast_steps={self.forecast_steps}, "
-            f"shared_setpoints={self.shared_setpoints})"
+            f"shared_setpoints={self.shared_setpoints}, hemisphere={self.hemisphere!r})"
         )
 
 
@@ -212,7 +221,10 @@ class BandedSchedule(DefaultSchedule):
     def _per_zone(self, batch: np.ndarray, calendar: Calendar, zones: Setpoints) -> Setpoints:
         """The schedule's setpoints, occupied zones' moved inside the month's band."""
         heating, cooling = zones
-        low, high = (np.asarray(b, float).reshape(-1, 1) for b in comfort_band(calendar["month"]))
+        low, high = (
+            np.asarray(b, float).reshape(-1, 1)
+            for b in comfort_band(calendar["month"], self.hemisphere)
+        )
         occupants = self.layout.get(batch, "occupancy")
         occupied = ~(np.nan_to_num(occupants, nan=1.0) <= 0)  # (n, 5)
         if self.shared_setpoints:
@@ -228,11 +240,13 @@ class SinergymRBC(_CalendarController):
 
     Heating / cooling setpoints of (23, 26) °C from June 1 to September 30 inclusive ("summer")
     and (20, 23.5) °C on every other day, at all hours, for all zones; both pairs lie inside the
-    action range. Only the observation's month and day of month are read.
+    action range. Only the observation's month and day of month are read. South of the equator
+    (``hemisphere="south"``, the env's) summer is December 1 to March 31, as the env's band.
 
     Args:
         forecast_steps: F of the env's observation (fixes ``obs_dim``).
         shared_setpoints: emit 2 values ``[heating, cooling]`` instead of 10 per-zone values.
+        hemisphere: ``"north"`` or ``"south"``, the env's (``for_env`` reads it).
     """
 
     SUMMER = SUMMER_BAND
@@ -242,4 +256,4 @@ class SinergymRBC(_CalendarController):
 
     def _setpoints(self, **calendar: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         # The setpoints are the comfort band of the month (envs.rules.comfort_band).
-        return comfort_band(calendar["month"])
+        return comfort_band(calendar["month"], self.hemisphere)

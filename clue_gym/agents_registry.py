@@ -194,8 +194,8 @@ register_agent(
     "sinergym-rbc",
     _make_sinergym_rbc,
     NoConfig,
-    f"Sinergym's RBC5Zone: {SUMMER_BAND[0]:g}/{SUMMER_BAND[1]:g} °C from Jun 1 to Sep 30, "
-    f"{WINTER_BAND[0]:g}/{WINTER_BAND[1]:g} °C otherwise",
+    f"Sinergym's RBC5Zone: {SUMMER_BAND[0]:g}/{SUMMER_BAND[1]:g} °C from Jun 1 to Sep 30 "
+    f"(Dec 1 to Mar 31 south of the equator), {WINTER_BAND[0]:g}/{WINTER_BAND[1]:g} °C otherwise",
 )
 
 

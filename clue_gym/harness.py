@@ -449,6 +449,7 @@ def _run_config(
         "baseline": bool(baseline),
         "env_kwargs": jsonable(dict(spec.kwargs) if spec else {}),
         "city": str(base.city),
+        "hemisphere": str(base.hemisphere),  # the comfort band's seasons (the reward's)
         "period_start": str(base.period_start),
         "n_steps": int(base.n_steps),
         "step_hours": float(base.step_hours),

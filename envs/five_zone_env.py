@@ -21,7 +21,14 @@ from envs.layout import (
     observation_layout,
 )
 from envs.reward import REWARD_WEIGHTS
-from envs.rules import STEP_HOURS, STEPS_PER_DAY, STEPS_PER_HOUR, YEAR_STEPS
+from envs.rules import (
+    HEMISPHERES,
+    STEP_HOURS,
+    STEPS_PER_DAY,
+    STEPS_PER_HOUR,
+    YEAR_STEPS,
+    hemisphere_of,
+)
 from envs.schema import RECORD
 from envs.simulator import (
     CALENDAR_FIELDS,
@@ -62,7 +69,7 @@ def parse_period(period: str | tuple | list) -> tuple[int, int, str]:
 
 @lru_cache(maxsize=8)
 def _year(
-    building_path: str | None, weather_key: str, holidays: tuple[str, ...]
+    building_path: str | None, weather_key: str, holidays: tuple[str, ...], hemisphere: str
 ) -> tuple[Building, Plant, YearInputs]:
     base = load_building(building_path)
     hourly = read_epw(weather_key) if weather_key.endswith(".epw") else load_city(weather_key)
@@ -73,7 +80,7 @@ def _year(
     return (
         building,
         make_plant(building),
-        year_inputs(building, to_steps(hourly, STEPS_PER_HOUR), holidays),
+        year_inputs(building, to_steps(hourly, STEPS_PER_HOUR), holidays, hemisphere=hemisphere),
     )
 
 
@@ -114,7 +121,8 @@ class FiveZoneEnv(gym.Env):
     Sinergym's LinearReward form (CLUE paper Eq. 2) over the five zones:
     ``r = -w·λ_E·P - (1-w)·λ_T·mean_z(violation_z)`` with P the HVAC electric power (W),
     violation the distance (°C) of the zone air temperature at the step's end outside the
-    comfort band (winter [20, 23.5], Jun 1–Sep 30 [23, 26]), λ_E = 1e-4 /W, λ_T = 1 /°C.
+    comfort band (winter [20, 23.5], summer [23, 26]: Jun 1–Sep 30 north of the equator,
+    Dec 1–Mar 31 south of it, ``hemisphere``), λ_E = 1e-4 /W, λ_T = 1 /°C.
     ``reward="clue"``: w = 0.1 while the building is occupied, 1.0 otherwise (the paper);
     ``reward="sinergym"``: w = 0.5. The terms are in ``info`` (``energy_term``,
     ``comfort_term``, ``power_w``, ``energy_kwh``, ``comfort_violation``, ``occupied``, ...).
@@ -134,7 +142,9 @@ class FiveZoneEnv(gym.Env):
     ``forecast_steps`` (20); ``forecast_noise`` (False); ``weather_noise`` (False);
     ``shared_setpoints`` (False); ``reward`` ("clue" | "sinergym"); ``warmup_days`` (7);
     ``holidays`` (extra "MM-DD" holidays; the building defines none); ``building`` (a data
-    file path; default the shipped five-zone building); ``render_mode`` (None | "rgb_array").
+    file path; default the shipped five-zone building); ``render_mode`` (None | "rgb_array");
+    ``hemisphere`` ("auto", the default: the weather site's, from its latitude; "north" |
+    "south") for the comfort band's summer.
 
     ## Version History
     * v0 (pre-release; the id the project documents, so it is kept until the first release):
@@ -189,6 +199,7 @@ class FiveZoneEnv(gym.Env):
         holidays: tuple[str, ...] = (),
         building: str | Path | None = None,
         render_mode: str | None = None,
+        hemisphere: str = "auto",
     ) -> None:
         reward = arguments.check_choice("reward", reward, tuple(REWARD_WEIGHTS))
         render_mode = arguments.check_choice(
@@ -200,6 +211,7 @@ class FiveZoneEnv(gym.Env):
         forecast_noise = arguments.check_bool("forecast_noise", forecast_noise)
         weather_noise = arguments.check_bool("weather_noise", weather_noise)
         holidays = arguments.check_holidays(holidays)
+        hemisphere = arguments.check_choice("hemisphere", hemisphere, ("auto", *HEMISPHERES))
         city = arguments.check_city(city)
         weather_file = arguments.check_weather(weather)
         key = city if weather_file is None else weather_file
@@ -210,10 +222,13 @@ class FiveZoneEnv(gym.Env):
         self.start, self.n_steps, self.period_label = parse_period(period)
         #: the building data file given (None: the shipped building)
         self.building_file = building
-        self.building, self.plant, self._year = _year(self.building_file, key, holidays)
+        self.building, self.plant, self._year = _year(self.building_file, key, holidays, hemisphere)
         loc = self._year.weather.location
         self.city = loc.key
         self.location = loc
+        #: the comfort band's seasons, "north" or "south" (``hemisphere="auto"``: the site's);
+        #: agents built for this env (``for_env``) plan with the same band
+        self.hemisphere = hemisphere_of(loc.latitude) if hemisphere == "auto" else hemisphere
         self.target_city = self.city in TARGET_CITIES
         self.shared_setpoints = bool(shared_setpoints)
         self.reward_mode = reward

@@ -28,22 +28,38 @@ SETPOINT_HIGH = 30.0
 # -- comfort (the reward's band, CLUE paper Eq. 2 after Sinergym's 5Zone) ----------------------
 WINTER_BAND = (20.0, 23.5)  # °C
 SUMMER_BAND = (23.0, 26.0)  # °C
-SUMMER_MONTHS = (6, 9)  # June 1 to September 30, inclusive
+SUMMER_MONTHS = (6, 9)  # June 1 to September 30, inclusive (north of the equator)
+SOUTHERN_SUMMER_MONTHS = (12, 3)  # December 1 to March 31: the same season, six months on
+HEMISPHERES = ("north", "south")
 
 
-def is_summer(month: np.ndarray | int) -> np.ndarray:
-    """True where ``month`` (1..12, scalar or array) is in the summer comfort season."""
+def hemisphere_of(latitude: float) -> str:
+    """``"south"`` for a site south of the equator (latitude < 0), else ``"north"``."""
+    return "south" if latitude < 0 else "north"
+
+
+def is_summer(month: np.ndarray | int, hemisphere: str = "north") -> np.ndarray:
+    """True where ``month`` (1..12, scalar or array) is in the summer comfort season of the
+    ``hemisphere``: Jun 1–Sep 30 in the north, Dec 1–Mar 31 in the south."""
     m = np.asarray(month)
-    return (m >= SUMMER_MONTHS[0]) & (m <= SUMMER_MONTHS[1])
+    if hemisphere == "north":
+        return (m >= SUMMER_MONTHS[0]) & (m <= SUMMER_MONTHS[1])
+    if hemisphere == "south":
+        return (m >= SOUTHERN_SUMMER_MONTHS[0]) | (m <= SOUTHERN_SUMMER_MONTHS[1])
+    raise ValueError(f"hemisphere must be one of {HEMISPHERES}, got {hemisphere!r}")
 
 
-def comfort_band(month: np.ndarray | int) -> tuple[np.ndarray, np.ndarray]:
-    """(low, high) comfort bounds °C: summer (Jun 1–Sep 30) [23, 26], otherwise [20, 23.5].
+def comfort_band(
+    month: np.ndarray | int, hemisphere: str = "north"
+) -> tuple[np.ndarray, np.ndarray]:
+    """(low, high) comfort bounds °C: summer [23, 26], otherwise [20, 23.5]; summer is
+    Jun 1–Sep 30 north of the equator (Sinergym's 5Zone), Dec 1–Mar 31 south of it.
 
     Args:
         month: 1..12, scalar or array; the bounds have its shape.
+        hemisphere: ``"north"`` or ``"south"`` (:func:`hemisphere_of` a site's latitude).
     """
-    summer = is_summer(month)
+    summer = is_summer(month, hemisphere)
     return (
         np.where(summer, SUMMER_BAND[0], WINTER_BAND[0]),
         np.where(summer, SUMMER_BAND[1], WINTER_BAND[1]),

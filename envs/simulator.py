@@ -22,7 +22,7 @@ from envs import kernel
 from envs.building import Building, load_building
 from envs.dx_coil import rated_bypass_constant
 from envs.reward import LAMBDA_E, LAMBDA_T
-from envs.rules import STEP_SECONDS, STEPS_PER_HOUR, comfort_band
+from envs.rules import STEP_SECONDS, STEPS_PER_HOUR, comfort_band, hemisphere_of
 from envs.rules import SUMMER_BAND as SUMMER_BAND  # re-exported: importers move to envs.rules
 from envs.rules import WINTER_BAND as WINTER_BAND
 from envs.rules import YEAR_STEPS as YEAR_STEPS
@@ -239,12 +239,15 @@ def year_inputs(
     weather: StepWeather,
     holidays: tuple[str, ...],
     solar: SolarGains | None = None,
+    hemisphere: str = "auto",
 ) -> YearInputs:
     """Fold a weather year and the building's schedules into per-step arrays.
 
     Args:
         solar: precomputed :func:`envs.solar.solar_gains` for this weather (they do not depend
             on the calibration), to skip pvlib when the same year is folded many times.
+        hemisphere: the comfort band's seasons (:func:`envs.rules.comfort_band`): ``"north"``,
+            ``"south"``, or ``"auto"``, the weather site's (:func:`envs.rules.hemisphere_of`).
     """
     cal = _calendar(weather, holidays)
     doy = weather.times.day_of_year.to_numpy()
@@ -262,7 +265,9 @@ def year_inputs(
     rad_l = np.array([z.lights_radiant_fraction + z.lights_visible_fraction for z in zones])
     rad_e = np.array([z.equipment_radiant_fraction for z in zones])
     c = building.constructions
-    comfort = np.column_stack(comfort_band(cal[:, 0]))
+    if hemisphere == "auto":
+        hemisphere = hemisphere_of(weather.location.latitude)
+    comfort = np.column_stack(comfort_band(cal[:, 0], hemisphere))
     month = cal[:, 0].astype(int) - 1
     wind = np.asarray(weather.wind_speed, dtype=float)
     zone_wind = np.array([z.infiltration_wind_factor for z in zones])

@@ -295,6 +295,7 @@ class CLUEAgent(PlanningAgent):
         rms_error: ``(5,)`` held-out one-step RMS error per zone, °C (the error model's "last
             error" at an episode's start); None: 0.
         error_model: the filter's one-step error model (None: the GP's σ alone).
+        hemisphere: the comfort band's seasons, the env's (:class:`PlanningAgent`).
     """
 
     def __init__(
@@ -308,6 +309,8 @@ class CLUEAgent(PlanningAgent):
         shared_setpoints: bool = False,
         rms_error: np.ndarray | None = None,
         error_model: OneStepErrorModel | None = None,
+        *,
+        hemisphere: str = "north",
     ) -> None:
         self.config = config
         #: each zone's last realised one-step error ``(5,)`` °C: the error model's context
@@ -326,6 +329,7 @@ class CLUEAgent(PlanningAgent):
             config.comfort_margin,
             config.fallback,
             config.band_sample,
+            hemisphere=hemisphere,
         )
         #: held-out one-step RMS error per zone, °C (refreshed at each re-fine-tune)
         self.rms_error = np.zeros(N_ZONES) if rms_error is None else np.asarray(rms_error, float)
@@ -480,6 +484,7 @@ class CLUEAgent(PlanningAgent):
         reward_mode: str = "clue",
         shared_setpoints: bool = False,
         progress: bool = False,
+        hemisphere: str = "north",
     ) -> Self:
         """Fit a CLUE agent on a :class:`agents.data.Dataset` (the target building's history)."""
         x, y = transitions(
@@ -510,6 +515,7 @@ class CLUEAgent(PlanningAgent):
             shared_setpoints,
             rms,
             error_model,
+            hemisphere=hemisphere,
         )
 
     @classmethod
@@ -532,6 +538,7 @@ class CLUEAgent(PlanningAgent):
             getattr(base, "reward_mode", "clue"),
             bool(getattr(base, "shared_setpoints", False)),
             progress,
+            getattr(base, "hemisphere", "north"),
         )
 
     def threshold_table(
@@ -558,6 +565,7 @@ class CLUEAgent(PlanningAgent):
                 "reward_mode": self.reward_mode,
                 "forecast_steps": self.forecast_steps,
                 "shared_setpoints": self.shared_setpoints,
+                "hemisphere": self.hemisphere,
                 "epsilon": torch.as_tensor(self.epsilon),
                 "hyper": self.gp.hyper.state_dict(),
                 "standardizer": self.gp.standardizer.state_dict(),
@@ -592,6 +600,7 @@ class CLUEAgent(PlanningAgent):
             blob["shared_setpoints"],
             blob["rms_error"].numpy() if "rms_error" in blob else None,
             None if blob.get("error_weights") is None else OneStepErrorModel(blob["error_weights"]),
+            hemisphere=blob.get("hemisphere", "north"),  # files before it: the north's band
         )
 
     def __repr__(self) -> str:

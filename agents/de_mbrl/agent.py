@@ -145,6 +145,7 @@ class DEMBRLAgent(PlanningAgent):
         forecast_steps: F of the env's observations.
         reward_mode: the env's reward mode.
         shared_setpoints: act with 2 values.
+        hemisphere: the comfort band's seasons, the env's (:class:`PlanningAgent`).
     """
 
     model: EnsembleDynamics  # the planning layer's DynamicsModel, here the trained ensemble
@@ -157,6 +158,8 @@ class DEMBRLAgent(PlanningAgent):
         forecast_steps: int = 20,
         reward_mode: str = "clue",
         shared_setpoints: bool = False,
+        *,
+        hemisphere: str = "north",
     ) -> None:
         self.config = config
         super().__init__(
@@ -172,6 +175,7 @@ class DEMBRLAgent(PlanningAgent):
             config.comfort_margin,
             config.fallback,
             config.band_sample,
+            hemisphere=hemisphere,
         )
 
     @classmethod
@@ -182,6 +186,7 @@ class DEMBRLAgent(PlanningAgent):
         reward_mode: str = "clue",
         shared_setpoints: bool = False,
         progress: bool = False,
+        hemisphere: str = "north",
     ) -> Self:
         """Train a DE-MBRL agent on a :class:`agents.data.Dataset`."""
         x, y = transitions(
@@ -195,7 +200,15 @@ class DEMBRLAgent(PlanningAgent):
             layout.get(data.observations, "outdoor_temperature"),
             data.power_w,
         )
-        return cls(model, power, config, data.forecast_steps, reward_mode, shared_setpoints)
+        return cls(
+            model,
+            power,
+            config,
+            data.forecast_steps,
+            reward_mode,
+            shared_setpoints,
+            hemisphere=hemisphere,
+        )
 
     @classmethod
     def for_env(
@@ -214,6 +227,7 @@ class DEMBRLAgent(PlanningAgent):
             getattr(base, "reward_mode", "clue"),
             bool(getattr(base, "shared_setpoints", False)),
             progress,
+            getattr(base, "hemisphere", "north"),
         )
 
     # -- persistence --------------------------------------------------------------------
@@ -227,6 +241,7 @@ class DEMBRLAgent(PlanningAgent):
                 "reward_mode": self.reward_mode,
                 "forecast_steps": self.forecast_steps,
                 "shared_setpoints": self.shared_setpoints,
+                "hemisphere": self.hemisphere,
                 "ensemble": weights,
                 "standardizer": {
                     k: v.cpu() for k, v in self.model.standardizer.state_dict().items()
@@ -252,6 +267,7 @@ class DEMBRLAgent(PlanningAgent):
             blob["forecast_steps"],
             blob["reward_mode"],
             blob["shared_setpoints"],
+            hemisphere=blob.get("hemisphere", "north"),  # files before it: the north's band
         )
 
     def __repr__(self) -> str:

@@ -93,7 +93,7 @@ from agents.planning.sensor_check import (
 )
 from agents.protocol import FALLBACK_NAMES, FALLBACK_REASONS
 from agents.rule_based import BandedSchedule, DefaultSchedule
-from envs import N_ZONES, SETPOINT_HIGH, SETPOINT_LOW, comfort_band, observation_layout
+from envs import N_ZONES, SETPOINT_HIGH, SETPOINT_LOW, observation_layout
 
 __all__ = [
     "FALLBACK_REASONS",
@@ -191,6 +191,8 @@ class PlanningAgent:
             :class:`~agents.rule_based.BandedSchedule`).
         band_sample: one of the K samples is the nominal plan held inside the planning band on
             forecast-occupied steps (:meth:`~agents.planning.mppi.MPPIPlanner.band_sample`).
+        hemisphere: the comfort band's seasons, the env's ``hemisphere`` (``"north"`` or
+            ``"south"``): the planning reward's band and the banded fallback's follow it.
     """
 
     def __init__(
@@ -207,6 +209,8 @@ class PlanningAgent:
         comfort_margin: float = 0.0,
         fallback: str = PlannerFields.fallback,
         band_sample: bool = PlannerFields.band_sample,
+        *,
+        hemisphere: str = "north",
     ) -> None:
         if fallback not in FALLBACKS:
             raise ValueError(f"fallback must be one of {tuple(FALLBACKS)}, got {fallback!r}")
@@ -226,9 +230,10 @@ class PlanningAgent:
         self.shared_setpoints = bool(shared_setpoints)
         self.seed = int(seed)
         self.fallback = FALLBACKS[fallback](
-            forecast_steps=forecast_steps, shared_setpoints=shared_setpoints
+            forecast_steps=forecast_steps, shared_setpoints=shared_setpoints, hemisphere=hemisphere
         )
-        self.reward = PlanningReward(power, reward_mode, comfort_margin)
+        self.hemisphere = self.fallback.hemisphere  # checked by the fallback
+        self.reward = PlanningReward(power, reward_mode, comfort_margin, self.hemisphere)
         self.band_sample = bool(band_sample)
         self.planner = self._make_planner(torch.device(device))
         self._last: dict[str, Any] | None = None
@@ -488,7 +493,7 @@ class PlanningAgent:
         temps = self.layout.get(previous, "zone_temperature").astype(np.float64)
         if not np.all(np.isfinite(temps)):
             month = int(round(float(self.layout.get(previous, "month"))))
-            temps[~np.isfinite(temps)] = 0.5 * sum(float(b) for b in comfort_band(month))
+            temps[~np.isfinite(temps)] = 0.5 * sum(self.reward.band(month))
         chains = np.concatenate([self._shadow, temps[None]])
         device = self.planner.device
         model = self.decision_model(previous)
@@ -547,7 +552,7 @@ class PlanningAgent:
             return safe, fallback("sensor" if np.all(np.isfinite(shared)) else "observation"), start
         if bad_sensor.any():
             month = int(round(float(self.layout.get(obs, "month"))))
-            temps[bad_sensor] = 0.5 * sum(float(b) for b in comfort_band(month))
+            temps[bad_sensor] = 0.5 * sum(self.reward.band(month))
         try:
             dist = disturbance_horizon(obs, self.forecast_steps, self.mppi.horizon)
             month = int(round(float(self.layout.get(obs, "month"))))

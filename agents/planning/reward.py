@@ -131,18 +131,20 @@ class PlanningReward:
         power: the power model.
         mode: the env's reward mode (``"clue"`` or ``"sinergym"``), fixing the weights.
         margin: °C by which the comfort band is narrowed on each side for planning.
+        hemisphere: the comfort band's seasons, the env's (:func:`envs.rules.comfort_band`).
     """
 
     power: EffortPowerModel
     mode: str = "clue"
     margin: float = 0.0
+    hemisphere: str = "north"
 
     def __post_init__(self) -> None:
         check_comfort_margin(self.margin)
 
     def band(self, month: int) -> tuple[float, float]:
         """The planning band of ``month``: the comfort band narrowed by the margin, °C."""
-        low, high = (float(v) for v in comfort_band(month))
+        low, high = (float(v) for v in comfort_band(month, self.hemisphere))
         return low + self.margin, high - self.margin
 
     @staticmethod

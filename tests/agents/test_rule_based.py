@@ -196,3 +196,19 @@ def test_banded_schedule_counts_an_unreadable_occupancy_as_occupied() -> None:
     banded, _ = BandedSchedule().predict(july)
     np.testing.assert_allclose(banded[48, 1], 23.0)
     assert np.isfinite(banded).all()
+
+
+def test_the_rule_based_controllers_take_the_env_s_hemisphere() -> None:
+    from envs import FiveZoneEnv
+
+    env = FiveZoneEnv("Sydney", period=("01-15", 1))
+    obs, _ = env.reset(seed=0)
+    env.close()
+    rbc, banded = SinergymRBC.for_env(env), BandedSchedule.for_env(env)
+    assert rbc.hemisphere == banded.hemisphere == "south"
+    action, _ = rbc.predict(obs)
+    assert tuple(action[[0, 5]]) == (23.0, 26.0)  # January is summer in Sydney
+    north, _ = SinergymRBC(hemisphere="north").predict(obs)
+    assert tuple(north[[0, 5]]) == (20.0, 23.5)
+    with pytest.raises(ValueError, match="hemisphere must be one of"):
+        BandedSchedule(hemisphere="up")

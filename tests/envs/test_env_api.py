@@ -176,6 +176,23 @@ def test_reward_terms_follow_the_paper_weighting(short_env):
     assert (info["comfort_low"], info["comfort_high"]) == (23.0, 26.0)
 
 
+def test_the_summer_band_follows_the_hemisphere_of_the_site() -> None:
+    def band(env: FiveZoneEnv) -> tuple[float, float]:
+        env.reset(seed=0)
+        info = env.step(env.action_space.sample())[4]
+        env.close()
+        return info["comfort_low"], info["comfort_high"]
+
+    sydney = FiveZoneEnv("Sydney", period=("01-15", 1))
+    assert sydney.hemisphere == "south" and band(sydney) == (23.0, 26.0)  # January: summer
+    assert band(FiveZoneEnv("Sydney", period=("07-15", 1))) == (20.0, 23.5)
+    forced = FiveZoneEnv("Sydney", period=("01-15", 1), hemisphere="north")
+    assert forced.hemisphere == "north" and band(forced) == (20.0, 23.5)
+    assert FiveZoneEnv("Pittsburgh", period=("01-15", 1)).hemisphere == "north"
+    with pytest.raises(ValueError, match="hemisphere must be one of 'auto', 'north', 'south'"):
+        FiveZoneEnv("Sydney", hemisphere="equator")
+
+
 def test_any_epw_path_and_clear_errors(tmp_path):
     with pytest.raises(FileNotFoundError):
         FiveZoneEnv(weather=tmp_path / "missing.epw")

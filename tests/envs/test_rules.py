@@ -30,6 +30,7 @@ from envs.rules import (
     WINTER_BAND,
     YEAR_STEPS,
     comfort_band,
+    hemisphere_of,
     is_summer,
     resolve_setpoint_conflicts,
 )
@@ -94,6 +95,26 @@ def test_comfort_band_at_the_season_edges(month: int, summer: bool) -> None:
     assert (float(low), float(high)) == (SUMMER_BAND if summer else WINTER_BAND)
     assert bool(is_summer(month)) is summer
     assert bool(is_summer(float(month))) is summer  # the observation carries month as a float
+
+
+@pytest.mark.parametrize(
+    ("month", "summer"), [(11, False), (12, True), (1, True), (3, True), (4, False), (7, False)]
+)
+def test_south_of_the_equator_summer_is_december_to_march(month: int, summer: bool) -> None:
+    low, high = comfort_band(month, "south")
+    assert (float(low), float(high)) == (SUMMER_BAND if summer else WINTER_BAND)
+    assert bool(is_summer(float(month), "south")) is summer
+    assert is_summer(np.arange(1, 13), "south").sum() == is_summer(np.arange(1, 13)).sum() == 4
+
+
+def test_the_hemisphere_is_the_sign_of_the_latitude_and_checked() -> None:
+    assert (hemisphere_of(40.35), hemisphere_of(-33.9), hemisphere_of(0.0)) == (
+        "north",
+        "south",
+        "north",
+    )
+    with pytest.raises(ValueError, match="hemisphere must be one of"):
+        comfort_band(1, "east")
 
 
 def test_comfort_band_keeps_the_shape() -> None:

@@ -109,6 +109,30 @@ def test_save_load_round_trip(agent, observations, tmp_path) -> None:
     np.testing.assert_array_equal(loaded.epsilon, agent.epsilon)
 
 
+def _sydney_epw() -> str:
+    from envs.weather import city_epw
+
+    return str(city_epw("Sydney"))
+
+
+def test_the_hemisphere_sets_the_planning_band_and_fallback_and_is_saved(data, tmp_path) -> None:
+    south = CLUEAgent.from_dataset(data, SMALL, hemisphere="south")
+    margin = SMALL.comfort_margin
+    assert south.reward.band(1) == pytest.approx((23.0 + margin, 26.0 - margin))  # summer
+    assert south.reward.band(7) == pytest.approx((20.0 + margin, 23.5 - margin))
+    assert south.fallback.hemisphere == "south"
+    south.save(tmp_path / "south.pt")
+    assert CLUEAgent.load(tmp_path / "south.pt").hemisphere == "south"
+    import gymnasium as gym
+
+    import clue_gym  # noqa: F401 - registers the env ids
+
+    env = gym.make("CLUE-5Zone-Pittsburgh-v0", weather=_sydney_epw(), period=("01-09", 1))
+    built = CLUEAgent.for_env(env, SMALL)
+    env.close()
+    assert built.hemisphere == "south" and built.reward.hemisphere == "south"
+
+
 def test_load_rejects_missing_and_foreign_files(tmp_path) -> None:
     with pytest.raises(FileNotFoundError, match="CLUEAgent.save"):
         CLUEAgent.load(tmp_path / "none.pt")
