@@ -70,6 +70,9 @@ class EnvOptions:
     """Days simulated under the default schedule before the period, to settle the state."""
     holidays: tuple[str, ...] = ()
     """Extra holidays as "MM-DD"; they follow the weekend/holiday thermostat schedule."""
+    hemisphere: Literal["auto", "north", "south"] = "auto"
+    """Seasons of the comfort band: "auto" (the weather site's, from its latitude), "north"
+    (summer Jun 1-Sep 30) or "south" (Dec 1-Mar 31)."""
     faults: str | None = None
     """A fault scenario of envs.faults.FAULT_SCENARIOS (e.g. temperature-stuck) wrapped around
     the env: sensors or a thermostat fail from the second day's 08:00."""
