@@ -79,6 +79,7 @@ __all__ = [
     "compute_metrics",
     "fault_detection_hours",
     "metrics_from_dict",
+    "paper_violation_rate",
 ]
 
 _REQUIRED = ("episode", "reward", "energy_kwh")
@@ -96,6 +97,9 @@ METRIC_MEANINGS: dict[str, str] = {
     "violation_rate": (
         "the same over all zone-steps, unoccupied included (mostly the planned night setback)"
     ),
+    "violation_rate_paper": (
+        "the paper's metric: occupied zone-steps outside the band over all zone-steps"
+    ),
     "discomfort_kh": "kelvin-hours outside the band over all hours (mostly the night setback)",
     "discomfort_occupied_kh": "kelvin-hours outside the band while occupied",
     "energy_kwh": "HVAC electricity over the period",
@@ -105,6 +109,23 @@ METRIC_MEANINGS: dict[str, str] = {
     "decision_ms_median": "median wall time of one decision (this machine)",
     "fallback_rate": "share of steps on which some zone was handed to the fallback controller",
 }
+
+
+def paper_violation_rate(rate_occupied: float, occupied_share: float) -> float:
+    """The paper's violation metric from ours: ``rate_occupied`` (violating occupied
+    zone-steps over occupied ones) times ``occupied_share`` (occupied zone-steps over all).
+
+    The paper defines it as the ratio of time steps where the zone temperature violates the
+    comfort constraints to all time steps. Its group's public EnergyPlus results for
+    Pittsburgh January (the default controller: 0.1035 over all steps, 0.258 over occupied
+    steps) fit violations counted on occupied steps only and divided by all steps: January's
+    occupied share here is 0.4019, and 0.258 × 0.4019 = 0.1037 (0.1035 / 0.4019 = 0.2575,
+    which rounds to their 0.258). So the unoccupied night setback, which the paper's reward
+    does not penalise while empty, is not a violation; a never-occupied period gives 0.
+    """
+    if occupied_share == 0:
+        return 0.0
+    return float(rate_occupied * occupied_share)
 
 
 def column_legend(columns: Sequence[tuple[str, str]]) -> str:
@@ -226,6 +247,9 @@ class Metrics:
     """Flagged zone-steps, total over episodes."""
     flag_n: float = math.nan
     """Zone-steps judged (finite prediction and realised temperature), total over episodes."""
+    violation_rate_paper: float = math.nan
+    """The paper's violation metric (:func:`paper_violation_rate`): occupied zone-steps with
+    violation > tolerance over all zone-steps."""
     fallback_reason_rates: tuple[tuple[str, float], ...] = ()
     """``(reason, fraction of steps)`` per fallback reason but ``"none"``; empty for an agent
     that reports no reasons (see the module docstring)."""
@@ -321,6 +345,10 @@ def compute_metrics(
             float((violating & occupied).sum()) / n_occupied if n_occupied else math.nan
         ),
         violation_rate=float(violating.mean()) if violating.size else math.nan,
+        violation_rate_paper=paper_violation_rate(
+            float((violating & occupied).sum()) / n_occupied if n_occupied else math.nan,
+            n_occupied / violating.size if violating.size else math.nan,
+        ),
         discomfort_kh=float(kh_per_zone.sum()),
         discomfort_occupied_kh=float((violation * occupied).sum())
         * step_hours

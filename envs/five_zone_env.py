@@ -409,6 +409,13 @@ class FiveZoneEnv(gym.Env):
 
         return render_trajectory(self)
 
+    def occupied_share(self) -> float:
+        """The share of the episode's zone-steps with occupants: the building's schedule,
+        the same for every agent (the factor from the occupied violation rate to the paper's
+        metric, :func:`clue_gym.metrics.paper_violation_rate`)."""
+        episode = self._index[self.warmup_steps : self.warmup_steps + self.n_steps]
+        return float((self._year.occupants[episode] > 0).mean())
+
     # -- the model of this building (for the oracle MPC only) ----------------------------
     def building_model(self) -> BuildingSimulator:
         """A copy of the simulator at the current state: ``copy()`` and ``step(action10)``

@@ -20,6 +20,8 @@ cell shows ``mean ± std`` when there are two or more seeds and the mean alone f
 
 from __future__ import annotations
 
+import functools
+import math
 import os
 import re
 from collections.abc import Iterable, Mapping, Sequence
@@ -50,6 +52,7 @@ _SHARED = ("world_version", "kernel_version", "building_sha256", "sizing_sha256"
 TABLE_COLUMNS: tuple[tuple[str, str, str], ...] = (
     ("cumulative_reward", "reward", "num"),
     ("violation_rate_occupied", "viol. occ. %", "pct"),
+    ("violation_rate_paper", "viol. paper %", "pct"),
     ("violation_rate", "viol. all %", "pct"),
     ("discomfort_kh", "K·h", "num"),
     ("energy_kwh", "kWh", "num"),
@@ -167,8 +170,34 @@ def episode_frame(records: Iterable[Mapping[str, Any]], with_faults: bool = Fals
         }
         row.update(record.get("metrics") or {})
         row.update(record.get("comparison") or {})
+        if not np.isfinite(float(row.get("violation_rate_paper", math.nan))):
+            row["violation_rate_paper"] = _paper_rate(row, job)
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _paper_rate(row: Mapping[str, Any], job: Mapping[str, Any]) -> float:
+    """The paper's violation metric of a record written before it was measured: exact from
+    the occupied rate and the period's occupied share, which is the building's schedule and
+    the same for every agent (:func:`clue_gym.metrics.paper_violation_rate`)."""
+    from clue_gym.metrics import paper_violation_rate
+
+    rate = float(row.get("violation_rate_occupied", math.nan))
+    share = _occupied_share(str(job["env_id"]), str(job["period"]))
+    return paper_violation_rate(rate, share)
+
+
+@functools.lru_cache(maxsize=64)
+def _occupied_share(env_id: str, period: str) -> float:
+    import gymnasium as gym
+
+    from clue_gym.harness import parse_period
+
+    env = gym.make(env_id, period=parse_period(period))
+    try:
+        return env.unwrapped.occupied_share()  # type: ignore[attr-defined]
+    finally:
+        env.close()
 
 
 def aggregate(frame: pd.DataFrame) -> pd.DataFrame:

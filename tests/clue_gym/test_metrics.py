@@ -16,6 +16,7 @@ from clue_gym.metrics import (
     compare,
     compute_metrics,
     metrics_from_dict,
+    paper_violation_rate,
 )
 from envs.rules import STEP_HOURS
 
@@ -53,6 +54,8 @@ def test_hand_computed_episode() -> None:
     assert m.violation_rate == pytest.approx(3 / 8)
     # occupied zone-steps: z1 steps 1, 2; z2 steps 0, 1 -> 4; violating among them: 2
     assert m.violation_rate_occupied == pytest.approx(2 / 4)
+    # the paper's: the violating occupied zone-steps (2) over all zone-steps (8)
+    assert m.violation_rate_paper == pytest.approx(2 / 8)
     # K·h: z1 (0.4 + 1.0) * 0.25 = 0.35, z2 0.2 * 0.25 = 0.05
     assert m.discomfort_kh_per_zone == pytest.approx((0.35, 0.05))
     assert m.discomfort_kh == pytest.approx(0.40)
@@ -63,6 +66,17 @@ def test_hand_computed_episode() -> None:
     assert m.fallback_rate == pytest.approx(0.25)
     assert m.clipped_actions == 3 and m.setpoint_conflicts == 1
     assert m.tolerance == 0.01  # DEFAULT_TOLERANCE_K
+
+
+def test_the_paper_metric_reading_fits_its_group_s_public_results() -> None:
+    import envs
+
+    # default controller, Pittsburgh January, EnergyPlus: 0.1035 over all steps, 0.258 occupied
+    share = envs.FiveZoneEnv("Pittsburgh", period="jan").occupied_share()
+    assert share == pytest.approx(0.4019, abs=1e-4)
+    assert paper_violation_rate(0.258, share) == pytest.approx(0.1035, abs=5e-4)
+    assert 0.1035 / share == pytest.approx(0.258, abs=5e-4)  # rounds to their 0.258
+    assert paper_violation_rate(math.nan, 0.0) == 0.0  # never occupied: nothing counts
 
 
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf, -0.01, "warm", None])

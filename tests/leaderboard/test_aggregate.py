@@ -89,11 +89,13 @@ def test_markdown_and_csv(tmp_path: Path) -> None:
     assert "## Pittsburgh, jan" in text and "## Tucson, jan" in text
     row = next(line for line in text.splitlines() if line.startswith("| clue | 2 |"))
     assert row == (
-        "| clue | 2 | -15.0 ± 5.0 | 20.0 ± 10.0 | 10.0 ± 5.0 | 5.0 ± 5.0 "
+        "| clue | 2 | -15.0 ± 5.0 | 20.0 ± 10.0 | 8.0 ± 4.0 | 10.0 ± 5.0 | 5.0 ± 5.0 "
         "| 110.0 ± 10.0 | 0.900 ± 0.100 | 50.5 ± 0.5 | 30.0 ± 10.0 |"
     )
     one = next(line for line in text.splitlines() if line.startswith("| default-schedule"))
-    assert one == "| default-schedule | 1 | -30.0 | 50.0 | 25.0 | 0.0 | 125.0 | 1.000 | 50.0 | – |"
+    assert one == (
+        "| default-schedule | 1 | -30.0 | 50.0 | 20.1 | 25.0 | 0.0 | 125.0 | 1.000 | 50.0 | – |"
+    )  # viol. paper: 50 % of occupied zone-steps x January's occupied share 0.402
     assert "Failed jobs" in text and "boom" in text
     csv = pd.read_csv(paths["csv"])
     assert csv.loc[0, "cumulative_reward_std"] == pytest.approx(5.0)
@@ -245,3 +247,14 @@ def test_table2_and_table3_frames() -> None:
         )
     ]
     assert table_frame(threshold, "threshold")["epsilon_mean"].tolist() == [0.2]
+
+
+def test_records_before_the_paper_metric_get_it_exactly_from_the_occupied_rate() -> None:
+    frame = episode_frame(RECORDS)
+    share = envs.FiveZoneEnv("Pittsburgh", period="jan").occupied_share()
+    assert frame["violation_rate_paper"].tolist() == pytest.approx(
+        [0.10 * share, 0.30 * share, 0.5 * share, 0.0]  # Tucson's record: 0 violations
+    )
+    measured = record("clue", "clue", 2, -10.0, 0.2, 100.0, 0.8)
+    measured["metrics"]["violation_rate_paper"] = 0.07  # a record that measured it keeps it
+    assert episode_frame([measured])["violation_rate_paper"].tolist() == [0.07]
