@@ -44,6 +44,9 @@ from envs import N_ZONES
 
 DEFAULT_INDUCING = 128
 CERTIFY_SUBSET = 128
+CERTIFY_BLOCK = 256
+"""Columns of ``k L⁻ᵀ`` per product in the exact variance (:meth:`certified_variance`): a
+block of 128-512 measured the same within noise at n = 1,344 (256 chosen)."""
 DEFAULT_VARIANCE_INDUCING = 32
 
 
@@ -310,22 +313,28 @@ class PlanningPosterior:
         (standardised σ, per zone ``(5,)`` or per zone and row ``(5, K)``) keep the bound;
         the others get the exact variance. So ``σ ≤ threshold`` is decided exactly, and the
         reported σ is exact wherever it exceeds the threshold and an upper bound elsewhere.
+
+        The exact variance continues the bound rather than starting over: with ``c = k L⁻ᵀ``
+        the reduction is ``Σ_j c_j²``, and since ``L⁻ᵀ`` is upper triangular, column j of c
+        reads only the first j entries of k, so the bound's product is c's first columns and
+        the rest comes in blocks of :data:`CERTIFY_BLOCK` columns, each reading only the
+        leading entries it needs: about half the dense product's work (the same sums, so
+        equal to it up to float rounding, tested).
         """
-        bound = (
-            self.scale[:, None]
-            - torch.linalg.vector_norm(
-                k[..., : self.n_certify] @ self.subset_chol_inv_t, dim=-1
-            ).square()
-        )
+        mc = self.n_certify
+        first = k[..., :mc] @ self.subset_chol_inv_t  # c's first mc columns (L_J⁻ᵀ = L⁻ᵀ's block)
+        bound = self.scale[:, None] - first.square().sum(-1)
         limit = threshold if threshold.dim() == 2 else threshold[:, None]
         uncleared = bound > limit**2
+        n = self.n
         for zi in torch.nonzero(uncleared.any(dim=-1)).squeeze(-1).tolist():
             rows = torch.nonzero(uncleared[zi]).squeeze(-1)
-            exact = (
-                self.scale[zi]
-                - torch.linalg.vector_norm(k[zi, rows] @ self.chol_inv_t[zi], dim=-1).square()
-            )
-            bound[zi, rows] = exact
+            k_rows, inv_t = k[zi, rows], self.chol_inv_t[zi]
+            variance = bound[zi, rows]
+            for a in range(mc, n, CERTIFY_BLOCK):
+                b = min(a + CERTIFY_BLOCK, n)
+                variance = variance - (k_rows[:, :b] @ inv_t[:b, a:b]).square().sum(-1)
+            bound[zi, rows] = variance
         return bound
 
     @staticmethod

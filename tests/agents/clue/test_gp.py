@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import gpytorch
 import numpy as np
+import pytest
 import torch
 
 from agents.clue.gp import GPDynamics, KernelHyperparameters, MahalanobisRBFKernel
@@ -88,9 +89,8 @@ def test_full_kernel_with_diagonal_theta_equals_ard_rbf() -> None:
     )
 
 
-def _planning_case(seed: int = 0):
+def _planning_case(seed: int = 0, n: int = 60):
     rng = np.random.default_rng(seed)
-    n = 60
     dist = np.column_stack(
         [
             rng.normal(5, 5, n),
@@ -152,8 +152,11 @@ def test_kernel_learning_reduces_heldout_error() -> None:
     assert history[-1] < history[0]
 
 
-def test_certified_variance_decides_the_threshold_exactly() -> None:
-    dist, temp, action, x, y = _planning_case(5)
+# 700 points: the exact rows continue the 128-pivot bound in blocks of 256 (three, the last
+# one short), so every branch of certified_variance runs
+@pytest.mark.parametrize("n", [60, 700])
+def test_certified_variance_decides_the_threshold_exactly(n: int) -> None:
+    dist, temp, action, x, y = _planning_case(5, n)
     gp = GPDynamics(x, y, _random_hyper(4))
     post = PlanningPosterior(gp, inducing=12, dtype=torch.float64)
     rng = np.random.default_rng(0)
