@@ -204,7 +204,7 @@ class PlanningPosterior:
         # Rows the bound cannot clear are a few hundred per zone, where a dense product with
         # L⁻ᵀ beats the triangular solve on two threads; all rows (no filter) use the solve.
         self._chol_inv_t_buf = torch.zeros(zones, cap, cap, dtype=dt, device=self.device)
-        self._chol_inv_t_buf[:, :n, :n] = (sc * _inverse_transpose(chol)).to(self.device, dt)
+        self._chol_inv_t_buf[:, :n, :n] = (sc * inv_t).to(self.device, dt)
         # DTC's sufficient statistics over the m inducing inputs, which a new point only adds
         # to: A = K_uu + K_uf K_fu/σ_n² and c = K_uf (y − m).
         k_uf = k[:, :m]
