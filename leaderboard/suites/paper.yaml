@@ -3,9 +3,9 @@
 # learned models and the SB3 training all are; the two rule-based controllers are not).
 #
 # Budgets: CLUE (learning online from its 7 days on), CLUE static (fitted once on the 7 days)
-# and CLUE w/o CB (online) on 7 days of data; DE-MBRL on 7 days and on 183 days (the
-# largest this machine trains in minutes; the paper's 120,000 steps = 1,250 days is
-# `options: {days: 1250, perturb: false}`); PPO 200,000 env steps (~3 min a job at ~1,250
+# and CLUE w/o CB (online) on 7 days of data; DE-MBRL on 7, 183 and 1,250 days (the paper's
+# 120,000 steps, plain schedule data), and at 1,250 days with MB²C's published objective
+# (`de-mbrl-paper`); PPO 200,000 env steps (~3 min a job at ~1,250
 # steps/s), SAC 20,000 env steps (~10 min a job at ~35 steps/s), both trained inside the job.
 #
 # Run time (estimated from per-decision costs on this 2-core machine, one thread per job; to be
@@ -18,7 +18,7 @@
 name: paper
 description: >
   The paper's comparison: three cities x January and July, all agents at the paper's settings,
-  5 seeds where stochastic; DE-MBRL on 7 and 183 days; the knob sweep (Fig. 12), the
+  5 seeds where stochastic; DE-MBRL on 7, 183 and 1,250 days; the knob sweep (Fig. 12), the
   data-efficiency curves (Fig. 9), Table 2 and Table 3.
 defaults:
   cities: [Pittsburgh, Tucson, NewYork]
@@ -82,6 +82,16 @@ entries:
   - agent: de-mbrl
     label: de-mbrl-183d
     options: {days: 183}
+  # The paper's budget (issue #20): ~120,000 steps = 1,250 days of the building's plain schedule
+  # (no operator overrides, as the paper's data), the TMY year repeated with weather noise in
+  # chunks that never contain an evaluated day (agents.de_mbrl.data.history_chunks); beside it
+  # MB²C's objective as published: no λσ term and no comfort margin.
+  - agent: de-mbrl
+    label: de-mbrl-1250d
+    options: {days: 1250, perturb: false}
+  - agent: de-mbrl
+    label: de-mbrl-paper
+    options: {days: 1250, perturb: false, uncertainty_weight: 0.0, comfort_margin: 0.0}
   - agent: oracle-mpc
     label: oracle-mpc (upper bound)
   - agent: ppo
@@ -97,20 +107,19 @@ entries:
     periods: [jan]
     seeds: [0, 1, 2]
     sweep: {e_star: [0.3, 0.5, 1.5]}
-  # Fig. 9, data efficiency: cumulative reward against days of data (points equal to the main
-  # rows, CLUE 7 d and DE-MBRL 7 d / 183 d, are the same jobs and run once).
+  # Fig. 9, data efficiency: cumulative reward against days of data, Pittsburgh January and
+  # July, three seeds (issue #20): CLUE at 2, 7, 14, 30 days, DE-MBRL at 7, 30, 90, 183, 365
+  # and 1,250 (the 7-day and 183-day points are the main rows' jobs).
   - agent: clue
     label: clue
     cities: [Pittsburgh]
-    periods: [jan]
     seeds: [0, 1, 2]
     sweep: {days: [2, 14, 30]}
   - agent: de-mbrl
     label: de-mbrl
     cities: [Pittsburgh]
-    periods: [jan]
     seeds: [0, 1, 2]
-    sweep: {days: [30, 90, 300]}
+    sweep: {days: [30, 90, 365, 1250]}
   # Table 2: DE vs GP vs GP-M uncertainty, one job per seed (agents.uncertainty_comparison).
   - kind: uncertainty
   # Table 3: e* -> epsilon translation of the fitted CLUE agents.
