@@ -199,6 +199,21 @@ register_agent(
 )
 
 
+def _make_banded_schedule(env: gym.Env, config: NoConfig) -> Agent:
+    from agents.rule_based import BandedSchedule
+
+    return BandedSchedule.for_env(env)
+
+
+register_agent(
+    "banded-schedule",
+    _make_banded_schedule,
+    NoConfig,
+    "the building's schedule with each occupied zone held inside the comfort band: the "
+    "planning agents' fallback on its own",
+)
+
+
 def _make_clue(env: gym.Env, config: Any) -> Agent:
     """CLUE and its two variants: the config class (``CLUEStaticConfig``, ``CLUENoCBConfig``)
     fixes what makes each one."""

@@ -29,6 +29,9 @@ entries:
     seeds: [0]
   - agent: sinergym-rbc
     seeds: [0]
+  # The planning agents' fallback on its own: what CLUE adds over the rule it falls back to.
+  - agent: banded-schedule
+    seeds: [0]
   - agent: clue
   - agent: clue-static
   - agent: clue-no-cb
