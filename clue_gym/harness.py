@@ -416,9 +416,11 @@ def _resolve_agent(
 
 
 def _is_default_schedule(agent: Agent) -> bool:
+    """The building's schedule itself (its own baseline), not a controller built on it such
+    as ``BandedSchedule``, which is compared with it like any other agent."""
     from agents.rule_based import DefaultSchedule
 
-    return isinstance(agent, DefaultSchedule)
+    return type(agent) is DefaultSchedule
 
 
 def _kebab(name: str) -> str:

@@ -359,3 +359,13 @@ def test_a_fault_scenario_wraps_the_env_and_is_recorded() -> None:
     assert blind.metrics.energy_kwh == clean.metrics.energy_kwh  # a schedule reads no sensor
     with pytest.raises(ValueError, match="unknown fault scenario 'fire'; known: temperature"):
         EnvOptions(faults="fire")
+
+
+def test_the_banded_schedule_is_compared_with_the_schedule_not_with_itself() -> None:
+    banded = evaluate("banded-schedule", ENV_ID, period=("07-09", 1), seed=0)
+    schedule = evaluate("default-schedule", ENV_ID, period=("07-09", 1), seed=0)
+    assert banded.comparison is not None and schedule.comparison is not None
+    assert schedule.comparison.energy_ratio_vs_default == 1.0  # its own baseline
+    ratio = banded.metrics.energy_kwh / schedule.metrics.energy_kwh
+    assert banded.comparison.energy_ratio_vs_default == pytest.approx(ratio)
+    assert ratio != 1.0  # holding the band in July costs energy the schedule does not spend
