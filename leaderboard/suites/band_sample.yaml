@@ -36,3 +36,6 @@ entries:
     options: {e_star: 1.0, fallback: banded, comfort_margin: 0.1}
     sweep: {band_sample: [false, true]}
   - agent: default-schedule
+  # Added after the verdict, as a reference (it tunes nothing): the planning agents' fallback
+  # on its own, the rule every zone the filter drops is handed to.
+  - agent: banded-schedule
