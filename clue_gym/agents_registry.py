@@ -172,42 +172,33 @@ def make_agent(name: str, env: gym.Env, config: Any | None = None) -> Agent:
 # --------------------------------------------------------------------------- the table
 
 
-def _make_default_schedule(env: gym.Env, config: NoConfig) -> Agent:
-    from agents.rule_based import DefaultSchedule
+def _rule_based(class_name: str) -> AgentFactory:
+    """The factory of a rule-based controller of :mod:`agents.rule_based` (no config)."""
 
-    return DefaultSchedule.for_env(env)
+    def make(env: gym.Env, config: NoConfig) -> Agent:
+        import agents.rule_based
 
+        return getattr(agents.rule_based, class_name).for_env(env)
 
-def _make_sinergym_rbc(env: gym.Env, config: NoConfig) -> Agent:
-    from agents.rule_based import SinergymRBC
-
-    return SinergymRBC.for_env(env)
+    return make
 
 
 register_agent(
     "default-schedule",
-    _make_default_schedule,
+    _rule_based("DefaultSchedule"),
     NoConfig,
     "the building's own thermostat schedule (epJSON Htg/Clg-SetP-Sch), clipped to [15, 30] °C",
 )
 register_agent(
     "sinergym-rbc",
-    _make_sinergym_rbc,
+    _rule_based("SinergymRBC"),
     NoConfig,
     f"Sinergym's RBC5Zone: {SUMMER_BAND[0]:g}/{SUMMER_BAND[1]:g} °C from Jun 1 to Sep 30 "
     f"(Dec 1 to Mar 31 south of the equator), {WINTER_BAND[0]:g}/{WINTER_BAND[1]:g} °C otherwise",
 )
-
-
-def _make_banded_schedule(env: gym.Env, config: NoConfig) -> Agent:
-    from agents.rule_based import BandedSchedule
-
-    return BandedSchedule.for_env(env)
-
-
 register_agent(
     "banded-schedule",
-    _make_banded_schedule,
+    _rule_based("BandedSchedule"),
     NoConfig,
     "the building's schedule with each occupied zone held inside the comfort band: the "
     "planning agents' fallback on its own",
