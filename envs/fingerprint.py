@@ -41,7 +41,7 @@ from pathlib import Path
 from typing import Any
 
 from envs.building import DEFAULT_BUILDING
-from envs.sizing import SITE_SIZING
+from envs.sizing import SITE_SIZING, sizing_file
 from envs.weather import CITIES, DATA_DIR
 
 __all__ = [
@@ -73,7 +73,8 @@ class WorldFingerprint:
         world_version: :data:`WORLD_VERSION` when it was computed.
         kernel_version: :data:`KERNEL_VERSION` when it was computed.
         building_sha256: sha256 of the building data file's bytes.
-        sizing_sha256: sha256 of the site sizing table's bytes.
+        sizing_sha256: sha256 of the sizing's bytes: the shipped site sizing table, or the
+            EnergyPlus autosizing of an unshipped EPW's site (:func:`envs.sizing.sizing_file`).
         weather_sha256: sha256 of the weather file's bytes (shipped ``.npz`` or an EPW).
         digest: sha256 over all of the above (64 hex digits): the world's identity.
     """
@@ -227,10 +228,17 @@ def world_fingerprint(
     """
     weather_file = city_weather_file(city) if weather is None else Path(weather)
     building_file = DEFAULT_BUILDING if building is None else Path(building)
+    weather_sha = file_sha256(weather_file, "weather")  # first: a missing file is named
+    sizing = SITE_SIZING
+    if weather is not None:  # an EPW of a site outside the table: EnergyPlus's own sizing
+        from envs.weather import epw_site_key
+
+        site = epw_site_key(weather_file)
+        sizing = SITE_SIZING if site is None else sizing_file(site, weather_file)
     return world_from_hashes(
         file_sha256(building_file, "building"),
-        file_sha256(SITE_SIZING, "sizing table"),
-        file_sha256(weather_file, "weather"),
+        file_sha256(sizing, "sizing table"),
+        weather_sha,
     )
 
 

@@ -75,7 +75,11 @@ def _year(
     hourly = read_epw(weather_key) if weather_key.endswith(".epw") else load_city(weather_key)
     # EnergyPlus sizes the HVAC at the weather's site (envs.sizing).
     building = sized_for_site(
-        base, hourly.location.key, hourly.location.elevation, hourly.location.latitude
+        base,
+        hourly.location.key,
+        hourly.location.elevation,
+        hourly.location.latitude,
+        weather=weather_key if weather_key.endswith(".epw") else None,
     )
     return (
         building,

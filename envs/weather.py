@@ -210,6 +210,18 @@ class StepWeather:
         return self.times + pd.Timedelta(hours=0.5 / self.steps_per_hour)
 
 
+def epw_site_key(path: str | os.PathLike[str]) -> str | None:
+    """The city key :func:`read_epw` gives an EPW file, from its LOCATION line alone (the
+    shipped station's key by WMO id, else the file stem); None when the first line is not a
+    LOCATION header (:func:`read_epw` refuses such a file with the reason)."""
+    path = Path(path)
+    with path.open(errors="replace") as f:
+        fields = f.readline().split(",")
+    if len(fields) < 10 or fields[0].strip().upper() != "LOCATION":
+        return None
+    return WMO_KEYS.get(fields[5].strip(), path.stem)
+
+
 def read_epw(path: str | os.PathLike[str]) -> HourlyWeather:
     """Read any EPW file into an :class:`HourlyWeather`, checking every value it reads.
 

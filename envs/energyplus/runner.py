@@ -434,3 +434,40 @@ def _run(
         }
     )
     return frame
+
+
+def autosize_eio(weather: str | os.PathLike[str], *, building: Path | None = None) -> str:
+    """EnergyPlus's sizing of the building at a weather file's site: the ``eplusout.eio`` of
+    a one-day run (Jan 1). The sizing runs before the run period, on the epJSON's design days
+    at the weather file's location (its latitude and elevation), so one day gives the same
+    ``Component Sizing Information`` as the year (tested against the shipped table). A few
+    seconds here, against a minute for the year.
+
+    Raises:
+        FileNotFoundError: the EPW or building file does not exist.
+        ImportError: EnergyPlus (the ``energyplus`` extra) is not installed.
+        EnergyPlusError: EnergyPlus failed or reported severe errors (quoted).
+    """
+    epw = Path(weather)
+    if not epw.is_file():
+        raise FileNotFoundError(f"weather file {epw} not found; give an EPW path")
+    building = BUILDING_EPJSON if building is None else Path(building)
+    if not building.is_file():
+        raise FileNotFoundError(f"building file {building} not found")
+    model = json.loads(building.read_text())
+    if building.resolve() == BUILDING_EPJSON:
+        model["Version"] = {"Version 1": {"version_identifier": _engine_version()}}
+    for period in model.get("RunPeriod", {}).values():
+        period.update(begin_month=1, begin_day_of_month=1, end_month=1, end_day_of_month=1)
+    with tempfile.TemporaryDirectory(prefix="clue_gym_sizing_") as tmp:
+        workdir = Path(tmp)
+        path, out = workdir / "in.epJSON", workdir / "out"
+        path.write_text(json.dumps(model))
+        cmd = [str(_binary()), "-w", str(epw.resolve()), "-d", str(out), str(path)]
+        proc = subprocess.run(cmd, capture_output=True, text=True, cwd=workdir)
+        _check_errors(out, proc.returncode, proc.stdout + proc.stderr)
+        eio = out / "eplusout.eio"
+        if not eio.is_file():
+            tail = _one_line(proc.stdout.splitlines()[-8:])
+            raise EnergyPlusError(f"EnergyPlus wrote no {eio.name}; its last output: {tail}")
+        return eio.read_text()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 from pathlib import Path
 
 import numpy as np
@@ -11,8 +12,9 @@ import pytest
 from envs.building import DEFAULT_BUILDING, load_building, replace_params
 from envs.derive.derive_building import read_eio_sizing
 from envs.derive.derive_sizing import eio_site
+from envs.energyplus.runner import energyplus_available
 from envs.five_zone_env import FiveZoneEnv
-from envs.sizing import site_sizing_table, sized_for_site, standard_air_density
+from envs.sizing import SITE_SIZING, site_sizing_table, sized_for_site, standard_air_density
 from envs.thermal import RHO_AIR, design_capacities, site_flow_factor, zone_max_flows
 from envs.weather import CITIES, load_city
 
@@ -124,3 +126,75 @@ def test_an_unshipped_site_is_sized_as_the_shipped_one_nearest_in_latitude_and_s
     assert sited.sizing["air_density"] == pytest.approx(standard_air_density(700.0))
     with pytest.warns(UserWarning, match="no latitude"):
         sized_for_site(load_building(), "Somewhere", 700.0)
+
+
+def _unshipped_copy(tmp_path: Path, city: str = "Pittsburgh") -> Path:
+    """A shipped city's EPW under another station id: a site outside the sizing table."""
+    from envs.weather import city_epw
+
+    lines = city_epw(city).read_text(errors="replace").split("\n")
+    header = lines[0].split(",")
+    header[5] = "999999"  # WMO: not a shipped station
+    lines[0] = ",".join(header)
+    path = tmp_path / "elsewhere.epw"
+    path.write_text("\n".join(lines))
+    return path
+
+
+@pytest.mark.skipif(not energyplus_available(), reason="needs the energyplus extra")
+def test_an_unshipped_epw_is_sized_by_energyplus_once_and_cached(tmp_path, monkeypatch):
+    import warnings
+
+    import envs.energyplus.runner as runner
+    from envs.fingerprint import world_fingerprint
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    epw = _unshipped_copy(tmp_path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UserWarning)  # no "sized as at" warning
+        env = FiveZoneEnv(weather=str(epw), period=("01-09", 1))
+    assert env.city == "elsewhere" and env.building.sizing["site"] == "elsewhere"
+    _, table = site_sizing_table()
+    for key, value in table["Pittsburgh"].items():  # the same weather, the same sizing
+        np.testing.assert_allclose(env.building.sizing[key], value, rtol=1e-5, err_msg=key)
+    (cached,) = (tmp_path / "cache" / "clue-gym" / "sizing").glob("elsewhere-*.toml")
+    assert env.world.sizing_sha256 == hashlib.sha256(cached.read_bytes()).hexdigest()
+
+    def no_second_run(*args, **kwargs):
+        raise AssertionError("EnergyPlus ran again for a cached site")
+
+    monkeypatch.setattr(runner, "autosize_eio", no_second_run)
+    assert world_fingerprint(weather=epw) == env.world  # from the cache
+
+
+def test_without_energyplus_an_unshipped_epw_takes_the_nearest_site_and_another_world(
+    tmp_path, monkeypatch
+):
+    import envs.energyplus.runner as runner
+    from envs.fingerprint import world_fingerprint
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "empty"))
+    monkeypatch.setattr(runner, "energyplus_available", lambda: False)
+    epw = _unshipped_copy(tmp_path)
+    with pytest.warns(UserWarning, match="nearest in latitude.*install the energyplus extra"):
+        env = FiveZoneEnv(weather=str(epw), period=("01-09", 1))
+    assert (
+        world_fingerprint(weather=epw).sizing_sha256
+        == hashlib.sha256(SITE_SIZING.read_bytes()).hexdigest()
+    )
+    assert env.building.sizing["site"] == "elsewhere"
+
+
+def test_an_energyplus_failure_falls_back_with_its_reason(tmp_path, monkeypatch):
+    import envs.energyplus.runner as runner
+
+    def broken(*args, **kwargs):
+        raise runner.EnergyPlusError("EnergyPlus reported severe errors: bad weather")
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "empty"))
+    monkeypatch.setattr(runner, "energyplus_available", lambda: True)
+    monkeypatch.setattr(runner, "autosize_eio", broken)
+    with pytest.warns(UserWarning, match="EnergyPlus could not size weather site 'elsewhere'"):
+        sized_for_site(
+            load_building(), "elsewhere", 380.0, 40.35, weather=_unshipped_copy(tmp_path)
+        )
