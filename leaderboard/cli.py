@@ -158,6 +158,9 @@ def run_report(ns: argparse.Namespace) -> int:
             f"{args.suite} --out {args.out}` first"
         )
     files = write_report(suite, directory)
+    for path in files:  # the tables it wrote, as the leaderboard run prints them
+        if path.suffix == ".md":
+            print(path.read_text().rstrip() + "\n")
     for path in files:
         print(f"wrote {path}")
     return 0

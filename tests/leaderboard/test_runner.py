@@ -81,6 +81,8 @@ def test_report_regenerates_tables_and_figures(two_job_run, clue_gym) -> None:
     suite, results, _ = two_job_run
     run = clue_gym("report", "--suite", str(suite), "--out", str(results))
     assert run.returncode == 0, run.stderr
+    assert (results / "two" / "leaderboard.md").read_text().strip() in run.stdout  # printed
+    assert "columns: reward:" in run.stdout  # with its legend
     figures = results / "two" / "figures"
     for name in ("fig10_violations", "fig11_energy", "fig13_trajectory", "fig14_decision_time"):
         assert (figures / f"{name}.png").stat().st_size > 1000
