@@ -28,11 +28,10 @@ HEADLINE_AGENTS = (
     ("CLUE (7 d, online)", "clue"),
     ("CLUE static (7 d)", "clue-static"),
     ("CLUE w/o CB (7 d)", "clue-no-cb"),
-    # DE-MBRL and the oracle as they last ran: before the band sample (their reruns with it
-    # are still to come; they are not mixed with the new CLUE rows' label)
-    ("DE-MBRL (7 d, no band sample)", "de-mbrl-7d (no band sample)"),
-    ("oracle MPC (upper bound, no band sample)", "oracle-mpc (upper bound, no band sample)"),
+    ("DE-MBRL (7 d)", "de-mbrl-7d"),
+    ("oracle MPC (upper bound)", "oracle-mpc (upper bound)"),
     ("DefaultSchedule", "default-schedule"),
+    ("banded schedule (the fallback alone)", "banded-schedule"),
     ("SinergymRBC", "sinergym-rbc"),
 )
 MARKERS = {"headline": "<!-- headline-table -->", "clue": "<!-- clue-episodes -->"}
@@ -86,8 +85,9 @@ CLUE_AGENTS = (
     ("CLUE w/o CB", "clue-no-cb"),
     ("CLUE, no band sample", "clue (no band sample)"),
     ("CLUE static, no band sample", "clue-static (no band sample)"),
-    ("DE-MBRL (7 d, no band sample)", "de-mbrl-7d (no band sample)"),
+    ("DE-MBRL (7 d)", "de-mbrl-7d"),
     ("DefaultSchedule", "default-schedule"),
+    ("banded schedule", "banded-schedule"),
 )
 
 
