@@ -136,7 +136,10 @@ def test_deterministic(case: Case) -> None:
 def test_save_load_round_trip(case: Case, tmp_path) -> None:
     agent, observations = case.agent, case.observations
     if not isinstance(agent, SupportsSave):
-        pytest.skip(f"{type(agent).__name__} does not declare SupportsSave")
+        # an agent that cannot be saved does not look as if it could (no half of the pair)
+        assert not callable(getattr(agent, "save", None))
+        assert not callable(getattr(type(agent), "load", None))
+        return
     path = tmp_path / "agent"
     agent.save(path)
     load = type(agent).load
