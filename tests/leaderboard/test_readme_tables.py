@@ -49,12 +49,12 @@ def test_cells_from_hand_made_rows():
     )
     headline = headline_table(frame).splitlines()
     assert headline[2].startswith("| Tucson | Jul | 5.6 % / 1926 / -288 | – |")
-    assert headline[2].endswith("| 5.3 % / 2244 / -351 | – | world v1 · 0bfd4c4b |")
+    assert headline[2].endswith("| 5.3 % / 2244 / -351 | – | – | world v1 · 0bfd4c4b |")
     assert headline[0].endswith("| SinergymRBC | world |")
     clue = clue_table(frame).splitlines()[2]
     assert clue == (
         "| Tucson | Jul | 3 | 5.6 ± 1.0 % / 1926 ± 12 / -288 ± 3 | – | – | – | – | – "
-        "| 5.3 % / 2244 / -351 | 0.858 ± 0.004 | world v1 · 0bfd4c4b |"
+        "| 5.3 % / 2244 / -351 | – | 0.858 ± 0.004 | world v1 · 0bfd4c4b |"
     )
 
 
