@@ -33,6 +33,7 @@ defaults:
 entries:
   - agent: default-schedule
   - agent: sinergym-rbc
+  - agent: banded-schedule
   - agent: clue
   - agent: clue-static
   - agent: clue-no-cb
