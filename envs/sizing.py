@@ -174,12 +174,6 @@ def sized_for_site(
     source = site
     if table and site not in table:
         autosized, failure = _autosized(weather)
-        if failure is not None:
-            warnings.warn(
-                f"EnergyPlus could not size weather site {site!r} ({failure}); sizing it as "
-                f"the shipped site nearest in latitude",
-                stacklevel=3,
-            )
         if autosized is not None:
             _, rows = site_sizing_table(autosized)
             sizing = replace_params(
@@ -197,10 +191,15 @@ def sized_for_site(
             )
         else:
             source = nearest
+            why = (
+                f"EnergyPlus could not size weather site {site!r} ({failure})"
+                if failure is not None
+                else f"no EnergyPlus sizing for weather site {site!r} (install the energyplus "
+                f"extra to have EnergyPlus size it)"
+            )
             warnings.warn(
-                f"no EnergyPlus sizing for weather site {site!r}: its HVAC is sized as at "
-                f"{source!r}, the shipped site nearest in latitude (envs.sizing; install the "
-                f"energyplus extra to have EnergyPlus size it)",
+                f"{why}: its HVAC is sized as at {source!r}, the shipped site nearest in "
+                f"latitude (envs.sizing)",
                 stacklevel=3,
             )
     row = table.get(source, {})

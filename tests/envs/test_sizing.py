@@ -176,7 +176,7 @@ def test_without_energyplus_an_unshipped_epw_takes_the_nearest_site_and_another_
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "empty"))
     monkeypatch.setattr(runner, "energyplus_available", lambda: False)
     epw = _unshipped_copy(tmp_path)
-    with pytest.warns(UserWarning, match="nearest in latitude.*install the energyplus extra"):
+    with pytest.warns(UserWarning, match="install the energyplus extra.*nearest in latitude"):
         env = FiveZoneEnv(weather=str(epw), period=("01-09", 1))
     assert (
         world_fingerprint(weather=epw).sizing_sha256
@@ -194,7 +194,13 @@ def test_an_energyplus_failure_falls_back_with_its_reason(tmp_path, monkeypatch)
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "empty"))
     monkeypatch.setattr(runner, "energyplus_available", lambda: True)
     monkeypatch.setattr(runner, "autosize_eio", broken)
-    with pytest.warns(UserWarning, match="EnergyPlus could not size weather site 'elsewhere'"):
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         sized_for_site(
             load_building(), "elsewhere", 380.0, 40.35, weather=_unshipped_copy(tmp_path)
         )
+    (warning,) = [str(w.message) for w in caught]  # one warning, with the reason
+    assert "EnergyPlus could not size weather site 'elsewhere' (" in warning
+    assert "bad weather" in warning and "sized as at 'Pittsburgh'" in warning
