@@ -114,23 +114,23 @@ class CostModel:
     def seconds(self, job: Job) -> float | None:
         """Predicted seconds of ``job`` (None: no finished job like it).
 
-        Preference: records of the same simulated days (same options, then any), which give
-        their median seconds; then other lengths (same options, then any), whose median
-        seconds per day is scaled to the job's days (episodes only: a fit's cost does not
-        grow with the evaluated period)."""
+        Preference: records of the same options first, then of any options (the options
+        set most of a job's cost: a PPO that trains 200,000 steps against a pretrained one,
+        a DE-MBRL on 1,250 days against 7). Within each, the same simulated days give their
+        median seconds; other lengths their median seconds per day, scaled to the job's days
+        (episodes only: a fit's cost does not grow with the evaluated period)."""
         days = job_days(job.period)
         options = _options_key(job.options)
         like = [s for s in self.samples if s.kind == job.kind and s.agent == job.agent]
-        groups = ([s for s in like if s.options == options], like)
-        for group in groups:
+        for group in ([s for s in like if s.options == options], like):
+            if not group:
+                continue
             same = [s.seconds for s in group if abs(s.days - days) < 1e-9]
             if same:
                 return statistics.median(same)
-        for group in groups:
-            if group and job.kind != "episode":
+            if job.kind != "episode":
                 return statistics.median(s.seconds for s in group)
-            if group:
-                return statistics.median(s.seconds / s.days for s in group) * days
+            return statistics.median(s.seconds / s.days for s in group) * days
         return None
 
 

@@ -148,3 +148,15 @@ def test_estimate_prints_the_prediction_and_writes_nothing(two_job_run, clue_gym
     assert "2 jobs to run" in lines[-1] and not fresh.exists()
     done = clue_gym("leaderboard", "--suite", str(suite), "--estimate", "--out", str(results))
     assert "0 jobs to run" in done.stdout.splitlines()[-1]  # resume: nothing left
+
+
+def test_the_same_options_come_before_the_same_length() -> None:
+    # a pretrained PPO's 5-day week costs seconds; a PPO that trains in its job costs minutes
+    model = CostModel.from_records(
+        [
+            _record("ppo", "jan", 4.0, model="pretrained:ppo-pittsburgh"),
+            _record("ppo", "01-07:5", 100.0, steps=200000),
+        ]
+    )
+    assert model.seconds(_job("ppo", "jan", steps=200000)) == pytest.approx(100.0 / 5 * 31)
+    assert model.seconds(_job("ppo", "jan", steps=1000)) == 4.0  # no record like it: any
