@@ -33,7 +33,6 @@ calibrated that way).
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import os
 import tomllib
 import warnings
@@ -95,8 +94,10 @@ def autosized_site(weather: str | Path) -> Path | None:
     from envs.energyplus.runner import BUILDING_EPJSON, energyplus_available
 
     epw = Path(weather)
-    digest = hashlib.sha256(epw.read_bytes()).hexdigest()[:16]
-    source = hashlib.sha256(BUILDING_EPJSON.read_bytes()).hexdigest()
+    from envs.fingerprint import file_sha256  # cached per file: the fingerprint hashes it too
+
+    digest = file_sha256(epw, "weather")[:16]
+    source = file_sha256(BUILDING_EPJSON, "building")
     cached = _cache_dir() / f"{epw.stem}-{digest}-{source[:12]}.toml"
     if cached.is_file():
         return cached

@@ -48,7 +48,7 @@ from envs.energyplus.runner import (
 )
 from envs.energyplus.setpoints import SetpointSchedule
 from envs.layout import N_ZONES, ZONE_NAMES
-from envs.rules import STEPS_PER_DAY, YEAR_STEPS
+from envs.rules import STEPS_PER_DAY, STEPS_PER_HOUR, YEAR_STEPS
 
 __all__ = ["CoSimulation", "StepOutput", "cosimulation_available"]
 
@@ -251,7 +251,7 @@ class CoSimulation:
             day = exchange.day_of_year(state) - 1
             step = (
                 day * STEPS_PER_DAY
-                + exchange.hour(state) * 4
+                + exchange.hour(state) * STEPS_PER_HOUR
                 + exchange.zone_time_step_number(state)
                 - 1
             )
