@@ -18,7 +18,7 @@ terminals' and the outdoor air's mass flows are EnergyPlus's.
 Choices: the table applies only to a building derived from the same epJSON (``source_sha256``).
 A weather file of a site outside the table (an EPW path of another station) is sized by
 EnergyPlus itself when the ``energyplus`` extra is installed (:func:`autosized_site`: a
-one-day run, about a second, whose sizing equals the year's; cached per EPW and epJSON in
+one-day run whose sizing equals the year's; cached per EPW and epJSON in
 ``$XDG_CACHE_HOME/clue-gym/sizing``, else ``~/.cache``). Without EnergyPlus (and no cached
 sizing) it takes the row of the shipped site nearest in latitude (the design days are the
 epJSON's, so the site enters EnergyPlus's sizing through its sun, i.e. its latitude, and its

@@ -440,8 +440,7 @@ def autosize_eio(weather: str | os.PathLike[str], *, building: Path | None = Non
     """EnergyPlus's sizing of the building at a weather file's site: the ``eplusout.eio`` of
     a one-day run (Jan 1). The sizing runs before the run period, on the epJSON's design days
     at the weather file's location (its latitude and elevation), so one day gives the same
-    ``Component Sizing Information`` as the year (tested against the shipped table). A few
-    seconds here, against a minute for the year.
+    ``Component Sizing Information`` as the year (tested against the shipped table).
 
     Raises:
         FileNotFoundError: the EPW or building file does not exist.
