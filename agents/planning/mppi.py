@@ -78,8 +78,10 @@ class MPPIConfig:
     """K, sampled action sequences per decision."""
     horizon: int = 20
     """H, planning horizon in steps."""
-    temperature: float = 0.05
-    """η of Eq. 13 (in units of the score)."""
+    temperature: float = 0.02
+    """η of Eq. 13 (in units of the score). Chosen with CLUE on the tuning set
+    (``leaderboard/suites/mppi.yaml``, the tuning rule): η = 0.02 / 0.05 / 0.1 gave 4.1 / 4.5 /
+    5.5 % occupied violations at 0.944 / 0.942 / 0.950 of the schedule's energy; 0.05 before."""
     gamma: float = 0.99
     """γ, discount of Eq. 12."""
     noise_std: float = 1.5
@@ -118,17 +120,18 @@ def check_device(device: str) -> None:
 class PlannerFields:
     """The MPPI fields every model-based agent's config carries (inherit from this)."""
 
-    samples: int = 1000
+    # The planner's own defaults, stated once in MPPIConfig.
+    samples: int = MPPIConfig.samples
     """K, MPPI samples."""
-    horizon: int = 20
+    horizon: int = MPPIConfig.horizon
     """H, planning horizon (steps)."""
-    temperature: float = 0.05
+    temperature: float = MPPIConfig.temperature
     """η of Eq. 13."""
-    gamma: float = 0.99
+    gamma: float = MPPIConfig.gamma
     """γ of Eq. 12."""
-    noise_std: float = 1.5
+    noise_std: float = MPPIConfig.noise_std
     """MPPI perturbation std (°C)."""
-    uncertainty_weight: float = 1e-2
+    uncertainty_weight: float = MPPIConfig.uncertainty_weight
     """λ of Eq. 12."""
     comfort_margin: float = 0.1
     """°C by which the planning reward narrows the comfort band on each side (constraint

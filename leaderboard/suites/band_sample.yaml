@@ -27,13 +27,13 @@ defaults:
   seeds: [0]
 entries:
   - agent: clue
-    options: {e_star: 1.0, fallback: banded, comfort_margin: 0.1}
+    options: {e_star: 1.0, fallback: banded, comfort_margin: 0.1, temperature: 0.05}
     sweep: {band_sample: [false, true]}
   - agent: clue
     label: clue margin 0.25
-    options: {e_star: 1.0, fallback: banded, comfort_margin: 0.25, band_sample: true}
+    options: {e_star: 1.0, fallback: banded, comfort_margin: 0.25, band_sample: true, temperature: 0.05}
   - agent: clue-static
-    options: {e_star: 1.0, fallback: banded, comfort_margin: 0.1}
+    options: {e_star: 1.0, fallback: banded, comfort_margin: 0.1, temperature: 0.05}
     sweep: {band_sample: [false, true]}
   - agent: default-schedule
   # Added after the verdict, as a reference (it tunes nothing): the planning agents' fallback

@@ -28,10 +28,10 @@ defaults:
   seeds: [0]
 entries:
   - agent: clue
-    options: {e_star: 1.0, comfort_margin: 0.25}
+    options: {e_star: 1.0, comfort_margin: 0.25, band_sample: false, temperature: 0.05}
     sweep: {fallback: [schedule, banded]}
   - agent: clue
     label: clue banded
-    options: {e_star: 1.0, fallback: banded}
+    options: {e_star: 1.0, fallback: banded, band_sample: false, temperature: 0.05}
     sweep: {comfort_margin: [0.1, 0.0]}
   - agent: default-schedule

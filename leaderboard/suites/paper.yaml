@@ -40,11 +40,11 @@ entries:
   # `python -m leaderboard.relabel` when the defaults changed).
   - agent: clue
     label: clue (schedule fallback)
-    options: {fallback: schedule, comfort_margin: 0.25, band_sample: false}
+    options: {fallback: schedule, comfort_margin: 0.25, band_sample: false, temperature: 0.05}
     seeds: [0, 1, 2]
   - agent: clue-static
     label: clue-static (schedule fallback)
-    options: {fallback: schedule, comfort_margin: 0.25, band_sample: false}
+    options: {fallback: schedule, comfort_margin: 0.25, band_sample: false, temperature: 0.05}
     seeds: [0, 1, 2]
   # DE-MBRL and the oracle before the planning agents shared CLUE's margin and fallback
   # (issue #15, seed 0): DE-MBRL with the 0.5 °C margin and the schedule as fallback, the oracle
@@ -53,11 +53,11 @@ entries:
   # the band sample (`band_sample: false`, added to them when it became the default).
   - agent: de-mbrl
     label: de-mbrl-7d (margin 0.5, schedule fallback)
-    options: {days: 7, comfort_margin: 0.5, fallback: schedule, band_sample: false}
+    options: {days: 7, comfort_margin: 0.5, fallback: schedule, band_sample: false, temperature: 0.05}
     seeds: [0]
   - agent: oracle-mpc
     label: oracle-mpc (upper bound, schedule fallback)
-    options: {fallback: schedule, band_sample: false}
+    options: {fallback: schedule, band_sample: false, temperature: 0.05}
     seeds: [0]
   # The planning agents before MPPI's band sample (issue #15; chosen on the tuning weeks,
   # leaderboard/suites/band_sample.yaml): CLUE and CLUE static seeds 0-2, DE-MBRL and the
@@ -65,19 +65,40 @@ entries:
   # `python -m leaderboard.relabel` when the default changed).
   - agent: clue
     label: clue (no band sample)
-    options: {band_sample: false}
+    options: {band_sample: false, temperature: 0.05}
     seeds: [0, 1, 2]
   - agent: clue-static
     label: clue-static (no band sample)
-    options: {band_sample: false}
+    options: {band_sample: false, temperature: 0.05}
     seeds: [0, 1, 2]
   - agent: de-mbrl
     label: de-mbrl-7d (no band sample)
-    options: {days: 7, band_sample: false}
+    options: {days: 7, band_sample: false, temperature: 0.05}
     seeds: [0]
   - agent: oracle-mpc
     label: oracle-mpc (upper bound, no band sample)
-    options: {band_sample: false}
+    options: {band_sample: false, temperature: 0.05}
+    seeds: [0]
+  # The planning agents before MPPI's temperature η of Eq. 13 was chosen (0.05 to 0.02, issue
+  # #15; leaderboard/suites/mppi.yaml on the tuning weeks): CLUE and CLUE static seeds 0-2,
+  # DE-MBRL and the oracle seed 0, with the band sample (moved here by
+  # `python -m leaderboard.relabel` when the default changed). The four entries above also ran
+  # at 0.05, which they now state.
+  - agent: clue
+    label: clue (η 0.05)
+    options: {temperature: 0.05}
+    seeds: [0, 1, 2]
+  - agent: clue-static
+    label: clue-static (η 0.05)
+    options: {temperature: 0.05}
+    seeds: [0, 1, 2]
+  - agent: de-mbrl
+    label: de-mbrl-7d (η 0.05)
+    options: {days: 7, temperature: 0.05}
+    seeds: [0]
+  - agent: oracle-mpc
+    label: oracle-mpc (upper bound, η 0.05)
+    options: {temperature: 0.05}
     seeds: [0]
   - agent: de-mbrl
     label: de-mbrl-7d

@@ -27,11 +27,11 @@ entries:
   # Every option pinned, so the suite keeps its meaning when the defaults change (the defaults
   # are what it chose: e* = 1.0, comfort margin 0.25).
   - agent: clue
-    options: {comfort_margin: 0.5}
+    options: {comfort_margin: 0.5, fallback: schedule, band_sample: false, temperature: 0.05}
     sweep: {e_star: [0.5, 0.8, 1.0, 1.5]}
   - agent: clue
-    options: {e_star: 1.0}
+    options: {e_star: 1.0, fallback: schedule, band_sample: false, temperature: 0.05}
     sweep: {comfort_margin: [0.25, 0.8]}
   - agent: clue-static
-    options: {e_star: 0.5, comfort_margin: 0.5}
+    options: {e_star: 0.5, comfort_margin: 0.5, fallback: schedule, band_sample: false, temperature: 0.05}
   - agent: default-schedule

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 
 from leaderboard.jobs import EPISODE_METRICS, FORMAT, LOG_SUFFIX, is_finished
-from leaderboard.relabel import relabel
+from leaderboard.relabel import rekey, relabel
 from leaderboard.suite import Job
 
 ENV = "CLUE-5Zone-Pittsburgh-v0"
@@ -60,3 +60,36 @@ def test_dry_run_moves_nothing(tmp_path: Path) -> None:
         f"{now.key} -> {then.key}"
     ]
     assert (tmp_path / f"{now.key}.json").exists() and not (tmp_path / f"{then.key}.json").exists()
+
+
+def test_rekey_moves_records_to_the_keys_pinned_options_give_even_into_an_occupied_key(
+    tmp_path: Path,
+) -> None:
+    # Ran when η 0.05 was the default: the 0.05 job stated nothing, the 0.02 job stated it.
+    old_05, old_02 = _job("clue t=0.05"), _job("clue t=0.02", temperature=0.02)
+    _write(tmp_path, old_05, temperature=0.05)
+    _write(tmp_path, old_02, temperature=0.02)
+    # Now 0.02 is the default: the 0.05 job pins its value, the 0.02 job states nothing and
+    # so has the key the 0.05 record still sits at.
+    new_05, new_02 = _job("clue t=0.05", temperature=0.05), _job("clue t=0.02")
+    assert new_02.key == old_05.key
+    lines = rekey(tmp_path, [new_05, new_02], dry_run=False)
+    assert sorted(lines) == sorted(
+        [f"{old_05.key} -> {new_05.key}", f"{old_02.key} -> {new_02.key}"]
+    )
+    for job, eta in ((new_05, 0.05), (new_02, 0.02)):
+        record = json.loads((tmp_path / f"{job.key}.json").read_text())
+        assert record["label"] == job.label and record["job"] == job.spec()
+        assert record["config"]["agent_config"]["temperature"] == eta
+        assert (tmp_path / f"{job.key}{LOG_SUFFIX}").read_bytes() == b"log"
+    assert not (tmp_path / f"{old_02.key}.json").exists()
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".")) == []
+    assert rekey(tmp_path, [new_05, new_02]) == []  # in place now
+
+
+def test_rekey_leaves_a_record_that_ran_with_other_settings(tmp_path: Path) -> None:
+    old = _job("clue")
+    _write(tmp_path, old, temperature=0.1)
+    pinned = _job("clue", temperature=0.05)
+    assert rekey(tmp_path, [pinned]) == []
+    assert (tmp_path / f"{old.key}.json").exists()

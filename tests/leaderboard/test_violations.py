@@ -29,16 +29,16 @@ def test_counts_per_hour_and_direction() -> None:
 
 
 def test_a_finished_job_with_its_log_is_read(tmp_path, capsys) -> None:
-    import shutil
+    import json
     from pathlib import Path
 
     paper = Path(__file__).resolve().parents[2] / "leaderboard" / "results" / "paper"
-    records = [
-        p for p in paper.glob("clue__Tucson__jan__s0__*.json") if '"label": "clue"' in p.read_text()
-    ]
+    # a committed CLUE record of any entry, read as the main row's
+    records = sorted(paper.glob("clue__Tucson__jan__s0__*.json"))
     folder = tmp_path / "paper"
     folder.mkdir()
-    shutil.copy(records[0], folder)
+    record = json.loads(records[0].read_text())
+    (folder / records[0].name).write_text(json.dumps({**record, "label": "clue"}))
     main(["--city", "Tucson", "--period", "jan", "--out", str(tmp_path)])
     out = capsys.readouterr().out
     assert "default-schedule (1) cold" in out and "no per-step logs for: clue" in out

@@ -102,11 +102,9 @@ def test_syntax_trees_ignore_formatting_and_docstrings_only() -> None:
 
 def _paper_file(tmp_path: Path, agent: str = "clue", city: str = "Tucson") -> Path:
     """A copy of one committed paper job file, in the form it had before World v1."""
-    (path,) = [
-        p
-        for p in PAPER.glob(f"{agent}__{city}__jan__s0__*.json")
-        if json.loads(p.read_text()).get("label") == agent  # not a relabelled entry's
-    ]
+    # Any entry's file will do (relabelled ones included: their key and job were rewritten
+    # together); the first by name, so that the test does not hang on one entry's label.
+    path = sorted(PAPER.glob(f"{agent}__{city}__jan__s0__*.json"))[0]
     record = _legacy(json.loads(path.read_text()))
     record.pop("world_stamp", None)
     folder = tmp_path / "paper"
