@@ -194,7 +194,8 @@ def _run_envs(args: argparse.Namespace) -> int:
     width = max(len(i) for i in ENV_IDS)
     print(f"{'id'.ljust(width)}  city")
     for env_id in ENV_IDS:
-        print(f"{env_id.ljust(width)}  {CITY_OF_ID[env_id]}")
+        engine = "  (EnergyPlus itself; the energyplus extra)" if "EnergyPlus" in env_id else ""
+        print(f"{env_id.ljust(width)}  {CITY_OF_ID[env_id]}{engine}")
     print(
         "\nperiods (--period): a month (jan .. dec; jan is 2,976 steps), year, or MM-DD:DAYS"
         " (01-09:1 is one day from January 9); steps are 15 minutes"
@@ -348,7 +349,7 @@ def _run_baselines(ns: argparse.Namespace) -> int:
     import pandas as pd
 
     from clue_gym.harness import evaluate, parse_period
-    from clue_gym.registration import ENV_IDS
+    from clue_gym.registration import RC_ENV_IDS
 
     args = dataclass_from_args(BaselinesArgs, ns)
     try:
@@ -357,7 +358,7 @@ def _run_baselines(ns: argparse.Namespace) -> int:
         raise UsageError(str(error)) from None
     out = Path(args.out)
     rows = []
-    for env_id in ENV_IDS:
+    for env_id in RC_ENV_IDS:  # the benchmark's world (EnergyPlus's: the sim2real suite)
         default = None
         for name in BASELINE_AGENTS:  # default-schedule first: the others reuse it as baseline
             result = evaluate(

@@ -8,18 +8,24 @@ from __future__ import annotations
 
 from envs.registration import (
     CITY_OF_ID,
+    ENERGYPLUS_ENTRY_POINT,
+    ENERGYPLUS_IDS,
     ENTRY_POINT,
     ENV_IDS,
     PERIODS,
+    RC_ENV_IDS,
     VECTOR_ENTRY_POINT,
     register_envs,
 )
 
 __all__ = [
     "CITY_OF_ID",
+    "ENERGYPLUS_ENTRY_POINT",
+    "ENERGYPLUS_IDS",
     "ENTRY_POINT",
     "ENV_IDS",
     "PERIODS",
+    "RC_ENV_IDS",
     "VECTOR_ENTRY_POINT",
     "register_envs",
 ]

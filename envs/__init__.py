@@ -38,7 +38,7 @@ from envs.layout import (
     observation_layout,
     split_action,
 )
-from envs.registration import CITY_OF_ID, ENV_IDS, PERIODS, register_envs
+from envs.registration import CITY_OF_ID, ENERGYPLUS_IDS, ENV_IDS, PERIODS, register_envs
 from envs.reward import comfort_band
 from envs.schedules import default_setpoints
 from envs.unwrap import unwrap_five_zone
@@ -52,6 +52,7 @@ __all__ = [
     "CITY_OF_ID",
     "DEFAULT_BUILDING",
     "DEFAULT_FORECAST_STEPS",
+    "ENERGYPLUS_IDS",
     "ENV_IDS",
     "ACTUATOR_FAULT_KINDS",
     "FAULT_KINDS",

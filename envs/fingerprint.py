@@ -41,6 +41,7 @@ from pathlib import Path
 from typing import Any
 
 from envs.building import DEFAULT_BUILDING
+from envs.registration import ENERGYPLUS_ENTRY_POINT
 from envs.sizing import SITE_SIZING, sizing_file
 from envs.weather import CITIES, DATA_DIR
 
@@ -77,6 +78,11 @@ class WorldFingerprint:
             EnergyPlus autosizing of an unshipped EPW's site (:func:`envs.sizing.sizing_file`).
         weather_sha256: sha256 of the weather file's bytes (shipped ``.npz`` or an EPW).
         digest: sha256 over all of the above (64 hex digits): the world's identity.
+        engine: what simulates the world: ``"rc"`` (this package's RC network, whose code
+            enters by ``kernel_version``) or ``"energyplus <major.minor>"`` (EnergyPlus itself,
+            :func:`envs.energyplus.env.energyplus_world`: ``building_sha256`` is then the
+            epJSON's, ``sizing_sha256`` empty as EnergyPlus sizes the building itself, and
+            ``kernel_version`` the co-simulation's).
     """
 
     world_version: int
@@ -85,6 +91,7 @@ class WorldFingerprint:
     sizing_sha256: str
     weather_sha256: str
     digest: str
+    engine: str = "rc"
 
     @property
     def short(self) -> str:
@@ -93,8 +100,11 @@ class WorldFingerprint:
 
     @property
     def label(self) -> str:
-        """The printable form, ``world v1 · 3f2a9c1b``."""
-        return f"world v{self.world_version} · {self.short}"
+        """The printable form, ``world v1 · 3f2a9c1b`` (``EnergyPlus 25.2 world v1 · ...``)."""
+        engine = (
+            "" if self.engine == "rc" else self.engine.replace("energyplus", "EnergyPlus") + " "
+        )
+        return f"{engine}world v{self.world_version} · {self.short}"
 
     def __str__(self) -> str:
         return self.label
@@ -109,6 +119,8 @@ class WorldFingerprint:
             "building_sha256": self.building_sha256,
             "sizing_sha256": self.sizing_sha256,
             "weather_sha256": self.weather_sha256,
+            # the RC world's records never carried it: only another engine says so
+            **({} if self.engine == "rc" else {"engine": self.engine}),
         }
 
 
@@ -255,6 +267,12 @@ def world_of(env_id: str, env_kwargs: Mapping[str, Any] | None = None) -> WorldF
     except gym.error.Error as error:
         raise ValueError(f"{env_id!r} is not a registered env id ({error})") from None
     kwargs = {**spec.kwargs, **(env_kwargs or {})}
+    if spec.entry_point == ENERGYPLUS_ENTRY_POINT:
+        from envs.energyplus.env import energyplus_world
+
+        return energyplus_world(
+            str(kwargs.get("city", "Pittsburgh")), weather=kwargs.get("weather")
+        )
     return world_fingerprint(
         str(kwargs.get("city", "Pittsburgh")),
         weather=kwargs.get("weather"),

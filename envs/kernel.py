@@ -26,7 +26,7 @@ action:
 4. Electric power of the VAV-reheat plant (:func:`_plant_power`), then the indoor humidity
    ratio (a second state, ``hum``: moisture balance of outdoor air, infiltration, occupants
    and the DX coil's dehumidification, :func:`_moisture_step`), then the comfort violations
-   and the reward (:func:`_comfort_and_reward`), then the next observation (:func:`observe`).
+   and the reward (:func:`comfort_and_reward`), then the next observation (:func:`observe`).
 
 The arrays' layouts (offsets below) are declared once in :mod:`envs.schema`.
 """
@@ -225,7 +225,7 @@ NOT_FINITE = -1
 
 
 @njit(cache=True)
-def _checked_action(action, act):
+def checked_action(action, act):
     """Expand a 2- or 10-value action into ``act`` (10,), clipped to [LOW, HIGH].
 
     Returns the number of clipped values, or :data:`BAD_LENGTH` / :data:`NOT_FINITE` for an
@@ -286,7 +286,7 @@ def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, zone_at, fc
         (nothing changed).
     """
     act = np.empty(2 * N_Z)
-    clipped = _checked_action(action, act)
+    clipped = checked_action(action, act)
     if clipped < 0:
         return clipped
     hsp = np.empty(N_Z)
@@ -375,7 +375,7 @@ def step_kernel(x, hum, k, action, mats, ep, consts, head, forecast, zone_at, fc
         rec[REC_TEMP + z] = x[z]
     f_oa, v_tot, latent = _plant_power(x, hum, k, q, q_x, v_floor, ep, consts, rec)
     _moisture_step(hum, k, ep, consts, rec, f_oa, v_tot, latent)
-    _comfort_and_reward(x, k, ep, rec)
+    comfort_and_reward(x, k, ep, rec)
     if obs.shape[0] > 0:
         observe(x, k + 1, head, forecast, zone_at, fc_at, obs)
     return clipped
@@ -513,6 +513,13 @@ def observe(x, i, head, forecast, zone_at, fc_at, obs):
 
 
 @njit(cache=True)
+def zone_power(reheat, area_fraction, shared):
+    """A zone's share of the HVAC power (W): its own terminal's reheat plus its floor-area
+    fraction of the plant every zone shares (the air handler's coil, the DX coil, the fan)."""
+    return reheat + area_fraction * shared
+
+
+@njit(cache=True)
 def _reheat(q, z, consts):
     """Zone ``z``'s terminal reheat power (W) for its heat rate ``q[z]`` (0 while cooling)."""
     return q[z] / consts[C_REHEAT_EFF] if q[z] >= 0.0 else 0.0
@@ -586,7 +593,7 @@ def _plant_power(x, hum, k, q, q_x, v_floor, ep, consts, rec):
     total = reheat + ahu_heat + cool + fan_el
     shared = ahu_heat + cool + fan_el
     for z in range(N_Z):
-        zp = _reheat(q, z, consts) + consts[C_AREA + z] * shared
+        zp = zone_power(_reheat(q, z, consts), consts[C_AREA + z], shared)
         rec[REC_ZONE_POWER + z] = zp
         rec[REC_ZONE_ENERGY + z] = zp * STEP_KWH_PER_W
     rec[REC_POWER] = total
@@ -600,7 +607,7 @@ def _plant_power(x, hum, k, q, q_x, v_floor, ep, consts, rec):
 
 
 @njit(cache=True)
-def _comfort_and_reward(x, k, ep, rec):
+def comfort_and_reward(x, k, ep, rec):
     """Each zone's comfort violation (K outside the band at the step's end, ``x[:5]``) and the
     reward ``−w λ_E P − (1 − w) λ_T mean_z(violation)`` (CLUE paper Eq. 2) from the record's
     power; writes both terms."""

@@ -44,7 +44,7 @@ from typing import TYPE_CHECKING, Any, Literal, TypeGuard, get_args
 from agents.provenance import jsonable
 from agents.yaml_data import YAMLDataError, load_yaml_file
 from clue_gym.metrics import DEFAULT_TOLERANCE_K, check_tolerance
-from envs.fingerprint import WorldFingerprint, world_fingerprint
+from envs.fingerprint import WorldFingerprint, world_of
 
 if TYPE_CHECKING:
     from _typeshed import DataclassInstance
@@ -151,8 +151,9 @@ class Job:
 
     @property
     def world(self) -> WorldFingerprint:
-        """The world the job runs on: :func:`envs.world_fingerprint` of its env id's city."""
-        return world_fingerprint(self.city)
+        """The world the job runs on: :func:`envs.world_of` its env id (the RC world of its
+        city, or EnergyPlus's)."""
+        return world_of(self.env_id)
 
     @property
     def key(self) -> str:
@@ -475,7 +476,9 @@ def _text(value: Any) -> str:
 def _env_id(city: Any, where: str) -> str:
     from clue_gym.registration import CITY_OF_ID
 
-    by_city = {c.lower(): i for i, c in CITY_OF_ID.items()}
+    by_city: dict[str, str] = {}
+    for env_id, name in CITY_OF_ID.items():  # a city's name is its RC world's id (the first)
+        by_city.setdefault(name.lower(), env_id)
     text = str(city)
     if text in CITY_OF_ID:
         return text
@@ -483,7 +486,7 @@ def _env_id(city: Any, where: str) -> str:
         return by_city[text.lower()]
     raise SuiteError(
         f"{where}: unknown city {text!r}; valid: "
-        f"{', '.join(CITY_OF_ID.values())} or an env id ({', '.join(CITY_OF_ID)})"
+        f"{', '.join(dict.fromkeys(CITY_OF_ID.values()))} or an env id ({', '.join(CITY_OF_ID)})"
     )
 
 

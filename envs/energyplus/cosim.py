@@ -53,6 +53,20 @@ from envs.rules import STEPS_PER_DAY, STEPS_PER_HOUR, YEAR_STEPS
 __all__ = ["CoSimulation", "StepOutput", "cosimulation_available"]
 
 J_PER_KWH = 3.6e6
+#: The optional meters of a step's parts (:class:`StepOutput`), by handle key.
+PART_METERS = {
+    "heating": "Heating:Electricity",
+    "cooling": "Cooling:Electricity",
+    "fans": "Fans:Electricity",
+}
+#: The zone variables read each step: the air temperature, then the HVAC's sensible heating
+#: and cooling of the zone's air.
+ZONE_VARIABLES = (
+    "Zone Mean Air Temperature",
+    "Zone Air System Sensible Heating Rate",
+    "Zone Air System Sensible Cooling Rate",
+)
+_COIL = "Heating Coil Electricity Energy"
 WAIT_S = 120.0
 """Longest wait for EnergyPlus to reach the next step before the run counts as hung."""
 
@@ -74,11 +88,33 @@ class StepOutput:
         step: the step of the year (0 = Jan 1 00:00-00:15).
         zone_temperature: ``(5,)`` zone mean air temperatures at the step's end, °C.
         hvac_energy_kwh: the HVAC's electricity over the step (``Electricity:HVAC``), kWh.
+        heating_energy_kwh, cooling_energy_kwh, fan_energy_kwh: its parts, kWh.
+
+    The output of :meth:`CoSimulation.start` is the state the first controlled step starts
+    from: ``step`` is the step before it, the temperatures those at its start, and the
+    energies NaN.
     """
 
     step: int
     zone_temperature: np.ndarray
     hvac_energy_kwh: float
+    heating_energy_kwh: float = float("nan")
+    """Of it, the heating's (``Heating:Electricity``: the terminals' reheat and the air
+    handler's coil); NaN where the building has no such meter."""
+    cooling_energy_kwh: float = float("nan")
+    """The cooling's (``Cooling:Electricity``: the DX coil)."""
+    fan_energy_kwh: float = float("nan")
+    """The fan's (``Fans:Electricity``)."""
+    reheat_energy_kwh: np.ndarray | None = None
+    """``(5,)`` each zone terminal's reheat coil (a custom meter on its ``Heating Coil
+    Electricity Energy``)."""
+    zone_hvac_heat_w: np.ndarray | None = None
+    """``(5,)`` the HVAC's sensible heat into each zone's air over the step, W (``Zone Air
+    System Sensible Heating Rate`` less its cooling rate)."""
+
+
+def _reheat_meter(zone: str) -> str:
+    return f"clue_gym reheat {zone}"
 
 
 class CoSimulation:
@@ -129,27 +165,38 @@ class CoSimulation:
         self._thread: threading.Thread | None = None
         self._state: Any = None
         self._handles: dict[str, Any] = {}
+        self._started = False  # the first controlled step has begun
         self._seen = 0  # zone timesteps of the run period so far (EnergyPlus's warm-up excluded)
         self._next = 0  # controlled steps done
         self._returncode: int | None = None
         self._default = SetpointSchedule.building_default()
 
     # -- the caller's side --------------------------------------------------------------------
-    def start(self) -> None:
-        """Start EnergyPlus: its warm-up and the year up to the period run on their own."""
+    def start(self) -> StepOutput:
+        """Start EnergyPlus: its warm-up and the year up to the period run on their own.
+
+        Returns the zone temperatures the first controlled step starts from (see
+        :class:`StepOutput`).
+
+        Raises:
+            RuntimeError: the run has started already.
+            EnergyPlusError: EnergyPlus failed before the period, or did not reach it in time.
+        """
         if self._thread is not None:
             raise RuntimeError("this co-simulation has started; make a new one to run again")
         api = self._api
         self._state = api.state_manager.new_state()
         api.runtime.set_console_output_status(self._state, False)
         for zone in ZONE_NAMES:
-            api.exchange.request_variable(self._state, "Zone Mean Air Temperature", zone)
+            for variable in ZONE_VARIABLES:
+                api.exchange.request_variable(self._state, variable, zone)
         api.runtime.callback_begin_zone_timestep_after_init_heat_balance(self._state, self._begin)
         api.runtime.callback_end_zone_timestep_after_zone_reporting(self._state, self._end)
         model = self._write_model()
         args = ["-w", str(self.weather.resolve()), "-d", str(self._folder / "out"), str(model)]
         self._thread = threading.Thread(target=self._run, args=(args,), daemon=True)
         self._thread.start()
+        return self._wait(waiting_for="the period's start")
 
     def step(self, heating: np.ndarray, cooling: np.ndarray) -> StepOutput:
         """Run the next controlled step with these setpoints ``(5,)`` °C (heating ≤ cooling).
@@ -159,7 +206,7 @@ class CoSimulation:
             EnergyPlusError: EnergyPlus failed, or did not reach the step's end in time.
         """
         if self._thread is None:
-            self.start()
+            self.start()  # the state it starts from is not wanted here
         if self._next >= self.n_steps:
             raise RuntimeError(f"the run did its {self.n_steps} steps; make a new one")
         heat = np.asarray(heating, dtype=float).reshape(N_ZONES)
@@ -197,6 +244,16 @@ class CoSimulation:
         # The building's own run period, Jan 1 - Dec 31, stopped once the controlled steps are
         # done: EnergyPlus's results depend on the run period (a 9-day period drifted by up to
         # 0.4 °C from the year's within two days), and the year is what the batch runner runs.
+        # one meter per zone terminal's reheat coil (EnergyPlus meters sum over the zone
+        # timestep, as Electricity:HVAC does; the coil's own variable is per system timestep)
+        meters = model.setdefault("Meter:Custom", {})
+        for zone in ZONE_NAMES:
+            meters[_reheat_meter(zone)] = {
+                "resource_type": "Electricity",
+                "variable_details": [
+                    {"key_name": f"{zone} Zone Coil", "output_variable_or_meter_name": _COIL}
+                ],
+            }
         path = self._folder / "in.epJSON"
         path.write_text(json.dumps(model))
         return path
@@ -233,6 +290,12 @@ class CoSimulation:
                     )
             self._handles["meter"] = exchange.get_meter_handle(state, "Electricity:HVAC")
             missing = [k for k, v in self._handles.items() if v < 0]
+            for key, meter in PART_METERS.items():  # optional: NaN where a meter is absent
+                self._handles[key] = exchange.get_meter_handle(state, meter)
+            for i, zone in enumerate(ZONE_NAMES):
+                self._handles[f"reheat{i}"] = exchange.get_meter_handle(state, _reheat_meter(zone))
+                for j, variable in enumerate(ZONE_VARIABLES[1:]):
+                    self._handles[f"q{j}{i}"] = exchange.get_variable_handle(state, variable, zone)
             if missing:
                 raise EnergyPlusError(
                     f"EnergyPlus has no handle for {missing} in {self.building.name}; the "
@@ -257,6 +320,9 @@ class CoSimulation:
             )
             self._actuate(state, self._default.heating[step], self._default.cooling[step])
             return
+        if not self._started:  # the first controlled step: say where it starts from
+            self._started = True
+            self._offer(StepOutput(self._seen - 1, self._zone_temperatures(state), float("nan")))
         while True:
             if self._stop.is_set():
                 return
@@ -281,22 +347,48 @@ class CoSimulation:
         self._seen += 1
         if not controlled:
             return
-        exchange = self._api.exchange
-        temps = np.array(
-            [exchange.get_variable_value(state, self._handles[f"t{i}"]) for i in range(N_ZONES)]
+        self._offer(
+            StepOutput(
+                step,
+                self._zone_temperatures(state),
+                self._meter_kwh(state, "meter"),
+                heating_energy_kwh=self._meter_kwh(state, "heating"),
+                cooling_energy_kwh=self._meter_kwh(state, "cooling"),
+                fan_energy_kwh=self._meter_kwh(state, "fans"),
+                reheat_energy_kwh=np.array(
+                    [self._meter_kwh(state, f"reheat{i}") for i in range(N_ZONES)]
+                ),
+                zone_hvac_heat_w=np.array([self._zone_hvac_heat(state, i) for i in range(N_ZONES)]),
+            )
         )
-        energy = exchange.get_meter_value(state, self._handles["meter"]) / J_PER_KWH
-        self._offer(StepOutput(step, temps, float(energy)))
 
-    def _wait(self) -> StepOutput:
+    def _zone_hvac_heat(self, state: Any, zone: int) -> float:
+        heating, cooling = self._handles[f"q0{zone}"], self._handles[f"q1{zone}"]
+        if heating < 0 or cooling < 0:
+            return float("nan")
+        get = self._api.exchange.get_variable_value
+        return float(get(state, heating) - get(state, cooling))
+
+    def _zone_temperatures(self, state: Any) -> np.ndarray:
+        get, handles = self._api.exchange.get_variable_value, self._handles
+        return np.array([get(state, handles[f"t{i}"]) for i in range(N_ZONES)])
+
+    def _meter_kwh(self, state: Any, key: str) -> float:
+        handle = self._handles[key]
+        if handle < 0:
+            return float("nan")
+        return float(self._api.exchange.get_meter_value(state, handle)) / J_PER_KWH
+
+    def _wait(self, waiting_for: str | None = None) -> StepOutput:
         thread = self._thread
+        what = f"step {self._next}" if waiting_for is None else waiting_for
         while True:
             try:
                 item = self._outputs.get(timeout=WAIT_S)
             except queue.Empty:
                 alive = thread is not None and thread.is_alive()
                 raise EnergyPlusError(
-                    f"EnergyPlus did not finish step {self._next} within {WAIT_S:.0f} s "
+                    f"EnergyPlus did not reach {what} within {WAIT_S:.0f} s "
                     f"({'still running' if alive else 'its thread ended'}); see "
                     f"{self._folder / 'out' / 'eplusout.err'}"
                 ) from None

@@ -19,12 +19,26 @@ from envs.layout import FORECAST_VARIABLES
 SHORT = ("01-09", 1)
 
 
+def _ids() -> list:
+    """Every registered id; the EnergyPlus ones need the ``energyplus`` extra."""
+    from envs.energyplus.cosim import cosimulation_available
+
+    marks = [
+        pytest.mark.energyplus,
+        pytest.mark.skipif(not cosimulation_available(), reason="needs the energyplus extra"),
+    ]
+    return [
+        pytest.param(i, marks=marks) if i in clue_gym.ENERGYPLUS_IDS else i
+        for i in clue_gym.ENV_IDS
+    ]
+
+
 @pytest.fixture(scope="module")
 def short_env() -> FiveZoneEnv:
     return FiveZoneEnv("Pittsburgh", period=SHORT)
 
 
-@pytest.mark.parametrize("env_id", clue_gym.ENV_IDS)
+@pytest.mark.parametrize("env_id", _ids())
 def test_every_registered_id_passes_both_env_checkers(env_id):
     env = gym.make(env_id, period=SHORT)
     with warnings.catch_warnings():
@@ -33,7 +47,7 @@ def test_every_registered_id_passes_both_env_checkers(env_id):
         sb3_check_env(env.unwrapped, warn=False)
 
 
-@pytest.mark.parametrize("env_id", clue_gym.ENV_IDS)
+@pytest.mark.parametrize("env_id", _ids())
 def test_same_seed_same_trajectory(env_id):
     def rollout(seed: int, **kw) -> np.ndarray:
         env = gym.make(env_id, period=SHORT, **kw)
@@ -46,7 +60,10 @@ def test_same_seed_same_trajectory(env_id):
         return np.concatenate(out)
 
     np.testing.assert_array_equal(rollout(3), rollout(3))
-    noisy = {"weather_noise": True, "forecast_noise": True}
+    # EnergyPlus reads the EPW's weather itself: noise on its forecast only
+    noisy = {"forecast_noise": True}
+    if env_id not in clue_gym.ENERGYPLUS_IDS:
+        noisy["weather_noise"] = True
     np.testing.assert_array_equal(rollout(3, **noisy), rollout(3, **noisy))
     assert not np.array_equal(rollout(3, **noisy), rollout(4, **noisy))
 

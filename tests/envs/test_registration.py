@@ -14,6 +14,8 @@ import pytest
 import envs
 from envs.registration import (
     CITY_OF_ID,
+    ENERGYPLUS_ENTRY_POINT,
+    ENERGYPLUS_IDS,
     ENTRY_POINT,
     ENV_IDS,
     VECTOR_ENTRY_POINT,
@@ -34,21 +36,26 @@ def _fresh_python(code: str) -> str:
 
 
 def test_the_table_names_every_city_once() -> None:
+    cities = ("Pittsburgh", "Tucson", "NewYork")
     assert ENV_IDS == (
-        "CLUE-5Zone-Pittsburgh-v0",
-        "CLUE-5Zone-Tucson-v0",
-        "CLUE-5Zone-NewYork-v0",
+        *(f"CLUE-5Zone-{city}-v0" for city in cities),
+        *(f"CLUE-5Zone-{city}-EnergyPlus-v0" for city in cities),
     )
-    assert all(f"CLUE-5Zone-{city}-v0" == i for i, city in CITY_OF_ID.items())
+    assert ENERGYPLUS_IDS == ENV_IDS[3:]
+    assert all(i.startswith(f"CLUE-5Zone-{city}-") for i, city in CITY_OF_ID.items())
     assert set(CITY_OF_ID.values()) <= set(envs.CITIES)
 
 
 def test_every_id_has_string_entry_points_and_its_city() -> None:
     for env_id, city in CITY_OF_ID.items():
         spec = gym.spec(env_id)
+        assert spec.kwargs == {"city": city}
+        if env_id in ENERGYPLUS_IDS:
+            assert spec.entry_point == ENERGYPLUS_ENTRY_POINT
+            assert spec.vector_entry_point is None
+            continue
         assert spec.entry_point == ENTRY_POINT == "envs.five_zone_env:FiveZoneEnv"
         assert spec.vector_entry_point == VECTOR_ENTRY_POINT == "envs.vector:FiveZoneVectorEnv"
-        assert spec.kwargs == {"city": city}
 
 
 def test_import_envs_registers_without_importing_higher_packages() -> None:

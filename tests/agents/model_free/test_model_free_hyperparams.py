@@ -16,7 +16,7 @@ from agents.model_free.hyperparams import (
     load_hyperparams,
 )
 from agents.model_free.train import fit_budget
-from clue_gym.registration import ENV_IDS
+from clue_gym.registration import ENV_IDS, RC_ENV_IDS
 
 
 @pytest.mark.parametrize("algo", ALGOS)
@@ -24,8 +24,8 @@ def test_shipped_files_cover_every_env_and_build_sb3_kwargs(algo: str) -> None:
     import yaml
 
     data = yaml.safe_load(hyperparams_file(algo).read_text())
-    assert "default" in data and set(ENV_IDS) <= set(data)
-    for env_id in ENV_IDS:
+    assert "default" in data and set(RC_ENV_IDS) <= set(data)
+    for env_id in RC_ENV_IDS:
         hp = load_hyperparams(algo, env_id)
         kwargs = hp.to_sb3_kwargs(10)
         assert kwargs["policy_kwargs"]["net_arch"] == list(hp.net_arch)
