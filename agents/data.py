@@ -59,6 +59,7 @@ from envs import (
     DEFAULT_BUILDING,
     DEFAULT_FORECAST_STEPS,
     N_ZONES,
+    RC_ENV_IDS,
     SETPOINT_HIGH,
     SETPOINT_LOW,
     FiveZoneEnv,
@@ -74,12 +75,15 @@ if TYPE_CHECKING:
 
 __all__ = [
     "DEFAULT_PERTURBATION",
+    "HISTORY_WORLDS",
     "Dataset",
+    "HistoryFields",
     "PerturbationConfig",
     "PerturbedSchedule",
     "applied_action",
     "collect",
     "env_period",
+    "history_env",
     "training_period",
 ]
 
@@ -94,6 +98,58 @@ _ARRAYS = {  # name -> (dtype, trailing shape or None for (obs_dim,))
     "power_w": (np.float64, ()),
     "reward": (np.float64, ()),
 }
+
+
+# -- where a model agent's history comes from ------------------------------------------------
+#: Where a model agent's history is collected (:class:`HistoryFields`).
+HISTORY_WORLDS = ("env", "rc")
+
+
+@dataclass(frozen=True)
+class HistoryFields:
+    """The history's source, a field of every agent config that collects one (inherit it)."""
+
+    history_world: str = "env"
+    """Where the days before the period are collected: ``"env"``, in the evaluated env itself
+    (on ``CLUE-5Zone-<City>-EnergyPlus-v0``, EnergyPlus); ``"rc"``, in its RC world twin
+    (``CLUE-5Zone-<City>-v0`` with the same arguments): a model fitted on the fast world and
+    deployed on the slow one (:func:`history_env`)."""
+
+    def __post_init__(self) -> None:
+        if self.history_world not in HISTORY_WORLDS:
+            raise ValueError(
+                f"history_world must be one of {', '.join(HISTORY_WORLDS)}, got "
+                f"{self.history_world!r}"
+            )
+        parent = getattr(super(), "__post_init__", None)
+        if parent is not None:  # the next config base (PlannerFields) checks its own
+            parent()
+
+
+def history_env(env: gym.Env, world: str) -> gym.Env:
+    """The env whose days before ``env``'s period a model agent's history comes from.
+
+    Args:
+        env: the evaluated env (made by ``gymnasium.make``).
+        world: ``"env"`` (``env`` itself) or ``"rc"`` (the RC world's env of the same city and
+            arguments; ``env`` itself when it is one).
+
+    Raises:
+        ValueError: an unknown ``world``, or ``"rc"`` for an env not made from a registered id.
+    """
+    if world not in HISTORY_WORLDS:
+        raise ValueError(f"history_world must be one of {', '.join(HISTORY_WORLDS)}, got {world!r}")
+    spec = env.unwrapped.spec
+    if world == "env" or (spec is not None and spec.id in RC_ENV_IDS):
+        return env
+    twin = None if spec is None else spec.id.replace("-EnergyPlus-v0", "-v0")
+    if twin not in RC_ENV_IDS:
+        raise ValueError(
+            f"history_world='rc' needs an env made with gymnasium.make from a clue-gym id, got "
+            f"{getattr(spec, 'id', type(env.unwrapped).__name__)!r}"
+        )
+    assert spec is not None and twin is not None
+    return gym.make(twin, **spec.kwargs)
 
 
 # -- the dataset ------------------------------------------------------------------------------

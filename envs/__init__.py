@@ -38,7 +38,14 @@ from envs.layout import (
     observation_layout,
     split_action,
 )
-from envs.registration import CITY_OF_ID, ENERGYPLUS_IDS, ENV_IDS, PERIODS, register_envs
+from envs.registration import (
+    CITY_OF_ID,
+    ENERGYPLUS_IDS,
+    ENV_IDS,
+    PERIODS,
+    RC_ENV_IDS,
+    register_envs,
+)
 from envs.reward import comfort_band
 from envs.schedules import default_setpoints
 from envs.unwrap import unwrap_five_zone
@@ -60,6 +67,7 @@ __all__ = [
     "FORECAST_VARIABLES",
     "N_ZONES",
     "PERIODS",
+    "RC_ENV_IDS",
     "REFERENCE_CITIES",
     "SETPOINT_HIGH",
     "SETPOINT_LOW",

@@ -99,11 +99,14 @@ def check_one_world(records: Iterable[Mapping[str, Any]]) -> dict[str, dict[str,
 
     Raises:
         MixedWorldsError: a record with no world fingerprint, two fingerprints for one env id,
-            or two values of a part every city shares (building, sizing table, versions).
+            or two values of a part every city of one engine shares (building, sizing table,
+            versions). The RC world and EnergyPlus's (``engine``) are two engines, each a
+            world of its own env ids: a suite may hold both (the sim2real suite), its tables
+            keep them apart (:func:`episode_frame`'s ``city``).
     """
     worlds: dict[str, dict[str, Any]] = {}
     keys: dict[str, str] = {}
-    first: str | None = None
+    firsts: dict[str, str] = {}  # engine -> its first env id
     fix = "rerun the stale jobs (clue-gym leaderboard resumes them) or move their files away"
     for record in records:
         if record.get("status") != "ok":
@@ -117,6 +120,7 @@ def check_one_world(records: Iterable[Mapping[str, Any]]) -> dict[str, dict[str,
         env_id = str(record.get("job", {}).get("env_id", ""))
         same_env = env_id if env_id in worlds else None
         clash = same_env if same_env and worlds[same_env]["digest"] != world["digest"] else None
+        first = firsts.get(str(world.get("engine", "rc")))
         if clash is None and first is not None:
             shared = worlds[first]
             clash = first if any(shared.get(p) != world.get(p) for p in _SHARED) else None
@@ -129,7 +133,7 @@ def check_one_world(records: Iterable[Mapping[str, Any]]) -> dict[str, dict[str,
             )
         worlds.setdefault(env_id, dict(world))
         keys.setdefault(env_id, key)
-        first = first or env_id
+        firsts.setdefault(str(world.get("engine", "rc")), env_id)
     return worlds
 
 
@@ -143,7 +147,6 @@ def episode_frame(records: Iterable[Mapping[str, Any]], with_faults: bool = Fals
     Raises:
         MixedWorldsError: the records are not of one world (:func:`check_one_world`).
     """
-    from clue_gym.registration import CITY_OF_ID
 
     records = list(records)
     check_one_world(records)
@@ -158,7 +161,7 @@ def episode_frame(records: Iterable[Mapping[str, Any]], with_faults: bool = Fals
             "key": record["key"],
             "label": record.get("label") or job["agent"],
             "agent": job["agent"],
-            "city": CITY_OF_ID.get(job["env_id"], job["env_id"]),
+            "city": city_column(job["env_id"]),
             "period": job["period"],
             "seed": job["seed"],
             "env_id": job["env_id"],
@@ -174,6 +177,15 @@ def episode_frame(records: Iterable[Mapping[str, Any]], with_faults: bool = Fals
             row["violation_rate_paper"] = _paper_rate(row, job)
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def city_column(env_id: str) -> str:
+    """The ``city`` of an env id's rows: the city key, with " (EnergyPlus)" for an
+    EnergyPlus-backed id, so that a table never pools two engines' episodes."""
+    from clue_gym.registration import CITY_OF_ID, ENERGYPLUS_IDS
+
+    city = CITY_OF_ID.get(env_id, env_id)
+    return f"{city} (EnergyPlus)" if env_id in ENERGYPLUS_IDS else city
 
 
 def _paper_rate(row: Mapping[str, Any], job: Mapping[str, Any]) -> float:

@@ -8,6 +8,8 @@ own jobs, in its order) and writes, beside them:
   over seeds (``ddof=0``) of MAE, accuracy, precision, recall (the paper's Table 2);
 * ``table3.csv`` / ``.md`` from ``threshold`` jobs: per city-period and e*, mean ± std over
   seeds of ε, accuracy, precision, recall (the paper's Table 3);
+* ``sim2real.csv`` / ``.md`` where the suite has EnergyPlus episodes: each beside the same
+  job on the RC world (:mod:`leaderboard.sim2real`);
 * ``figures/``: ``fig10_violations.png``, ``fig11_energy.png``, ``fig14_decision_time.png``,
   ``fig13_trajectory.png``, and ``fig12_knob_sweep.png`` / ``fig09_data_efficiency.png`` when
   the suite has an ``e_star`` / ``days`` sweep (:mod:`leaderboard.figures`).
@@ -63,6 +65,15 @@ def write_report(suite: Suite, directory: str | Path) -> list[Path]:
             f"# Safety table: suite {suite.name}\n\n" + safety_markdown(safety, unpaired)
         )
         written += [folder / "safety.csv", folder / "safety.md"]
+    from leaderboard.sim2real import sim2real_frame, sim2real_markdown
+
+    sim2real, alone = sim2real_frame(records)
+    if not sim2real.empty:
+        sim2real.to_csv(folder / "sim2real.csv", index=False)
+        (folder / "sim2real.md").write_text(
+            f"# Sim2real table: suite {suite.name}\n\n" + sim2real_markdown(sim2real, alone)
+        )
+        written += [folder / "sim2real.csv", folder / "sim2real.md"]
     written += _figures(records, folder)
     return written
 

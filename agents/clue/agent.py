@@ -42,6 +42,7 @@ from agents.clue.error_model import OneStepErrorModel, data_features, error_feat
 from agents.clue.gp import GPDynamics, KernelHyperparameters
 from agents.clue.posterior import DEFAULT_INDUCING, PlanningPosterior
 from agents.clue.threshold import PAPER_E_STARS, RULES, threshold_table, translate_threshold
+from agents.data import HistoryFields
 from agents.features import transitions
 from agents.planning.agent import PlanningAgent, load_checkpoint
 from agents.planning.mppi import PlannerFields, check_device
@@ -55,7 +56,7 @@ FLAG_SIGMAS = ("gp", "gp+error")
 
 
 @dataclass(frozen=True)
-class CLUEConfig(PlannerFields):
+class CLUEConfig(HistoryFields, PlannerFields):
     """Everything that defines a CLUE agent (the paper's settings by default)."""
 
     days: int = 7
@@ -521,11 +522,11 @@ class CLUEAgent(PlanningAgent):
     @classmethod
     def for_env(cls, env: Any, config: CLUEConfig = CLUEConfig(), progress: bool = False) -> Self:
         """Collect ``config.days`` of history before ``env``'s period and fit the agent."""
-        from agents.data import collect, env_period
+        from agents.data import collect, env_period, history_env
 
         base = env.unwrapped
         data = collect(
-            env,
+            history_env(env, config.history_world),
             days=config.days,
             before=env_period(env),
             seed=config.seed,

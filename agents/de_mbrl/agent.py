@@ -29,6 +29,7 @@ from typing import Any, Self
 
 import torch
 
+from agents.data import HistoryFields
 from agents.de_mbrl.ensemble import (
     DeepEnsemble,
     EnsembleDynamics,
@@ -47,7 +48,7 @@ FORMAT = "clue-gym/de-mbrl-agent/1"
 
 
 @dataclass(frozen=True)
-class DEMBRLConfig(PlannerFields):
+class DEMBRLConfig(HistoryFields, PlannerFields):
     """Everything that defines a DE-MBRL agent (the paper's settings by default)."""
 
     days: int = 183
@@ -215,11 +216,16 @@ class DEMBRLAgent(PlanningAgent):
         cls, env: Any, config: DEMBRLConfig = DEMBRLConfig(), progress: bool = False
     ) -> Self:
         """Collect ``config.days`` of history before ``env``'s period and train the agent."""
+        from agents.data import history_env
         from agents.de_mbrl.data import collect_history
 
         base = env.unwrapped
         data = collect_history(
-            env, config.days, seed=config.seed, perturb=config.perturb, progress=progress
+            history_env(env, config.history_world),
+            config.days,
+            seed=config.seed,
+            perturb=config.perturb,
+            progress=progress,
         )
         return cls.from_dataset(
             data,

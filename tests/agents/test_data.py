@@ -258,3 +258,22 @@ def test_perturbation_config_validates() -> None:
         PerturbationConfig(probability=1.5)
     with pytest.raises(ValueError, match="min_steps"):
         PerturbationConfig(min_steps=5, max_steps=2)
+
+
+def test_history_env_is_the_env_itself_or_its_rc_twin() -> None:
+    import gymnasium as gym
+
+    from agents.data import history_env
+    from envs.energyplus.cosim import cosimulation_available
+
+    rc = gym.make("CLUE-5Zone-Tucson-v0", period="jul", forecast_steps=4)
+    assert history_env(rc, "env") is rc and history_env(rc, "rc") is rc
+    with pytest.raises(ValueError, match="history_world must be one of env, rc"):
+        history_env(rc, "energyplus")
+    if not cosimulation_available():
+        pytest.skip("the EnergyPlus half needs the energyplus extra")
+    ep = gym.make("CLUE-5Zone-Tucson-EnergyPlus-v0", period="jul", forecast_steps=4)
+    twin = history_env(ep, "rc")
+    assert twin.unwrapped.spec.id == "CLUE-5Zone-Tucson-v0"
+    assert twin.unwrapped.forecast_steps == 4 and twin.unwrapped.period_label == "jul"
+    assert history_env(ep, "env") is ep
