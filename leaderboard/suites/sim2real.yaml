@@ -43,3 +43,12 @@ entries:
   - agent: sac
     label: sac (pretrained, Pittsburgh)
     options: {model: "pretrained:sac-pittsburgh"}
+  # The cross-check with the CLUE group's public EnergyPlus results for Pittsburgh January
+  # (`python -m leaderboard.crosscheck`): the building's schedule and CLUE over the month, on
+  # EnergyPlus and on the RC world.
+  - agent: default-schedule
+    cities: [Pittsburgh, CLUE-5Zone-Pittsburgh-EnergyPlus-v0]
+    periods: [jan]
+  - agent: clue
+    cities: [Pittsburgh, CLUE-5Zone-Pittsburgh-EnergyPlus-v0]
+    periods: [jan]
