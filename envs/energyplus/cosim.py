@@ -276,6 +276,8 @@ class CoSimulation:
 
     def _ready(self, state: Any) -> bool:
         """The handles are set (once EnergyPlus's data are ready): False before that."""
+        if self._handles:  # set once, when EnergyPlus's data became ready
+            return True
         exchange = self._api.exchange
         if not exchange.api_data_fully_ready(state):
             return False

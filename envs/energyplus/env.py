@@ -63,7 +63,13 @@ COSIM_VERSION = 1
 hand when that changes, as ``KERNEL_VERSION`` for the RC world."""
 _W_PER_KWH_STEP = 3.6e6 / (STEP_HOURS * 3600.0)
 """Mean power (W) of one kWh over a step."""
+# Record offsets, looked up once (the step's record is written on every step).
 _ZONE_POWER = RECORD.offset("zone_power")
+_TEMP, _HSP, _CSP = RECORD.span("temp"), RECORD.span("hsp"), RECORD.span("csp")
+_CONFLICTS, _ENERGY, _POWER = (RECORD.offset(f) for f in ("conflicts", "energy", "power"))
+_HEAT, _AHU_HEAT, _COOL, _FAN = (RECORD.offset(f) for f in ("heat", "ahu_heat", "cool", "fan"))
+_ZONE_POWERS, _ZONE_ENERGY = RECORD.span("zone_power"), RECORD.span("zone_energy")
+_Q_HVAC, _REWARD = RECORD.span("q_hvac"), RECORD.offset("reward")
 
 
 def energyplus_world(
@@ -188,28 +194,27 @@ class EnergyPlusFiveZoneEnv(FiveZoneEnv):
         self._clipped_total += clipped
         obs = self._observe(row + 1)
         info = self._info(rec, t, clipped)
-        return obs, float(rec[RECORD.offset("reward")]), False, self._t >= self.n_steps, info
+        return obs, float(rec[_REWARD]), False, self._t >= self.n_steps, info
 
     def _record(self, rec: np.ndarray, out: StepOutput, conflicts: int) -> None:
         """The step's record row from EnergyPlus's output (the reward's terms come after)."""
         self._x[:] = out.zone_temperature
-        rec[RECORD.span("temp")] = out.zone_temperature
-        rec[RECORD.span("hsp")], rec[RECORD.span("csp")] = self._hsp, self._csp
-        rec[RECORD.offset("conflicts")] = conflicts
-        rec[RECORD.offset("energy")] = out.hvac_energy_kwh
-        rec[RECORD.offset("power")] = out.hvac_energy_kwh * _W_PER_KWH_STEP
-        total = out.hvac_energy_kwh * _W_PER_KWH_STEP
-        heat = out.heating_energy_kwh * _W_PER_KWH_STEP
+        rec[_TEMP] = out.zone_temperature
+        rec[_HSP], rec[_CSP] = self._hsp, self._csp
+        rec[_CONFLICTS] = conflicts
+        rec[_ENERGY] = out.hvac_energy_kwh
+        total = rec[_POWER] = out.hvac_energy_kwh * _W_PER_KWH_STEP
+        heat = rec[_HEAT] = out.heating_energy_kwh * _W_PER_KWH_STEP
         reheat = np.asarray(out.reheat_energy_kwh) * _W_PER_KWH_STEP
-        rec[RECORD.offset("heat")] = heat
-        rec[RECORD.offset("ahu_heat")] = heat - reheat.sum()  # the air handler's coil
-        rec[RECORD.offset("cool")] = out.cooling_energy_kwh * _W_PER_KWH_STEP
-        rec[RECORD.offset("fan")] = out.fan_energy_kwh * _W_PER_KWH_STEP
-        shared = total - reheat.sum()  # all but the terminals' reheat, as the RC plant's
+        reheat_total = float(reheat.sum())
+        rec[_AHU_HEAT] = heat - reheat_total  # the air handler's coil
+        rec[_COOL] = out.cooling_energy_kwh * _W_PER_KWH_STEP
+        rec[_FAN] = out.fan_energy_kwh * _W_PER_KWH_STEP
+        shared = total - reheat_total  # all but the terminals' reheat, as the RC plant's
         for z in range(N_ZONES):
             rec[_ZONE_POWER + z] = kernel.zone_power(reheat[z], self._area[z], shared)
-        rec[RECORD.span("zone_energy")] = rec[RECORD.span("zone_power")] / _W_PER_KWH_STEP
-        rec[RECORD.span("q_hvac")] = out.zone_hvac_heat_w
+        rec[_ZONE_ENERGY] = rec[_ZONE_POWERS] / _W_PER_KWH_STEP
+        rec[_Q_HVAC] = out.zone_hvac_heat_w
 
     def building_model(self) -> Any:
         raise NotImplementedError(
