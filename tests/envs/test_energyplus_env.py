@@ -127,3 +127,21 @@ def test_reset_restarts_at_the_period_and_close_leaves_nothing(actions) -> None:
     assert not cosim._thread.is_alive() and not cosim._folder.exists()
     with pytest.raises(NotImplementedError, match="no model of itself"):
         env.unwrapped.building_model()
+
+
+def _one_day(city: str) -> np.ndarray:
+    env = gym.make(f"CLUE-5Zone-{city}-EnergyPlus-v0", period=("01-08", 1))
+    env.reset(seed=0)
+    action = np.array([20.0] * 5 + [24.0] * 5, dtype=np.float32)
+    temps = np.array([env.step(action)[4]["zone_temperature"] for _ in range(96)])
+    env.close()
+    return temps
+
+
+def test_envs_in_parallel_processes_run_apart() -> None:
+    import multiprocessing
+
+    with multiprocessing.get_context("spawn").Pool(2) as pool:
+        both = pool.map(_one_day, ["Pittsburgh", "Pittsburgh"])
+    np.testing.assert_array_equal(both[0], both[1])  # each its own run and folder
+    np.testing.assert_array_equal(both[0], _one_day("Pittsburgh"))
