@@ -28,10 +28,30 @@ from envs.layout import SETPOINT_HIGH, SETPOINT_LOW
 DAY = ("01-12", 1)  # a Saturday: occupied morning, setback afternoon
 
 
-@pytest.fixture(scope="module", params=[False, True], ids=["per-zone", "shared"])
+def _energyplus_param():
+    from envs.energyplus.cosim import cosimulation_available
+
+    marks = [
+        pytest.mark.energyplus,
+        pytest.mark.skipif(not cosimulation_available(), reason="needs the energyplus extra"),
+    ]
+    return pytest.param(("CLUE-5Zone-Pittsburgh-EnergyPlus-v0", False), marks=marks)
+
+
+@pytest.fixture(
+    scope="module",
+    params=[
+        ("CLUE-5Zone-Pittsburgh-v0", False),
+        ("CLUE-5Zone-Pittsburgh-v0", True),
+        _energyplus_param(),
+    ],
+    ids=["per-zone", "shared", "energyplus"],
+)
 def env_and_observations(request):
-    """A one-day env and its observations ``(96 + 32, obs_dim)`` (real, then sampled)."""
-    env = gym.make("CLUE-5Zone-Pittsburgh-v0", period=DAY, shared_setpoints=request.param)
+    """A one-day env and its observations ``(96 + 32, obs_dim)`` (real, then sampled): the RC
+    world per zone and shared, and EnergyPlus per zone."""
+    env_id, shared = request.param
+    env = gym.make(env_id, period=DAY, shared_setpoints=shared)
     obs, _ = env.reset(seed=0)
     rows = [obs]
     for _ in range(95):
@@ -74,6 +94,8 @@ class Case:
 def case(request, env_and_observations) -> Case:
     env, observations = env_and_observations
     spec = agent_spec(request.param)
+    if request.param == "oracle-mpc" and "EnergyPlus" in env.unwrapped.spec.id:
+        pytest.skip("the oracle plans with the RC world's simulator: no EnergyPlus model to copy")
     return Case(request.param, spec.make(env, spec.smoke_config()), env, observations)
 
 
