@@ -152,6 +152,7 @@ class OracleMPC(PlanningAgent):
             config.fallback,
             config.band_sample,
             hemisphere=getattr(base, "hemisphere", "north"),
+            margin_sigmas=config.margin_sigmas,
         )
 
     def decision_model(self, observation: np.ndarray) -> SimulatorDynamics:

@@ -331,6 +331,7 @@ class CLUEAgent(PlanningAgent):
             config.fallback,
             config.band_sample,
             hemisphere=hemisphere,
+            margin_sigmas=config.margin_sigmas,
         )
         #: held-out one-step RMS error per zone, °C (refreshed at each re-fine-tune)
         self.rms_error = np.zeros(N_ZONES) if rms_error is None else np.asarray(rms_error, float)

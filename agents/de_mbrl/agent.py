@@ -177,6 +177,7 @@ class DEMBRLAgent(PlanningAgent):
             config.fallback,
             config.band_sample,
             hemisphere=hemisphere,
+            margin_sigmas=config.margin_sigmas,
         )
 
     @classmethod

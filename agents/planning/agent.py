@@ -154,10 +154,14 @@ def summed_reward(reward: RewardFn) -> RewardFn:
     action expanded like :class:`SharedSetpoints`."""
 
     def total(
-        step: int, state: torch.Tensor, next_state: torch.Tensor, action: torch.Tensor
+        step: int,
+        state: torch.Tensor,
+        next_state: torch.Tensor,
+        action: torch.Tensor,
+        sigma: torch.Tensor,
     ) -> torch.Tensor:
         full = action.repeat_interleave(N_ZONES, dim=-1)
-        return reward(step, state, next_state, full).sum(-1, keepdim=True)
+        return reward(step, state, next_state, full, sigma).sum(-1, keepdim=True)
 
     return total
 
@@ -193,6 +197,7 @@ class PlanningAgent:
             forecast-occupied steps (:meth:`~agents.planning.mppi.MPPIPlanner.band_sample`).
         hemisphere: the comfort band's seasons, the env's ``hemisphere`` (``"north"`` or
             ``"south"``): the planning reward's band and the banded fallback's follow it.
+        margin_sigmas: κ, the planning band narrowed by κ times the predicted σ as well.
     """
 
     def __init__(
@@ -211,6 +216,7 @@ class PlanningAgent:
         band_sample: bool = PlannerFields.band_sample,
         *,
         hemisphere: str = "north",
+        margin_sigmas: float = PlannerFields.margin_sigmas,
     ) -> None:
         if fallback not in FALLBACKS:
             raise ValueError(f"fallback must be one of {tuple(FALLBACKS)}, got {fallback!r}")
@@ -233,7 +239,9 @@ class PlanningAgent:
             forecast_steps=forecast_steps, shared_setpoints=shared_setpoints, hemisphere=hemisphere
         )
         self.hemisphere = self.fallback.hemisphere  # checked by the fallback
-        self.reward = PlanningReward(power, reward_mode, comfort_margin, self.hemisphere)
+        self.reward = PlanningReward(
+            power, reward_mode, comfort_margin, self.hemisphere, margin_sigmas
+        )
         self.band_sample = bool(band_sample)
         self.planner = self._make_planner(torch.device(device))
         self._last: dict[str, Any] | None = None

@@ -49,7 +49,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 import torch
 
-from agents.planning.reward import check_comfort_margin
+from agents.planning.reward import check_comfort_margin, check_margin_sigmas
 from agents.protocol import FALLBACK_NAMES
 from envs.rules import resolve_setpoint_conflicts
 
@@ -66,8 +66,9 @@ class DynamicsModel(Protocol):
         ...
 
 
-RewardFn = Callable[[int, torch.Tensor, torch.Tensor, torch.Tensor], torch.Tensor]
-"""``reward(step, state, next_state, action) -> (K, G)`` planning reward of one step."""
+RewardFn = Callable[[int, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor], torch.Tensor]
+"""``reward(step, state, next_state, action, sigma) -> (K, G)`` planning reward of one step;
+``sigma`` ``(K, S)`` is the model's predicted standard deviation of ``next_state``."""
 
 
 @dataclass(frozen=True)
@@ -144,6 +145,11 @@ class PlannerFields:
     0.936; 0.25 is over the rule's 0.95 cap). Every planning agent shares it, so that DE-MBRL
     and CLUE differ in their model only; the oracle, whose model is exact, plans on the band's
     edge (0)."""
+    margin_sigmas: float = 0.0
+    """κ: the planning band is also narrowed by κ times the model's predicted σ of each step's
+    temperature, on each side (a chance constraint, :mod:`agents.planning.reward`): the
+    tightening grows where the model is unsure, as at the hour occupancy starts. 0 keeps the
+    fixed margin alone."""
     band_sample: bool = True
     """Replace the first of the K samples with the nominal plan held inside the planning band
     on forecast-occupied steps (the module docstring, "The band sample"). Shared by every
@@ -163,6 +169,7 @@ class PlannerFields:
         """Check every planner field now, before an agent collects data or fits a model."""
         self.mppi  # noqa: B018 - MPPIConfig checks its own fields
         check_comfort_margin(self.comfort_margin)
+        check_margin_sigmas(self.margin_sigmas)
         if self.fallback not in FALLBACK_NAMES:
             raise ValueError(f"fallback must be one of {FALLBACK_NAMES}, got {self.fallback!r}")
 
@@ -372,7 +379,7 @@ class MPPIPlanner:
                 first_sigma = sigma
                 if eps is not None:
                     exceed = self._grouped((raw > eps).to(torch.float32)) > 0
-            r = reward(t, x, x_next, actions[:, t])
+            r = reward(t, x, x_next, actions[:, t], raw)
             score += self.discount[t] * (r - c.uncertainty_weight * sigma)
             x = x_next
         keep = torch.ones_like(score, dtype=torch.bool) if exceed is None else ~exceed

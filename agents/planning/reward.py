@@ -24,6 +24,15 @@ error. A planner that trusts its model puts the temperature on the band's edge w
 is cheaper there, and a prediction error of a few tenths of a degree then becomes a
 violation; the margin trades a little energy for those violations. The env's reward is
 unchanged: the margin is the planner's, and each agent's config states its value.
+
+The margin can also grow with the model's uncertainty (:attr:`PlanningReward.margin_sigmas`,
+κ, the agents' ``margin_sigmas``): the band is narrowed by ``margin + κ·σ`` where σ is the
+predicted standard deviation of the step's zone temperature, i.e. the planner asks that the
+temperature lie in the band with a probability set by κ (under a Gaussian prediction, κ = 1
+is about 84 % per side). A departure from the paper, whose objective penalises σ only
+linearly (λσ of Eq. 12, λ = 0.01 per °C, small beside the comfort term): the fixed margin
+spends energy at every step to cover errors that occur at a few (the hour occupancy starts,
+when the zones warm by 1-2 °C in a step without heating and the model's error is largest).
 """
 
 from __future__ import annotations
@@ -115,6 +124,12 @@ class EffortPowerModel:
         return cls(*(state[k].numpy() for k in ("heating", "cooling", "base")))
 
 
+def check_margin_sigmas(kappa: float) -> None:
+    """Raise ``ValueError`` unless 0 ≤ ``kappa`` ≤ 5 (σ of the band's tightening)."""
+    if not 0.0 <= kappa <= 5.0:
+        raise ValueError(f"margin_sigmas must be in [0, 5] (predicted σ), got {kappa}")
+
+
 def check_comfort_margin(margin: float) -> None:
     """Raise ``ValueError`` unless 0 ≤ ``margin`` < 1 °C (the bands are 3 °C wide)."""
     if not 0.0 <= margin < 1.0:
@@ -132,15 +147,18 @@ class PlanningReward:
         mode: the env's reward mode (``"clue"`` or ``"sinergym"``), fixing the weights.
         margin: °C by which the comfort band is narrowed on each side for planning.
         hemisphere: the comfort band's seasons, the env's (:func:`envs.rules.comfort_band`).
+        margin_sigmas: κ, the band narrowed further by κ times the predicted σ.
     """
 
     power: EffortPowerModel
     mode: str = "clue"
     margin: float = 0.0
     hemisphere: str = "north"
+    margin_sigmas: float = 0.0
 
     def __post_init__(self) -> None:
         check_comfort_margin(self.margin)
+        check_margin_sigmas(self.margin_sigmas)
 
     def band(self, month: int) -> tuple[float, float]:
         """The planning band of ``month``: the comfort band narrowed by the margin, °C."""
@@ -162,17 +180,27 @@ class PlanningReward:
             device: torch device of the rollout.
 
         Returns:
-            ``reward(step, state, next_state, action) -> (K, 5)``.
+            ``reward(step, state, next_state, action, sigma) -> (K, 5)``.
         """
         low, high = self.band(month)
+        kappa = self.margin_sigmas
         w_occ, w_free = REWARD_WEIGHTS[self.mode]
         occupied = self.occupied_steps(occupants)
         w = torch.as_tensor(np.where(occupied, w_occ, w_free), dtype=torch.float32, device=device)
 
         def reward(
-            step: int, state: torch.Tensor, next_state: torch.Tensor, action: torch.Tensor
+            step: int,
+            state: torch.Tensor,
+            next_state: torch.Tensor,
+            action: torch.Tensor,
+            sigma: torch.Tensor,
         ) -> torch.Tensor:
-            violation = (low - next_state).clamp_min(0.0) + (next_state - high).clamp_min(0.0)
+            if kappa:  # the chance constraint: κσ more on each side
+                below = (low + kappa * sigma - next_state).clamp_min(0.0)
+                above = (next_state - high + kappa * sigma).clamp_min(0.0)
+                violation = below + above
+            else:
+                violation = (low - next_state).clamp_min(0.0) + (next_state - high).clamp_min(0.0)
             energy = self.power.zone_power(state, action)
             return -w[step] * LAMBDA_E * energy - (1.0 - w[step]) * LAMBDA_T * violation / N_ZONES
 

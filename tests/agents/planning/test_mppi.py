@@ -22,7 +22,7 @@ class Linear1D:
 
 
 def _reward(target: float):
-    def reward(step, state, next_state, action):
+    def reward(step, state, next_state, action, sigma):
         return -((next_state - target) ** 2)
 
     return reward
@@ -107,7 +107,7 @@ def test_groups_filter_and_fall_back_independently() -> None:
         state_groups=np.array([0, 1]),
     )
 
-    def reward(step, state, next_state, action):
+    def reward(step, state, next_state, action, sigma):
         return -((next_state - 7.0) ** 2)
 
     plan = planner.plan(
@@ -147,7 +147,7 @@ class CoolingDownZone:
         return mean, torch.zeros_like(mean)
 
 
-def _cold_penalty(step, state, next_state, action):
+def _cold_penalty(step, state, next_state, action, sigma):
     """Below 23 °C costs 1 per K; heating effort 0.01 per K (the planning reward's shape)."""
     return -(23.0 - next_state).clamp_min(0.0) - 0.01 * (action[:, :1] - state).clamp_min(0.0)
 

@@ -12,12 +12,15 @@ from envs.reward import LAMBDA_T, REWARD_WEIGHTS
 ZERO_POWER = EffortPowerModel(np.zeros(5), np.zeros(5), np.zeros(2))
 
 
-def _comfort_term(margin: float, temperature: float, month: int = 7) -> float:
-    reward = PlanningReward(ZERO_POWER, "clue", margin).for_decision(
+def _comfort_term(
+    margin: float, temperature: float, month: int = 7, kappa: float = 0.0, sigma: float = 0.0
+) -> float:
+    reward = PlanningReward(ZERO_POWER, "clue", margin, margin_sigmas=kappa).for_decision(
         month, np.ones((1, 5)), torch.device("cpu")
     )
     state = torch.full((1, 5), temperature)
-    return float(reward(0, state, state, torch.full((1, 10), 24.0)).sum())
+    spread = torch.full((1, 5), sigma)
+    return float(reward(0, state, state, torch.full((1, 10), 24.0), spread).sum())
 
 
 def test_without_margin_the_band_edge_costs_nothing_and_beyond_it_lambda_t() -> None:
@@ -40,3 +43,20 @@ def test_margin_out_of_range_is_a_clear_error() -> None:
         PlanningReward(ZERO_POWER, "clue", -0.1)
     with pytest.raises(ValueError, match="comfort_margin must be in"):
         PlanningReward(ZERO_POWER, "clue", 1.5)
+
+
+def test_the_sigma_margin_narrows_the_band_by_kappa_sigma_more() -> None:
+    w_occ, _ = REWARD_WEIGHTS["clue"]
+    # summer band [23, 26], margin 0.1, κ = 2, σ = 0.2: the planning band is [23.5, 25.5]
+    assert _comfort_term(0.1, 23.5, kappa=2.0, sigma=0.2) == pytest.approx(0.0, abs=1e-6)
+    assert _comfort_term(0.1, 23.3, kappa=2.0, sigma=0.2) == pytest.approx(
+        -(1 - w_occ) * LAMBDA_T * 0.2, rel=1e-5
+    )
+    assert _comfort_term(0.1, 25.7, kappa=2.0, sigma=0.2) == pytest.approx(
+        -(1 - w_occ) * LAMBDA_T * 0.2, rel=1e-5
+    )
+    # without σ, or with κ = 0, only the fixed margin
+    assert _comfort_term(0.1, 23.2, kappa=2.0, sigma=0.0) == 0.0
+    assert _comfort_term(0.1, 23.2, kappa=0.0, sigma=0.5) == 0.0
+    with pytest.raises(ValueError, match="margin_sigmas must be in"):
+        PlanningReward(ZERO_POWER, "clue", 0.1, margin_sigmas=-1.0)

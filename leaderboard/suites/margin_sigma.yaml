@@ -1,0 +1,28 @@
+# Tuning round 5 (issue #15, "tuning discipline"): the planning band narrowed by κ times the
+# model's predicted σ (`margin_sigmas`, agents/planning/reward.py), on top of the fixed 0.1 °C
+# margin. The idea came from a diagnosis of Pittsburgh's July at η 0.02 (a reported month,
+# read, not tuned on): CLUE's occupied violations are cold ones at 08:00 (18.8 % of that hour's
+# occupied zone-steps) and 20:00 (14.5 %), where the plan leaves the heating off and predicts
+# the zone to warm to 23.1 °C, 0.1 above the band's edge, with σ 0.1-0.2 °C, and it ends at
+# 22.7-22.9. On the tuning set only: the weeks of tuning.yaml (Mon Feb 4 - Fri Feb 8 and Mon
+# Aug 5 - Fri Aug 9 of Pittsburgh, Tucson and New York, 7 days of history before each), seed
+# 0, online CLUE at its current settings (e* 1.0, banded fallback, margin 0.1, band sample,
+# η 0.02); κ = 0 (the current point) runs again at this revision beside 1 and 2. The rule,
+# fixed before the run, is the tuning suite's: the lowest mean occupied violation rate among
+# the clue settings whose mean energy is at most 0.95x the schedule's (`python -m
+# leaderboard.tuning --dir leaderboard/results/margin_sigma`). Run with
+#   clue-gym leaderboard --suite leaderboard/suites/margin_sigma.yaml --jobs 2
+name: margin_sigma
+description: >
+  The planning band's σ-scaled tightening on the tuning set: online CLUE, February and August
+  working weeks of Pittsburgh, Tucson and New York, seed 0.
+defaults:
+  cities: [Pittsburgh, Tucson, NewYork]
+  periods: ["02-04:5", "08-05:5"]
+  seeds: [0]
+entries:
+  - agent: clue
+    options: {e_star: 1.0, fallback: banded, comfort_margin: 0.1, band_sample: true, temperature: 0.02}
+    sweep: {margin_sigmas: [0.0, 1.0, 2.0]}
+  - agent: default-schedule
+  - agent: banded-schedule
