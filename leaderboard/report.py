@@ -57,23 +57,19 @@ def write_report(suite: Suite, directory: str | Path) -> list[Path]:
             (folder / f"{name}.md").write_text(table_markdown(table, kind))
             written += [folder / f"{name}.csv", folder / f"{name}.md"]
     from leaderboard.safety import safety_frame, safety_markdown
-
-    safety, unpaired = safety_frame(records)
-    if not safety.empty:
-        safety.to_csv(folder / "safety.csv", index=False)
-        (folder / "safety.md").write_text(
-            f"# Safety table: suite {suite.name}\n\n" + safety_markdown(safety, unpaired)
-        )
-        written += [folder / "safety.csv", folder / "safety.md"]
     from leaderboard.sim2real import sim2real_frame, sim2real_markdown
 
-    sim2real, alone = sim2real_frame(records)
-    if not sim2real.empty:
-        sim2real.to_csv(folder / "sim2real.csv", index=False)
-        (folder / "sim2real.md").write_text(
-            f"# Sim2real table: suite {suite.name}\n\n" + sim2real_markdown(sim2real, alone)
+    for name, title, (table, apart), markdown in (
+        ("safety", "Safety table", safety_frame(records), safety_markdown),
+        ("sim2real", "Sim2real table", sim2real_frame(records), sim2real_markdown),
+    ):
+        if table.empty:
+            continue
+        table.to_csv(folder / f"{name}.csv", index=False)
+        (folder / f"{name}.md").write_text(
+            f"# {title}: suite {suite.name}\n\n" + markdown(table, apart)
         )
-        written += [folder / "sim2real.csv", folder / "sim2real.md"]
+        written += [folder / f"{name}.csv", folder / f"{name}.md"]
     written += _figures(records, folder)
     return written
 
