@@ -41,8 +41,8 @@ _TOLERANCE = 0.01
 
 def crosscheck_frame(directory: str | Path) -> pd.DataFrame:
     """One row per January job of ``directory`` (Pittsburgh, ``default-schedule`` or
-    ``clue``, seed 0) with a per-step log: the paper's rate per zone and for the building, the
-    occupied rate and the kWh, and the published figures."""
+    ``clue``): the paper's rate for the building (its record) and per zone (its per-step log,
+    where there is one), the occupied rate and the kWh, and the published figures."""
     folder = Path(directory)
     rows = []
     for path in sorted(folder.glob("*.json")):
@@ -56,31 +56,34 @@ def crosscheck_frame(directory: str | Path) -> pd.DataFrame:
             or "Pittsburgh" not in str(job.get("env_id"))
         ):
             continue
-        log_path = folder / f"{path.stem}{LOG_SUFFIX}"
-        if not log_path.is_file():
-            continue
-        log = pd.read_csv(log_path)
+        metrics = record.get("metrics") or {}
         row = {"agent": job["agent"], "env": city_column(job["env_id"])}
-        violating_occupied = pd.DataFrame(
-            {
-                z: (log[f"comfort_violation_{z}"] > _TOLERANCE) & log[f"occupied_{z}"].astype(bool)
-                for z in range(1, 6)
-            }
-        )
-        occupied = pd.DataFrame({z: log[f"occupied_{z}"].astype(bool) for z in range(1, 6)})
-        for z in range(1, 6):
-            row[f"zone {z} all-step"] = float(violating_occupied[z].mean())
-        row["building all-step"] = float(violating_occupied.to_numpy().mean())
-        row["building occupied"] = float(
-            violating_occupied.to_numpy().sum() / max(occupied.to_numpy().sum(), 1)
-        )
-        row["kWh"] = float(log["energy_kwh"].sum())
+        row.update(_zone_rates(folder / f"{path.stem}{LOG_SUFFIX}"))
+        row["building all-step"] = float(metrics.get("violation_rate_paper", float("nan")))
+        row["building occupied"] = float(metrics.get("violation_rate_occupied", float("nan")))
+        row["kWh"] = float(metrics.get("energy_kwh", float("nan")))
         published = PUBLISHED[job["agent"]]
         row["theirs all-step"] = published["violation_all_steps"]
         row["theirs occupied"] = published["violation_occupied"]
         row["theirs kWh"] = published["kwh"]
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _zone_rates(log_path: Path) -> dict[str, float]:
+    """Each zone's share of all steps that are occupied and violating, from a job's per-step
+    log (NaN without one: logs are not committed; rerun the job to get it back)."""
+    if not log_path.is_file():
+        return {f"zone {z} all-step": float("nan") for z in range(1, 6)}
+    log = pd.read_csv(log_path)
+    return {
+        f"zone {z} all-step": float(
+            (
+                (log[f"comfort_violation_{z}"] > _TOLERANCE) & log[f"occupied_{z}"].astype(bool)
+            ).mean()
+        )
+        for z in range(1, 6)
+    }
 
 
 def main(argv: Sequence[str] | None = None) -> None:
@@ -94,7 +97,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     frame = crosscheck_frame(args.dir)
     if frame.empty:
         raise SystemExit(
-            f"no Pittsburgh January job with a log in {args.dir}; run "
+            f"no Pittsburgh January job in {args.dir}; run "
             "`clue-gym leaderboard --suite sim2real --only period=jan` first"
         )
     with pd.option_context("display.width", 200, "display.max_columns", 30):
