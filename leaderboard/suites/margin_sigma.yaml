@@ -12,6 +12,10 @@
 # the clue settings whose mean energy is at most 0.95x the schedule's (`python -m
 # leaderboard.tuning --dir leaderboard/results/margin_sigma`). Run with
 #   clue-gym leaderboard --suite leaderboard/suites/margin_sigma.yaml --jobs 2
+# (30 jobs in 433 s, 2 workers, at revision 67c1719, 2026-12-18; predicted 9 min). The rule
+# kept κ = 0: κ = 1 and 2 cut the violations to 3.0 and 2.1 % (from 4.1) but at 0.959 and
+# 0.975 of the schedule's energy, over the 0.95 cap, and with a lower reward (-51.6, -52.5
+# against -50.8).
 name: margin_sigma
 description: >
   The planning band's σ-scaled tightening on the tuning set: online CLUE, February and August
