@@ -149,7 +149,9 @@ class PlannerFields:
     """κ: the planning band is also narrowed by κ times the model's predicted σ of each step's
     temperature, on each side (a chance constraint, :mod:`agents.planning.reward`): the
     tightening grows where the model is unsure, as at the hour occupancy starts. 0 keeps the
-    fixed margin alone."""
+    fixed margin alone. Tried with CLUE on the tuning set (``leaderboard/suites/
+    margin_sigma.yaml``, the tuning rule): κ = 0 / 1 / 2 gave 4.1 / 3.0 / 2.1 % occupied
+    violations at 0.944 / 0.959 / 0.975 of the schedule's energy; the rule kept 0."""
     band_sample: bool = True
     """Replace the first of the K samples with the nominal plan held inside the planning band
     on forecast-occupied steps (the module docstring, "The band sample"). Shared by every
