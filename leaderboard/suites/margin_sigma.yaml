@@ -2,9 +2,9 @@
 # model's predicted σ (`margin_sigmas`, agents/planning/reward.py), on top of the fixed 0.1 °C
 # margin. The idea came from a diagnosis of Pittsburgh's July at η 0.02 (a reported month,
 # read, not tuned on): CLUE's occupied violations are cold ones at 08:00 (18.8 % of that hour's
-# occupied zone-steps) and 20:00 (14.5 %), where the plan leaves the heating off and predicts
-# the zone to warm to 23.1 °C, 0.1 above the band's edge, with σ 0.1-0.2 °C, and it ends at
-# 22.7-22.9. On the tuning set only: the weeks of tuning.yaml (Mon Feb 4 - Fri Feb 8 and Mon
+# occupied zone-steps) and 20:00 (14.5 %); its per-step log shows the plan at 08:00 leaving
+# the heating off and predicting the zone to warm just past the band's edge on its own, and
+# the zone ending a few tenths short. On the tuning set only: the weeks of tuning.yaml (Mon Feb 4 - Fri Feb 8 and Mon
 # Aug 5 - Fri Aug 9 of Pittsburgh, Tucson and New York, 7 days of history before each), seed
 # 0, online CLUE at its current settings (e* 1.0, banded fallback, margin 0.1, band sample,
 # η 0.02); κ = 0 (the current point) runs again at this revision beside 1 and 2. The rule,
