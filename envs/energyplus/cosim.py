@@ -28,7 +28,6 @@ The schedule of a step equals the batch runner's replay of the same setpoints to
 
 from __future__ import annotations
 
-import contextlib
 import json
 import queue
 import shutil
@@ -113,6 +112,69 @@ class StepOutput:
     System Sensible Heating Rate`` less its cooling rate)."""
 
 
+_NAN = float("nan")
+
+
+@dataclass(frozen=True)
+class _Handles:
+    """EnergyPlus's handles of what a step reads and sets, by zone in ``ZONE_NAMES`` order; a
+    meter's handle is negative where the building lacks it (its reading is then NaN)."""
+
+    temperature: tuple[int, ...]
+    heating: tuple[int, ...]
+    """The thermostats' heating setpoint actuators."""
+    cooling: tuple[int, ...]
+    meters: tuple[int, ...]
+    """``Electricity:HVAC``, the :data:`PART_METERS`, then each zone terminal's reheat meter."""
+    zone_heating: tuple[int, ...]
+    zone_cooling: tuple[int, ...]
+
+    def missing(self) -> list[str]:
+        """What the co-simulation cannot run without (the optional meters left out)."""
+        required = {
+            "temperature": self.temperature,
+            "heating setpoint": self.heating,
+            "cooling setpoint": self.cooling,
+            "Electricity:HVAC": self.meters[:1],
+        }
+        return [
+            f"{what} of {ZONE_NAMES[i]}" if len(handles) > 1 else what
+            for what, handles in required.items()
+            for i, handle in enumerate(handles)
+            if handle < 0
+        ]
+
+
+class _Slot:
+    """A one-item hand-over between EnergyPlus's thread and the caller's: a bounded buffer of
+    one, two locks as its semaphores. ``queue.Queue(1)`` did the same through a condition
+    variable, at twice the cost per step (two hand-overs a step, ~35,000 steps a year)."""
+
+    def __init__(self) -> None:
+        self._item: Any = None
+        self._filled = threading.Lock()
+        self._filled.acquire()  # empty: a get waits
+        self._space = threading.Lock()  # free: a put goes through
+
+    def put(self, item: Any, timeout: float) -> bool:
+        """Leave ``item`` once the slot is empty, waiting up to ``timeout`` s (0: no wait);
+        False if it stayed full."""
+        free = self._space.acquire(timeout=timeout) if timeout > 0 else self._space.acquire(False)
+        if not free:
+            return False
+        self._item = item
+        self._filled.release()
+        return True
+
+    def get(self, timeout: float) -> Any:
+        """Take the item, waiting up to ``timeout`` s; ``queue.Empty`` if none came."""
+        if not self._filled.acquire(timeout=timeout):
+            raise queue.Empty
+        item, self._item = self._item, None
+        self._space.release()
+        return item
+
+
 def _reheat_meter(zone: str) -> str:
     return f"clue_gym reheat {zone}"
 
@@ -159,12 +221,15 @@ class CoSimulation:
         self.start_step, self.n_steps = start_step, n_steps
         self._api = EnergyPlusAPI()
         self._folder = Path(tempfile.mkdtemp(prefix="clue_gym_cosim_"))
-        self._actions: queue.Queue[tuple[np.ndarray, np.ndarray] | None] = queue.Queue(1)
-        self._outputs: queue.Queue[StepOutput | BaseException | None] = queue.Queue(1)
+        self._actions = _Slot()  # the next step's setpoints, or None: stop waiting
+        self._outputs = _Slot()  # a StepOutput, an error, or None: the run ended
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._state: Any = None
-        self._handles: dict[str, Any] = {}
+        self._handles: _Handles | None = None  # set once EnergyPlus's data are ready
+        self._get_variable: Any = None  # EnergyPlus's C functions, bound in _ready
+        self._get_meter: Any = None
+        self._set_actuator: Any = None
         self._started = False  # the first controlled step has begun
         self._seen = 0  # zone timesteps of the run period so far (EnergyPlus's warm-up excluded)
         self._next = 0  # controlled steps done
@@ -211,7 +276,8 @@ class CoSimulation:
             raise RuntimeError(f"the run did its {self.n_steps} steps; make a new one")
         heat = np.asarray(heating, dtype=float).reshape(N_ZONES)
         cool = np.asarray(cooling, dtype=float).reshape(N_ZONES)
-        self._actions.put((heat, cool), timeout=WAIT_S)
+        if not self._actions.put((heat, cool), timeout=WAIT_S):
+            raise EnergyPlusError(f"EnergyPlus did not take step {self._next}'s setpoints")
         output = self._wait()
         self._next += 1
         return output
@@ -222,8 +288,7 @@ class CoSimulation:
         thread = self._thread
         if thread is not None and thread.is_alive():
             self._api.runtime.stop_simulation(self._state)
-            with contextlib.suppress(queue.Full):
-                self._actions.put_nowait(None)  # wake a callback waiting for a decision
+            self._actions.put(None, timeout=0)  # wake a callback waiting for a decision
             thread.join(timeout=WAIT_S)
         if self._state is not None and (thread is None or not thread.is_alive()):
             self._api.state_manager.delete_state(self._state)
@@ -268,41 +333,47 @@ class CoSimulation:
 
     def _offer(self, item: StepOutput | BaseException | None) -> None:
         while not self._stop.is_set():
-            try:
-                self._outputs.put(item, timeout=0.5)
+            if self._outputs.put(item, timeout=0.5):
                 return
-            except queue.Full:
-                continue
 
     def _ready(self, state: Any) -> bool:
         """The handles are set (once EnergyPlus's data are ready): False before that."""
-        if self._handles:  # set once, when EnergyPlus's data became ready
+        if self._handles is not None:
             return True
         exchange = self._api.exchange
         if not exchange.api_data_fully_ready(state):
             return False
-        if not self._handles:
-            for i, zone in enumerate(ZONE_NAMES):
-                self._handles[f"t{i}"] = exchange.get_variable_handle(
-                    state, "Zone Mean Air Temperature", zone
-                )
-                for kind in ("Heating", "Cooling"):
-                    self._handles[f"{kind[0].lower()}{i}"] = exchange.get_actuator_handle(
-                        state, "Zone Temperature Control", f"{kind} Setpoint", zone
-                    )
-            self._handles["meter"] = exchange.get_meter_handle(state, "Electricity:HVAC")
-            missing = [k for k, v in self._handles.items() if v < 0]
-            for key, meter in PART_METERS.items():  # optional: NaN where a meter is absent
-                self._handles[key] = exchange.get_meter_handle(state, meter)
-            for i, zone in enumerate(ZONE_NAMES):
-                self._handles[f"reheat{i}"] = exchange.get_meter_handle(state, _reheat_meter(zone))
-                for j, variable in enumerate(ZONE_VARIABLES[1:]):
-                    self._handles[f"q{j}{i}"] = exchange.get_variable_handle(state, variable, zone)
-            if missing:
-                raise EnergyPlusError(
-                    f"EnergyPlus has no handle for {missing} in {self.building.name}; the "
-                    f"co-simulation needs the five-zone building's zones and thermostats"
-                )
+        variable, actuator = exchange.get_variable_handle, exchange.get_actuator_handle
+        handles = _Handles(
+            temperature=tuple(variable(state, ZONE_VARIABLES[0], z) for z in ZONE_NAMES),
+            heating=tuple(
+                actuator(state, "Zone Temperature Control", "Heating Setpoint", z)
+                for z in ZONE_NAMES
+            ),
+            cooling=tuple(
+                actuator(state, "Zone Temperature Control", "Cooling Setpoint", z)
+                for z in ZONE_NAMES
+            ),
+            meters=tuple(
+                exchange.get_meter_handle(state, meter)
+                for meter in ("Electricity:HVAC", *PART_METERS.values())
+                + tuple(_reheat_meter(z) for z in ZONE_NAMES)
+            ),
+            zone_heating=tuple(variable(state, ZONE_VARIABLES[1], z) for z in ZONE_NAMES),
+            zone_cooling=tuple(variable(state, ZONE_VARIABLES[2], z) for z in ZONE_NAMES),
+        )
+        missing = handles.missing()
+        if missing:
+            raise EnergyPlusError(
+                f"EnergyPlus has no handle for {missing} in {self.building.name}; the "
+                f"co-simulation needs the five-zone building's zones and thermostats"
+            )
+        # EnergyPlus's C functions themselves: ``DataExchange``'s wrappers only type-check
+        # their arguments, and at ~40 calls a step they took a third of the callbacks' time
+        c_api = exchange.api
+        self._get_variable, self._get_meter = c_api.getVariableValue, c_api.getMeterValue
+        self._set_actuator = c_api.setActuatorValue
+        self._handles = handles
         return True
 
     def _begin(self, state: Any) -> None:
@@ -337,10 +408,12 @@ class CoSimulation:
             self._actuate(state, *action)
 
     def _actuate(self, state: Any, heating: np.ndarray, cooling: np.ndarray) -> None:
-        exchange = self._api.exchange
-        for i in range(N_ZONES):
-            exchange.set_actuator_value(state, self._handles[f"h{i}"], float(heating[i]))
-            exchange.set_actuator_value(state, self._handles[f"c{i}"], float(cooling[i]))
+        handles, set_actuator = self._handles, self._set_actuator
+        assert handles is not None  # _ready said so
+        for handle, value in zip(handles.heating, heating.tolist(), strict=True):
+            set_actuator(state, handle, value)
+        for handle, value in zip(handles.cooling, cooling.tolist(), strict=True):
+            set_actuator(state, handle, value)
 
     def _end(self, state: Any) -> None:
         if not self._ready(state) or self._api.exchange.warmup_flag(state):
@@ -349,37 +422,30 @@ class CoSimulation:
         self._seen += 1
         if not controlled:
             return
+        handles, get_variable, get_meter = self._handles, self._get_variable, self._get_meter
+        assert handles is not None  # _ready said so
+        kwh = [get_meter(state, h) / J_PER_KWH if h >= 0 else _NAN for h in handles.meters]
+        heat = [
+            get_variable(state, h) - get_variable(state, c) if h >= 0 and c >= 0 else _NAN
+            for h, c in zip(handles.zone_heating, handles.zone_cooling, strict=True)
+        ]
         self._offer(
             StepOutput(
                 step,
                 self._zone_temperatures(state),
-                self._meter_kwh(state, "meter"),
-                heating_energy_kwh=self._meter_kwh(state, "heating"),
-                cooling_energy_kwh=self._meter_kwh(state, "cooling"),
-                fan_energy_kwh=self._meter_kwh(state, "fans"),
-                reheat_energy_kwh=np.array(
-                    [self._meter_kwh(state, f"reheat{i}") for i in range(N_ZONES)]
-                ),
-                zone_hvac_heat_w=np.array([self._zone_hvac_heat(state, i) for i in range(N_ZONES)]),
+                kwh[0],
+                heating_energy_kwh=kwh[1],
+                cooling_energy_kwh=kwh[2],
+                fan_energy_kwh=kwh[3],
+                reheat_energy_kwh=np.array(kwh[4:]),
+                zone_hvac_heat_w=np.array(heat),
             )
         )
 
-    def _zone_hvac_heat(self, state: Any, zone: int) -> float:
-        heating, cooling = self._handles[f"q0{zone}"], self._handles[f"q1{zone}"]
-        if heating < 0 or cooling < 0:
-            return float("nan")
-        get = self._api.exchange.get_variable_value
-        return float(get(state, heating) - get(state, cooling))
-
     def _zone_temperatures(self, state: Any) -> np.ndarray:
-        get, handles = self._api.exchange.get_variable_value, self._handles
-        return np.array([get(state, handles[f"t{i}"]) for i in range(N_ZONES)])
-
-    def _meter_kwh(self, state: Any, key: str) -> float:
-        handle = self._handles[key]
-        if handle < 0:
-            return float("nan")
-        return float(self._api.exchange.get_meter_value(state, handle)) / J_PER_KWH
+        get_variable, handles = self._get_variable, self._handles
+        assert handles is not None  # _ready said so
+        return np.array([get_variable(state, h) for h in handles.temperature])
 
     def _wait(self, waiting_for: str | None = None) -> StepOutput:
         thread = self._thread

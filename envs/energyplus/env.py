@@ -64,7 +64,6 @@ hand when that changes, as ``KERNEL_VERSION`` for the RC world."""
 _W_PER_KWH_STEP = 3.6e6 / (STEP_HOURS * 3600.0)
 """Mean power (W) of one kWh over a step."""
 # Record offsets, looked up once (the step's record is written on every step).
-_ZONE_POWER = RECORD.offset("zone_power")
 _TEMP, _HSP, _CSP = RECORD.span("temp"), RECORD.span("hsp"), RECORD.span("csp")
 _CONFLICTS, _ENERGY, _POWER = (RECORD.offset(f) for f in ("conflicts", "energy", "power"))
 _HEAT, _AHU_HEAT, _COOL, _FAN = (RECORD.offset(f) for f in ("heat", "ahu_heat", "cool", "fan"))
@@ -211,9 +210,9 @@ class EnergyPlusFiveZoneEnv(FiveZoneEnv):
         rec[_COOL] = out.cooling_energy_kwh * _W_PER_KWH_STEP
         rec[_FAN] = out.fan_energy_kwh * _W_PER_KWH_STEP
         shared = total - reheat_total  # all but the terminals' reheat, as the RC plant's
-        for z in range(N_ZONES):
-            rec[_ZONE_POWER + z] = kernel.zone_power(reheat[z], self._area[z], shared)
-        rec[_ZONE_ENERGY] = rec[_ZONE_POWERS] / _W_PER_KWH_STEP
+        zone_power = kernel.zone_power(reheat, self._area, shared)
+        rec[_ZONE_POWERS] = zone_power
+        rec[_ZONE_ENERGY] = zone_power / _W_PER_KWH_STEP
         rec[_Q_HVAC] = out.zone_hvac_heat_w
 
     def building_model(self) -> Any:

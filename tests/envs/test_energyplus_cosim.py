@@ -88,3 +88,26 @@ def test_a_broken_building_is_a_clear_error_not_a_hang(tmp_path: Path) -> None:
 def test_bad_periods_are_refused_before_energyplus_starts(start, steps, match) -> None:
     with pytest.raises(ValueError, match=match):
         CoSimulation(find_epw("Pittsburgh"), start_step=start, n_steps=steps)
+
+
+def test_the_hand_over_slot_holds_one_item_in_order_and_times_out() -> None:
+    """EnergyPlus's thread and the caller's pass each step through a one-item slot: a put on
+    a full slot waits (and says so when it times out), a get on an empty one times out, and
+    items arrive in the order they were put, across threads."""
+    import queue
+
+    from envs.energyplus.cosim import _Slot
+
+    slot = _Slot()
+    with pytest.raises(queue.Empty):
+        slot.get(timeout=0.01)
+    assert slot.put("a", timeout=0)
+    assert not slot.put("b", timeout=0)  # full: refused, not overwritten
+    assert not slot.put("b", timeout=0.01)
+    assert slot.get(timeout=0.01) == "a"
+    received: list[int] = []
+    consumer = threading.Thread(target=lambda: received.extend(slot.get(1.0) for _ in range(500)))
+    consumer.start()
+    assert all(slot.put(i, timeout=1.0) for i in range(500))
+    consumer.join(timeout=5.0)
+    assert received == list(range(500))
