@@ -3,8 +3,11 @@
 A simulated year of ``CLUE-5Zone-<City>-EnergyPlus-v0`` step by step through
 ``gymnasium.make`` (default wrappers) under the building's own schedule (the rule-based
 controller, clipped to the action space's [15, 30] °C, as the RC env's ``DefaultSchedule``
-sends it): prints the reset (EnergyPlus's start and warm-up), the steps and their sum, and
-the same year of the RC env for comparison. Needs the ``energyplus`` extra.
+sends it): prints the reset (EnergyPlus's start and warm-up), the steps and their sum; then
+where the time goes: the same year through :class:`~envs.energyplus.cosim.CoSimulation`
+alone (no env, no wrappers), EnergyPlus's batch replay of the same setpoints (no step-by-step
+hand-over at all: EnergyPlus's own cost, plus its CSV output), and the RC env. Needs the
+``energyplus`` extra.
 """
 
 from __future__ import annotations
@@ -37,18 +40,54 @@ def bench_year(env_id: str, days: int) -> tuple[float, float, int]:
     return reset, steps, n
 
 
+def bench_cosimulation(city: str, days: int) -> tuple[float, float]:
+    """(start s, steps s) of ``days`` days through the co-simulation alone."""
+    from envs.energyplus.cosim import CoSimulation
+    from envs.weather import city_epw
+
+    schedule = SetpointSchedule.building_default()
+    t0 = time.perf_counter()
+    with CoSimulation(city_epw(city), start_step=0, n_steps=days * STEPS_PER_DAY) as sim:
+        sim.start()
+        start = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        for i in range(days * STEPS_PER_DAY):
+            sim.step(schedule.heating[i], schedule.cooling[i])
+        return start, time.perf_counter() - t0
+
+
+def bench_batch(city: str) -> float:
+    """Seconds of EnergyPlus's batch replay of the same setpoints (always a whole year)."""
+    from envs.energyplus.runner import find_epw, run_energyplus
+
+    schedule = SetpointSchedule.building_default()
+    t0 = time.perf_counter()
+    run_energyplus(find_epw(city), schedule)
+    return time.perf_counter() - t0
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--city", default="Pittsburgh", help="Pittsburgh, Tucson or NewYork")
     p.add_argument("--days", type=int, default=365, help="days from Jan 1 (default a year)")
     args = p.parse_args(argv)
     print(f"clue-gym envs.energyplus.bench on {os.cpu_count()} CPUs, {args.days} days from Jan 1")
-    for env_id in (f"CLUE-5Zone-{args.city}-EnergyPlus-v0", f"CLUE-5Zone-{args.city}-v0"):
-        reset, steps, n = bench_year(env_id, args.days)
-        print(
-            f"{env_id}: reset {reset:.2f} s, {n:,} steps {steps:.2f} s ({n / steps:,.0f} "
-            f"steps/s), {reset + steps:.2f} s in all"
-        )
+    # the process's one-time imports and loading of compiled kernels (~1.3 s), kept out of
+    # every figure below
+    gym.make(f"CLUE-5Zone-{args.city}-v0", period=("01-01", 1)).close()
+    env_id = f"CLUE-5Zone-{args.city}-EnergyPlus-v0"
+    reset, steps, n = bench_year(env_id, args.days)
+    print(
+        f"{env_id}: reset {reset:.2f} s, {n:,} steps {steps:.2f} s ({n / steps:,.0f} "
+        f"steps/s), {reset + steps:.2f} s in all"
+    )
+    start, steps = bench_cosimulation(args.city, args.days)
+    print(f"  of it, the co-simulation alone: start {start:.2f} s, steps {steps:.2f} s")
+    batch = bench_batch(args.city)
+    print(f"  EnergyPlus's batch replay of the same setpoints, a whole year: {batch:.2f} s")
+    rc_id = f"CLUE-5Zone-{args.city}-v0"
+    reset, steps, n = bench_year(rc_id, args.days)
+    print(f"{rc_id}: reset {reset:.2f} s, {n:,} steps {steps:.2f} s, {reset + steps:.2f} s in all")
 
 
 if __name__ == "__main__":

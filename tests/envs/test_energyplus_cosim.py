@@ -3,7 +3,6 @@ nothing left behind."""
 
 from __future__ import annotations
 
-import threading
 from pathlib import Path
 
 import numpy as np
@@ -67,10 +66,10 @@ def test_a_later_period_starts_after_the_year_s_earlier_steps_ran_on_the_schedul
 def test_closing_mid_run_stops_energyplus_and_leaves_nothing(tmp_path: Path) -> None:
     sim = CoSimulation(find_epw("Tucson"), start_step=0, n_steps=10 * 96)
     sim.step(np.full(5, 20.0), np.full(5, 24.0))
-    folder, thread = sim._folder, sim._thread
-    assert folder.is_dir() and isinstance(thread, threading.Thread)
+    folder, run = sim._folder, sim._run_greenlet
+    assert folder.is_dir() and not run.dead  # EnergyPlus suspended between steps
     sim.close()
-    assert not thread.is_alive() and not folder.exists()
+    assert run.dead and not folder.exists() and sim._state is None
 
 
 def test_a_broken_building_is_a_clear_error_not_a_hang(tmp_path: Path) -> None:
@@ -90,24 +89,33 @@ def test_bad_periods_are_refused_before_energyplus_starts(start, steps, match) -
         CoSimulation(find_epw("Pittsburgh"), start_step=start, n_steps=steps)
 
 
-def test_the_hand_over_slot_holds_one_item_in_order_and_times_out() -> None:
-    """EnergyPlus's thread and the caller's pass each step through a one-item slot: a put on
-    a full slot waits (and says so when it times out), a get on an empty one times out, and
-    items arrive in the order they were put, across threads."""
-    import queue
+def test_two_runs_interleaved_in_one_thread_equal_each_run_alone(schedule) -> None:
+    """Each run is a greenlet of the caller's thread, so envs stepped in turn in one process
+    (gymnasium's SyncVectorEnv) share that thread: neither may see the other's state."""
+    steps = 96
+    heat, cool = schedule.heating[:steps], schedule.cooling[:steps]
+    with CoSimulation(find_epw("Pittsburgh"), start_step=0, n_steps=steps) as alone:
+        reference = np.array([alone.step(heat[k], cool[k]).zone_temperature for k in range(steps)])
+    with (
+        CoSimulation(find_epw("Pittsburgh"), start_step=0, n_steps=steps) as a,
+        CoSimulation(find_epw("Tucson"), start_step=0, n_steps=steps) as b,
+    ):
+        both = []
+        for k in range(steps):
+            both.append(a.step(heat[k], cool[k]).zone_temperature)
+            b.step(np.full(5, 15.0), np.full(5, 30.0))
+    np.testing.assert_array_equal(np.array(both), reference)
 
-    from envs.energyplus.cosim import _Slot
 
-    slot = _Slot()
-    with pytest.raises(queue.Empty):
-        slot.get(timeout=0.01)
-    assert slot.put("a", timeout=0)
-    assert not slot.put("b", timeout=0)  # full: refused, not overwritten
-    assert not slot.put("b", timeout=0.01)
-    assert slot.get(timeout=0.01) == "a"
-    received: list[int] = []
-    consumer = threading.Thread(target=lambda: received.extend(slot.get(1.0) for _ in range(500)))
-    consumer.start()
-    assert all(slot.put(i, timeout=1.0) for i in range(500))
-    consumer.join(timeout=5.0)
-    assert received == list(range(500))
+def test_an_error_inside_a_step_is_raised_and_stops_the_run(monkeypatch) -> None:
+    """A callback's exception would only be printed by ctypes: it must reach the caller,
+    stop EnergyPlus and leave nothing behind."""
+
+    def broken(self, state, heating, cooling):
+        raise KeyError("a broken actuator")
+
+    sim = CoSimulation(find_epw("Pittsburgh"), start_step=96, n_steps=4)
+    monkeypatch.setattr(CoSimulation, "_actuate", broken)
+    with pytest.raises(EnergyPlusError, match="a broken actuator"):
+        sim.step(np.full(5, 20.0), np.full(5, 24.0))
+    assert sim._run_greenlet.dead and not sim._folder.exists()

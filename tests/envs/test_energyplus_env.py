@@ -117,14 +117,14 @@ def test_reset_restarts_at_the_period_and_close_leaves_nothing(actions) -> None:
     for a in actions[:10]:
         env.step(a)
     cosim = env.unwrapped._cosim
-    folder, thread = cosim._folder, cosim._thread
+    folder, run = cosim._folder, cosim._run_greenlet
     again, _ = env.reset(seed=0)  # the old run is stopped and removed
     np.testing.assert_array_equal(first, again)
-    assert not thread.is_alive() and not folder.exists()
+    assert run.dead and not folder.exists()
     cosim = env.unwrapped._cosim
     env.step(actions[0])
     env.close()  # mid-episode
-    assert not cosim._thread.is_alive() and not cosim._folder.exists()
+    assert cosim._run_greenlet.dead and not cosim._folder.exists()
     with pytest.raises(NotImplementedError, match="no model of itself"):
         env.unwrapped.building_model()
 
