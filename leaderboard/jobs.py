@@ -179,13 +179,14 @@ def settings_mismatch(record: dict[str, Any], job: Job) -> str | None:
     wanted = _config_dict(config_now)
     defaults = _config_dict(type(config_now)())
     fixed = getattr(type(config_now), "FIXED", ())
+    inert = getattr(type(config_now), "INERT", ())
     for name, value in wanted.items():
         if name == "seed":
             continue  # the seed is part of the key
         if job.kind != "episode" and name in _PLANNER_ONLY:
             continue  # a fit (Table 3's) never plans: the planner's fields cannot change it
-        if name in fixed:
-            continue  # what defines the agent (clue-static's online=False): not a setting
+        if name in fixed or name in inert:
+            continue  # what defines the agent (clue-static's online=False), or what it never reads
         if name in config:
             if json.dumps(config[name], sort_keys=True) != json.dumps(value, sort_keys=True):
                 return f"{name}={config[name]!r}, not {value!r}"

@@ -23,9 +23,13 @@ ROOT = Path(__file__).resolve().parents[1]
 PAPER_CSV = ROOT / "leaderboard" / "results" / "paper" / "leaderboard.csv"
 README = ROOT / "README.md"
 
+#: Online CLUE's rows: the D_B bound's default went from 14 to 28 days (tuning round 6) and
+#: CLUE has not rerun at 28 yet, so its 14-day rows, named so.
+ONLINE_CLUE = "clue (D_B 14 d)"
+
 #: (column title, suite label) of the headline table, in order.
 HEADLINE_AGENTS = (
-    ("CLUE (7 d, online)", "clue"),
+    ("CLUE (7 d, online, D_B 14 d)", ONLINE_CLUE),
     ("CLUE static (7 d)", "clue-static"),
     ("CLUE w/o CB (7 d)", "clue-no-cb"),
     # DE-MBRL and the oracle have not rerun at η 0.02 yet: their η 0.05 rows, named so
@@ -81,7 +85,7 @@ def headline_table(frame: pd.DataFrame) -> str:
 
 #: (column title, suite label) of CLUE's table, in order.
 CLUE_AGENTS = (
-    ("CLUE (online)", "clue"),
+    ("CLUE (online, D_B 14 d)", ONLINE_CLUE),
     ("CLUE static", "clue-static"),
     ("CLUE w/o CB", "clue-no-cb"),
     ("CLUE, η 0.05", "clue (η 0.05)"),
@@ -119,7 +123,7 @@ def clue_table(frame: pd.DataFrame) -> str:
         "|---|---|---|" + "---|" * len(CLUE_AGENTS) + "---|---|",
     ]
     for city, month, world, by in _rows(frame):
-        clue = by.get("clue")
+        clue = by.get(ONLINE_CLUE)
         seeds = "–" if clue is None else str(int(clue["n_seeds"]))
         ratio = "–" if clue is None else _spread(clue, "energy_ratio_vs_default", 1, 3)
         cells = [_clue_cell(by.get(label)) for _, label in CLUE_AGENTS]

@@ -96,8 +96,9 @@ class CLUEConfig(HistoryFields, PlannerFields):
     online: bool = True
     """Add each executed transition to the data D_B (False: the model fitted on the history
     stays fixed, "clue-static")."""
-    max_points: int = 14 * STEPS_PER_DAY
-    """The bound on D_B per zone (14 days of 15-minute steps, 1,344 points); see
+    max_points: int = 28 * STEPS_PER_DAY
+    """The bound on D_B per zone (28 days of 15-minute steps, 2,688 points; chosen on the
+    tuning set, ``leaderboard/suites/online_data.yaml``, over 7 and 14); see
     :func:`agents.clue.online.bounded_indices`."""
     refit_every: int = STEPS_PER_DAY
     """Online steps between re-fine-tunes of the kernel (and re-translations of ε): a day."""
@@ -163,6 +164,14 @@ class CLUEStaticConfig(CLUEConfig):
     """Fixed at False: the model fitted on the history stays as it is."""
     FIXED: ClassVar[tuple[str, ...]] = ("online",)
     """Fields the agent is defined by: not settable, and not a setting a result differs in."""
+    INERT: ClassVar[tuple[str, ...]] = (
+        "max_points",
+        "refit_every",
+        "refit_iterations",
+        "keep_informative",
+    )
+    """Fields of online learning, which this agent never reads: a result does not differ in
+    them, so a change of their defaults leaves its records current."""
 
     def __post_init__(self) -> None:
         super().__post_init__()

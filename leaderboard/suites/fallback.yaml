@@ -27,11 +27,14 @@ defaults:
   periods: ["02-04:5", "08-05:5"]
   seeds: [0]
 entries:
+  # Every clue entry states max_points 1344, D_B's bound when it ran (14 days; 28 since
+  # tuning round 6, online_data.yaml), so that its records stay its results; in a week's episode
+  # after 7 days of history D_B never reaches either bound.
   - agent: clue
-    options: {e_star: 1.0, comfort_margin: 0.25, band_sample: false, temperature: 0.05}
+    options: {e_star: 1.0, comfort_margin: 0.25, band_sample: false, temperature: 0.05, max_points: 1344}
     sweep: {fallback: [schedule, banded]}
   - agent: clue
     label: clue banded
-    options: {e_star: 1.0, fallback: banded, band_sample: false, temperature: 0.05}
+    options: {e_star: 1.0, fallback: banded, band_sample: false, temperature: 0.05, max_points: 1344}
     sweep: {comfort_margin: [0.1, 0.0]}
   - agent: default-schedule

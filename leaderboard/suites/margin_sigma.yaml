@@ -25,8 +25,11 @@ defaults:
   periods: ["02-04:5", "08-05:5"]
   seeds: [0]
 entries:
+  # Every clue entry states max_points 1344, D_B's bound when it ran (14 days; 28 since
+  # tuning round 6, online_data.yaml), so that its records stay its results; in a week's episode
+  # after 7 days of history D_B never reaches either bound.
   - agent: clue
-    options: {e_star: 1.0, fallback: banded, comfort_margin: 0.1, band_sample: true, temperature: 0.02}
+    options: {e_star: 1.0, fallback: banded, comfort_margin: 0.1, band_sample: true, temperature: 0.02, max_points: 1344}
     sweep: {margin_sigmas: [0.0, 1.0, 2.0]}
   - agent: default-schedule
   - agent: banded-schedule

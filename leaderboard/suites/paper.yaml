@@ -40,7 +40,7 @@ entries:
   # `python -m leaderboard.relabel` when the defaults changed).
   - agent: clue
     label: clue (schedule fallback)
-    options: {fallback: schedule, comfort_margin: 0.25, band_sample: false, temperature: 0.05}
+    options: {fallback: schedule, comfort_margin: 0.25, band_sample: false, temperature: 0.05, max_points: 1344}
     seeds: [0, 1, 2]
   - agent: clue-static
     label: clue-static (schedule fallback)
@@ -65,7 +65,7 @@ entries:
   # `python -m leaderboard.relabel` when the default changed).
   - agent: clue
     label: clue (no band sample)
-    options: {band_sample: false, temperature: 0.05}
+    options: {band_sample: false, temperature: 0.05, max_points: 1344}
     seeds: [0, 1, 2]
   - agent: clue-static
     label: clue-static (no band sample)
@@ -86,7 +86,7 @@ entries:
   # at 0.05, which they now state.
   - agent: clue
     label: clue (η 0.05)
-    options: {temperature: 0.05}
+    options: {temperature: 0.05, max_points: 1344}
     seeds: [0, 1, 2]
   - agent: clue-static
     label: clue-static (η 0.05)
@@ -100,6 +100,14 @@ entries:
     label: oracle-mpc (upper bound, η 0.05)
     options: {temperature: 0.05}
     seeds: [0]
+  # Online CLUE before its D_B bound was chosen (14 to 28 days, issue #15; tuning round 6,
+  # leaderboard/suites/online_data.yaml): seeds 0-2 at η 0.02 with the band sample (moved here
+  # by `python -m leaderboard.relabel` when the default changed). The three clue entries above
+  # also ran at 14 days (1,344 points), which they now state.
+  - agent: clue
+    label: clue (D_B 14 d)
+    options: {max_points: 1344}
+    seeds: [0, 1, 2]
   - agent: de-mbrl
     label: de-mbrl-7d
     options: {days: 7}

@@ -28,10 +28,15 @@ entries:
     options: {days: 7, history_world: rc}
     cities: [CLUE-5Zone-Pittsburgh-EnergyPlus-v0, CLUE-5Zone-Tucson-EnergyPlus-v0,
              CLUE-5Zone-NewYork-EnergyPlus-v0]
+  # Every clue entry states max_points 1344, D_B's bound when it ran (14 days; 28 since
+  # tuning round 6, online_data.yaml), so that its records stay its results; in a
+  # week's episode after 7 days of history D_B never reaches either bound (the January
+  # cross-check's month does).
   - agent: clue
+    options: {max_points: 1344}
   - agent: clue
     label: clue (RC history)
-    options: {history_world: rc}
+    options: {history_world: rc, max_points: 1344}
     cities: [CLUE-5Zone-Pittsburgh-EnergyPlus-v0, CLUE-5Zone-Tucson-EnergyPlus-v0,
              CLUE-5Zone-NewYork-EnergyPlus-v0]
   - agent: default-schedule
@@ -50,5 +55,6 @@ entries:
     cities: [Pittsburgh, CLUE-5Zone-Pittsburgh-EnergyPlus-v0]
     periods: [jan]
   - agent: clue
+    options: {max_points: 1344}
     cities: [Pittsburgh, CLUE-5Zone-Pittsburgh-EnergyPlus-v0]
     periods: [jan]

@@ -26,11 +26,14 @@ defaults:
 entries:
   # Every option pinned, so the suite keeps its meaning when the defaults change (the defaults
   # are what it chose: e* = 1.0, comfort margin 0.25).
+  # Every clue entry states max_points 1344, D_B's bound when it ran (14 days; 28 since
+  # tuning round 6, online_data.yaml), so that its records stay its results; in a week's episode
+  # after 7 days of history D_B never reaches either bound.
   - agent: clue
-    options: {comfort_margin: 0.5, fallback: schedule, band_sample: false, temperature: 0.05}
+    options: {comfort_margin: 0.5, fallback: schedule, band_sample: false, temperature: 0.05, max_points: 1344}
     sweep: {e_star: [0.5, 0.8, 1.0, 1.5]}
   - agent: clue
-    options: {e_star: 1.0, fallback: schedule, band_sample: false, temperature: 0.05}
+    options: {e_star: 1.0, fallback: schedule, band_sample: false, temperature: 0.05, max_points: 1344}
     sweep: {comfort_margin: [0.25, 0.8]}
   - agent: clue-static
     options: {e_star: 0.5, comfort_margin: 0.5, fallback: schedule, band_sample: false, temperature: 0.05}

@@ -122,6 +122,22 @@ def test_a_changed_default_makes_a_record_stale_and_a_new_field_does_not() -> No
     assert "no min_accuracy" in settings_mismatch(newer, _clue_job(min_accuracy=0.8))
 
 
+def test_clue_static_is_not_stale_for_an_online_learning_field() -> None:
+    """clue-static never learns online: a record from before D_B's bound changed still
+    matches it; online CLUE's does not."""
+    from leaderboard.jobs import settings_mismatch
+    from leaderboard.suite import Job
+
+    static = Job("episode", "clue-static", "CLUE-5Zone-Pittsburgh-v0", "01-07:1", 0, ())
+    assert (
+        settings_mismatch(_record_of(static, max_points=1344, refit_iterations=10), static) is None
+    )
+    online = _clue_job()
+    assert settings_mismatch(_record_of(online, max_points=1344), online) == (
+        "max_points=1344, not 2688"
+    )
+
+
 def test_a_fit_is_not_stale_for_a_planner_field() -> None:
     """Table 3's fit never plans: a record from before the band sample (or with another
     margin) still matches; an episode's does not."""

@@ -7,6 +7,7 @@ import pytest
 
 from leaderboard.readme_tables import (
     MARKERS,
+    ONLINE_CLUE,
     PAPER_CSV,
     README,
     clue_table,
@@ -45,7 +46,10 @@ def _row(label: str, viol: float, kwh: float, reward: float, seeds: int = 1) -> 
 
 def test_cells_from_hand_made_rows():
     frame = pd.DataFrame(
-        [_row("clue", 0.056, 1926.4, -288.2, 3), _row("default-schedule", 0.053, 2244.0, -351.0)]
+        [
+            _row(ONLINE_CLUE, 0.056, 1926.4, -288.2, 3),
+            _row("default-schedule", 0.053, 2244.0, -351.0),
+        ]
     )
     headline = headline_table(frame).splitlines()
     assert headline[2].startswith("| Tucson | Jul | 5.6 % / 1926 / -288 | – |")
