@@ -6,8 +6,9 @@ controller, clipped to the action space's [15, 30] °C, as the RC env's ``Defaul
 sends it): prints the reset (EnergyPlus's start and warm-up), the steps and their sum; then
 where the time goes: the same year through :class:`~envs.energyplus.cosim.CoSimulation`
 alone (no env, no wrappers), EnergyPlus's batch replay of the same setpoints (no step-by-step
-hand-over at all: EnergyPlus's own cost, plus its CSV output), and the RC env. Needs the
-``energyplus`` extra.
+hand-over at all: EnergyPlus's own cost, plus its CSV output), the env's own work with
+EnergyPlus's outputs of that year replayed to it (no EnergyPlus: what the env adds per step,
+measured apart), and the RC env. Needs the ``energyplus`` extra.
 """
 
 from __future__ import annotations
@@ -40,8 +41,9 @@ def bench_year(env_id: str, days: int) -> tuple[float, float, int]:
     return reset, steps, n
 
 
-def bench_cosimulation(city: str, days: int) -> tuple[float, float]:
-    """(start s, steps s) of ``days`` days through the co-simulation alone."""
+def bench_cosimulation(city: str, days: int) -> tuple[float, float, list]:
+    """(start s, steps s, the steps' outputs) of ``days`` days through the co-simulation
+    alone."""
     from envs.energyplus.cosim import CoSimulation
     from envs.weather import city_epw
 
@@ -50,10 +52,42 @@ def bench_cosimulation(city: str, days: int) -> tuple[float, float]:
     with CoSimulation(city_epw(city), start_step=0, n_steps=days * STEPS_PER_DAY) as sim:
         sim.start()
         start = time.perf_counter() - t0
+        outputs = []
         t0 = time.perf_counter()
         for i in range(days * STEPS_PER_DAY):
-            sim.step(schedule.heating[i], schedule.cooling[i])
-        return start, time.perf_counter() - t0
+            outputs.append(sim.step(schedule.heating[i], schedule.cooling[i]))
+        return start, time.perf_counter() - t0, outputs
+
+
+class _Replay:
+    """Stands in for an env's co-simulation: returns recorded outputs, runs no EnergyPlus."""
+
+    def __init__(self, outputs: list) -> None:
+        self._outputs = iter(outputs)
+
+    def step(self, heating: np.ndarray, cooling: np.ndarray):  # noqa: ANN201 - StepOutput
+        return next(self._outputs)
+
+    def close(self) -> None:
+        pass
+
+
+def bench_env_layer(env_id: str, days: int, outputs: list) -> float:
+    """Seconds of the env's own work over ``days`` days (reset excluded), its co-simulation's
+    outputs replayed from ``outputs`` instead of computed."""
+    schedule = SetpointSchedule.building_default()
+    actions = np.concatenate([schedule.heating, schedule.cooling], axis=1).astype(np.float32)
+    env = gym.make(env_id, period=("01-01", days))
+    env.reset(seed=0)
+    base = env.unwrapped
+    base._cosim.close()  # type: ignore[attr-defined]
+    base._cosim = _Replay(outputs)  # type: ignore[attr-defined]
+    t0 = time.perf_counter()
+    for i in range(days * STEPS_PER_DAY):
+        env.step(actions[i])
+    steps = time.perf_counter() - t0
+    env.close()
+    return steps
 
 
 def bench_batch(city: str) -> float:
@@ -81,8 +115,10 @@ def main(argv: list[str] | None = None) -> None:
         f"{env_id}: reset {reset:.2f} s, {n:,} steps {steps:.2f} s ({n / steps:,.0f} "
         f"steps/s), {reset + steps:.2f} s in all"
     )
-    start, steps = bench_cosimulation(args.city, args.days)
+    start, steps, outputs = bench_cosimulation(args.city, args.days)
     print(f"  of it, the co-simulation alone: start {start:.2f} s, steps {steps:.2f} s")
+    layer = bench_env_layer(env_id, args.days, outputs)
+    print(f"  the env's own work, EnergyPlus's outputs replayed (no EnergyPlus): {layer:.2f} s")
     batch = bench_batch(args.city)
     print(f"  EnergyPlus's batch replay of the same setpoints, a whole year: {batch:.2f} s")
     rc_id = f"CLUE-5Zone-{args.city}-v0"
