@@ -48,6 +48,11 @@ CERTIFY_BLOCK = 256
 """Columns of ``k L⁻ᵀ`` per product in the exact variance (:meth:`certified_variance`): a
 block of 128-512 measured the same within noise at n = 1,344 (256 chosen)."""
 DEFAULT_VARIANCE_INDUCING = 32
+EXACT_ROWS = 64
+"""Rows of the exact first step per block (:meth:`PlanningPosterior._certified_step`), so its
+kernel block (5 × 64 × n floats) stays in cache through the mean and the bound: 32-128
+measured the same within noise at n = 2,688 (64 chosen), and the whole step took 1.5-2x
+less than unblocked there, the same at n = 672."""
 
 
 def pivoted_cholesky_indices(k: torch.Tensor, rank: int, tol: float = 1e-6) -> torch.Tensor:
@@ -314,28 +319,66 @@ class PlanningPosterior:
         the others get the exact variance. So ``σ ≤ threshold`` is decided exactly, and the
         reported σ is exact wherever it exceeds the threshold and an upper bound elsewhere.
 
-        The exact variance continues the bound rather than starting over: with ``c = k L⁻ᵀ``
-        the reduction is ``Σ_j c_j²``, and since ``L⁻ᵀ`` is upper triangular, column j of c
-        reads only the first j entries of k, so the bound's product is c's first columns and
-        the rest comes in blocks of :data:`CERTIFY_BLOCK` columns, each reading only the
-        leading entries it needs: about half the dense product's work (the same sums, so
-        equal to it up to float rounding, tested).
+        Args:
+            k: the kernel rows ``(5, K, n)`` against every training point.
+            threshold: standardised σ, ``(5,)`` or ``(5, K)``.
         """
-        mc = self.n_certify
-        first = k[..., :mc] @ self.subset_chol_inv_t  # c's first mc columns (L_J⁻ᵀ = L⁻ᵀ's block)
-        bound = self.scale[:, None] - first.square().sum(-1)
+        bound = self._subset_bound(k)
+        for zi, rows in self._uncleared(bound, threshold):
+            bound[zi, rows] = self._exact_variance(zi, k[zi, rows], bound[zi, rows])
+        return bound
+
+    def _subset_bound(self, k: torch.Tensor) -> torch.Tensor:
+        """The variance ``(5, K)`` given the first ``n_certify`` points (an upper bound)."""
+        first = k[..., : self.n_certify] @ self.subset_chol_inv_t  # L_J⁻ᵀ = L⁻ᵀ's block
+        return self.scale[:, None] - first.square().sum(-1)
+
+    @staticmethod
+    def _uncleared(bound: torch.Tensor, threshold: torch.Tensor) -> list:
+        """``(zone, rows)`` for each zone with rows whose bound exceeds ``threshold²``."""
         limit = threshold if threshold.dim() == 2 else threshold[:, None]
         uncleared = bound > limit**2
-        n = self.n
-        for zi in torch.nonzero(uncleared.any(dim=-1)).squeeze(-1).tolist():
-            rows = torch.nonzero(uncleared[zi]).squeeze(-1)
-            k_rows, inv_t = k[zi, rows], self.chol_inv_t[zi]
-            variance = bound[zi, rows]
-            for a in range(mc, n, CERTIFY_BLOCK):
-                b = min(a + CERTIFY_BLOCK, n)
-                variance = variance - (k_rows[:, :b] @ inv_t[:b, a:b]).square().sum(-1)
-            bound[zi, rows] = variance
-        return bound
+        return [
+            (zi, torch.nonzero(uncleared[zi]).squeeze(-1))
+            for zi in torch.nonzero(uncleared.any(dim=-1)).squeeze(-1).tolist()
+        ]
+
+    def _exact_variance(self, zi: int, k_rows: torch.Tensor, bound: torch.Tensor) -> torch.Tensor:
+        """Zone ``zi``'s exact variance of rows ``k_rows (r, n)``, continuing their ``bound``.
+
+        With ``c = k L⁻ᵀ`` the reduction is ``Σ_j c_j²``, and since ``L⁻ᵀ`` is upper
+        triangular, column j of c reads only the first j entries of k, so the bound's product
+        is c's first columns and the rest comes in blocks of :data:`CERTIFY_BLOCK` columns,
+        each reading only the leading entries it needs: about half the dense product's work
+        (the same sums, so equal to it up to float rounding, tested)."""
+        inv_t, n, variance = self.chol_inv_t[zi], self.n, bound
+        for a in range(self.n_certify, n, CERTIFY_BLOCK):
+            b = min(a + CERTIFY_BLOCK, n)
+            variance = variance - (k_rows[:, :b] @ inv_t[:b, a:b]).square().sum(-1)
+        return variance
+
+    def _certified_step(
+        self, zx: torch.Tensor, threshold: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """The exact step's latent mean and certified variance ``(5, K)`` each, as
+        ``certified_variance`` decides it, for mapped inputs ``zx (5, K, d + 2)``.
+
+        The kernel rows against all n points are made, used and dropped in blocks of
+        :data:`EXACT_ROWS` rows, so a block stays in cache from its product through exp2, the
+        mean and the bound (at n = 2,688 the whole (5, 1000, n) kernel is 54 MB, and its
+        passes through memory took most of a decision); the few rows the bound cannot clear
+        get their kernel rows again for the exact variance."""
+        zones, rows = zx.shape[0], zx.shape[1]
+        mean, bound = zx.new_empty(zones, rows), zx.new_empty(zones, rows)
+        for a in range(0, rows, EXACT_ROWS):
+            b = min(a + EXACT_ROWS, rows)
+            k = self._kernel(zx[:, a:b], self.z_aug)
+            mean[:, a:b] = (k * self.alpha.unsqueeze(1)).sum(-1)
+            bound[:, a:b] = self._subset_bound(k)
+        for zi, picked in self._uncleared(bound, threshold):
+            k_rows = self._kernel(zx[zi : zi + 1, picked], self.z_aug[zi : zi + 1])[0]
+            bound[zi, picked] = self._exact_variance(zi, k_rows, bound[zi, picked])
+        return mean, bound
 
     @staticmethod
     def _dtc_sigma(k_uf, noise, scale):
@@ -403,20 +446,20 @@ class PlanningPosterior:
         zx = self._mapped(disturbance.to(self.dtype), state, action)
         extra: torch.Tensor | None = None
         if step < self.exact_steps:
-            k = self._kernel(zx, self.z_aug)  # (5, K, n)
-            # Matrix-vector products as multiply-and-sum: batched bmm with one column runs
-            # 3-5x slower here.
-            mean = (k * self.alpha.unsqueeze(1)).sum(-1)
             if self.first_step_noise is not None:
                 extra = self.first_step_noise(state, action)
             if self.certify is None:
+                k = self._kernel(zx, self.z_aug)  # (5, K, n)
+                # Matrix-vector products as multiply-and-sum: batched bmm with one column runs
+                # 3-5x slower here.
+                mean = (k * self.alpha.unsqueeze(1)).sum(-1)
                 var = self.scale[:, None] - _reduction(k, self.chol_t)
             elif extra is None:
-                var = self.certified_variance(k, self.certify / self.y_std)
+                mean, var = self._certified_step(zx, self.certify / self.y_std)
             else:  # σ_f² = σ² + r² > ε² ⟺ σ² > ε² − r²; rows with r ≥ ε are flagged anyway
                 room = self.certify[:, None] ** 2 - extra
                 limit = torch.where(room > 0, room.clamp_min(0.0).sqrt(), torch.inf)
-                var = self.certified_variance(k, limit / self.y_std[:, None])
+                mean, var = self._certified_step(zx, limit / self.y_std[:, None])
         else:
             k = self._kernel(zx, self.zu_aug)  # (5, K, m)
             mean = (k * self.beta.unsqueeze(1)).sum(-1)

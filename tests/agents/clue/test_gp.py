@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from agents.clue.gp import GPDynamics, KernelHyperparameters, MahalanobisRBFKernel
-from agents.clue.posterior import PlanningPosterior
+from agents.clue.posterior import EXACT_ROWS, PlanningPosterior
 from agents.features import Standardizer, zone_inputs
 
 
@@ -172,3 +172,12 @@ def test_certified_variance_decides_the_threshold_exactly(n: int) -> None:
     assert (certified >= exact - 1e-10).all()  # an upper bound where not exact
     flagged = sigma > threshold
     np.testing.assert_allclose(certified[flagged].numpy(), exact[flagged].numpy(), rtol=1e-10)
+    # predict makes the kernel rows in blocks of EXACT_ROWS (400 rows: seven, the last short);
+    # the same mean and variance as from the whole kernel at once
+    assert 400 % EXACT_ROWS and 400 > EXACT_ROWS
+    zx = post._mapped(d, state, act)
+    k = post._kernel(zx, post.z_aug)
+    limit = threshold / post.y_std
+    mean, variance = post._certified_step(zx, limit)
+    np.testing.assert_allclose(mean, (k * post.alpha.unsqueeze(1)).sum(-1), rtol=1e-12)
+    np.testing.assert_allclose(variance, post.certified_variance(k, limit), rtol=1e-12)
