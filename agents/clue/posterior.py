@@ -50,9 +50,11 @@ block of 128-512 measured the same within noise at n = 1,344 (256 chosen)."""
 DEFAULT_VARIANCE_INDUCING = 32
 EXACT_ROWS = 64
 """Rows of the exact first step per block (:meth:`PlanningPosterior._certified_step`), so its
-kernel block (5 × 64 × n floats) stays in cache through the mean and the bound: 32-128
-measured the same within noise at n = 2,688 (64 chosen), and the whole step took 1.5-2x
-less than unblocked there, the same at n = 672."""
+kernel block (5 × 64 × n floats) is reused from cache through exp2, the mean and the bound
+instead of a (5, 1000, n) kernel passing through memory (54 MB at n = 2,688). 32-128
+measured the same within noise at n = 2,688 (64 chosen). ``python -m agents.clue.bench
+--points 672 2688`` on the idle machine: decision median 79.7 against 90.6 ms unblocked at
+2,688 points, the same within noise at 672."""
 
 
 def pivoted_cholesky_indices(k: torch.Tensor, rank: int, tol: float = 1e-6) -> torch.Tensor:
@@ -365,9 +367,8 @@ class PlanningPosterior:
 
         The kernel rows against all n points are made, used and dropped in blocks of
         :data:`EXACT_ROWS` rows, so a block stays in cache from its product through exp2, the
-        mean and the bound (at n = 2,688 the whole (5, 1000, n) kernel is 54 MB, and its
-        passes through memory took most of a decision); the few rows the bound cannot clear
-        get their kernel rows again for the exact variance."""
+        mean and the bound; the few rows the bound cannot clear get their kernel rows again
+        for the exact variance."""
         zones, rows = zx.shape[0], zx.shape[1]
         mean, bound = zx.new_empty(zones, rows), zx.new_empty(zones, rows)
         for a in range(0, rows, EXACT_ROWS):
