@@ -494,9 +494,11 @@ def _run_local(
                 except Exception as error:  # the worker died: record it like a failure
                     done(_record_crash(futures[future], suite, directory, error))
         except BaseException:  # Ctrl-C or SIGTERM (_terminate_as_exit): stop the jobs too,
-            # or leaving the pool's block would wait for the running ones to finish
+            # or leaving the pool's block would wait for the running ones to finish. The
+            # workers are taken first: shutdown forgets them (its _processes becomes None).
+            processes = list((getattr(pool, "_processes", None) or {}).values())
             pool.shutdown(wait=False, cancel_futures=True)
-            for process in list(getattr(pool, "_processes", {}).values()):
+            for process in processes:
                 process.terminate()
             raise
 

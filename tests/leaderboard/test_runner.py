@@ -183,12 +183,14 @@ def _group_alive(pgid: int) -> bool:
 
 
 THREE_JOBS = TWO_JOBS + "  - agent: default-schedule\n    seeds: [1]\n"
+# a first job of a minute or more here (30 days of history to fine-tune on), then two short
+LONG_FIRST = "  - agent: clue\n    options: {days: 30}\n" + TWO_JOBS
 
 
-def _runner_with_a_worker(make_suite, tmp_path: Path, name: str):
+def _runner_with_a_worker(make_suite, tmp_path: Path, name: str, entries: str = THREE_JOBS):
     """A runner on a three-job suite, once it has claimed every job and started a worker:
     ``(suite path, results root, results folder, process)``."""
-    suite, out = make_suite(name, THREE_JOBS), tmp_path / "results"
+    suite, out = make_suite(name, entries), tmp_path / "results"
     process = _runner(suite, out)
     folder = out / name
     assert _wait_for(lambda: len(list(folder.glob(".*.lock"))) == 3, 90), "no job claimed"
@@ -203,13 +205,19 @@ def test_a_stopped_runners_workers_end_with_it_and_its_locks_are_dropped_or_reco
 ) -> None:
     """``kill -9`` on the runner alone orphans its pool's worker: the worker ends within a
     second and the next run takes the stale locks over. ``kill`` (SIGTERM, as a scheduler
-    stops a job) ends the run as Ctrl-C does: its workers stop and its locks go."""
-    suite, out, folder, process = _runner_with_a_worker(make_suite, tmp_path, stop.name.lower())
+    stops a job) ends the run as Ctrl-C does: its workers stop, the running job with them
+    (its first job runs for a minute or more: the runner must not wait for it), and its
+    locks go."""
+    entries = LONG_FIRST if stop == signal.SIGTERM else THREE_JOBS
+    suite, out, folder, process = _runner_with_a_worker(
+        make_suite, tmp_path, stop.name.lower(), entries
+    )
     os.kill(process.pid, stop)
     assert process.wait(timeout=30) != 0
     assert _wait_for(lambda: not _group_alive(process.pid), 10), "a worker outlived its runner"
     if stop == signal.SIGTERM:
         assert not list(folder.glob(".*.lock")), "the terminated runner left its locks"
+        assert not job_files(folder), "the running job finished: the runner waited for it"
         return
     assert list(folder.glob(".*.lock")), "the killed runner's locks are left behind"
     summary = run_suite(load_suite(str(suite)), out=out, jobs=1, progress=False)
