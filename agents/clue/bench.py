@@ -17,6 +17,8 @@ Prints, for Pittsburgh with 7 days of history before January (672 points per zon
   points a zone do not fit this machine's 24 GiB with the exact first step: its posterior
   keeps L⁻¹ and L⁻ᵀ in float64 and two float32 copies, 5 × n² each (12 GB at n = 10,000),
   beside the fit's own n² matrices;
+* with ``--profile``: each size's decisions again under cProfile, the planner's and the
+  posterior's functions by cumulative time (where a decision's time goes);
 * with ``--accuracy``: one-step MAE over the 30 following days for persistence, GP from
   scratch, GP-M zero-shot and fine-tuned (both losses), and change vs next-temperature targets.
 """
@@ -173,13 +175,31 @@ def online_costs() -> None:
     )
 
 
-def scaling(points: list[int], decisions: int) -> None:
+def _profiled_decisions(agent: CLUEAgent, observations: list[np.ndarray]) -> None:
+    """Where a decision's time goes: the decisions under cProfile, the planner's and the
+    posterior's functions by cumulative time (the rest is the interpreter and torch)."""
+    import cProfile
+    import io
+    import pstats
+
+    profiler = cProfile.Profile()
+    profiler.enable()
+    _decisions(agent, observations)
+    profiler.disable()
+    out = io.StringIO()
+    stats = pstats.Stats(profiler, stream=out).sort_stats("cumulative")
+    stats.print_stats(r"agents/(clue|planning)/", 14)
+    print("\n".join(line for line in out.getvalue().splitlines() if line.strip()))
+
+
+def scaling(points: list[int], decisions: int, profile: bool = False) -> None:
     """Fit, decision, online update and re-fine-tune at each history size (points per zone).
 
     The agent is fitted on ``ceil(n / 96)`` days before January (``n`` rounded up to whole
     days); decisions as in :func:`speed` (static agent, fixed-setpoint observations); the
     update appends the last 50 transitions to a posterior of the others; the re-fine-tune
-    keeps all ``n`` (``max_points`` above them)."""
+    keeps all ``n`` (``max_points`` above them). ``profile``: then the same decisions under
+    cProfile (:func:`_profiled_decisions`)."""
     import math
 
     from agents.data import collect
@@ -213,6 +233,8 @@ def scaling(points: list[int], decisions: int) -> None:
             f"update {statistics.median(update):.1f} ms a transition; re-fine-tune "
             f"({config.refit_iterations} Adam steps, ε, posterior) {refit:.1f} s"
         )
+        if profile:
+            _profiled_decisions(agent, obs)
 
 
 def accuracy() -> None:
@@ -261,6 +283,11 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--baseline-decisions", type=int, default=3)
     p.add_argument("--accuracy", action="store_true", help="also the one-step accuracy table")
     p.add_argument(
+        "--profile",
+        action="store_true",
+        help="also profile the decisions at each --points size (cProfile, cumulative time)",
+    )
+    p.add_argument(
         "--points",
         type=int,
         nargs="*",
@@ -277,7 +304,7 @@ def main(argv: list[str] | None = None) -> None:
     online_costs()
     if args.points:
         print("scaling with the history (fit, decision, online update, re-fine-tune):")
-        scaling(args.points, args.decisions)
+        scaling(args.points, args.decisions, args.profile)
     if args.accuracy:
         accuracy()
 
