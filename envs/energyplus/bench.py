@@ -24,10 +24,15 @@ from envs.energyplus.setpoints import SetpointSchedule
 from envs.rules import STEPS_PER_DAY
 
 
+def _schedule_actions() -> np.ndarray:
+    """The year's env actions ``(35040, 10)`` of the building's schedule (heating, cooling)."""
+    schedule = SetpointSchedule.building_default()
+    return np.concatenate([schedule.heating, schedule.cooling], axis=1).astype(np.float32)
+
+
 def bench_year(env_id: str, days: int) -> tuple[float, float, int]:
     """(reset s, steps s, steps) of ``days`` days from Jan 1 under the building's schedule."""
-    schedule = SetpointSchedule.building_default()
-    actions = np.concatenate([schedule.heating, schedule.cooling], axis=1).astype(np.float32)
+    actions = _schedule_actions()
     t0 = time.perf_counter()
     env = gym.make(env_id, period=("01-01", days))
     env.reset(seed=0)
@@ -75,8 +80,7 @@ class _Replay:
 def bench_env_layer(env_id: str, days: int, outputs: list) -> float:
     """Seconds of the env's own work over ``days`` days (reset excluded), its co-simulation's
     outputs replayed from ``outputs`` instead of computed."""
-    schedule = SetpointSchedule.building_default()
-    actions = np.concatenate([schedule.heating, schedule.cooling], axis=1).astype(np.float32)
+    actions = _schedule_actions()
     env = gym.make(env_id, period=("01-01", days))
     env.reset(seed=0)
     base = env.unwrapped
@@ -92,11 +96,12 @@ def bench_env_layer(env_id: str, days: int, outputs: list) -> float:
 
 def bench_batch(city: str) -> float:
     """Seconds of EnergyPlus's batch replay of the same setpoints (always a whole year)."""
-    from envs.energyplus.runner import find_epw, run_energyplus
+    from envs.energyplus.runner import run_energyplus
+    from envs.weather import city_epw
 
     schedule = SetpointSchedule.building_default()
     t0 = time.perf_counter()
-    run_energyplus(find_epw(city), schedule)
+    run_energyplus(city_epw(city), schedule)
     return time.perf_counter() - t0
 
 
