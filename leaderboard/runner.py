@@ -475,32 +475,38 @@ def _run_local(
     workers = min(jobs, len(pending))
     threads = max(1, available_cores() // workers)
     context = multiprocessing.get_context("spawn")
-    with (
-        _thread_env(threads),
-        ProcessPoolExecutor(
+    with _thread_env(threads):
+        pool = ProcessPoolExecutor(
             max_workers=workers,
             mp_context=context,
             initializer=_init_worker,
             initargs=(threads, os.getpid()),
-        ) as pool,
-    ):
-        futures = {
-            pool.submit(_execute_and_store, job, suite, str(directory)): job for job in pending
-        }
+        )
         try:
+            futures = {
+                pool.submit(_execute_and_store, job, suite, str(directory)): job for job in pending
+            }
             for future in as_completed(futures):
                 try:
                     done(future.result())
                 except Exception as error:  # the worker died: record it like a failure
                     done(_record_crash(futures[future], suite, directory, error))
-        except BaseException:  # Ctrl-C or SIGTERM (_terminate_as_exit): stop the jobs too,
-            # or leaving the pool's block would wait for the running ones to finish. The
-            # workers are taken first: shutdown forgets them (its _processes becomes None).
-            processes = list((getattr(pool, "_processes", None) or {}).values())
-            pool.shutdown(wait=False, cancel_futures=True)
-            for process in processes:
-                process.terminate()
+        except BaseException:  # Ctrl-C or SIGTERM (_terminate_as_exit), wherever it lands
+            _stop_workers(pool)
             raise
+        pool.shutdown()
+
+
+def _stop_workers(pool: ProcessPoolExecutor) -> None:
+    """End a stopped run's workers now, the running jobs with them: waiting for the pool
+    would wait for those jobs. Every worker this process started is ended, not only those
+    the pool lists: a stop that lands while the pool starts a worker leaves that worker
+    unlisted, waiting for work, and the interpreter's exit would join it for ever."""
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in multiprocessing.active_children():
+        process.terminate()
+    for process in multiprocessing.active_children():
+        process.join(timeout=5)
 
 
 def _init_worker(threads: int, runner_pid: int | None = None) -> None:

@@ -225,6 +225,51 @@ def test_a_stopped_runners_workers_end_with_it_and_its_locks_are_dropped_or_reco
     assert not list(folder.glob(".*.lock")) and len(job_files(folder)) == 3
 
 
+STOP_WHILE_A_WORKER_STARTS = """
+import multiprocessing.context, sys, time
+from leaderboard.runner import run_suite
+from leaderboard.suite import load_suite
+
+start = multiprocessing.context.SpawnProcess.start
+
+
+def start_then_stop(process):
+    start(process)
+    time.sleep(5)  # the worker is up and waits for work; the pool has not listed it yet
+    raise KeyboardInterrupt
+
+
+if __name__ == "__main__":
+    multiprocessing.context.SpawnProcess.start = start_then_stop
+    run_suite(load_suite(sys.argv[1]), out=sys.argv[2], jobs=1, progress=False)
+"""
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads Linux's /proc")
+def test_a_stop_while_a_worker_starts_ends_that_worker_too(make_suite, tmp_path: Path) -> None:
+    """Ctrl-C or ``kill`` can land after the pool started a worker and before it listed it
+    (the first CI run of the SIGTERM test above hit it): that worker ends with the runner,
+    where the interpreter's exit used to wait on it for ever."""
+    script = tmp_path / "stop_while_a_worker_starts.py"
+    script.write_text(STOP_WHILE_A_WORKER_STARTS)
+    suite, out = make_suite("starting", THREE_JOBS), tmp_path / "results"
+    process = subprocess.Popen(
+        [sys.executable, str(script), str(suite), str(out)],
+        cwd=ROOT,
+        env={**os.environ, "OMP_NUM_THREADS": "1", "PYTHONPATH": str(ROOT)},
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    try:
+        assert process.wait(timeout=60) != 0
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+    assert _wait_for(lambda: not _group_alive(process.pid), 10), "a worker outlived its runner"
+    assert not list((out / "starting").glob(".*.lock")) and not job_files(out / "starting")
+
+
 def test_two_runners_on_one_folder_run_each_job_once(make_suite, tmp_path: Path) -> None:
     suite, out = make_suite("twice", THREE_JOBS), tmp_path / "results"
     first = _runner(suite, out)
