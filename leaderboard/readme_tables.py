@@ -23,15 +23,14 @@ ROOT = Path(__file__).resolve().parents[1]
 PAPER_CSV = ROOT / "leaderboard" / "results" / "paper" / "leaderboard.csv"
 README = ROOT / "README.md"
 
-#: Online CLUE's rows: the D_B bound's default went from 14 to 28 days (tuning round 6) and
-#: CLUE has not rerun at 28 yet, so its 14-day rows, named so.
-ONLINE_CLUE = "clue (D_B 14 d)"
-#: Online CLUE at its defaults (D_B 28 days), beside the 14-day rows while its seeds run.
-DEFAULT_CLUE = "clue"
+#: Online CLUE at its defaults (D_B 28 days since tuning round 6).
+ONLINE_CLUE = "clue"
+#: Online CLUE's rows at the D_B bound before (14 days), named so.
+CLUE_14_DAYS = "clue (D_B 14 d)"
 
 #: (column title, suite label) of the headline table, in order.
 HEADLINE_AGENTS = (
-    ("CLUE (7 d, online, D_B 14 d)", ONLINE_CLUE),
+    ("CLUE (7 d, online)", ONLINE_CLUE),
     ("CLUE static (7 d)", "clue-static"),
     ("CLUE w/o CB (7 d)", "clue-no-cb"),
     # DE-MBRL and the oracle have not rerun at η 0.02 yet: their η 0.05 rows, named so
@@ -87,8 +86,8 @@ def headline_table(frame: pd.DataFrame) -> str:
 
 #: (column title, suite label) of CLUE's table, in order.
 CLUE_AGENTS = (
-    ("CLUE (online, D_B 14 d)", ONLINE_CLUE),
-    ("CLUE (online, D_B 28 d, the default; its seeds)", DEFAULT_CLUE),
+    ("CLUE (online)", ONLINE_CLUE),
+    ("CLUE (online, D_B 14 d)", CLUE_14_DAYS),
     ("CLUE static", "clue-static"),
     ("CLUE w/o CB", "clue-no-cb"),
     ("CLUE, η 0.05", "clue (η 0.05)"),
@@ -130,9 +129,6 @@ def clue_table(frame: pd.DataFrame) -> str:
         seeds = "–" if clue is None else str(int(clue["n_seeds"]))
         ratio = "–" if clue is None else _spread(clue, "energy_ratio_vs_default", 1, 3)
         cells = [_clue_cell(by.get(label)) for _, label in CLUE_AGENTS]
-        default = by.get(DEFAULT_CLUE)
-        if default is not None:  # its seeds may not be the table's yet: say how many
-            cells[1] += f" ({int(default['n_seeds'])})"
         lines.append(
             f"| {city} | {month} | {seeds} | " + " | ".join(cells) + f" | {ratio} | {world} |"
         )

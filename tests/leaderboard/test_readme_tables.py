@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from leaderboard.readme_tables import (
-    DEFAULT_CLUE,
+    CLUE_14_DAYS,
     MARKERS,
     ONLINE_CLUE,
     PAPER_CSV,
@@ -49,7 +49,7 @@ def test_cells_from_hand_made_rows():
     frame = pd.DataFrame(
         [
             _row(ONLINE_CLUE, 0.056, 1926.4, -288.2, 3),
-            _row(DEFAULT_CLUE, 0.041, 1900.0, -280.0, 2),
+            _row(CLUE_14_DAYS, 0.041, 1900.0, -280.0, 2),
             _row("default-schedule", 0.053, 2244.0, -351.0),
         ]
     )
@@ -60,7 +60,7 @@ def test_cells_from_hand_made_rows():
     clue = clue_table(frame).splitlines()[2]
     assert clue == (
         "| Tucson | Jul | 3 | 5.6 ± 1.0 % / 1926 ± 12 / -288 ± 3 "
-        "| 4.1 ± 1.0 % / 1900 ± 12 / -280 ± 3 (2) | – | – | – | – | – "
+        "| 4.1 ± 1.0 % / 1900 ± 12 / -280 ± 3 | – | – | – | – | – "
         "| 5.3 % / 2244 / -351 | – | 0.858 ± 0.004 | world v1 · 0bfd4c4b |"
     )
 
