@@ -134,17 +134,17 @@ class PlannerFields:
     """MPPI perturbation std (°C)."""
     uncertainty_weight: float = MPPIConfig.uncertainty_weight
     """λ of Eq. 12."""
-    comfort_margin: float = 0.1
+    comfort_margin: float = 0.4
     """°C by which the planning reward narrows the comfort band on each side (constraint
     tightening against model error; see :mod:`agents.planning.reward`). Chosen with CLUE on
-    the tuning set (never January or July of the reported cities): with ``e_star``
-    (``leaderboard/suites/tuning.yaml``; at e* = 1.0 and the schedule as fallback, margin
-    0.25 / 0.5 / 0.8 gave 7.7 / 7.7 / 7.9 % occupied violations at 0.941 / 0.955 / 0.981 of
-    the schedule's energy), then with ``fallback`` (``leaderboard/suites/fallback.yaml``: with
-    the banded fallback, margin 0.25 / 0.1 / 0 gave 5.0 / 5.2 / 6.3 % at 0.956 / 0.946 /
-    0.936; 0.25 is over the rule's 0.95 cap). Every planning agent shares it, so that DE-MBRL
-    and CLUE differ in their model only; the oracle, whose model is exact, plans on the band's
-    edge (0)."""
+    the tuning set (never January or July of the reported cities), the tuning rule each time:
+    with ``e_star`` (``leaderboard/suites/tuning.yaml``: 0.25), then with ``fallback``
+    (``leaderboard/suites/fallback.yaml``: 0.1, 0.25 just over the 0.95 energy cap), and again
+    at online CLUE's current settings (tuning round 7, ``leaderboard/suites/comfort_margin.yaml``,
+    two-week February and August episodes: margin 0.1 / 0.25 / 0.4 gave 3.4 / 2.2 / 1.8 %
+    occupied violations at 0.889 / 0.902 / 0.913 of the schedule's energy, reward -147.2 /
+    -149.2 / -151.6). Every planning agent shares it, so that DE-MBRL and CLUE differ in their
+    model only; the oracle, whose model is exact, plans on the band's edge (0)."""
     margin_sigmas: float = 0.0
     """κ: the planning band is also narrowed by κ times the model's predicted σ of each step's
     temperature, on each side (a chance constraint, :mod:`agents.planning.reward`): the

@@ -13,6 +13,10 @@
 # whose mean energy is at most 0.95x the schedule's (`python -m leaderboard.tuning --dir
 # leaderboard/results/comfort_margin`). Run with
 #   clue-gym leaderboard --suite leaderboard/suites/comfort_margin.yaml --jobs 2
+# (30 jobs at revision 48e5132, 2026-12-22, one runner a core split by city, 1369-1781 s each,
+# beside a CI run). The rule chose 0.4: 1.8 % occupied violations at 0.913 of the schedule's
+# energy (largest 1.015, New York's February), against 2.2 % at 0.902 (0.25) and 3.4 % at
+# 0.889 (0.1), at a lower reward (-151.6 against -149.2 and -147.2).
 name: comfort_margin
 description: >
   The planning band's comfort margin on the tuning set: online CLUE, two-week episodes of

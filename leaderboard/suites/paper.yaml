@@ -65,15 +65,15 @@ entries:
   # `python -m leaderboard.relabel` when the default changed).
   - agent: clue
     label: clue (no band sample)
-    options: {band_sample: false, temperature: 0.05, max_points: 1344}
+    options: {band_sample: false, temperature: 0.05, max_points: 1344, comfort_margin: 0.1}
     seeds: [0, 1, 2]
   - agent: clue-static
     label: clue-static (no band sample)
-    options: {band_sample: false, temperature: 0.05}
+    options: {band_sample: false, temperature: 0.05, comfort_margin: 0.1}
     seeds: [0, 1, 2]
   - agent: de-mbrl
     label: de-mbrl-7d (no band sample)
-    options: {days: 7, band_sample: false, temperature: 0.05}
+    options: {days: 7, band_sample: false, temperature: 0.05, comfort_margin: 0.1}
     seeds: [0]
   - agent: oracle-mpc
     label: oracle-mpc (upper bound, no band sample)
@@ -86,15 +86,15 @@ entries:
   # at 0.05, which they now state.
   - agent: clue
     label: clue (η 0.05)
-    options: {temperature: 0.05, max_points: 1344}
+    options: {temperature: 0.05, max_points: 1344, comfort_margin: 0.1}
     seeds: [0, 1, 2]
   - agent: clue-static
     label: clue-static (η 0.05)
-    options: {temperature: 0.05}
+    options: {temperature: 0.05, comfort_margin: 0.1}
     seeds: [0, 1, 2]
   - agent: de-mbrl
     label: de-mbrl-7d (η 0.05)
-    options: {days: 7, temperature: 0.05}
+    options: {days: 7, temperature: 0.05, comfort_margin: 0.1}
     seeds: [0]
   - agent: oracle-mpc
     label: oracle-mpc (upper bound, η 0.05)
@@ -106,7 +106,19 @@ entries:
   # also ran at 14 days (1,344 points), which they now state.
   - agent: clue
     label: clue (D_B 14 d)
-    options: {max_points: 1344}
+    options: {max_points: 1344, comfort_margin: 0.1}
+    seeds: [0, 1, 2]
+  # CLUE and CLUE static before the comfort margin was chosen again (0.1 to 0.4 °C, issue #15;
+  # tuning round 7, leaderboard/suites/comfort_margin.yaml): seeds 0-2 at η 0.02 with the band
+  # sample, CLUE at D_B 28 days (moved here by `python -m leaderboard.relabel` when the default
+  # changed). Every entry above that ran at 0.1 now states it.
+  - agent: clue
+    label: clue (margin 0.1)
+    options: {comfort_margin: 0.1}
+    seeds: [0, 1, 2]
+  - agent: clue-static
+    label: clue-static (margin 0.1)
+    options: {comfort_margin: 0.1}
     seeds: [0, 1, 2]
   - agent: de-mbrl
     label: de-mbrl-7d

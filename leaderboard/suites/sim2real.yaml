@@ -22,21 +22,22 @@ defaults:
 entries:
   - agent: de-mbrl
     label: de-mbrl-7d
-    options: {days: 7}
+    options: {days: 7, comfort_margin: 0.1}
   - agent: de-mbrl
     label: de-mbrl-7d (RC history)
-    options: {days: 7, history_world: rc}
+    options: {days: 7, history_world: rc, comfort_margin: 0.1}
     cities: [CLUE-5Zone-Pittsburgh-EnergyPlus-v0, CLUE-5Zone-Tucson-EnergyPlus-v0,
              CLUE-5Zone-NewYork-EnergyPlus-v0]
   # Every clue entry states max_points 1344, D_B's bound when it ran (14 days; 28 since
   # tuning round 6, online_data.yaml), so that its records stay its results; in a
   # week's episode after 7 days of history D_B never reaches either bound (the January
-  # cross-check's month does).
+  # cross-check's month does). Every planning entry states comfort_margin 0.1, the shared
+  # margin when it ran (0.4 since tuning round 7, comfort_margin.yaml).
   - agent: clue
-    options: {max_points: 1344}
+    options: {max_points: 1344, comfort_margin: 0.1}
   - agent: clue
     label: clue (RC history)
-    options: {history_world: rc, max_points: 1344}
+    options: {history_world: rc, max_points: 1344, comfort_margin: 0.1}
     cities: [CLUE-5Zone-Pittsburgh-EnergyPlus-v0, CLUE-5Zone-Tucson-EnergyPlus-v0,
              CLUE-5Zone-NewYork-EnergyPlus-v0]
   - agent: default-schedule
@@ -55,6 +56,6 @@ entries:
     cities: [Pittsburgh, CLUE-5Zone-Pittsburgh-EnergyPlus-v0]
     periods: [jan]
   - agent: clue
-    options: {max_points: 1344}
+    options: {max_points: 1344, comfort_margin: 0.1}
     cities: [Pittsburgh, CLUE-5Zone-Pittsburgh-EnergyPlus-v0]
     periods: [jan]
