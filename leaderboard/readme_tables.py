@@ -38,9 +38,9 @@ HEADLINE_AGENTS = (
     ("CLUE (7 d, online, margin 0.1)", HEADLINE_CLUE),
     ("CLUE static (7 d, margin 0.1)", HEADLINE_STATIC),
     ("CLUE w/o CB (7 d)", "clue-no-cb"),
-    # DE-MBRL and the oracle have not rerun at η 0.02 yet: their η 0.05 rows, named so
+    # DE-MBRL has not rerun at the current defaults yet: its η 0.05 rows, named so
     ("DE-MBRL (7 d, η 0.05)", "de-mbrl-7d (η 0.05)"),
-    ("oracle MPC (upper bound, η 0.05)", "oracle-mpc (upper bound, η 0.05)"),
+    ("oracle MPC (upper bound)", "oracle-mpc (upper bound)"),
     ("DefaultSchedule", "default-schedule"),
     ("banded schedule (the fallback alone)", "banded-schedule"),
     ("SinergymRBC", "sinergym-rbc"),
