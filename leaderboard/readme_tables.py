@@ -112,13 +112,18 @@ def _spread(row: pd.Series, column: str, scale: float, digits: int) -> str:
     return text if n < 2 or pd.isna(std) else f"{text} ± {scale * std:.{digits}f}"
 
 
-def _clue_cell(row: pd.Series | None) -> str:
+#: Columns whose seeds may not be the table's yet: their cells say how many.
+SEEDS_SHOWN = (ONLINE_CLUE, STATIC_CLUE)
+
+
+def _clue_cell(row: pd.Series | None, seeds: bool = False) -> str:
     if row is None:
         return "–"
-    return (
+    text = (
         f"{_spread(row, 'violation_rate_occupied', 100, 1)} % / "
         f"{_spread(row, 'energy_kwh', 1, 0)} / {_spread(row, 'cumulative_reward', 1, 0)}"
     )
+    return f"{text} ({int(row['n_seeds'])})" if seeds else text
 
 
 def clue_table(frame: pd.DataFrame) -> str:
@@ -135,11 +140,7 @@ def clue_table(frame: pd.DataFrame) -> str:
         clue = by.get(HEADLINE_CLUE)
         seeds = "–" if clue is None else str(int(clue["n_seeds"]))
         ratio = "–" if clue is None else _spread(clue, "energy_ratio_vs_default", 1, 3)
-        cells = [_clue_cell(by.get(label)) for _, label in CLUE_AGENTS]
-        for i, (_, label) in enumerate(CLUE_AGENTS):  # the defaults' seeds may not be the
-            row = by.get(label)  # table's yet: say how many
-            if label in (ONLINE_CLUE, STATIC_CLUE) and row is not None:
-                cells[i] += f" ({int(row['n_seeds'])})"
+        cells = [_clue_cell(by.get(label), label in SEEDS_SHOWN) for _, label in CLUE_AGENTS]
         lines.append(
             f"| {city} | {month} | {seeds} | " + " | ".join(cells) + f" | {ratio} | {world} |"
         )

@@ -14,6 +14,10 @@ def test_tuning_set_never_touches_january_or_july() -> None:
         assert not job.period.startswith(("01-", "07-", "jan", "jul")), job.period
 
 
+def _suite(name: str) -> str:
+    return str(TUNING_DIR.parents[2] / "leaderboard" / "suites" / f"{name}.yaml")
+
+
 def _chosen(suite: str, directory):
     table = tuning_table(directory)
     assert set(table["weeks"]) == {6}
@@ -28,8 +32,7 @@ def test_clue_e_star_is_the_tuning_suites_choice() -> None:
 
 
 def test_clue_fallback_is_the_fallback_suites_choice() -> None:
-    suite = TUNING_DIR.parents[2] / "leaderboard" / "suites" / "fallback.yaml"
-    options = _chosen(str(suite), TUNING_DIR.parent / "fallback")
+    options = _chosen(_suite("fallback"), TUNING_DIR.parent / "fallback")
     config = CLUEConfig()
     assert (config.e_star, config.fallback) == (options.e_star, options.fallback)
 
@@ -37,15 +40,13 @@ def test_clue_fallback_is_the_fallback_suites_choice() -> None:
 def test_the_comfort_margin_is_round_7s_choice() -> None:
     """The shared margin was chosen last by tuning round 7 (``comfort_margin.yaml``), on
     CLUE at its other defaults."""
-    suite = TUNING_DIR.parents[2] / "leaderboard" / "suites" / "comfort_margin.yaml"
-    options = _chosen(str(suite), TUNING_DIR.parent / "comfort_margin")
+    options = _chosen(_suite("comfort_margin"), TUNING_DIR.parent / "comfort_margin")
     assert CLUEConfig().comfort_margin == options.comfort_margin == 0.4
 
 
 @pytest.mark.parametrize("name", ["fallback", "comfort_margin"])
 def test_the_later_rounds_never_touch_january_or_july(name: str) -> None:
-    suite = TUNING_DIR.parents[2] / "leaderboard" / "suites" / f"{name}.yaml"
-    for job in load_suite(str(suite)).jobs:
+    for job in load_suite(_suite(name)).jobs:
         assert not job.period.startswith(("01-", "07-", "jan", "jul")), job.period
 
 
