@@ -15,6 +15,7 @@ the action range [15, 30] °C.
 
 from __future__ import annotations
 
+import math
 from typing import Any, Self
 
 import numpy as np
@@ -46,10 +47,20 @@ _OCCUPIED_CALENDAR = {
     "day_of_week": 0.0,
     "holiday": 0.0,
 }
+_OCCUPIED_ROW = np.array([_OCCUPIED_CALENDAR[name] for name in _CALENDAR_FIELDS])
+#: the calendar fields that are whole numbers (all but the hour, rounded when read)
+_WHOLE = np.array([name != "hour" for name in _CALENDAR_FIELDS])
+#: single observations' answers remembered per controller (by READS' values) at most
+_MEMO_SIZE = 65536
 
 
 class _CalendarController:
     """Shared plumbing: shapes, calendar reading and action assembly (not public)."""
+
+    READS: tuple[str, ...] = _CALENDAR_FIELDS
+    """The observation fields the answer depends on (besides the whole calendar's being
+    finite); a subclass names exactly the fields its rule reads (a test checks that no other
+    field changes the answer)."""
 
     def __init__(
         self,
@@ -64,6 +75,10 @@ class _CalendarController:
         self.shared_setpoints = bool(shared_setpoints)
         #: the comfort band's seasons (the env's ``hemisphere``; :func:`envs.rules.comfort_band`)
         self.hemisphere = hemisphere
+        # the fields a remembered answer is keyed by (READS), then the rest of the calendar
+        # (only finite calendars are remembered: a non-finite one reads as occupied noon)
+        self._memo_fields = self.READS + tuple(f for f in _CALENDAR_FIELDS if f not in self.READS)
+        self._memo: dict[tuple[float, ...], np.ndarray] = {}
 
     @classmethod
     def for_env(cls, env: Any) -> Self:
@@ -116,19 +131,31 @@ class _CalendarController:
             raise ValueError(
                 f"observation must be (obs_dim,) or (n_envs, obs_dim), got shape {obs.shape}"
             )
-        batch = np.atleast_2d(obs)
+        if obs.ndim == 2:
+            return self._decide(obs), state
+        # One observation, as a rollout asks: the answer depends only on the fields the
+        # controller reads (READS), so it is remembered by their values: the numpy work of an
+        # answer took longer than a step of the RC env.
+        row = self.layout.select(obs, self._memo_fields).tolist()
+        if not all(map(math.isfinite, row)):  # a non-finite calendar reads as occupied noon
+            return self._decide(obs[None])[0], state
+        key = tuple(row[: len(self.READS)])
+        action = self._memo.get(key)
+        if action is None:
+            if len(self._memo) >= _MEMO_SIZE:
+                self._memo.clear()
+            action = self._memo[key] = self._decide(obs[None])[0]
+        return action.copy(), state
+
+    def _decide(self, batch: np.ndarray) -> np.ndarray:
+        """The actions ``(n, action_dim)`` of a batch ``(n, obs_dim)``."""
         calendar = self._calendar(batch)
         heating, cooling = self._setpoints(**calendar)
-        heating = np.clip(heating, SETPOINT_LOW, SETPOINT_HIGH)
-        cooling = np.clip(cooling, SETPOINT_LOW, SETPOINT_HIGH)
-        shape = (batch.shape[0], N_ZONES)
-        zone_heating, zone_cooling = self._per_zone(
-            batch,
-            calendar,
-            (np.broadcast_to(heating[:, None], shape), np.broadcast_to(cooling[:, None], shape)),
-        )
-        action = join_action(zone_heating, zone_cooling, self.shared_setpoints)
-        return (action[0] if obs.ndim == 1 else action), state
+        # (2, n, 5): both setpoints clipped into the action range, the same in every zone
+        pair = np.clip(np.stack([heating, cooling]), SETPOINT_LOW, SETPOINT_HIGH)
+        zones = np.repeat(pair[:, :, None], N_ZONES, axis=2)
+        zone_heating, zone_cooling = self._per_zone(batch, calendar, (zones[0], zones[1]))
+        return join_action(zone_heating, zone_cooling, self.shared_setpoints)
 
     def _per_zone(self, batch: np.ndarray, calendar: Calendar, zones: Setpoints) -> Setpoints:
         """The ``(n, 5)`` setpoints of each zone (the calendar's, unchanged here); with shared
@@ -138,13 +165,12 @@ class _CalendarController:
 
     def _calendar(self, batch: np.ndarray) -> Calendar:
         """Calendar fields ``(n,)`` each; rows with a non-finite field become occupied noon."""
-        fields = {name: self.layout.get(batch, name) for name in _CALENDAR_FIELDS}
-        bad = ~np.all(np.isfinite(np.stack(list(fields.values()), axis=-1)), axis=-1)
-        out = {}
-        for name, values in fields.items():
-            values = np.where(bad, _OCCUPIED_CALENDAR[name], values)
-            out[name] = values if name == "hour" else np.rint(values)
-        return out
+        values = self.layout.select(batch, _CALENDAR_FIELDS)  # (n, 5), a copy
+        bad = ~np.isfinite(values).all(axis=-1)
+        if bad.any():
+            values[bad] = _OCCUPIED_ROW
+        values[:, _WHOLE] = np.rint(values[:, _WHOLE])
+        return dict(zip(_CALENDAR_FIELDS, values.T, strict=True))
 
     def _setpoints(self, **calendar: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         raise NotImplementedError
@@ -188,6 +214,8 @@ class DefaultSchedule(_CalendarController):
         shared_setpoints: emit 2 values ``[heating, cooling]`` instead of 10 per-zone values.
     """
 
+    READS: tuple[str, ...] = ("hour", "day_of_week", "holiday")  # the day type and the hour
+
     def _setpoints(self, **calendar: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         from envs import default_setpoints
 
@@ -198,11 +226,7 @@ class DefaultSchedule(_CalendarController):
             calendar["day_of_week"],
             calendar["holiday"],
         )
-        n = calendar["hour"].shape
-        return (
-            np.broadcast_to(np.asarray(heating, dtype=np.float64), n),
-            np.broadcast_to(np.asarray(cooling, dtype=np.float64), n),
-        )
+        return heating, cooling  # the calendar's shape, (n,)
 
 
 class BandedSchedule(DefaultSchedule):
@@ -217,6 +241,12 @@ class BandedSchedule(DefaultSchedule):
     moves the shared pair. A planning agent's fallback option (``fallback="banded"``); a
     non-finite occupancy reading counts as occupied.
     """
+
+    READS = (
+        *DefaultSchedule.READS,
+        "month",
+        *(f"occupancy_{z}" for z in range(1, N_ZONES + 1)),
+    )
 
     def _per_zone(self, batch: np.ndarray, calendar: Calendar, zones: Setpoints) -> Setpoints:
         """The schedule's setpoints, occupied zones' moved inside the month's band."""
@@ -240,8 +270,9 @@ class SinergymRBC(_CalendarController):
 
     Heating / cooling setpoints of (23, 26) °C from June 1 to September 30 inclusive ("summer")
     and (20, 23.5) °C on every other day, at all hours, for all zones; both pairs lie inside the
-    action range. Only the observation's month and day of month are read. South of the equator
-    (``hemisphere="south"``, the env's) summer is December 1 to March 31, as the env's band.
+    action range. Only the observation's month decides (the seasons are whole months). South
+    of the equator (``hemisphere="south"``, the env's) summer is December 1 to March 31, as the
+    env's band.
 
     Args:
         forecast_steps: F of the env's observation (fixes ``obs_dim``).
@@ -253,6 +284,8 @@ class SinergymRBC(_CalendarController):
     """(heating, cooling) °C from June 1 to September 30: the reward's summer comfort band."""
     WINTER = WINTER_BAND
     """(heating, cooling) °C on the other days: the winter comfort band."""
+
+    READS: tuple[str, ...] = ("month",)  # the seasons are whole months
 
     def _setpoints(self, **calendar: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         # The setpoints are the comfort band of the month (envs.rules.comfort_band).

@@ -20,6 +20,7 @@ carries ``*_vs_default`` comparisons. Metric conventions are in :mod:`clue_gym.m
 from __future__ import annotations
 
 import dataclasses
+import functools
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -273,6 +274,7 @@ def run_episodes(
 
     base = env.unwrapped
     names = action_names(bool(getattr(base, "shared_setpoints", False)))
+    action_columns = [f"action_{n}" for n in names]
     total = getattr(base, "n_steps", None)
     bar = tqdm(
         total=total * episodes if total else None,
@@ -287,6 +289,7 @@ def run_episodes(
             obs, _ = env.reset(seed=seed + episode)
             state, start = None, np.ones((1,), dtype=bool)
             done = False
+            records: bool | None = None  # whether the agent keeps a last_decision
             while not done:
                 t0 = time.perf_counter()
                 action, state = agent.predict(
@@ -298,13 +301,16 @@ def run_episodes(
                 row = {"episode": episode, **_flatten_info(info), "reward": float(reward)}
                 row.update(
                     zip(
-                        (f"action_{n}" for n in names),
+                        action_columns,
                         np.asarray(action, dtype=float).ravel().tolist(),
                         strict=False,
                     )
                 )
                 row["decision_ms"] = elapsed_ms
-                row.update(_decision_columns(agent))
+                if records is None:  # once its first predict ran (a protocol check is slow)
+                    records = isinstance(agent, SupportsLastDecision)
+                if records:
+                    _put_decision_columns(row, agent)
                 rows.append(row)
                 done = bool(terminated or truncated)
                 bar.update(1)
@@ -317,40 +323,54 @@ def _flatten_info(info: Mapping[str, Any]) -> dict[str, Any]:
     for key, value in info.items():
         if key == "timestamp":
             out[key] = np.datetime64(value, "ns")
-            continue
-        out.update(_flat_columns(key, value))
+        else:
+            _put_columns(out, key, value)
     return out
 
 
-def _flat_columns(key: str, value: Any) -> dict[str, Any]:
-    """A numeric or bool scalar as ``{key: value}``, a 1-D one as ``{key_1: .., key_n: ..}``
-    (zones count from 1); anything else (text, 2-D arrays, objects) as ``{}``."""
-    array = np.asarray(value)
+def _put_columns(out: dict[str, Any], key: str, value: Any) -> None:
+    """Into ``out``: a numeric or bool scalar as ``{key: value}``, a 1-D one as
+    ``{key_1: .., key_n: ..}`` (zones count from 1); anything else (text, 2-D arrays,
+    objects) not at all. On every step of every episode: the common types go first."""
+    kind = type(value)
+    if kind in _PLAIN_SCALARS:  # np.float64 is a float: its column is the same
+        out[key] = value
+        return
+    if kind in _NUMPY_SCALARS:
+        out[key] = value.item()
+        return
+    array = value if kind is np.ndarray else np.asarray(value)
     if array.dtype.kind not in "biuf":
-        return {}
+        return
     if array.ndim == 0:
-        return {key: array.item()}
-    if array.ndim == 1:
-        return {f"{key}_{z}": v for z, v in enumerate(array.tolist(), start=1)}
-    return {}
+        out[key] = array.item()
+    elif array.ndim == 1:
+        out.update(zip(_column_names(key, array.shape[0]), array.tolist(), strict=True))
 
 
-def _decision_columns(agent: Agent) -> dict[str, Any]:
+_PLAIN_SCALARS = frozenset((float, int, bool, np.float64))
+_NUMPY_SCALARS = frozenset((np.float32, np.int64, np.int32, np.int16, np.int8, np.uint8, np.bool_))
+
+
+@functools.lru_cache(maxsize=1024)
+def _column_names(key: str, n: int) -> tuple[str, ...]:
+    """``key_1 .. key_n``."""
+    return tuple(f"{key}_{z}" for z in range(1, n + 1))
+
+
+def _put_decision_columns(out: dict[str, Any], agent: Any) -> None:
     """``last_decision`` as ``decision_<key>`` columns: text and numeric or bool scalars as
     they are, 1-D numeric or bool arrays (per-zone records such as ``predicted_temperature``
-    or ``flagged``) as ``decision_<key>_1..n``; other values are left out."""
-    if not isinstance(agent, SupportsLastDecision):
-        return {}
+    or ``flagged``) as ``decision_<key>_1..n``; other values are left out. ``agent`` is a
+    :class:`SupportsLastDecision` (checked once by the caller)."""
     record = agent.last_decision
     if not record:
-        return {}
-    out: dict[str, Any] = {}
+        return
     for key, value in record.items():
         if isinstance(value, str):
             out[f"decision_{key}"] = value
         else:
-            out.update(_flat_columns(f"decision_{key}", value))
-    return out
+            _put_columns(out, f"decision_{key}", value)
 
 
 def _to_frame(rows: list[dict[str, Any]]) -> pd.DataFrame:

@@ -98,6 +98,10 @@ class ObservationLayout:
     low: np.ndarray = field(repr=False)
     high: np.ndarray = field(repr=False)
     groups: dict[str, slice] = field(repr=False)
+    _columns: dict[tuple[str, ...], np.ndarray] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
+    """The indices of the name tuples :meth:`select` was given."""
 
     @property
     def dim(self) -> int:
@@ -122,6 +126,22 @@ class ObservationLayout:
             key: an element name (returns ``(...)``), or a group name (returns ``(..., size)``);
                 ``forecast_<variable>`` groups return ``(..., forecast_steps)``.
         """
+        obs = self._checked(obs)
+        if key in self.groups:
+            return obs[..., self.groups[key]]
+        return obs[..., self.index(key)]
+
+    def select(self, obs: np.ndarray, names: tuple[str, ...]) -> np.ndarray:
+        """Several named elements at once, in the order given: ``(..., len(names))`` (a copy).
+
+        One indexing for all of them, where a controller reading a few fields on every step
+        would otherwise pay :meth:`get`'s cost for each."""
+        columns = self._columns.get(names)
+        if columns is None:
+            columns = self._columns[names] = np.array([self.index(n) for n in names])
+        return self._checked(obs)[..., columns]
+
+    def _checked(self, obs: np.ndarray) -> np.ndarray:
         obs = np.asarray(obs)
         if obs.shape[-1] != self.dim:
             raise ValueError(
@@ -129,9 +149,7 @@ class ObservationLayout:
                 f"(forecast_steps={self.forecast_steps}); build the layout with the env's "
                 f"forecast_steps"
             )
-        if key in self.groups:
-            return obs[..., self.groups[key]]
-        return obs[..., self.index(key)]
+        return obs
 
     def table(self) -> list[tuple[str, str, str, float, float]]:
         """Rows ``(index range, name, unit, low, high)`` with the forecast folded per variable."""

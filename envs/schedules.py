@@ -32,6 +32,19 @@ _THERMOSTAT = {
     "weekend": ((7.0, 12.8, 40.0), (13.0, 21.1, 23.9), (24.0, 12.8, 32.2)),
 }
 _THERMOSTAT["holiday"] = _THERMOSTAT["weekend"]
+# The same as tables by day type (rows padded with the last row, never reached: "until" inf).
+_ROWS = max(len(rows) for rows in _THERMOSTAT.values())
+_UNTIL, _HEATING, _COOLING = (
+    np.array(
+        [
+            [rows[min(r, len(rows) - 1)][column] for r in range(_ROWS)]
+            for rows in (_THERMOSTAT[name] for name in DAY_TYPES)
+        ]
+    )
+    for column in range(3)
+)
+_LAST_ROW = np.array([len(_THERMOSTAT[name]) - 1 for name in DAY_TYPES])
+_UNTIL[np.arange(_ROWS) > _LAST_ROW[:, None]] = np.inf
 
 
 @dataclass(frozen=True)
@@ -122,17 +135,14 @@ def default_setpoints(
         (12.8 / 40 / 32.2 °C setbacks included), i.e. possibly outside the action range.
     """
     hour = np.asarray(hour, dtype=float)
-    kind = np.broadcast_to(day_type_of(day_of_week, holiday), hour.shape)
-    heating = np.empty(hour.shape)
-    cooling = np.empty(hour.shape)
-    for t, name in enumerate(DAY_TYPES):
-        rows = _THERMOSTAT[name]
-        until = np.array([r[0] for r in rows])
-        idx = np.minimum(np.searchsorted(until, hour, side="right"), len(rows) - 1)
-        mask = kind == t
-        heating[mask] = np.array([r[1] for r in rows])[idx[mask]]
-        cooling[mask] = np.array([r[2] for r in rows])[idx[mask]]
-    return heating, cooling
+    kind = day_type_of(day_of_week, holiday)
+    if kind.shape != hour.shape:
+        kind = np.broadcast_to(kind, hour.shape)
+    # the row in force: how many of the day type's "until" hours have passed (numpy's
+    # searchsorted, side="right"), at most its last row; one table lookup for every day type
+    passed = (hour[..., None] >= _UNTIL[kind]).sum(axis=-1)
+    row = np.minimum(passed, _LAST_ROW[kind])
+    return _HEATING[kind, row], _COOLING[kind, row]
 
 
 def parse_compact(name: str, fields: list) -> Schedule:

@@ -52,9 +52,16 @@ class Timing:
 
 
 def time_agent(
-    label: str, agent: str, options: dict[str, Any], city: str, period: str, seed: int = 0
+    label: str,
+    agent: str,
+    options: dict[str, Any],
+    city: str,
+    period: str,
+    seed: int = 0,
+    energyplus: bool = False,
 ) -> Timing:
-    """Build ``agent`` for ``city``'s env over ``period`` and run one episode, timed."""
+    """Build ``agent`` for ``city``'s env over ``period`` and run one episode, timed; on
+    EnergyPlus's env (``CLUE-5Zone-<City>-EnergyPlus-v0``) with ``energyplus``."""
     import dataclasses
 
     import gymnasium as gym
@@ -67,7 +74,10 @@ def time_agent(
     spec = agent_spec(agent)
     config_cls = spec.resolve_config_cls()
     config = config_cls(**options) if dataclasses.is_dataclass(config_cls) else config_cls()
-    env_id = next(i for i, c in CITY_OF_ID.items() if c == city)
+    from clue_gym.registration import ENERGYPLUS_IDS, RC_ENV_IDS
+
+    ids = ENERGYPLUS_IDS if energyplus else RC_ENV_IDS
+    env_id = next(i for i in ids if CITY_OF_ID[i] == city)
     env = gym.make(env_id, period=parse_period(period))
     try:
         t0 = time.perf_counter()
@@ -120,6 +130,11 @@ def main(argv: list[str] | None = None) -> None:
     )
     parser.add_argument("--period", default="jan", help="Period (default: jan).")
     parser.add_argument("--threads", type=int, default=1, help="Torch threads (default: 1).")
+    parser.add_argument(
+        "--energyplus",
+        action="store_true",
+        help="Run on EnergyPlus's env, CLUE-5Zone-<City>-EnergyPlus-v0 (the energyplus extra).",
+    )
     args = parser.parse_args(argv)
     if args.threads < 1:
         parser.error(f"--threads must be >= 1, got {args.threads}")
@@ -131,14 +146,18 @@ def main(argv: list[str] | None = None) -> None:
         parser.error(f"--period: {error}")
     torch.set_num_threads(args.threads)
     print(
-        f"one episode per agent: {args.city}, {args.period}, seed 0, {args.threads} torch "
+        f"one episode per agent: {args.city}{' (EnergyPlus)' if args.energyplus else ''}, "
+        f"{args.period}, seed 0, {args.threads} torch "
         f"thread(s); setup = data collection + fitting (or training, or loading)"
     )
     rows: list[Timing] = []
     print(format_rows(rows), flush=True)
     for label, agent, options in AGENTS:
         if label in args.agents:
-            rows.append(time_agent(label, agent, options, args.city, args.period))
+            timing = time_agent(
+                label, agent, options, args.city, args.period, energyplus=args.energyplus
+            )
+            rows.append(timing)
             print(format_rows(rows).splitlines()[-1], flush=True)
     print()
     print(format_rows(rows))

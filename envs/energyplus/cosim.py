@@ -41,6 +41,7 @@ setpoints to rounding (``tests/envs/test_energyplus_cosim.py``).
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import json
 import shutil
 import tempfile
@@ -154,6 +155,32 @@ class _Handles:
         ]
 
 
+class _Reads:
+    """What a step reads from EnergyPlus, with ctypes functions of its own.
+
+    Without ``argtypes`` (the state passed as a ``c_void_p``, the handles as ints) a read took
+    ~0.3 µs against ~0.47 µs through ``pyenergyplus``'s typed functions (in a callback, this
+    2-core machine idle); a step reads 25 values. A handle the building lacks (negative) is
+    not read: its value is NaN.
+    """
+
+    def __init__(self, handles: _Handles, c_api: Any) -> None:
+        library = ctypes.CDLL(c_api._name)  # the loaded library again: functions of our own
+        self._variable, self._meter = library.getVariableValue, library.getMeterValue
+        self._variable.restype = self._meter.restype = ctypes.c_double
+        self._variables = handles.temperature + handles.zone_heating + handles.zone_cooling
+        self._meters = handles.meters
+
+    def read(self, state: ctypes.c_void_p) -> tuple[np.ndarray, list[float], np.ndarray]:
+        """(zone temperatures ``(5,)`` °C, the meters kWh as ``_Handles.meters``, the zones'
+        HVAC heat ``(5,)`` W) now."""
+        variable, meter = self._variable, self._meter
+        values = np.array([variable(state, h) if h >= 0 else _NAN for h in self._variables])
+        kwh = [meter(state, h) / J_PER_KWH if h >= 0 else _NAN for h in self._meters]
+        n = N_ZONES
+        return values[:n], kwh, values[n : 2 * n] - values[2 * n :]
+
+
 @dataclass(frozen=True)
 class _Ended:
     """EnergyPlus's run returned (its exit code) or raised (the error)."""
@@ -214,9 +241,15 @@ class CoSimulation:
         self._action: tuple[np.ndarray, np.ndarray] | None = None  # the next step's setpoints
         self._state: Any = None
         self._handles: _Handles | None = None  # set once EnergyPlus's data are ready
-        self._get_variable: Any = None  # EnergyPlus's C functions, bound in _ready
-        self._get_meter: Any = None
-        self._set_actuator: Any = None
+        self._reads: _Reads | None = None  # what a step reads, bound in _ready
+        self._set_actuator: Any = None  # EnergyPlus's C functions, bound in _ready
+        self._warmup_flag: Any = None
+        self._setpoint_handles: tuple[int, ...] = ()
+        self._c_state = ctypes.c_void_p()  # the state as its C type, made once in _ready
+        self._warming = True  # this zone timestep is EnergyPlus's warm-up (read in _begin)
+        # the value each setpoint actuator holds (heating then cooling, by zone): EnergyPlus
+        # keeps an actuator's value until it is set again, so only a changed one is written
+        self._written = [_NAN] * (2 * N_ZONES)
         self._started = False  # the first controlled step has begun
         self._seen = 0  # zone timesteps of the run period so far (EnergyPlus's warm-up excluded)
         self._next = 0  # controlled steps done
@@ -381,20 +414,24 @@ class CoSimulation:
             )
         # EnergyPlus's C functions themselves: ``DataExchange``'s wrappers only type-check
         # their arguments, and at ~40 calls a step they took a third of the callbacks' time
+        self._c_state = ctypes.c_void_p(state)
         c_api = exchange.api
-        self._get_variable, self._get_meter = c_api.getVariableValue, c_api.getMeterValue
-        self._set_actuator = c_api.setActuatorValue
+        self._reads = _Reads(handles, c_api)
+        self._set_actuator, self._warmup_flag = c_api.setActuatorValue, c_api.warmupFlag
+        self._setpoint_handles = handles.heating + handles.cooling
         self._handles = handles
         return True
 
     def _begin(self, state: Any) -> None:
         if not self._ready(state):
             return
-        exchange = self._api.exchange
-        if exchange.warmup_flag(state) or self._seen < self.start_step:
+        state = self._c_state
+        self._warming = self._warmup_flag(state) == 1
+        if self._warming or self._seen < self.start_step:
             # EnergyPlus's warm-up days and the steps before the period: the building's schedule
             # as the env's actions can express it (clipped into [15, 30] °C), as the batch
             # runner's replay and the RC env's warm-up have it
+            exchange = self._api.exchange
             day = exchange.day_of_year(state) - 1
             step = (
                 day * STEPS_PER_DAY
@@ -406,49 +443,42 @@ class CoSimulation:
             return
         if not self._started:  # the first controlled step: say where it starts from
             self._started = True
-            self._hand_over(StepOutput(self._seen - 1, self._zone_temperatures(state), _NAN))
+            assert self._reads is not None  # _ready said so
+            temperatures = self._reads.read(self._c_state)[0]
+            self._hand_over(StepOutput(self._seen - 1, temperatures, _NAN))
         if self._action is not None and not self._stop:
             self._actuate(state, *self._action)
 
     def _actuate(self, state: Any, heating: np.ndarray, cooling: np.ndarray) -> None:
-        handles, set_actuator = self._handles, self._set_actuator
-        assert handles is not None  # _ready said so
-        for handle, value in zip(handles.heating, heating.tolist(), strict=True):
-            set_actuator(state, handle, value)
-        for handle, value in zip(handles.cooling, cooling.tolist(), strict=True):
-            set_actuator(state, handle, value)
+        # a schedule's setpoints change a few times a day, and a controller's often not every
+        # step: each write is a C call into EnergyPlus, and a held value needs none
+        written, set_actuator = self._written, self._set_actuator
+        for i, value in enumerate(heating.tolist() + cooling.tolist()):
+            if value != written[i]:
+                set_actuator(state, self._setpoint_handles[i], value)
+                written[i] = value
 
     def _end(self, state: Any) -> None:
-        if not self._ready(state) or self._api.exchange.warmup_flag(state):
+        if not self._ready(state) or self._warming:
             return
         controlled, step = self._seen >= self.start_step, self._seen
         self._seen += 1
         if not controlled:
             return
-        handles, get_variable, get_meter = self._handles, self._get_variable, self._get_meter
-        assert handles is not None  # _ready said so
-        kwh = [get_meter(state, h) / J_PER_KWH if h >= 0 else _NAN for h in handles.meters]
-        heat = [
-            get_variable(state, h) - get_variable(state, c) if h >= 0 and c >= 0 else _NAN
-            for h, c in zip(handles.zone_heating, handles.zone_cooling, strict=True)
-        ]
+        assert self._reads is not None  # _ready said so
+        temperatures, kwh, heat = self._reads.read(self._c_state)
         self._hand_over(
             StepOutput(
                 step,
-                self._zone_temperatures(state),
+                temperatures,
                 kwh[0],
                 heating_energy_kwh=kwh[1],
                 cooling_energy_kwh=kwh[2],
                 fan_energy_kwh=kwh[3],
                 reheat_energy_kwh=np.array(kwh[4:]),
-                zone_hvac_heat_w=np.array(heat),
+                zone_hvac_heat_w=heat,
             )
         )
-
-    def _zone_temperatures(self, state: Any) -> np.ndarray:
-        get_variable, handles = self._get_variable, self._handles
-        assert handles is not None  # _ready said so
-        return np.array([get_variable(state, h) for h in handles.temperature])
 
     def _resume(self, action: Any, waiting_for: str | None = None) -> StepOutput:
         """Run EnergyPlus up to the next step's end (``action`` the setpoints it needs)."""

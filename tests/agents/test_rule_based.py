@@ -212,3 +212,57 @@ def test_the_rule_based_controllers_take_the_env_s_hemisphere() -> None:
     assert tuple(north[[0, 5]]) == (20.0, 23.5)
     with pytest.raises(ValueError, match="hemisphere must be one of"):
         BandedSchedule(hemisphere="up")
+
+
+@pytest.mark.parametrize("cls", [DefaultSchedule, BandedSchedule, SinergymRBC])
+@pytest.mark.parametrize("shared", [False, True])
+def test_a_remembered_answer_is_the_answer(cls, shared: bool) -> None:
+    """One observation's answer is remembered by the values of the fields the controller
+    reads: over a month of an env's observations (occupancy and temperatures moving) and
+    again on the same observations (every answer remembered), each equals the batch's."""
+    import gymnasium as gym
+
+    env = gym.make("CLUE-5Zone-Tucson-v0", period="jul", shared_setpoints=shared)
+    obs, _ = env.reset(seed=0)
+    rows = [obs]
+    env.action_space.seed(0)
+    for _ in range(env.unwrapped.n_steps - 1):
+        rows.append(env.step(env.action_space.sample())[0])
+    controller = cls.for_env(env)
+    batch = controller.predict(np.array(rows))[0]
+    for _ in range(2):
+        single = np.array([controller.predict(row)[0] for row in rows])
+        np.testing.assert_array_equal(single, batch)
+    assert 0 < len(controller._memo) < len(rows)  # remembered, and found again
+
+
+@pytest.mark.parametrize("cls", [DefaultSchedule, BandedSchedule, SinergymRBC])
+def test_no_field_outside_reads_changes_the_answer(cls) -> None:
+    """What makes remembering sound: on random observations inside the box, moving any one
+    field the controller does not name in READS (the calendar kept finite) leaves every
+    answer as it was."""
+    layout = observation_layout()
+    rng = np.random.default_rng(5)
+    obs = rng.uniform(layout.low, layout.high, (400, layout.dim))
+    whole = [layout.index(f) for f in ("month", "day_of_month", "day_of_week", "holiday")]
+    obs[:, whole] = np.rint(obs[:, whole])
+    controller = cls()
+    reference = controller.predict(obs)[0]
+    for i, name in enumerate(layout.names):
+        if name in controller.READS:
+            continue
+        moved = obs.copy()
+        moved[:, i] = rng.uniform(layout.low[i], layout.high[i], len(obs))
+        if name in ("month", "day_of_month", "day_of_week", "holiday"):
+            moved[:, i] = np.rint(moved[:, i])
+        np.testing.assert_array_equal(controller.predict(moved)[0], reference, err_msg=name)
+    # and each field it reads does change some answer (READS names no field it ignores)
+    for name in controller.READS:
+        i = layout.index(name)
+        moved = obs.copy()
+        moved[:, i] = rng.uniform(layout.low[i], layout.high[i], len(obs))
+        if name.startswith("occupancy"):  # the rule asks only whether anyone is there
+            moved[:, i] = np.where(obs[:, i] > 0, 0.0, layout.high[i])
+        elif name != "hour":
+            moved[:, i] = np.rint(moved[:, i])
+        assert (controller.predict(moved)[0] != reference).any(), name

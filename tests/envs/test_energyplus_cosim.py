@@ -49,6 +49,32 @@ def test_stepping_equals_the_batch_replay_of_the_same_setpoints(schedule, batch)
     np.testing.assert_allclose(energy, batch["hvac_energy_kwh"].to_numpy()[:steps], atol=1e-9)
 
 
+def test_setpoints_held_over_steps_equal_the_batch_replay_of_them() -> None:
+    """Only a changed setpoint is written to EnergyPlus (an actuator keeps its value): zones
+    holding setpoints unlike the building's schedule for 3-7 steps, each zone changing on its
+    own steps, must still give the batch replay's temperatures and energy."""
+    rng = np.random.default_rng(3)
+    steps = 96
+    held = np.empty((steps, 10))
+    for zone in range(5):
+        every = 3 + zone  # a zone's setpoints change every 3..7 steps, the others' not then
+        for column in (zone, 5 + zone):
+            levels = np.round(rng.uniform(15.0, 30.0, steps // every + 1), 1)
+            held[:, column] = np.repeat(levels, every)[:steps]
+    ordered = np.concatenate(
+        [np.minimum(held[:, :5], held[:, 5:]), np.maximum(held[:, :5], held[:, 5:])], axis=1
+    )
+    schedule = SetpointSchedule.from_actions(ordered, WINDOW_START)
+    batch = run_energyplus(find_epw("Pittsburgh"), schedule)
+    with CoSimulation(find_epw("Pittsburgh"), start_step=WINDOW_START, n_steps=steps) as sim:
+        outs = [sim.step(ordered[k, :5], ordered[k, 5:]) for k in range(steps)]
+    window = slice(WINDOW_START, WINDOW_START + steps)
+    zones = batch[[f"zone_temperature_{z}" for z in range(1, 6)]].to_numpy()[window]
+    np.testing.assert_allclose([o.zone_temperature for o in outs], zones, rtol=0, atol=1e-9)
+    energy = batch["hvac_energy_kwh"].to_numpy()[window]
+    np.testing.assert_allclose([o.hvac_energy_kwh for o in outs], energy, atol=1e-9)
+
+
 def test_a_later_period_starts_after_the_year_s_earlier_steps_ran_on_the_schedule(
     batch,
 ) -> None:
