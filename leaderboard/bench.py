@@ -59,9 +59,11 @@ def time_agent(
     period: str,
     seed: int = 0,
     energyplus: bool = False,
+    bare: bool = False,
 ) -> Timing:
     """Build ``agent`` for ``city``'s env over ``period`` and run one episode, timed; on
-    EnergyPlus's env (``CLUE-5Zone-<City>-EnergyPlus-v0``) with ``energyplus``."""
+    EnergyPlus's env (``CLUE-5Zone-<City>-EnergyPlus-v0``) with ``energyplus``; with ``bare``
+    as a plain Gymnasium loop (``predict``, ``step``), without the harness's per-step log."""
     import dataclasses
 
     import gymnasium as gym
@@ -83,19 +85,38 @@ def time_agent(
         t0 = time.perf_counter()
         built = spec.make(env, config)
         t1 = time.perf_counter()
-        log = run_episodes(built, env, seed=seed, episodes=1, progress=False, desc=label)
+        if bare:
+            ms = _bare_episode(built, env, seed)
+        else:
+            log = run_episodes(built, env, seed=seed, episodes=1, progress=False, desc=label)
+            ms = log["decision_ms"].to_numpy(dtype=float)
         t2 = time.perf_counter()
     finally:
         env.close()
-    ms = log["decision_ms"].to_numpy(dtype=float)
     return Timing(
         label,
         t1 - t0,
         t2 - t1,
         float(np.median(ms)),
         float(np.percentile(ms, 95)),
-        len(log),
+        len(ms),
     )
+
+
+def _bare_episode(agent: Any, env: Any, seed: int) -> Any:
+    """One episode as a Gymnasium loop; returns each decision's ms."""
+    import numpy as np
+
+    obs, _ = env.reset(seed=seed)
+    state, start, done, ms = None, np.ones((1,), dtype=bool), False, []
+    while not done:
+        t0 = time.perf_counter()
+        action, state = agent.predict(obs, state=state, episode_start=start, deterministic=True)
+        ms.append((time.perf_counter() - t0) * 1000.0)
+        start = np.zeros((1,), dtype=bool)
+        obs, _, terminated, truncated, _ = env.step(action)
+        done = bool(terminated or truncated)
+    return np.array(ms)
 
 
 def format_rows(rows: Sequence[Timing]) -> str:
@@ -135,6 +156,11 @@ def main(argv: list[str] | None = None) -> None:
         action="store_true",
         help="Run on EnergyPlus's env, CLUE-5Zone-<City>-EnergyPlus-v0 (the energyplus extra).",
     )
+    parser.add_argument(
+        "--bare",
+        action="store_true",
+        help="Time the episode as a plain predict/step loop, without the harness's step log.",
+    )
     args = parser.parse_args(argv)
     if args.threads < 1:
         parser.error(f"--threads must be >= 1, got {args.threads}")
@@ -155,7 +181,13 @@ def main(argv: list[str] | None = None) -> None:
     for label, agent, options in AGENTS:
         if label in args.agents:
             timing = time_agent(
-                label, agent, options, args.city, args.period, energyplus=args.energyplus
+                label,
+                agent,
+                options,
+                args.city,
+                args.period,
+                energyplus=args.energyplus,
+                bare=args.bare,
             )
             rows.append(timing)
             print(format_rows(rows).splitlines()[-1], flush=True)

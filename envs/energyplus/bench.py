@@ -5,10 +5,11 @@ A simulated year of ``CLUE-5Zone-<City>-EnergyPlus-v0`` step by step through
 controller, clipped to the action space's [15, 30] °C, as the RC env's ``DefaultSchedule``
 sends it): prints the reset (EnergyPlus's start and warm-up), the steps and their sum; then
 where the time goes: the same year through :class:`~envs.energyplus.cosim.CoSimulation`
-alone (no env, no wrappers), EnergyPlus's batch replay of the same setpoints (no step-by-step
-hand-over at all: EnergyPlus's own cost, plus its CSV output), the env's own work with
-EnergyPlus's outputs of that year replayed to it (no EnergyPlus: what the env adds per step,
-measured apart), and the RC env. Needs the ``energyplus`` extra.
+alone (no env, no wrappers), EnergyPlus's batch replay of the same setpoints (no
+step-by-step hand-over at all: EnergyPlus's own cost, plus its CSV output), EnergyPlus alone
+(the co-simulation's model under the building's own schedule, no callbacks: its floor), the
+env's own work with EnergyPlus's outputs of that year replayed to it (no EnergyPlus: what
+the env adds per step, measured apart), and the RC env. Needs the ``energyplus`` extra.
 """
 
 from __future__ import annotations
@@ -94,6 +95,30 @@ def bench_env_layer(env_id: str, days: int, outputs: list) -> float:
     return steps
 
 
+def bench_energyplus_alone(city: str) -> float:
+    """Seconds of EnergyPlus's run of the co-simulation's model for a whole year through its
+    Python API with no callbacks and no requested variables: what EnergyPlus itself costs,
+    without the step-by-step hand-over and readings (the building's own schedule runs)."""
+    from pyenergyplus.api import EnergyPlusAPI
+
+    from envs.energyplus.cosim import CoSimulation
+    from envs.weather import city_epw
+
+    with CoSimulation(city_epw(city), start_step=0, n_steps=STEPS_PER_DAY) as sim:
+        model = sim._write_model()  # the co-simulation's model, in its temporary folder
+        api = EnergyPlusAPI()
+        state = api.state_manager.new_state()
+        api.runtime.set_console_output_status(state, False)
+        args = ["-w", str(sim.weather.resolve()), "-d", str(model.parent / "alone"), str(model)]
+        t0 = time.perf_counter()
+        code = api.runtime.run_energyplus(state, args)
+        seconds = time.perf_counter() - t0
+        api.state_manager.delete_state(state)
+    if code != 0:
+        raise RuntimeError(f"EnergyPlus exited with code {code}")
+    return seconds
+
+
 def bench_batch(city: str) -> float:
     """Seconds of EnergyPlus's batch replay of the same setpoints (always a whole year)."""
     from envs.energyplus.runner import run_energyplus
@@ -126,6 +151,8 @@ def main(argv: list[str] | None = None) -> None:
     print(f"  the env's own work, EnergyPlus's outputs replayed (no EnergyPlus): {layer:.2f} s")
     batch = bench_batch(args.city)
     print(f"  EnergyPlus's batch replay of the same setpoints, a whole year: {batch:.2f} s")
+    alone = bench_energyplus_alone(args.city)
+    print(f"  EnergyPlus alone (its own schedule, no callbacks), a whole year: {alone:.2f} s")
     rc_id = f"CLUE-5Zone-{args.city}-v0"
     reset, steps, n = bench_year(rc_id, args.days)
     print(f"{rc_id}: reset {reset:.2f} s, {n:,} steps {steps:.2f} s, {reset + steps:.2f} s in all")
