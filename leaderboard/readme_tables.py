@@ -24,19 +24,19 @@ PAPER_CSV = ROOT / "leaderboard" / "results" / "paper" / "leaderboard.csv"
 README = ROOT / "README.md"
 
 #: Online CLUE and CLUE static at their defaults (D_B 28 days since tuning round 6, comfort
-#: margin 0.4 °C since round 7), beside the rows below while their seeds run.
+#: margin 0.4 °C since round 7): the headline's CLUE rows.
 ONLINE_CLUE = "clue"
 STATIC_CLUE = "clue-static"
-#: The headline's CLUE rows, three seeds each: the margin before round 7 (0.1 °C), named so.
-HEADLINE_CLUE = "clue (margin 0.1)"
-HEADLINE_STATIC = "clue-static (margin 0.1)"
+#: Their rows at the margin before round 7 (0.1 °C), named so.
+MARGIN_01_CLUE = "clue (margin 0.1)"
+MARGIN_01_STATIC = "clue-static (margin 0.1)"
 #: Online CLUE's rows at the D_B bound before (14 days), named so.
 CLUE_14_DAYS = "clue (D_B 14 d)"
 
 #: (column title, suite label) of the headline table, in order.
 HEADLINE_AGENTS = (
-    ("CLUE (7 d, online, margin 0.1)", HEADLINE_CLUE),
-    ("CLUE static (7 d, margin 0.1)", HEADLINE_STATIC),
+    ("CLUE (7 d, online)", ONLINE_CLUE),
+    ("CLUE static (7 d)", STATIC_CLUE),
     ("CLUE w/o CB (7 d)", "clue-no-cb"),
     # DE-MBRL has not rerun at the current defaults yet: its η 0.05 rows, named so
     ("DE-MBRL (7 d, η 0.05)", "de-mbrl-7d (η 0.05)"),
@@ -91,11 +91,11 @@ def headline_table(frame: pd.DataFrame) -> str:
 
 #: (column title, suite label) of CLUE's table, in order.
 CLUE_AGENTS = (
-    ("CLUE (online, margin 0.4, the default; its seeds)", ONLINE_CLUE),
-    ("CLUE static (margin 0.4, the default; its seeds)", STATIC_CLUE),
-    ("CLUE (online, margin 0.1)", HEADLINE_CLUE),
+    ("CLUE (online)", ONLINE_CLUE),
+    ("CLUE static", STATIC_CLUE),
+    ("CLUE (online, margin 0.1)", MARGIN_01_CLUE),
     ("CLUE (online, margin 0.1, D_B 14 d)", CLUE_14_DAYS),
-    ("CLUE static (margin 0.1)", HEADLINE_STATIC),
+    ("CLUE static (margin 0.1)", MARGIN_01_STATIC),
     ("CLUE w/o CB", "clue-no-cb"),
     ("CLUE, η 0.05", "clue (η 0.05)"),
     ("CLUE static, η 0.05", "clue-static (η 0.05)"),
@@ -113,7 +113,7 @@ def _spread(row: pd.Series, column: str, scale: float, digits: int) -> str:
 
 
 #: Columns whose seeds may not be the table's yet: their cells say how many.
-SEEDS_SHOWN = (ONLINE_CLUE, STATIC_CLUE)
+SEEDS_SHOWN: tuple[str, ...] = ()
 
 
 def _clue_cell(row: pd.Series | None, seeds: bool = False) -> str:
@@ -137,7 +137,7 @@ def clue_table(frame: pd.DataFrame) -> str:
         "|---|---|---|" + "---|" * len(CLUE_AGENTS) + "---|---|",
     ]
     for city, month, world, by in _rows(frame):
-        clue = by.get(HEADLINE_CLUE)
+        clue = by.get(ONLINE_CLUE)
         seeds = "–" if clue is None else str(int(clue["n_seeds"]))
         ratio = "–" if clue is None else _spread(clue, "energy_ratio_vs_default", 1, 3)
         cells = [_clue_cell(by.get(label), label in SEEDS_SHOWN) for _, label in CLUE_AGENTS]

@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from leaderboard.readme_tables import (
-    HEADLINE_CLUE,
+    MARGIN_01_CLUE,
     MARKERS,
     ONLINE_CLUE,
     PAPER_CSV,
@@ -48,8 +48,8 @@ def _row(label: str, viol: float, kwh: float, reward: float, seeds: int = 1) -> 
 def test_cells_from_hand_made_rows():
     frame = pd.DataFrame(
         [
-            _row(HEADLINE_CLUE, 0.056, 1926.4, -288.2, 3),
-            _row(ONLINE_CLUE, 0.041, 1900.0, -280.0, 2),
+            _row(ONLINE_CLUE, 0.056, 1926.4, -288.2, 3),
+            _row(MARGIN_01_CLUE, 0.041, 1900.0, -280.0, 2),
             _row("default-schedule", 0.053, 2244.0, -351.0),
         ]
     )
@@ -59,8 +59,8 @@ def test_cells_from_hand_made_rows():
     assert headline[0].endswith("| SinergymRBC | world |")
     clue = clue_table(frame).splitlines()[2]
     assert clue == (
-        "| Tucson | Jul | 3 | 4.1 ± 1.0 % / 1900 ± 12 / -280 ± 3 (2) | – "
-        "| 5.6 ± 1.0 % / 1926 ± 12 / -288 ± 3 | – | – | – | – | – | – "
+        "| Tucson | Jul | 3 | 5.6 ± 1.0 % / 1926 ± 12 / -288 ± 3 | – "
+        "| 4.1 ± 1.0 % / 1900 ± 12 / -280 ± 3 | – | – | – | – | – | – "
         "| 5.3 % / 2244 / -351 | – | 0.858 ± 0.004 | world v1 · 0bfd4c4b |"
     )
 
