@@ -71,13 +71,11 @@ def time_agent(
 
     from clue_gym.agents_registry import agent_spec
     from clue_gym.harness import parse_period, run_episodes
-    from clue_gym.registration import CITY_OF_ID
+    from clue_gym.registration import CITY_OF_ID, ENERGYPLUS_IDS, RC_ENV_IDS
 
     spec = agent_spec(agent)
     config_cls = spec.resolve_config_cls()
     config = config_cls(**options) if dataclasses.is_dataclass(config_cls) else config_cls()
-    from clue_gym.registration import ENERGYPLUS_IDS, RC_ENV_IDS
-
     ids = ENERGYPLUS_IDS if energyplus else RC_ENV_IDS
     env_id = next(i for i in ids if CITY_OF_ID[i] == city)
     env = gym.make(env_id, period=parse_period(period))
