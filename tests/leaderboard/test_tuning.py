@@ -44,7 +44,18 @@ def test_the_comfort_margin_is_round_7s_choice() -> None:
     assert CLUEConfig().comfort_margin == options.comfort_margin == 0.4
 
 
-@pytest.mark.parametrize("name", ["fallback", "comfort_margin"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "fallback",
+        "band_sample",
+        "mppi",
+        "margin_sigma",
+        "online_data",
+        "comfort_margin",
+        "filter_floor",
+    ],
+)
 def test_the_later_rounds_never_touch_january_or_july(name: str) -> None:
     for job in load_suite(_suite(name)).jobs:
         assert not job.period.startswith(("01-", "07-", "jan", "jul")), job.period
