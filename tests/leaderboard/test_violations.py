@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+import pytest
 
-from leaderboard.violations import hourly_violations, main
+from leaderboard.violations import hourly_violations, main, violations_by, weekly_context
 
 
 def _log() -> pd.DataFrame:
@@ -47,3 +48,24 @@ def test_a_finished_job_with_its_log_is_read(tmp_path, capsys) -> None:
     main(["--city", "Tucson", "--period", "jan", "--out", str(tmp_path)])
     out = capsys.readouterr().out
     assert "clue (1) warm" in out and "no per-step logs" not in out
+
+
+def test_counts_per_week_of_the_period_and_the_weekly_context() -> None:
+    stamps = pd.date_range("1991-07-01 05:00", "1991-07-09 09:00", freq="15min")
+    frame = {"timestamp": stamps.astype(str), "comfort_low": 23.0, "comfort_high": 26.0}
+    for z in range(1, 6):
+        frame[f"zone_temperature_{z}"] = np.full(len(stamps), 24.0)
+        frame[f"occupied_{z}"] = stamps.hour >= 8
+    log = pd.DataFrame(frame)
+    day8 = (stamps.day == 8) & (stamps.hour == 8) & (stamps.minute == 0)
+    log.loc[day8, "zone_temperature_2"] = 22.0  # day 8 is the second week's first day
+    log["outdoor_temperature"] = np.where(stamps.day >= 8, 15.0, 20.0)
+    log["decision_fallback"] = stamps.day >= 8
+    table = violations_by(log, "week")
+    assert list(table.index) == [1, 2]
+    assert table.loc[2, "cold"] == 1 and table.loc[1, "cold"] == 0
+    context = weekly_context(log)
+    assert context["outdoor"].to_dict() == {1: 20.0, 2: 15.0}
+    assert context["fallback"].to_dict() == {1: 0.0, 2: 100.0}
+    with pytest.raises(ValueError, match="by must be one of"):
+        violations_by(log, "month")
