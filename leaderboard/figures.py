@@ -70,11 +70,11 @@ def city_bars_figure(
     periods = list(dict.fromkeys(frame["period"]))
     fig = _figure(4.0 + 3.0 * len(periods), 4.0)
     axes = np.atleast_1d(fig.subplots(1, len(periods), squeeze=False)[0])
+    labels = list(dict.fromkeys(frame["label"]))  # every panel: same slots, same colours
     for ax, period in zip(axes, periods, strict=True):
         part = frame[frame["period"] == period]
         stats = _spread(part, ["city", "label"], metric)
         cities = list(dict.fromkeys(part["city"]))
-        labels = list(dict.fromkeys(part["label"]))
         width = 0.8 / max(len(labels), 1)
         top = float(np.nanmax(np.abs(stats["mean"].to_numpy(float)))) * scale if len(stats) else 0
         for i, label in enumerate(labels):
@@ -99,7 +99,8 @@ def city_bars_figure(
         ax.set_xticks(np.arange(len(cities)), cities)
         ax.set_title(period)
         ax.set_ylabel(ylabel)
-    axes[-1].legend(fontsize="small", loc="best")
+    # beside the panels, not on them: a suite may show a dozen agents
+    fig.legend(*axes[-1].get_legend_handles_labels(), loc="outside right upper", fontsize="small")
     return fig
 
 

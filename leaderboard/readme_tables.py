@@ -38,8 +38,7 @@ HEADLINE_AGENTS = (
     ("CLUE (7 d, online)", ONLINE_CLUE),
     ("CLUE static (7 d)", STATIC_CLUE),
     ("CLUE w/o CB (7 d)", "clue-no-cb"),
-    # DE-MBRL has not rerun at the current defaults yet: its η 0.05 rows, named so
-    ("DE-MBRL (7 d, η 0.05)", "de-mbrl-7d (η 0.05)"),
+    ("DE-MBRL (7 d)", "de-mbrl-7d"),
     ("oracle MPC (upper bound)", "oracle-mpc (upper bound)"),
     ("DefaultSchedule", "default-schedule"),
     ("banded schedule (the fallback alone)", "banded-schedule"),
@@ -99,6 +98,7 @@ CLUE_AGENTS = (
     ("CLUE w/o CB", "clue-no-cb"),
     ("CLUE, η 0.05", "clue (η 0.05)"),
     ("CLUE static, η 0.05", "clue-static (η 0.05)"),
+    ("DE-MBRL (7 d)", "de-mbrl-7d"),
     ("DE-MBRL (7 d, η 0.05)", "de-mbrl-7d (η 0.05)"),
     ("DefaultSchedule", "default-schedule"),
     ("banded schedule", "banded-schedule"),

@@ -70,7 +70,7 @@ def write_report(suite: Suite, directory: str | Path) -> list[Path]:
             f"# {title}: suite {suite.name}\n\n" + markdown(table, apart)
         )
         written += [folder / f"{name}.csv", folder / f"{name}.md"]
-    written += _figures(records, folder)
+    written += _figures(records, folder, suite.figure_labels)
     return written
 
 
@@ -148,7 +148,10 @@ def table_markdown(table: pd.DataFrame, kind: str) -> str:
     return "\n".join(parts)
 
 
-def _figures(records: Sequence[Mapping[str, Any]], folder: Path) -> list[Path]:
+def _figures(
+    records: Sequence[Mapping[str, Any]], folder: Path, labels: Sequence[str] = ()
+) -> list[Path]:
+    """The figures; Fig. 10 and 11 show ``labels`` in that order (``()``: every label)."""
     frame = episode_frame(records)
     if frame.empty:
         return []
@@ -156,6 +159,9 @@ def _figures(records: Sequence[Mapping[str, Any]], folder: Path) -> list[Path]:
     out.mkdir(exist_ok=True)
     configs = {r["key"]: (r.get("config") or {}).get("agent_config", {}) for r in records}
     main = frame[~frame["in_sweep"]]  # Fig. 10 and 11 show the agents, not the sweep points
+    if labels:
+        main = main[main["label"].isin(labels)]
+        main = main.iloc[np.argsort([labels.index(x) for x in main["label"]], kind="stable")]
     made = [
         figures.per_city_bars(
             main,

@@ -17,6 +17,8 @@ A suite file (``leaderboard/suites/quick.yaml``, ``paper.yaml``, or any path) re
       - kind: uncertainty            # Table 2 (options: agents.uncertainty_comparison fields)
       - kind: threshold              # Table 3 (agent clue or clue-no-cb)
         agent: clue
+    figures: [clue, default-schedule]  # optional: the labels Fig. 10 and 11 show, in order
+                                       # (default: every label outside sweeps)
 
 Each entry expands to one :class:`Job` per city × period × seed × sweep point. A job's
 identity is its content (kind, agent, resolved options, env id, period, seed, episodes,
@@ -72,7 +74,7 @@ SELECT_FIELDS = ("label", "agent", "kind", "city", "period", "seed", "sweep")
 """Job fields :func:`select_jobs` filters on (``--only FIELD=V1,V2``)."""
 THRESHOLD_AGENTS = ("clue", "clue-no-cb")
 
-_TOP_KEYS = ("name", "description", "defaults", "entries")
+_TOP_KEYS = ("name", "description", "defaults", "entries", "figures")
 _DEFAULT_KEYS = ("cities", "periods", "seeds", "episodes", "baseline", "tolerance", "faults")
 _ENTRY_KEYS = ("kind", "agent", "label", "options", "sweep", *_DEFAULT_KEYS)
 _BUILTIN_DEFAULTS: dict[str, Any] = {
@@ -204,6 +206,10 @@ class Suite:
     path: Path
     jobs: tuple[Job, ...]
     only: tuple[str, ...] = ()
+    figure_labels: tuple[str, ...] = ()
+    """The labels Fig. 10 and 11 show, in order (the file's ``figures``; ``()``: every label
+    outside sweeps). A suite that keeps earlier settings' rows for its tables names its
+    current agents here, so the bars stay readable."""
 
 
 def select_jobs(suite: Suite, criteria: tuple[str, ...]) -> Suite:
@@ -310,10 +316,34 @@ def load_suite(name_or_path: str) -> Suite:
     for i, entry in enumerate(entries):
         for job in _expand(entry, defaults, f"{where}: entries[{i}]", MAX_JOBS - len(jobs)):
             jobs.setdefault(job.key, job)  # the same spec twice runs once (first label wins)
-    return Suite(name, str(data.get("description", "")).strip(), path, tuple(jobs.values()))
+    figures = _figure_labels(data.get("figures"), {job.label for job in jobs.values()}, where)
+    return Suite(
+        name, str(data.get("description", "")).strip(), path, tuple(jobs.values()), (), figures
+    )
 
 
 # --------------------------------------------------------------------------- validation
+
+
+def _figure_labels(value: Any, labels: set[str], where: str) -> tuple[str, ...]:
+    """The ``figures`` list: labels of the suite's jobs, each once."""
+    if value is None:
+        return ()
+    if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
+        raise SuiteError(
+            f"{where}: 'figures' must be a non-empty list of labels (the rows Fig. 10 and 11 "
+            f"show), got {value!r}"
+        )
+    for label in value:
+        if label not in labels:
+            close = difflib.get_close_matches(label, sorted(labels), n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise SuiteError(
+                f"{where}: 'figures' names {label!r}, which no entry is labelled{hint}"
+            )
+    if len(set(value)) != len(value):
+        raise SuiteError(f"{where}: 'figures' names a label twice; name each once")
+    return tuple(value)
 
 
 def _check_mapping(value: Any, what: str, where: str) -> None:

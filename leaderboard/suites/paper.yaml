@@ -169,3 +169,19 @@ entries:
   # Table 3: e* -> epsilon translation of the fitted CLUE agents.
   - kind: threshold
     agent: clue
+# Fig. 10 and 11 show each agent at its current defaults; the earlier settings' rows above
+# stay in the tables.
+figures:
+  - clue
+  - clue-static
+  - clue-no-cb
+  - de-mbrl-7d
+  - de-mbrl-183d
+  - de-mbrl-1250d
+  - de-mbrl-paper
+  - oracle-mpc (upper bound)
+  - ppo-200k
+  - sac-20k
+  - default-schedule
+  - banded-schedule
+  - sinergym-rbc

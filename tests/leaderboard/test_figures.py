@@ -38,3 +38,14 @@ def test_a_bar_too_short_to_see_is_labelled_with_its_value() -> None:
 def test_nothing_to_plot_draws_nothing() -> None:
     assert city_bars_figure(pd.DataFrame(), "rate", "%") is None
     assert city_bars_figure(_frame(), "missing", "%") is None
+
+
+def test_the_legend_sits_beside_the_panels() -> None:
+    fig = city_bars_figure(_frame(), "rate", "%", scale=100.0)
+    assert fig is not None
+    assert fig.axes[0].get_legend() is None and len(fig.legends) == 1
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == [
+        "sinergym-rbc",
+        "clue",
+        "default-schedule",
+    ]

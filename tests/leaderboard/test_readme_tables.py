@@ -60,7 +60,7 @@ def test_cells_from_hand_made_rows():
     clue = clue_table(frame).splitlines()[2]
     assert clue == (
         "| Tucson | Jul | 3 | 5.6 ± 1.0 % / 1926 ± 12 / -288 ± 3 | – "
-        "| 4.1 ± 1.0 % / 1900 ± 12 / -280 ± 3 | – | – | – | – | – | – "
+        "| 4.1 ± 1.0 % / 1900 ± 12 / -280 ± 3 | – | – | – | – | – | – | – "
         "| 5.3 % / 2244 / -351 | – | 0.858 ± 0.004 | world v1 · 0bfd4c4b |"
     )
 

@@ -352,3 +352,25 @@ def test_the_summary_says_where_the_job_time_went(make_suite, tmp_path) -> None:
     assert labels == {j.label: sum(k.label == j.label for k in suite.jobs) for j in suite.jobs}
     assert "where the job time went: " in summary.text()
     assert all(t > 0 for _, _, t in summary.label_seconds)
+
+
+def test_the_suites_figures_list_picks_and_orders_the_bars(two_job_run, monkeypatch) -> None:
+    from leaderboard import figures, report
+    from leaderboard.runner import suite_records
+
+    suite_path, results, _ = two_job_run
+    records = suite_records(load_suite(str(suite_path)), results / "two")
+    shown: list[list[str]] = []
+
+    def capture(frame, *args, **kwargs):
+        shown.append(list(dict.fromkeys(frame["label"])))
+
+    monkeypatch.setattr(figures, "per_city_bars", capture)
+    out = results / "two-figures"
+    out.mkdir()
+    report._figures(records, out)
+    report._figures(records, out, ("sinergym-rbc",))
+    report._figures(records, out, ("sinergym-rbc", "default-schedule"))
+    assert shown[0:2] == [["default-schedule", "sinergym-rbc"]] * 2  # all, the file's order
+    assert shown[2:4] == [["sinergym-rbc"]] * 2
+    assert shown[4:6] == [["sinergym-rbc", "default-schedule"]] * 2

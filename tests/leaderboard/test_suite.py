@@ -146,3 +146,30 @@ def test_select_jobs_keeps_the_keys_and_matches_every_criterion() -> None:
 def test_select_jobs_mistakes_name_the_fix(criteria: tuple[str, ...], message: str) -> None:
     with pytest.raises(SuiteError, match=message):
         select_jobs(load_suite("paper"), criteria)
+
+
+_TWO = "  - agent: default-schedule\n  - agent: sinergym-rbc\n"
+
+
+def test_figures_names_the_labels_the_bars_show(make_suite) -> None:
+    path = make_suite("fig", _TWO)
+    assert load_suite(str(path)).figure_labels == ()
+    path.write_text(path.read_text() + "figures: [sinergym-rbc, default-schedule]\n")
+    assert load_suite(str(path)).figure_labels == ("sinergym-rbc", "default-schedule")
+
+
+@pytest.mark.parametrize(
+    ("figures", "message"),
+    [
+        ("[default-schedul]", "no entry is labelled; did you mean 'default-schedule'?"),
+        ("default-schedule", "'figures' must be a non-empty list of labels"),
+        ("[]", "'figures' must be a non-empty list of labels"),
+        ("[default-schedule, default-schedule]", "names a label twice"),
+    ],
+)
+def test_a_bad_figures_list_names_the_fix(make_suite, figures: str, message: str) -> None:
+    path = make_suite("fig", _TWO)
+    path.write_text(path.read_text() + f"figures: {figures}\n")
+    with pytest.raises(SuiteError, match="fig.yaml: 'figures'") as error:
+        load_suite(str(path))
+    assert message in str(error.value)
