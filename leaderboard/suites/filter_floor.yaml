@@ -16,6 +16,12 @@
 # mean energy is at most 0.95x the schedule's (`python -m leaderboard.tuning --dir
 # leaderboard/results/filter_floor`). Run with
 #   clue-gym leaderboard --suite leaderboard/suites/filter_floor.yaml --jobs 2
+# (36 jobs at revision 0f7b40a, 2026-12-22, one runner a core split by city: Pittsburgh 1533 s,
+# Tucson 1575 s, New York 752 + 717 s). The rule chose 0.8 (1.6 % occupied violations at 0.938
+# of the schedule's energy, against 1.8 % at 0.913 for 0.9; reward -161.6 against -151.6). The
+# default stays 0.9: recall@accuracy lands on its floor, so 0.8 is a filter of accuracy 0.8,
+# below the >= 0.9 issue #15 asks of it; 0.8 and 0.7 should not have been offered (README,
+# "Tuning: what was chosen on what", round 8).
 name: filter_floor
 description: >
   The confidence filter's accuracy floor on the tuning set: online CLUE, two-week episodes of
