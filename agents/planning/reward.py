@@ -74,7 +74,8 @@ class EffortPowerModel:
     Attributes:
         heating: ``(5,)`` W per K of heating effort.
         cooling: ``(5,)`` W per K of cooling effort.
-        base: ``(2,)`` constant and outdoor-temperature terms (do not affect planning).
+        base: ``(3,)`` the constant and the two one-sided outdoor-temperature terms (they do
+            not affect planning).
     """
 
     heating: np.ndarray
@@ -95,15 +96,31 @@ class EffortPowerModel:
         """
         from scipy.optimize import nnls
 
+        coef, _ = nnls(cls.design(temperature, action, outdoor), np.asarray(power_w, float))
+        return cls(
+            heating=coef[:N_ZONES], cooling=coef[N_ZONES : 2 * N_ZONES], base=coef[2 * N_ZONES :]
+        )
+
+    @staticmethod
+    def design(temperature: np.ndarray, action: np.ndarray, outdoor: np.ndarray) -> np.ndarray:
+        """The model's regressors ``(n, 13)``: heating efforts ``(5)``, cooling efforts ``(5)``,
+        1 and the outdoor temperature's two one-sided terms, for the arrays of :meth:`fit`."""
         heat, cool = _efforts(np.asarray(temperature, float), np.asarray(action, float))
         t_out = np.asarray(outdoor, float)
         # Outdoor temperature enters as two one-sided terms so both stay non-negative.
         cold, hot = np.maximum(18.0 - t_out, 0.0), np.maximum(t_out - 18.0, 0.0)
-        design = np.column_stack([heat, cool, np.ones_like(t_out), cold, hot])
-        coef, _ = nnls(design, np.asarray(power_w, float))
-        return cls(
-            heating=coef[:N_ZONES], cooling=coef[N_ZONES : 2 * N_ZONES], base=coef[2 * N_ZONES :]
-        )
+        return np.column_stack([heat, cool, np.ones_like(t_out), cold, hot])
+
+    def power(self, temperature: np.ndarray, action: np.ndarray, outdoor: np.ndarray) -> np.ndarray:
+        """Predicted HVAC power ``(n,)`` W, base terms included, for the arrays of :meth:`fit`."""
+        coef = np.concatenate([self.heating, self.cooling, self.base])
+        regressors = self.design(temperature, action, outdoor)
+        if coef.shape[0] != regressors.shape[1]:
+            raise ValueError(
+                f"this model has {self.base.shape[0]} base terms; power() needs the 3 of a "
+                "fitted model (constant, below and above 18 °C outdoors)"
+            )
+        return regressors @ coef
 
     def zone_power(self, temperature: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """The action-dependent power per zone, ``(K, 5)`` W, for ``(K, 5)`` and ``(K, 10)``."""

@@ -60,3 +60,22 @@ def test_the_sigma_margin_narrows_the_band_by_kappa_sigma_more() -> None:
     assert _comfort_term(0.1, 23.2, kappa=0.0, sigma=0.5) == 0.0
     with pytest.raises(ValueError, match="margin_sigmas must be in"):
         PlanningReward(ZERO_POWER, "clue", 0.1, margin_sigmas=-1.0)
+
+
+def test_a_fitted_power_model_predicts_the_power_it_was_fitted_to() -> None:
+    rng = np.random.default_rng(0)
+    n = 400
+    temps = rng.uniform(18, 28, (n, 5))
+    action = np.hstack([rng.uniform(15, 24, (n, 5)), rng.uniform(22, 30, (n, 5))])
+    outdoor = rng.uniform(-5, 35, n)
+    heating, cooling = (
+        np.array([900.0, 600, 1200, 700, 1600]),
+        np.array([300.0, 150, 60, 200, 1200]),
+    )
+    regressors = EffortPowerModel.design(temps, action, outdoor)
+    power = regressors @ np.concatenate([heating, cooling, [500.0, 40.0, 80.0]])
+    model = EffortPowerModel.fit(temps, action, outdoor, power)
+    assert np.allclose(model.heating, heating) and np.allclose(model.cooling, cooling)
+    assert np.allclose(model.power(temps, action, outdoor), power)
+    with pytest.raises(ValueError, match="needs the 3 of a fitted model"):
+        ZERO_POWER.power(temps, action, outdoor)
