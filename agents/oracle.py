@@ -36,8 +36,8 @@ import torch
 
 from agents.planning.agent import PlanningAgent
 from agents.planning.mppi import PlannerFields
-from agents.planning.reward import EffortPowerModel
-from envs import N_ZONES, observation_layout
+from agents.planning.reward import PowerModel, fit_power_model
+from envs import N_ZONES
 
 __all__ = ["OracleConfig", "OracleMPC", "SimulatorDynamics"]
 
@@ -126,9 +126,7 @@ class OracleMPC(PlanningAgent):
         config: the oracle's config.
     """
 
-    def __init__(
-        self, env: Any, power: EffortPowerModel, config: OracleConfig = OracleConfig()
-    ) -> None:
+    def __init__(self, env: Any, power: PowerModel, config: OracleConfig = OracleConfig()) -> None:
         base = env.unwrapped
         if not callable(getattr(base, "building_model", None)):
             raise TypeError(
@@ -174,13 +172,7 @@ class OracleMPC(PlanningAgent):
             perturb=config.perturb,
             progress=progress,
         )
-        layout = observation_layout(data.forecast_steps)
-        power = EffortPowerModel.fit(
-            layout.get(data.observations, "zone_temperature"),
-            data.actions,
-            layout.get(data.observations, "outdoor_temperature"),
-            data.power_w,
-        )
+        power = fit_power_model(config.power_model, data)
         return cls(env, power, config)
 
     def __repr__(self) -> str:

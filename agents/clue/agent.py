@@ -14,7 +14,7 @@ hand):
    exact GP nearly interpolates, so in-sample errors would say nothing about model error.
    One ε per zone: each zone has its own GP and prior σ, so a pooled ε could lie above a
    zone's largest possible σ and never filter it, even far off the data;
-4. the power model of the planning reward (:class:`agents.planning.reward.EffortPowerModel`).
+4. the power model of the planning reward (:func:`agents.planning.reward.fit_power_model`).
 
 Deciding (:meth:`CLUEAgent.predict`, from :class:`agents.planning.agent.PlanningAgent`, the
 plumbing CLUE shares with DE-MBRL and the oracle): the shared planner
@@ -46,9 +46,14 @@ from agents.data import HistoryFields
 from agents.features import transitions
 from agents.planning.agent import PlanningAgent, load_checkpoint
 from agents.planning.mppi import PlannerFields, check_device
-from agents.planning.reward import EffortPowerModel
+from agents.planning.reward import (
+    PowerModel,
+    fit_power_model,
+    power_model_from_state,
+    power_model_state,
+)
 from agents.planning.sensor_check import DETECTION_STEPS
-from envs import N_ZONES, observation_layout
+from envs import N_ZONES
 from envs.rules import STEPS_PER_DAY
 
 FORMAT = "clue-gym/clue-agent/1"
@@ -311,7 +316,7 @@ class CLUEAgent(PlanningAgent):
     def __init__(
         self,
         gp: GPDynamics,
-        power: EffortPowerModel,
+        power: PowerModel,
         epsilon: float | np.ndarray,
         config: CLUEConfig,
         forecast_steps: int = 20,
@@ -511,11 +516,7 @@ class CLUEAgent(PlanningAgent):
             progress=progress,
         )
         epsilon, rms, error_model = zone_thresholds(gp, config)
-        temps = observation_layout(data.forecast_steps).get(data.observations, "zone_temperature")
-        outdoor = observation_layout(data.forecast_steps).get(
-            data.observations, "outdoor_temperature"
-        )
-        power = EffortPowerModel.fit(temps, data.actions, outdoor, data.power_w)
+        power = fit_power_model(config.power_model, data)
         return cls(
             gp,
             power,
@@ -584,7 +585,7 @@ class CLUEAgent(PlanningAgent):
                 "y": self.data_y,
                 "rms_error": torch.as_tensor(self.rms_error),
                 "error_weights": None if self.error_model is None else self.error_model.weights,
-                "power": self.power.state_dict(),
+                "power": power_model_state(self.power),
             },
             Path(path),
         )
@@ -603,7 +604,7 @@ class CLUEAgent(PlanningAgent):
         )
         return cls(
             gp,
-            EffortPowerModel.from_state_dict(blob["power"]),
+            power_model_from_state(blob["power"]),
             blob["epsilon"].numpy(),
             config,
             blob["forecast_steps"],

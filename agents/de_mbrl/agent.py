@@ -39,8 +39,13 @@ from agents.de_mbrl.ensemble import (
 from agents.features import N_FEATURES, Standardizer, transitions
 from agents.planning.agent import PlanningAgent, load_checkpoint
 from agents.planning.mppi import PlannerFields, check_device
-from agents.planning.reward import EffortPowerModel
-from envs import N_ZONES, observation_layout
+from agents.planning.reward import (
+    PowerModel,
+    fit_power_model,
+    power_model_from_state,
+    power_model_state,
+)
+from envs import N_ZONES
 
 __all__ = ["DEMBRLAgent", "DEMBRLConfig", "fit_ensemble"]
 
@@ -154,7 +159,7 @@ class DEMBRLAgent(PlanningAgent):
     def __init__(
         self,
         model: EnsembleDynamics,
-        power: EffortPowerModel,
+        power: PowerModel,
         config: DEMBRLConfig,
         forecast_steps: int = 20,
         reward_mode: str = "clue",
@@ -195,13 +200,7 @@ class DEMBRLAgent(PlanningAgent):
             data.observations, data.actions, data.next_zone_temperature, data.forecast_steps
         )
         model = fit_ensemble(x, y, config, progress)
-        layout = observation_layout(data.forecast_steps)
-        power = EffortPowerModel.fit(
-            layout.get(data.observations, "zone_temperature"),
-            data.actions,
-            layout.get(data.observations, "outdoor_temperature"),
-            data.power_w,
-        )
+        power = fit_power_model(config.power_model, data)
         return cls(
             model,
             power,
@@ -253,7 +252,7 @@ class DEMBRLAgent(PlanningAgent):
                 "standardizer": {
                     k: v.cpu() for k, v in self.model.standardizer.state_dict().items()
                 },
-                "power": self.power.state_dict(),
+                "power": power_model_state(self.power),
             },
             Path(path),
         )
@@ -269,7 +268,7 @@ class DEMBRLAgent(PlanningAgent):
         model = EnsembleDynamics(ensemble, standardizer, config.device)
         return cls(
             model,
-            EffortPowerModel.from_state_dict(blob["power"]),
+            power_model_from_state(blob["power"]),
             config,
             blob["forecast_steps"],
             blob["reward_mode"],

@@ -82,7 +82,7 @@ from agents.planning.mppi import (
     PlannerFields,
     RewardFn,
 )
-from agents.planning.reward import EffortPowerModel, PlanningReward
+from agents.planning.reward import PlanningReward, PowerModel
 from agents.planning.sensor_check import (
     DEFAULT_RESIDUAL_SCALE,
     DEFAULT_SHADOW_H,
@@ -203,7 +203,7 @@ class PlanningAgent:
     def __init__(
         self,
         model: DynamicsModel,
-        power: EffortPowerModel,
+        power: PowerModel,
         threshold: float | np.ndarray | None,
         mppi: MPPIConfig,
         forecast_steps: int = 20,
@@ -564,7 +564,9 @@ class PlanningAgent:
         try:
             dist = disturbance_horizon(obs, self.forecast_steps, self.mppi.horizon)
             month = int(round(float(self.layout.get(obs, "month"))))
-            reward = self.reward.for_decision(month, dist[:, 4:], self.planner.device)
+            reward = self.reward.for_decision(
+                month, dist[:, 4:], self.planner.device, outdoor=dist[:, 0]
+            )
             model = self.decision_model(obs)
             if self.shared_setpoints:
                 reward, model = summed_reward(reward), SharedSetpoints(model)

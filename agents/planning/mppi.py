@@ -49,7 +49,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 import torch
 
-from agents.planning.reward import check_comfort_margin, check_margin_sigmas
+from agents.planning.reward import POWER_MODELS, check_comfort_margin, check_margin_sigmas
 from agents.protocol import FALLBACK_NAMES
 from envs.rules import resolve_setpoint_conflicts
 
@@ -167,9 +167,18 @@ class PlannerFields:
     at 0.942 of its own energy, the banded fallback 5.2 % at 0.946 (margin 0.1). Shared by
     every planning agent, like the margin."""
 
+    power_model: str = "effort"
+    """How the planning reward prices a setpoint's energy (:mod:`agents.planning.reward`):
+    "effort" (:class:`~agents.planning.reward.EffortPowerModel`, heating and cooling effort, the
+    paper's proxy in watts) or "deadband" (:class:`~agents.planning.reward.DeadbandPowerModel`,
+    the effort plus the load of holding a zone at its setpoint). Both are fitted on the
+    history's metered power. Shared by every planning agent."""
+
     def __post_init__(self) -> None:
         """Check every planner field now, before an agent collects data or fits a model."""
         self.mppi  # noqa: B018 - MPPIConfig checks its own fields
+        if self.power_model not in POWER_MODELS:
+            raise ValueError(f"power_model must be one of {POWER_MODELS}, got {self.power_model!r}")
         check_comfort_margin(self.comfort_margin)
         check_margin_sigmas(self.margin_sigmas)
         if self.fallback not in FALLBACK_NAMES:

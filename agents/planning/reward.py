@@ -38,7 +38,7 @@ when the zones warm by 1-2 °C in a step without heating and the model's error i
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import overload
+from typing import Any, overload
 
 import numpy as np
 import torch
@@ -122,8 +122,17 @@ class EffortPowerModel:
             )
         return regressors @ coef
 
-    def zone_power(self, temperature: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-        """The action-dependent power per zone, ``(K, 5)`` W, for ``(K, 5)`` and ``(K, 10)``."""
+    def zone_power(
+        self,
+        temperature: torch.Tensor,
+        next_temperature: torch.Tensor,
+        action: torch.Tensor,
+        outdoor: float,
+        occupied: torch.Tensor,
+    ) -> torch.Tensor:
+        """The action-dependent power per zone, ``(K, 5)`` W, for the step's start temperature
+        ``(K, 5)`` and action ``(K, 10)`` (the step's end temperature, outdoor temperature and
+        occupied zones ``(5,)``, which :class:`DeadbandPowerModel` reads, are not used)."""
         heat, cool = _efforts(temperature, action)
         h = torch.as_tensor(self.heating, dtype=heat.dtype, device=heat.device)
         c = torch.as_tensor(self.cooling, dtype=heat.dtype, device=heat.device)
@@ -139,6 +148,191 @@ class EffortPowerModel:
     @classmethod
     def from_state_dict(cls, state: dict[str, torch.Tensor]) -> EffortPowerModel:
         return cls(*(state[k].numpy() for k in ("heating", "cooling", "base")))
+
+
+AT_SETPOINT = 0.15
+"""K: a zone whose step ends within this of its cooling setpoint or above it had its cooling on
+(and within it of its heating setpoint or below it, its heating): the deadband controller
+holds a zone there."""
+DEADBAND_TERMS = (
+    "heating_effort",
+    "cooling_effort",
+    "cooling_on_x_outdoor_above_setpoint",
+    "cooling_on",
+    "cooling_on_x_occupied",
+    "heating_on_x_setpoint_above_outdoor",
+    "heating_on",
+)
+"""The per-zone regressors of :class:`DeadbandPowerModel`, in the order of its ``zone`` rows."""
+
+
+def _deadband_terms(temperature, next_temperature, action, outdoor, occupied):
+    """The ``(..., 7, 5)`` regressors of :data:`DEADBAND_TERMS` (numpy or torch alike) for
+    start and end temperatures ``(..., 5)``, actions ``(..., 10)``, the outdoor temperature
+    (``(...)`` or a scalar) and occupied zones (``(..., 5)`` or ``(5,)``, 0/1)."""
+    torch_in = isinstance(temperature, torch.Tensor)
+    stack = torch.stack if torch_in else np.stack
+    relu = (lambda v: v.clamp_min(0.0)) if torch_in else (lambda v: np.maximum(v, 0.0))
+    heating, cooling = action[..., :N_ZONES], action[..., N_ZONES:]
+    heat, cool = _efforts(temperature, action)
+    out = outdoor[..., None] if not np.isscalar(outdoor) and np.ndim(outdoor) else outdoor
+    cooling_on = next_temperature >= cooling - AT_SETPOINT
+    heating_on = next_temperature <= heating + AT_SETPOINT
+    cooling_on = cooling_on.to(heat.dtype) if torch_in else cooling_on.astype(float)
+    heating_on = heating_on.to(heat.dtype) if torch_in else heating_on.astype(float)
+    return stack(
+        [
+            heat,
+            cool,
+            cooling_on * relu(out - cooling),
+            cooling_on,
+            cooling_on * occupied,
+            heating_on * relu(heating - out),
+            heating_on,
+        ],
+        -2,
+    )
+
+
+@dataclass(frozen=True)
+class DeadbandPowerModel:
+    """HVAC power from what each zone's deadband controller does over the step:
+    ``P = c + c_T·T_out + Σ_z Σ_j θ_jz φ_jz`` (W, ``θ ≥ 0``), φ the terms of
+    :data:`DEADBAND_TERMS`: the heating and cooling efforts of :class:`EffortPowerModel`, and
+    where the zone ends the step at its cooling setpoint (:data:`AT_SETPOINT`) the load of holding
+    it there — the outdoor temperature above the setpoint, a constant and the zone's occupancy —
+    and likewise at its heating setpoint (the setpoint above the outdoor temperature, a
+    constant).
+
+    Why: the effort model sees no holding power. A zone held at its cooling setpoint through a
+    summer afternoon draws cooling power at no effort, so on a schedule's history (which holds
+    zones at their setpoints) cooling effort is rare and the fit prices it far too low, and
+    heating too high; July plans then cool cheaply and heat dearly. Here holding costs the load
+    it meets, which grows as the setpoint is pulled away from the outdoor temperature, and
+    letting a zone float inside its deadband costs nothing. The step's end temperature is the
+    model's prediction in planning, so the price follows the plan. Fitted, like the effort
+    model, by non-negative least squares on the history's metered power; measured by ``python -m
+    leaderboard.power_fit``.
+
+    Attributes:
+        zone: ``(7, 5)`` W per unit of each term and zone.
+        base: ``(3,)`` the constant and the two one-sided outdoor-temperature terms.
+    """
+
+    zone: np.ndarray
+    base: np.ndarray
+
+    @classmethod
+    def fit(
+        cls,
+        temperature: np.ndarray,
+        next_temperature: np.ndarray,
+        action: np.ndarray,
+        outdoor: np.ndarray,
+        occupied: np.ndarray,
+        power_w: np.ndarray,
+    ) -> DeadbandPowerModel:
+        """Non-negative least squares on transitions: start and end temperatures ``(n, 5)``,
+        applied setpoints ``(n, 10)``, outdoor dry bulb ``(n,)``, occupied zones ``(n, 5)``
+        (0/1) and HVAC electric power ``(n,)`` W."""
+        from scipy.optimize import nnls
+
+        design = cls.design(temperature, next_temperature, action, outdoor, occupied)
+        coef, _ = nnls(design, np.asarray(power_w, float))
+        terms = len(DEADBAND_TERMS) * N_ZONES
+        return cls(zone=coef[:terms].reshape(len(DEADBAND_TERMS), N_ZONES), base=coef[terms:])
+
+    @staticmethod
+    def design(
+        temperature: np.ndarray,
+        next_temperature: np.ndarray,
+        action: np.ndarray,
+        outdoor: np.ndarray,
+        occupied: np.ndarray,
+    ) -> np.ndarray:
+        """The regressors ``(n, 7·5 + 3)``: the terms term-major, then 1 and the outdoor
+        temperature's two one-sided terms."""
+        t_out = np.asarray(outdoor, float)
+        terms = _deadband_terms(
+            np.asarray(temperature, float),
+            np.asarray(next_temperature, float),
+            np.asarray(action, float),
+            t_out,
+            np.asarray(occupied, float),
+        )
+        cold, hot = np.maximum(18.0 - t_out, 0.0), np.maximum(t_out - 18.0, 0.0)
+        return np.column_stack([terms.reshape(len(t_out), -1), np.ones_like(t_out), cold, hot])
+
+    def power(
+        self,
+        temperature: np.ndarray,
+        next_temperature: np.ndarray,
+        action: np.ndarray,
+        outdoor: np.ndarray,
+        occupied: np.ndarray,
+    ) -> np.ndarray:
+        """Predicted HVAC power ``(n,)`` W, base terms included."""
+        coef = np.concatenate([self.zone.ravel(), self.base])
+        return self.design(temperature, next_temperature, action, outdoor, occupied) @ coef
+
+    def zone_power(
+        self,
+        temperature: torch.Tensor,
+        next_temperature: torch.Tensor,
+        action: torch.Tensor,
+        outdoor: float,
+        occupied: torch.Tensor,
+    ) -> torch.Tensor:
+        """The action-dependent power per zone, ``(K, 5)`` W, for start and end temperatures
+        ``(K, 5)``, actions ``(K, 10)``, the step's outdoor temperature and occupied zones
+        ``(5,)``."""
+        terms = _deadband_terms(temperature, next_temperature, action, float(outdoor), occupied)
+        theta = torch.as_tensor(self.zone, dtype=terms.dtype, device=terms.device)
+        return (terms * theta).sum(-2)
+
+    def state_dict(self) -> dict[str, torch.Tensor]:
+        return {"zone": torch.as_tensor(self.zone), "base": torch.as_tensor(self.base)}
+
+    @classmethod
+    def from_state_dict(cls, state: dict[str, torch.Tensor]) -> DeadbandPowerModel:
+        return cls(state["zone"].numpy(), state["base"].numpy())
+
+
+PowerModel = EffortPowerModel | DeadbandPowerModel
+POWER_MODELS = ("effort", "deadband")
+"""The planning reward's power models (the planning agents' ``power_model``)."""
+
+
+def fit_power_model(kind: str, data: Any) -> PowerModel:
+    """The ``kind`` power model (:data:`POWER_MODELS`) fitted on a :class:`agents.data.Dataset`'s
+    transitions and metered power."""
+    from envs import observation_layout
+
+    if kind not in POWER_MODELS:
+        raise ValueError(f"power_model must be one of {POWER_MODELS}, got {kind!r}")
+    layout = observation_layout(data.forecast_steps)
+    temperature = layout.get(data.observations, "zone_temperature")
+    outdoor = layout.get(data.observations, "outdoor_temperature")
+    if kind == "effort":
+        return EffortPowerModel.fit(temperature, data.actions, outdoor, data.power_w)
+    occupied = layout.get(data.observations, "occupancy") > 0
+    return DeadbandPowerModel.fit(
+        temperature, data.next_zone_temperature, data.actions, outdoor, occupied, data.power_w
+    )
+
+
+def power_model_state(model: PowerModel) -> dict[str, Any]:
+    """A saveable state of either power model (:func:`power_model_from_state`)."""
+    kind = "deadband" if isinstance(model, DeadbandPowerModel) else "effort"
+    return {"kind": kind, **model.state_dict()}
+
+
+def power_model_from_state(state: dict[str, Any]) -> PowerModel:
+    """The power model of :func:`power_model_state` (a state without ``kind``, saved before
+    there were two, is an effort model's)."""
+    if state.get("kind", "effort") == "deadband":
+        return DeadbandPowerModel.from_state_dict(state)
+    return EffortPowerModel.from_state_dict(state)
 
 
 def check_margin_sigmas(kappa: float) -> None:
@@ -167,7 +361,7 @@ class PlanningReward:
         margin_sigmas: κ, the band narrowed further by κ times the predicted σ.
     """
 
-    power: EffortPowerModel
+    power: PowerModel
     mode: str = "clue"
     margin: float = 0.0
     hemisphere: str = "north"
@@ -188,13 +382,21 @@ class PlanningReward:
         occupied (any zone has occupants, as the env's reward)."""
         return np.asarray(occupants).sum(axis=-1) > 0
 
-    def for_decision(self, month: int, occupants: np.ndarray, device: torch.device):
+    def for_decision(
+        self,
+        month: int,
+        occupants: np.ndarray,
+        device: torch.device,
+        outdoor: np.ndarray | None = None,
+    ):
         """The reward function over a horizon.
 
         Args:
             month: the decision's month (fixes the comfort band over the horizon).
             occupants: ``(H, 5)`` forecast occupants of each step.
             device: torch device of the rollout.
+            outdoor: ``(H,)`` forecast outdoor temperature of each step (the
+                :class:`DeadbandPowerModel` reads it; None: 18 °C, where its terms vanish).
 
         Returns:
             ``reward(step, state, next_state, action, sigma) -> (K, 5)``.
@@ -204,6 +406,10 @@ class PlanningReward:
         w_occ, w_free = REWARD_WEIGHTS[self.mode]
         occupied = self.occupied_steps(occupants)
         w = torch.as_tensor(np.where(occupied, w_occ, w_free), dtype=torch.float32, device=device)
+        zones_occupied = torch.as_tensor(
+            np.asarray(occupants) > 0, dtype=torch.float32, device=device
+        )
+        outdoor_steps = np.full(len(occupied), 18.0) if outdoor is None else np.asarray(outdoor)
 
         def reward(
             step: int,
@@ -218,7 +424,9 @@ class PlanningReward:
                 violation = below + above
             else:
                 violation = (low - next_state).clamp_min(0.0) + (next_state - high).clamp_min(0.0)
-            energy = self.power.zone_power(state, action)
+            energy = self.power.zone_power(
+                state, next_state, action, float(outdoor_steps[step]), zones_occupied[step]
+            )
             return -w[step] * LAMBDA_E * energy - (1.0 - w[step]) * LAMBDA_T * violation / N_ZONES
 
         return reward

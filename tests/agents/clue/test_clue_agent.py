@@ -189,3 +189,14 @@ def test_plans_on_cuda(data, observations) -> None:
     gpu = CLUEAgent(cpu.gp, cpu.power, cpu.epsilon, dataclasses.replace(SMALL, device="cuda"))
     action, _ = gpu.predict(observations[30])
     assert np.all((action >= 15) & (action <= 30))
+
+
+def test_the_deadband_power_model_prices_the_plans_and_is_saved(data, observations, tmp_path):
+    from agents.planning.reward import DeadbandPowerModel
+
+    agent = CLUEAgent.from_dataset(data, dataclasses.replace(SMALL, power_model="deadband"))
+    assert isinstance(agent.power, DeadbandPowerModel) and (agent.power.zone >= 0).all()
+    agent.save(tmp_path / "clue.pt")
+    loaded = CLUEAgent.load(tmp_path / "clue.pt")
+    assert isinstance(loaded.power, DeadbandPowerModel)
+    np.testing.assert_array_equal(agent.predict(observations)[0], loaded.predict(observations)[0])

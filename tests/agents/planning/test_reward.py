@@ -79,3 +79,90 @@ def test_a_fitted_power_model_predicts_the_power_it_was_fitted_to() -> None:
     assert np.allclose(model.power(temps, action, outdoor), power)
     with pytest.raises(ValueError, match="needs the 3 of a fitted model"):
         ZERO_POWER.power(temps, action, outdoor)
+
+
+def _transitions(rng: np.random.Generator, n: int = 600):
+    temps = rng.uniform(18, 28, (n, 5))
+    following = temps + rng.normal(0, 0.8, (n, 5))
+    action = np.hstack([rng.uniform(15, 24, (n, 5)), rng.uniform(22, 30, (n, 5))])
+    outdoor = rng.uniform(-5, 35, n)
+    occupied = rng.random((n, 5)) < 0.5
+    return temps, following, action, outdoor, occupied
+
+
+def test_the_deadband_model_recovers_its_prices_and_plans_with_the_same_ones() -> None:
+    from agents.planning.reward import DEADBAND_TERMS, DeadbandPowerModel
+
+    rng = np.random.default_rng(0)
+    data = _transitions(rng)
+    zone = rng.uniform(50, 1500, (len(DEADBAND_TERMS), 5))
+    base = np.array([800.0, 30.0, 60.0])
+    power = DeadbandPowerModel.design(*data) @ np.concatenate([zone.ravel(), base])
+    model = DeadbandPowerModel.fit(*data, power)
+    np.testing.assert_allclose(model.zone, zone, rtol=1e-6)
+    np.testing.assert_allclose(model.base, base, rtol=1e-6)
+    np.testing.assert_allclose(model.power(*data), power, rtol=1e-9)
+    # the planner's per-zone power, one step at a time, is the same model less its base terms
+    temps, following, action, outdoor, occupied = data
+    k = 7
+    planned = model.zone_power(
+        torch.as_tensor(temps[:k]),
+        torch.as_tensor(following[:k]),
+        torch.as_tensor(action[:k]),
+        float(outdoor[0]),
+        torch.as_tensor(occupied[0], dtype=torch.float64),
+    ).sum(-1)
+    same_step = (np.full(k, outdoor[0]), np.broadcast_to(occupied[0], (k, 5)))
+    expected = model.power(temps[:k], following[:k], action[:k], *same_step)
+    cold, hot = max(18.0 - outdoor[0], 0.0), max(outdoor[0] - 18.0, 0.0)
+    np.testing.assert_allclose(planned.numpy(), expected - base @ [1.0, cold, hot], atol=1e-6)
+
+
+def test_holding_a_zone_costs_its_load_and_floating_costs_nothing() -> None:
+    from agents.planning.reward import DEADBAND_TERMS, DeadbandPowerModel
+
+    model = DeadbandPowerModel(np.ones((len(DEADBAND_TERMS), 5)) * 100.0, np.zeros(3))
+    occupied = torch.ones(5)
+
+    def cost(start: float, end: float, cooling: float) -> float:
+        temps = torch.full((1, 5), start)
+        action = torch.cat([torch.full((1, 5), 15.0), torch.full((1, 5), cooling)], 1)
+        return float(model.zone_power(temps, torch.full((1, 5), end), action, 32.0, occupied)[0, 0])
+
+    assert cost(23.0, 23.5, 26.0) == 0.0  # inside the deadband: off
+    assert cost(24.0, 24.0, 24.0) > 0.0  # held at the cooling setpoint: the load of holding
+    assert cost(23.0, 23.0, 23.0) > cost(24.0, 24.0, 24.0)  # a lower setpoint, more load
+    # the effort model prices the same two holds at nothing
+    effort = EffortPowerModel(np.ones(5), np.ones(5), np.zeros(3))
+    hold = torch.full((1, 5), 24.0)
+    action = torch.cat([torch.full((1, 5), 15.0), hold], 1)
+    assert float(effort.zone_power(hold, hold, action, 32.0, occupied).sum()) == 0.0
+
+
+def test_either_power_model_is_saved_and_read_back() -> None:
+    from agents.planning.reward import (
+        DEADBAND_TERMS,
+        DeadbandPowerModel,
+        power_model_from_state,
+        power_model_state,
+    )
+
+    deadband = DeadbandPowerModel(np.arange(len(DEADBAND_TERMS) * 5.0).reshape(-1, 5), np.ones(3))
+    effort = EffortPowerModel(np.ones(5), np.full(5, 2.0), np.zeros(3))
+    for model in (deadband, effort):
+        back = power_model_from_state(power_model_state(model))
+        assert type(back) is type(model)
+        for name, value in model.state_dict().items():
+            np.testing.assert_array_equal(back.state_dict()[name], value)
+    # a state saved before there were two models is an effort model's
+    assert isinstance(power_model_from_state(effort.state_dict()), EffortPowerModel)
+
+
+def test_an_unknown_power_model_names_the_choices() -> None:
+    from agents.planning.mppi import PlannerFields
+    from agents.planning.reward import fit_power_model
+
+    with pytest.raises(ValueError, match=r"power_model must be one of \('effort', 'deadband'\)"):
+        PlannerFields(power_model="watts")
+    with pytest.raises(ValueError, match=r"power_model must be one of"):
+        fit_power_model("watts", None)

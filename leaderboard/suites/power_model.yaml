@@ -1,0 +1,35 @@
+# Tuning round 9 (issue #15, "tuning discipline"): the planning reward's power model.
+# Every planning agent prices a setpoint's energy with a model fitted on the 7-day history's
+# metered power. The effort model (the paper's proxy in watts, agents/planning/reward.py) sees
+# no holding power; the deadband model adds the load of holding a zone at its setpoint. The
+# idea came from the reported Julys (read, not tuned on: `python -m leaderboard.power_fit`, the
+# README's "What the planner believes heating and cooling cost"). On the tuning weeks' own
+# episodes (round 8's online CLUE at 0.9, read by scratch code, not a figure this repo reports)
+# the deadband model fitted on each week's history explained more of the episode's power than
+# the effort model in all six; this round asks whether planning with it controls better.
+# On the tuning set only: round 6's two-week episodes (Mon Feb 4 - Sun Feb 17 and Mon Aug 5 -
+# Sun Aug 18 of Pittsburgh, Tucson and New York, 7 days of history before each; no January or
+# July day in any episode or history), seed 0, online CLUE and CLUE static at every other
+# current default (e* 1.0, banded fallback, band sample, margin 0.4, eta 0.02, D_B 28 days,
+# daily re-fine-tune, accuracy floor 0.9); the effort model (the current point) runs again at
+# this revision. The rule, fixed before the run, is the tuning suite's: the lowest mean occupied
+# violation rate among the clue settings whose mean energy is at most 0.95x the schedule's
+# (`python -m leaderboard.tuning --dir leaderboard/results/power_model`). Run with
+#   clue-gym leaderboard --suite leaderboard/suites/power_model.yaml --jobs 2
+name: power_model
+description: >
+  The planning reward's power model on the tuning set: online CLUE and CLUE static, two-week
+  episodes of February and August in Pittsburgh, Tucson and New York, seed 0.
+defaults:
+  cities: [Pittsburgh, Tucson, NewYork]
+  periods: ["02-04:14", "08-05:14"]
+  seeds: [0]
+entries:
+  - agent: clue
+    options: {e_star: 1.0, fallback: banded, band_sample: true, temperature: 0.02, comfort_margin: 0.4, max_points: 2688, refit_iterations: 50, translation: recall@accuracy, min_accuracy: 0.9}
+    sweep: {power_model: [effort, deadband]}
+  - agent: clue-static
+    options: {e_star: 1.0, fallback: banded, band_sample: true, temperature: 0.02, comfort_margin: 0.4, translation: recall@accuracy, min_accuracy: 0.9}
+    sweep: {power_model: [effort, deadband]}
+  - agent: default-schedule
+  - agent: banded-schedule
