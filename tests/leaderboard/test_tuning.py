@@ -54,6 +54,7 @@ def test_the_comfort_margin_is_round_7s_choice() -> None:
         "online_data",
         "comfort_margin",
         "filter_floor",
+        "power_model",
     ],
 )
 def test_the_later_rounds_never_touch_january_or_july(name: str) -> None:
