@@ -8,7 +8,9 @@ history before the period. ``python -m leaderboard.power_fit --suite paper --cit
 collects it) and on each agent's episode logs of that city-period (the step's start
 temperature is the previous row's; seeds pooled), and prints the coefficients side by side
 with the share of steps that had any heating or cooling effort (what the fit could learn
-from) and how much of the episode's power each fit explains (R² on the episode). A
+from) and how much of the episode's power each fit explains (R² on the episode).
+``--model deadband`` fits :class:`agents.planning.reward.DeadbandPowerModel` instead (its
+effort prices printed; the holding terms are its own). A
 coefficient learned from a history where an effort is rare is a guess; where the episode's
 own fit differs from it, the planner priced that effort wrongly all month. A diagnosis, not a
 tuning tool: it reads the months the leaderboard reports. The logs are not committed; a fresh
@@ -25,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from agents.planning.reward import EffortPowerModel
+from agents.planning.reward import POWER_MODELS, DeadbandPowerModel, EffortPowerModel
 from envs import N_ZONES
 
 __all__ = ["episode_transitions", "fit_table", "main"]
@@ -36,29 +38,53 @@ EFFORT_SEEN = 0.05
 
 
 def episode_transitions(log: pd.DataFrame) -> tuple[np.ndarray, ...]:
-    """``(temperature (n, 5), action (n, 10), outdoor (n,), power_w (n,))`` of a per-step log:
-    each row's setpoints and power with the temperature its step started from (the previous
-    row's end; the first row, whose start the log does not hold, is dropped)."""
+    """``(temperature (n, 5), next_temperature (n, 5), action (n, 10), outdoor (n,),
+    occupied (n, 5), power_w (n,))`` of a per-step log: each row's end temperature, setpoints,
+    occupied zones and power with the temperature its step started from (the previous row's
+    end; the first row, whose start the log does not hold, is dropped)."""
     temps = log[[f"zone_temperature_{z}" for z in _ZONES]].to_numpy(float)
     heating = log[[f"heating_setpoint_{z}" for z in _ZONES]].to_numpy(float)
     cooling = log[[f"cooling_setpoint_{z}" for z in _ZONES]].to_numpy(float)
+    occupied = log[[f"occupied_{z}" for z in _ZONES]].to_numpy(float)
     action = np.hstack([heating, cooling])
     return (
         temps[:-1],
+        temps[1:],
         action[1:],
         log["outdoor_temperature"].to_numpy(float)[1:],
+        occupied[1:],
         log["power_w"].to_numpy(float)[1:],
     )
 
 
-def _row(model: EffortPowerModel, data: tuple[np.ndarray, ...], episode: tuple) -> dict:
-    regressors = EffortPowerModel.design(*data[:3])
+def _fit(kind: str, data: tuple[np.ndarray, ...]) -> EffortPowerModel | DeadbandPowerModel:
+    temperature, following, action, outdoor, occupied, power = data
+    if kind == "effort":
+        return EffortPowerModel.fit(temperature, action, outdoor, power)
+    return DeadbandPowerModel.fit(temperature, following, action, outdoor, occupied, power)
+
+
+def _predict(model: EffortPowerModel | DeadbandPowerModel, data: tuple) -> np.ndarray:
+    temperature, following, action, outdoor, occupied, _ = data
+    if isinstance(model, EffortPowerModel):
+        return model.power(temperature, action, outdoor)
+    return model.power(temperature, following, action, outdoor, occupied)
+
+
+def _row(kind: str, data: tuple[np.ndarray, ...], episode: tuple) -> dict:
+    model = _fit(kind, data)
+    regressors = EffortPowerModel.design(data[0], data[2], data[3])
     heat, cool = regressors[:, :N_ZONES], regressors[:, N_ZONES : 2 * N_ZONES]
-    predicted = model.power(*episode[:3])
-    power = episode[3]
+    predicted = _predict(model, episode)
+    power = episode[-1]
     r2 = 1.0 - float(np.sum((power - predicted) ** 2) / np.sum((power - power.mean()) ** 2))
-    row = {f"heat_{z}": model.heating[z - 1] for z in _ZONES}
-    row |= {f"cool_{z}": model.cooling[z - 1] for z in _ZONES}
+    heating, cooling = (
+        (model.heating, model.cooling)
+        if isinstance(model, EffortPowerModel)
+        else (model.zone[0], model.zone[1])
+    )
+    row = {f"heat_{z}": heating[z - 1] for z in _ZONES}
+    row |= {f"cool_{z}": cooling[z - 1] for z in _ZONES}
     row["heat_seen"] = 100.0 * float((heat > EFFORT_SEEN).mean())
     row["cool_seen"] = 100.0 * float((cool > EFFORT_SEEN).mean())
     row["r2_episode"] = r2
@@ -66,11 +92,18 @@ def _row(model: EffortPowerModel, data: tuple[np.ndarray, ...], episode: tuple) 
 
 
 def fit_table(
-    history: tuple[np.ndarray, ...], logs: dict[str, list[pd.DataFrame]], reference: str
+    history: tuple[np.ndarray, ...],
+    logs: dict[str, list[pd.DataFrame]],
+    reference: str,
+    kind: str = "effort",
 ) -> pd.DataFrame:
-    """One row per source (``"history"``, then each label): W/K of heating and cooling effort
-    per zone, the % of steps with each effort, and R² of the fit on the episodes of
-    ``reference`` (a label of ``logs``)."""
+    """One row per source (``"history"``, then each label): the ``kind`` power model
+    (:data:`~agents.planning.reward.POWER_MODELS`) fitted on it, its W/K of heating and
+    cooling effort per zone, the % of steps with each effort, and R² of the fit on the
+    episodes of ``reference`` (a label of ``logs``). ``history`` is a tuple as
+    :func:`episode_transitions` returns."""
+    if kind not in POWER_MODELS:
+        raise ValueError(f"kind must be one of {POWER_MODELS}, got {kind!r}")
     episodes = {
         label: tuple(
             np.concatenate(parts) for parts in zip(*map(episode_transitions, group), strict=True)
@@ -80,10 +113,7 @@ def fit_table(
     if reference not in episodes:
         raise ValueError(f"no logs of {reference!r}; give one of {sorted(episodes)}")
     sources = {"history": history, **episodes}
-    rows = {
-        name: _row(EffortPowerModel.fit(*data), data, episodes[reference])
-        for name, data in sources.items()
-    }
+    rows = {name: _row(kind, data, episodes[reference]) for name, data in sources.items()}
     return pd.DataFrame(rows).T
 
 
@@ -104,6 +134,9 @@ def main(argv: Sequence[str] | None = None) -> None:
         "--labels", nargs="*", default=["clue", "clue-static"], help="Agents (default: CLUE's)."
     )
     parser.add_argument("--days", type=int, default=7, help="Days of history (default: 7).")
+    parser.add_argument(
+        "--model", choices=POWER_MODELS, default="effort", help="The power model to fit."
+    )
     args = parser.parse_args(argv)
     suite = load_suite(args.suite)
     directory = Path(args.out) / suite.name
@@ -111,8 +144,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     env_id = None
     for record in suite_records(suite, directory):
         job = record.get("job", {})
-        if record.get("status") != "ok" or job.get("kind") != "episode" or record.get("sweep"):
-            continue
+        if record.get("status") != "ok" or job.get("kind") != "episode":
+            continue  # a sweep's jobs are named by their labels ("clue min_accuracy=0.9")
         if job["env_id"].split("-")[2] != args.city or job["period"] != args.period:
             continue
         label = str(record.get("label") or job["agent"])
@@ -126,19 +159,24 @@ def main(argv: Sequence[str] | None = None) -> None:
             f"no per-step logs of {', '.join(args.labels)} for {args.city}, {args.period} in "
             f"{directory} (logs are not committed; rerun the jobs first)"
         )
-    data = collect(env_id, days=args.days, before=args.period, seed=0)
+    from clue_gym.harness import parse_period
+
+    before = parse_period(args.period) if ":" in args.period else args.period
+    data = collect(env_id, days=args.days, before=before, seed=0)
     from envs import observation_layout
 
     layout = observation_layout(data.forecast_steps)
     history = (
         layout.get(data.observations, "zone_temperature"),
+        data.next_zone_temperature,
         data.actions,
         layout.get(data.observations, "outdoor_temperature"),
+        layout.get(data.observations, "occupancy") > 0,
         data.power_w,
     )
-    table = fit_table(history, logs, args.labels[0])
+    table = fit_table(history, logs, args.labels[0], args.model)
     print(
-        f"effort power model, W per K of effort by zone: {args.city}, {args.period}; the "
+        f"{args.model} power model, W per K of effort by zone: {args.city}, {args.period}; the "
         f"{args.days}-day history before it (seed 0) and each agent's episodes "
         f"({', '.join(f'{k} ({len(v)})' for k, v in logs.items())}); heat_seen / cool_seen: % "
         f"of steps with that effort > {EFFORT_SEEN} K; r2_episode: R² of each fit on "

@@ -4,9 +4,11 @@
 # no holding power; the deadband model adds the load of holding a zone at its setpoint. The
 # idea came from the reported Julys (read, not tuned on: `python -m leaderboard.power_fit`, the
 # README's "What the planner believes heating and cooling cost"). On the tuning weeks' own
-# episodes (round 8's online CLUE at 0.9, read by scratch code, not a figure this repo reports)
-# the deadband model fitted on each week's history explained more of the episode's power than
-# the effort model in all six; this round asks whether planning with it controls better.
+# episodes (round 8's online CLUE at 0.9), fitted on each week's history, the deadband model
+# explains more of the episode's power than the effort model in all six: R² 0.58-0.88 against
+# -0.32-0.62 (`python -m leaderboard.power_fit --suite leaderboard/suites/filter_floor.yaml
+# --city C --period 02-04:14 --labels "clue min_accuracy=0.9" --model deadband`, and
+# `--model effort`); this round asks whether planning with it controls better.
 # On the tuning set only: round 6's two-week episodes (Mon Feb 4 - Sun Feb 17 and Mon Aug 5 -
 # Sun Aug 18 of Pittsburgh, Tucson and New York, 7 days of history before each; no January or
 # July day in any episode or history), seed 0, online CLUE and CLUE static at every other
