@@ -172,7 +172,10 @@ class PlannerFields:
     "effort" (:class:`~agents.planning.reward.EffortPowerModel`, heating and cooling effort, the
     paper's proxy in watts) or "deadband" (:class:`~agents.planning.reward.DeadbandPowerModel`,
     the effort plus the load of holding a zone at its setpoint). Both are fitted on the
-    history's metered power. Shared by every planning agent."""
+    history's metered power. Shared by every planning agent. Tried with CLUE on the tuning set
+    (``leaderboard/suites/power_model.yaml``, the tuning rule): the effort / deadband model gave
+    1.8 / 2.1 % occupied violations at 0.913 / 0.916 of the schedule's energy, reward -151.6 /
+    -156.6; the rule kept the effort model."""
 
     def __post_init__(self) -> None:
         """Check every planner field now, before an agent collects data or fits a model."""

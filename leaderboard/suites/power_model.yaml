@@ -18,6 +18,10 @@
 # violation rate among the clue settings whose mean energy is at most 0.95x the schedule's
 # (`python -m leaderboard.tuning --dir leaderboard/results/power_model`). Run with
 #   clue-gym leaderboard --suite leaderboard/suites/power_model.yaml --jobs 2
+# (36 jobs at revision d1fe2ca, 2026-12-22, one runner a core split by city: Pittsburgh 1187 s,
+# Tucson 1203 s, New York 547 + 524 s). The rule kept the effort model: 1.8 % occupied
+# violations at 0.913 of the schedule's energy, reward -151.6, against 2.1 % at 0.916 and
+# -156.6 for the deadband model (README, "Tuning: what was chosen on what", round 9).
 name: power_model
 description: >
   The planning reward's power model on the tuning set: online CLUE and CLUE static, two-week
