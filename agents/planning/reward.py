@@ -212,7 +212,10 @@ class DeadbandPowerModel:
     letting a zone float inside its deadband costs nothing. The step's end temperature is the
     model's prediction in planning, so the price follows the plan. Fitted, like the effort
     model, by non-negative least squares on the history's metered power; measured by ``python -m
-    leaderboard.power_fit``.
+    leaderboard.power_fit``. On the tuning weeks it explains the episodes' power far better
+    than the effort model (R² 0.58-0.88 against -0.32-0.62) and plans worse (tuning round 9,
+    ``leaderboard/suites/power_model.yaml``: 2.1 against 1.8 % occupied violations), so it is
+    not the default.
 
     Attributes:
         zone: ``(7, 5)`` W per unit of each term and zone.

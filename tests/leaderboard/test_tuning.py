@@ -65,3 +65,9 @@ def test_the_later_rounds_never_touch_january_or_july(name: str) -> None:
 def test_no_results_is_a_clear_error(tmp_path) -> None:
     with pytest.raises(ValueError, match="no finished tuning jobs"):
         tuning_table(tmp_path)
+
+
+def test_the_power_model_is_round_9s_choice() -> None:
+    """Round 9 (``power_model.yaml``) kept the effort model over the deadband model."""
+    options = _chosen(_suite("power_model"), TUNING_DIR.parent / "power_model")
+    assert CLUEConfig().power_model == options.power_model == "effort"
