@@ -20,9 +20,7 @@ checkout reruns the jobs first.
 from __future__ import annotations
 
 import argparse
-import gzip
 from collections.abc import Sequence
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -119,17 +117,12 @@ def fit_table(
 
 def main(argv: Sequence[str] | None = None) -> None:
     from agents.data import collect
-    from leaderboard.jobs import LOG_SUFFIX
-    from leaderboard.runner import DEFAULT_OUT, suite_records
-    from leaderboard.suite import load_suite
+    from leaderboard import episode_logs
 
     parser = argparse.ArgumentParser(
         prog="python -m leaderboard.power_fit", description=__doc__.split("\n\n")[0]
     )
-    parser.add_argument("--suite", default="paper", help="Suite name or YAML (default: paper).")
-    parser.add_argument("--city", default="Pittsburgh", help="City key (default: Pittsburgh).")
-    parser.add_argument("--period", default="jul", help="The suite's period (default: jul).")
-    parser.add_argument("--out", default=str(DEFAULT_OUT), help="Results root.")
+    episode_logs.add_arguments(parser)
     parser.add_argument(
         "--labels", nargs="*", default=["clue", "clue-static"], help="Agents (default: CLUE's)."
     )
@@ -138,26 +131,14 @@ def main(argv: Sequence[str] | None = None) -> None:
         "--model", choices=POWER_MODELS, default="effort", help="The power model to fit."
     )
     args = parser.parse_args(argv)
-    suite = load_suite(args.suite)
-    directory = Path(args.out) / suite.name
-    logs: dict[str, list[pd.DataFrame]] = {}
-    env_id = None
-    for record in suite_records(suite, directory):
-        job = record.get("job", {})
-        if record.get("status") != "ok" or job.get("kind") != "episode":
-            continue  # a sweep's jobs are named by their labels ("clue min_accuracy=0.9")
-        if job["env_id"].split("-")[2] != args.city or job["period"] != args.period:
-            continue
-        label = str(record.get("label") or job["agent"])
-        path = directory / f"{record['key']}{LOG_SUFFIX}"
-        if label in args.labels and path.is_file():
-            env_id = job["env_id"]
-            with gzip.open(path, "rt") as handle:
-                logs.setdefault(label, []).append(pd.read_csv(handle, comment="#"))
-    if env_id is None:
+    found = episode_logs.city_period_logs(
+        args.suite, args.out, args.city, args.period, args.labels, sweeps=True
+    )
+    logs, env_id = found.logs, found.env_id
+    if env_id is None or not logs:
         parser.error(
             f"no per-step logs of {', '.join(args.labels)} for {args.city}, {args.period} in "
-            f"{directory} (logs are not committed; rerun the jobs first)"
+            f"{found.directory} (logs are not committed; rerun the jobs first)"
         )
     from clue_gym.harness import parse_period
 

@@ -17,9 +17,7 @@ over the month follows the weather or the agent.
 from __future__ import annotations
 
 import argparse
-import gzip
 from collections.abc import Sequence
-from pathlib import Path
 
 import pandas as pd
 
@@ -127,58 +125,35 @@ def _table(labels: dict[str, list[pd.DataFrame]], by: str = "hour") -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    from leaderboard.jobs import LOG_SUFFIX
-    from leaderboard.runner import DEFAULT_OUT, suite_records
-    from leaderboard.suite import load_suite
+    from leaderboard import episode_logs
 
     parser = argparse.ArgumentParser(
         prog="python -m leaderboard.violations", description=__doc__.split("\n\n")[0]
     )
-    parser.add_argument("--suite", default="paper", help="Suite name or YAML (default: paper).")
-    parser.add_argument("--city", default="Pittsburgh", help="City key (default: Pittsburgh).")
-    parser.add_argument("--period", default="jul", help="The suite's period (default: jul).")
-    parser.add_argument("--out", default=str(DEFAULT_OUT), help="Results root.")
+    episode_logs.add_arguments(parser)
     parser.add_argument("--labels", nargs="*", help="Only these labels (default: all with logs).")
     parser.add_argument(
         "--by", choices=BY, default="hour", help="Group by hour of the day or week of the period."
     )
     args = parser.parse_args(argv)
-    suite = load_suite(args.suite)
-    directory = Path(args.out) / suite.name
-    logs: dict[str, list[pd.DataFrame]] = {}
-    without: set[str] = set()
-    env_id = None
-    for record in suite_records(suite, directory):
-        job = record.get("job", {})
-        if record.get("status") != "ok" or job.get("kind") != "episode" or record.get("sweep"):
-            continue
-        if not job["env_id"].split("-")[2] == args.city or job["period"] != args.period:
-            continue
-        env_id = job["env_id"]
-        label = str(record.get("label") or job["agent"])
-        if args.labels and label not in args.labels:
-            continue
-        path = directory / f"{record['key']}{LOG_SUFFIX}"
-        if path.is_file():
-            with gzip.open(path, "rt") as handle:
-                logs.setdefault(label, []).append(pd.read_csv(handle, comment="#"))
-        else:
-            without.add(label)
-    if env_id is None:
-        parser.error(f"no finished episode of {args.city}, {args.period} in {directory}")
+    found = episode_logs.city_period_logs(args.suite, args.out, args.city, args.period, args.labels)
+    if found.env_id is None:
+        parser.error(f"no finished episode of {args.city}, {args.period} in {found.directory}")
+    logs = found.logs
     if not args.labels or "default-schedule" in args.labels:
-        logs = {"default-schedule": [_schedule_log(env_id, args.period)], **logs}
+        logs = {"default-schedule": [_schedule_log(found.env_id, args.period)], **logs}
     group = "hour of the day" if args.by == "hour" else "week of the period"
     print(
         f"occupied zone-steps outside the band by {group}, % of that {args.by}'s occupied "
-        f"zone-steps: {args.city}, {args.period} ({directory})"
+        f"zone-steps: {args.city}, {args.period} ({found.directory})"
     )
     print(_table(logs, args.by))
-    missing = sorted(without - set(logs) - {"default-schedule"})
+    missing = sorted(found.without - set(logs) - {"default-schedule"})
     if missing:
         print(
             f"no per-step logs for: {', '.join(missing)} (logs are not committed; rerun those "
-            f"jobs, e.g. `clue-gym leaderboard --suite {suite.name} --no-resume --only ...`)"
+            f"jobs, e.g. `clue-gym leaderboard --suite {found.directory.name} --no-resume "
+            f"--only ...`)"
         )
 
 

@@ -31,7 +31,8 @@ def _log(rng: np.random.Generator, n: int = 300) -> pd.DataFrame:
     temps = rng.uniform(18, 28, (n + 1, 5))  # row t ends at temps[t + 1], starts at temps[t]
     action = np.hstack([rng.uniform(15, 24, (n, 5)), rng.uniform(22, 30, (n, 5))])
     outdoor = rng.uniform(-5, 35, n)
-    frame = {f"zone_temperature_{z}": temps[1:, z - 1] for z in range(1, 6)}
+    frame: dict = {"timestamp": pd.date_range("1991-01-01", periods=n, freq="15min")}
+    frame |= {f"zone_temperature_{z}": temps[1:, z - 1] for z in range(1, 6)}
     frame |= {f"heating_setpoint_{z}": action[:, z - 1] for z in range(1, 6)}
     frame |= {f"cooling_setpoint_{z}": action[:, z + 4] for z in range(1, 6)}
     frame |= {f"occupied_{z}": rng.random(n) < 0.5 for z in range(1, 6)}
