@@ -25,7 +25,13 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-from agents.planning.reward import POWER_MODELS, DeadbandPowerModel, EffortPowerModel
+from agents.planning.reward import (
+    POWER_MODELS,
+    EffortPowerModel,
+    dataset_transitions,
+    fit_transitions,
+    predict_power,
+)
 from envs import N_ZONES
 
 __all__ = ["episode_transitions", "fit_table", "main"]
@@ -55,25 +61,11 @@ def episode_transitions(log: pd.DataFrame) -> tuple[np.ndarray, ...]:
     )
 
 
-def _fit(kind: str, data: tuple[np.ndarray, ...]) -> EffortPowerModel | DeadbandPowerModel:
-    temperature, following, action, outdoor, occupied, power = data
-    if kind == "effort":
-        return EffortPowerModel.fit(temperature, action, outdoor, power)
-    return DeadbandPowerModel.fit(temperature, following, action, outdoor, occupied, power)
-
-
-def _predict(model: EffortPowerModel | DeadbandPowerModel, data: tuple) -> np.ndarray:
-    temperature, following, action, outdoor, occupied, _ = data
-    if isinstance(model, EffortPowerModel):
-        return model.power(temperature, action, outdoor)
-    return model.power(temperature, following, action, outdoor, occupied)
-
-
 def _row(kind: str, data: tuple[np.ndarray, ...], episode: tuple) -> dict:
-    model = _fit(kind, data)
+    model = fit_transitions(kind, *data)
     regressors = EffortPowerModel.design(data[0], data[2], data[3])
     heat, cool = regressors[:, :N_ZONES], regressors[:, N_ZONES : 2 * N_ZONES]
-    predicted = _predict(model, episode)
+    predicted = predict_power(model, *episode)
     power = episode[-1]
     r2 = 1.0 - float(np.sum((power - predicted) ** 2) / np.sum((power - power.mean()) ** 2))
     heating, cooling = (
@@ -143,18 +135,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     from clue_gym.harness import parse_period
 
     before = parse_period(args.period) if ":" in args.period else args.period
-    data = collect(env_id, days=args.days, before=before, seed=0)
-    from envs import observation_layout
-
-    layout = observation_layout(data.forecast_steps)
-    history = (
-        layout.get(data.observations, "zone_temperature"),
-        data.next_zone_temperature,
-        data.actions,
-        layout.get(data.observations, "outdoor_temperature"),
-        layout.get(data.observations, "occupancy") > 0,
-        data.power_w,
-    )
+    history = dataset_transitions(collect(env_id, days=args.days, before=before, seed=0))
     table = fit_table(history, logs, args.labels[0], args.model)
     print(
         f"{args.model} power model, W per K of effort by zone: {args.city}, {args.period}; the "

@@ -66,6 +66,15 @@ def _efforts(
     return np.maximum(heat, 0.0), np.maximum(cool, 0.0)
 
 
+def _base_terms(outdoor: np.ndarray) -> np.ndarray:
+    """``(n, 3)``: 1 and the outdoor temperature below and above 18 °C, the action-free terms
+    of both power models (two one-sided terms, so both coefficients stay non-negative)."""
+    t_out = np.asarray(outdoor, float)
+    return np.column_stack(
+        [np.ones_like(t_out), np.maximum(18.0 - t_out, 0.0), np.maximum(t_out - 18.0, 0.0)]
+    )
+
+
 @dataclass(frozen=True)
 class EffortPowerModel:
     """HVAC power from setpoint effort: ``P = c + c_T·T_out + Σ_z h_z (T_heat,z − T_z)⁺ +
@@ -106,10 +115,7 @@ class EffortPowerModel:
         """The model's regressors ``(n, 13)``: heating efforts ``(5)``, cooling efforts ``(5)``,
         1 and the outdoor temperature's two one-sided terms, for the arrays of :meth:`fit`."""
         heat, cool = _efforts(np.asarray(temperature, float), np.asarray(action, float))
-        t_out = np.asarray(outdoor, float)
-        # Outdoor temperature enters as two one-sided terms so both stay non-negative.
-        cold, hot = np.maximum(18.0 - t_out, 0.0), np.maximum(t_out - 18.0, 0.0)
-        return np.column_stack([heat, cool, np.ones_like(t_out), cold, hot])
+        return np.column_stack([heat, cool, _base_terms(outdoor)])
 
     def power(self, temperature: np.ndarray, action: np.ndarray, outdoor: np.ndarray) -> np.ndarray:
         """Predicted HVAC power ``(n,)`` W, base terms included, for the arrays of :meth:`fit`."""
@@ -263,8 +269,7 @@ class DeadbandPowerModel:
             t_out,
             np.asarray(occupied, float),
         )
-        cold, hot = np.maximum(18.0 - t_out, 0.0), np.maximum(t_out - 18.0, 0.0)
-        return np.column_stack([terms.reshape(len(t_out), -1), np.ones_like(t_out), cold, hot])
+        return np.column_stack([terms.reshape(len(t_out), -1), _base_terms(t_out)])
 
     def power(
         self,
@@ -306,22 +311,49 @@ POWER_MODELS = ("effort", "deadband")
 """The planning reward's power models (the planning agents' ``power_model``)."""
 
 
+def dataset_transitions(data: Any) -> tuple[np.ndarray, ...]:
+    """A :class:`agents.data.Dataset`'s ``(temperature (n, 5), next_temperature (n, 5),
+    action (n, 10), outdoor (n,), occupied (n, 5), power_w (n,))``, what the power models fit
+    on (:func:`fit_transitions`)."""
+    from envs import observation_layout
+
+    layout = observation_layout(data.forecast_steps)
+    return (
+        layout.get(data.observations, "zone_temperature"),
+        data.next_zone_temperature,
+        data.actions,
+        layout.get(data.observations, "outdoor_temperature"),
+        layout.get(data.observations, "occupancy") > 0,
+        data.power_w,
+    )
+
+
+def fit_transitions(kind: str, *transitions: np.ndarray) -> PowerModel:
+    """The ``kind`` power model (:data:`POWER_MODELS`) fitted on the six arrays of
+    :func:`dataset_transitions` (the effort model reads four of them)."""
+    if kind not in POWER_MODELS:
+        raise ValueError(f"power_model must be one of {POWER_MODELS}, got {kind!r}")
+    temperature, following, action, outdoor, occupied, power_w = transitions
+    if kind == "effort":
+        return EffortPowerModel.fit(temperature, action, outdoor, power_w)
+    return DeadbandPowerModel.fit(temperature, following, action, outdoor, occupied, power_w)
+
+
+def predict_power(model: PowerModel, *transitions: np.ndarray) -> np.ndarray:
+    """``model``'s HVAC power ``(n,)`` W, base terms included, on the first five arrays of
+    :func:`dataset_transitions` (a sixth, the metered power, is ignored)."""
+    temperature, following, action, outdoor, occupied = transitions[:5]
+    if isinstance(model, EffortPowerModel):
+        return model.power(temperature, action, outdoor)
+    return model.power(temperature, following, action, outdoor, occupied)
+
+
 def fit_power_model(kind: str, data: Any) -> PowerModel:
     """The ``kind`` power model (:data:`POWER_MODELS`) fitted on a :class:`agents.data.Dataset`'s
     transitions and metered power."""
-    from envs import observation_layout
-
-    if kind not in POWER_MODELS:
+    if kind not in POWER_MODELS:  # before reading the data
         raise ValueError(f"power_model must be one of {POWER_MODELS}, got {kind!r}")
-    layout = observation_layout(data.forecast_steps)
-    temperature = layout.get(data.observations, "zone_temperature")
-    outdoor = layout.get(data.observations, "outdoor_temperature")
-    if kind == "effort":
-        return EffortPowerModel.fit(temperature, data.actions, outdoor, data.power_w)
-    occupied = layout.get(data.observations, "occupancy") > 0
-    return DeadbandPowerModel.fit(
-        temperature, data.next_zone_temperature, data.actions, outdoor, occupied, data.power_w
-    )
+    return fit_transitions(kind, *dataset_transitions(data))
 
 
 def power_model_state(model: PowerModel) -> dict[str, Any]:
